@@ -1,0 +1,1 @@
+//! The EMA physics: see docs/architecture.md.

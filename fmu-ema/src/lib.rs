@@ -1,0 +1,1 @@
+//! The faulty EMA FMU.
