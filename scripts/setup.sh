@@ -1,0 +1,47 @@
+#!/usr/bin/env bash
+# One-time (idempotent) set-up of a fresh Debian 12 machine with Rust and Python 3.11:
+#  - libclang-dev (needed by bindgen in the `fmi` crate used by ema-phm)
+#  - the Python virtual environment .venv with tests/requirements.txt
+# Re-running is cheap: each step is skipped when already done.
+set -euo pipefail
+cd "$(dirname "${BASH_SOURCE[0]}")/.."
+
+fail() { echo "setup.sh: ERROR: $*" >&2; exit 1; }
+
+# --- Debian packages ---------------------------------------------------------
+if ! dpkg -s libclang-dev >/dev/null 2>&1; then
+    echo "setup.sh: installing libclang-dev"
+    SUDO=""
+    if [ "$(id -u)" -ne 0 ]; then
+        command -v sudo >/dev/null 2>&1 || fail "libclang-dev is missing and we are not root (no sudo)"
+        SUDO="sudo"
+    fi
+    export DEBIAN_FRONTEND=noninteractive
+    $SUDO apt-get update -qq >/tmp/setup-apt.log 2>&1 \
+        || { tail -20 /tmp/setup-apt.log >&2; fail "apt-get update failed (log: /tmp/setup-apt.log)"; }
+    $SUDO apt-get install -y -qq libclang-dev >>/tmp/setup-apt.log 2>&1 \
+        || { tail -20 /tmp/setup-apt.log >&2; fail "apt-get install libclang-dev failed (log: /tmp/setup-apt.log)"; }
+fi
+
+# --- Python virtual environment ---------------------------------------------
+REQ=tests/requirements.txt
+VENV=.venv
+STAMP="$VENV/.requirements.sha256"
+[ -f "$REQ" ] || fail "$REQ not found"
+want="$(sha256sum "$REQ" | cut -d' ' -f1)"
+
+if [ ! -x "$VENV/bin/python" ] || ! "$VENV/bin/python" -c 'import sys' >/dev/null 2>&1; then
+    echo "setup.sh: creating $VENV"
+    rm -rf "$VENV"
+    python3 -m venv "$VENV" || fail "python3 -m venv failed (is python3-venv installed?)"
+fi
+
+if [ "$(cat "$STAMP" 2>/dev/null || true)" != "$want" ]; then
+    echo "setup.sh: installing Python requirements from $REQ into $VENV"
+    rm -f "$STAMP"
+    "$VENV/bin/python" -m pip install -q -r "$REQ" >/tmp/setup-pip.log 2>&1 \
+        || { tail -30 /tmp/setup-pip.log >&2; fail "pip install -r $REQ failed (log: /tmp/setup-pip.log)"; }
+    "$VENV/bin/python" -c 'import fmpy, libcosimpy, numpy, pytest' \
+        || fail "the installed Python packages do not import"
+    echo "$want" > "$STAMP"
+fi

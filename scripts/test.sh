@@ -1,0 +1,28 @@
+#!/usr/bin/env bash
+# Every test, Rust and Python: set-up, package the FMUs, cargo test, pytest.
+# Exits non-zero if any step or any test fails.
+set -euo pipefail
+cd "$(dirname "${BASH_SOURCE[0]}")/.."
+
+step() { echo; echo "==> $*"; }
+
+step "set-up (scripts/setup.sh)"
+bash scripts/setup.sh
+
+step "package the FMUs: cargo run --release -p fmu-pack -- --out dist"
+cargo run --release -p fmu-pack -- --out dist
+for f in dist/ema.fmu dist/ema_monitor.fmu; do
+    [ -s "$f" ] || { echo "test.sh: ERROR: the packager did not produce $f" >&2; exit 1; }
+done
+
+rc=0
+step "Rust tests: cargo test --workspace --release"
+cargo test --workspace --release || rc=$?
+
+step "Python tests: .venv/bin/python -m pytest tests -q"
+.venv/bin/python -m pytest tests -q || rc=$?
+
+if [ "$rc" -ne 0 ]; then
+    echo "test.sh: FAILED (exit $rc)" >&2
+fi
+exit "$rc"
