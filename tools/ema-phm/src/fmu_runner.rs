@@ -1,0 +1,295 @@
+//! Driving FMI 2.0 Co-Simulation FMUs with the `fmi` crate, as an integrator's tool would:
+//! the variables are found by name in the FMU's modelDescription.xml (value references,
+//! causality, and the min/max ranges that bound fault levels), parameters are set before
+//! initialisation, the command is fed through `command.position` at every communication step
+//! and the outputs are read back on the same grid. Nothing here knows the model behind the
+//! FMU, so another vendor's EMA FMU with the same variable names works as well.
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use anyhow::{anyhow, bail, Context, Result};
+use fmi::fmi2::import::Fmi2Import;
+use fmi::fmi2::instance::{CoSimulation, Common, InstanceCS};
+use fmi::traits::FmiImport;
+
+use crate::signals::{Scenario, Trace, CLOSED_LOOP, COMMAND, LOAD};
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum VarType {
+    Real,
+    Integer,
+    Boolean,
+    Other,
+}
+
+#[derive(Debug, Clone)]
+pub struct VarInfo {
+    pub name: String,
+    pub vr: u32,
+    pub causality: String,
+    pub variability: String,
+    pub kind: VarType,
+    pub min: Option<f64>,
+    pub max: Option<f64>,
+    pub start: Option<f64>,
+    pub unit: Option<String>,
+}
+
+/// What the tool knows of an FMU file: its path and its variables.
+#[derive(Debug, Clone)]
+pub struct FmuSpec {
+    pub path: PathBuf,
+    pub model_name: String,
+    pub model_identifier: String,
+    pub vars: HashMap<String, VarInfo>,
+}
+
+fn attr_f64(node: &roxmltree::Node, name: &str) -> Option<f64> {
+    node.attribute(name).and_then(|s| s.trim().parse::<f64>().ok())
+}
+
+/// Parse the variables of an FMI 2.0 modelDescription.xml (min/max from the variable or its
+/// declared type).
+pub fn parse_model_description(xml: &str) -> Result<(String, String, HashMap<String, VarInfo>)> {
+    let doc = roxmltree::Document::parse(xml).context("modelDescription.xml is not valid XML")?;
+    let root = doc.root_element();
+    let model_name = root.attribute("modelName").unwrap_or("").to_string();
+    let ident = root
+        .children()
+        .find(|n| n.has_tag_name("CoSimulation"))
+        .and_then(|n| n.attribute("modelIdentifier"))
+        .ok_or_else(|| anyhow!("the FMU has no CoSimulation interface"))?
+        .to_string();
+    let mut types: HashMap<String, (Option<f64>, Option<f64>, Option<String>)> = HashMap::new();
+    if let Some(td) = root.children().find(|n| n.has_tag_name("TypeDefinitions")) {
+        for st in td.children().filter(|n| n.has_tag_name("SimpleType")) {
+            if let (Some(name), Some(real)) = (st.attribute("name"), st.children().find(|n| n.is_element())) {
+                types.insert(name.to_string(), (attr_f64(&real, "min"), attr_f64(&real, "max"), real.attribute("unit").map(String::from)));
+            }
+        }
+    }
+    let mut vars = HashMap::new();
+    let mv = root
+        .children()
+        .find(|n| n.has_tag_name("ModelVariables"))
+        .ok_or_else(|| anyhow!("modelDescription.xml has no ModelVariables"))?;
+    for sv in mv.children().filter(|n| n.has_tag_name("ScalarVariable")) {
+        let name = sv.attribute("name").unwrap_or("").to_string();
+        let vr: u32 = sv
+            .attribute("valueReference")
+            .and_then(|s| s.parse().ok())
+            .ok_or_else(|| anyhow!("variable `{name}` has no valid valueReference"))?;
+        let elem = sv.children().find(|n| n.is_element());
+        let (kind, mut min, mut max, start, mut unit) = match elem {
+            Some(e) => {
+                let kind = match e.tag_name().name() {
+                    "Real" => VarType::Real,
+                    "Integer" => VarType::Integer,
+                    "Boolean" => VarType::Boolean,
+                    _ => VarType::Other,
+                };
+                let start = match kind {
+                    VarType::Boolean => e.attribute("start").map(|s| if s == "true" || s == "1" { 1.0 } else { 0.0 }),
+                    _ => attr_f64(&e, "start"),
+                };
+                (kind, attr_f64(&e, "min"), attr_f64(&e, "max"), start, e.attribute("unit").map(String::from))
+            }
+            None => (VarType::Other, None, None, None, None),
+        };
+        if let Some(dt) = elem.and_then(|e| e.attribute("declaredType")) {
+            if let Some((tmin, tmax, tunit)) = types.get(dt) {
+                min = min.or(*tmin);
+                max = max.or(*tmax);
+                unit = unit.or(tunit.clone());
+            }
+        }
+        vars.insert(
+            name.clone(),
+            VarInfo {
+                name,
+                vr,
+                causality: sv.attribute("causality").unwrap_or("local").to_string(),
+                variability: sv.attribute("variability").unwrap_or("continuous").to_string(),
+                kind,
+                min,
+                max,
+                start,
+                unit,
+            },
+        );
+    }
+    Ok((model_name, ident, vars))
+}
+
+impl FmuSpec {
+    /// Open an FMU file and read its variables.
+    pub fn open(path: &Path) -> Result<FmuSpec> {
+        if !path.is_file() {
+            bail!(
+                "FMU not found: {} (package the FMUs first with `cargo run --release -p fmu-pack`, \
+                 or give the path with --ema / --monitor)",
+                path.display()
+            );
+        }
+        let import: Fmi2Import = fmi::import::from_path(path)
+            .map_err(|e| anyhow!("cannot open FMU {}: {e}", path.display()))?;
+        let xml_path = import.archive_path().join("modelDescription.xml");
+        let xml = std::fs::read_to_string(&xml_path)
+            .with_context(|| format!("cannot read modelDescription.xml of {}", path.display()))?;
+        let (model_name, model_identifier, vars) =
+            parse_model_description(&xml).with_context(|| format!("in FMU {}", path.display()))?;
+        Ok(FmuSpec { path: path.to_path_buf(), model_name, model_identifier, vars })
+    }
+
+    pub fn var(&self, name: &str) -> Result<&VarInfo> {
+        self.vars
+            .get(name)
+            .ok_or_else(|| anyhow!("the FMU {} has no variable `{name}`", self.path.display()))
+    }
+
+    pub fn has(&self, name: &str) -> bool {
+        self.vars.contains_key(name)
+    }
+
+    /// The (min, max) range of a variable as declared by the FMU.
+    pub fn range(&self, name: &str) -> Result<(f64, f64)> {
+        let v = self.var(name)?;
+        Ok((v.min.unwrap_or(f64::NEG_INFINITY), v.max.unwrap_or(f64::INFINITY)))
+    }
+
+    /// The start (nominal) value of a variable.
+    pub fn start(&self, name: &str) -> Result<f64> {
+        self.var(name)?
+            .start
+            .ok_or_else(|| anyhow!("variable `{name}` of {} has no start value", self.path.display()))
+    }
+
+    /// Check that `v` is a valid value of parameter `name` (exists, is a Real parameter, is
+    /// finite, lies in the FMU's [min, max]).
+    pub fn check_value(&self, name: &str, v: f64) -> Result<()> {
+        let info = self.var(name)?;
+        if info.kind != VarType::Real {
+            bail!("variable `{name}` of {} is not a Real", self.path.display());
+        }
+        if info.causality != "parameter" && info.causality != "input" {
+            bail!("variable `{name}` of {} is not a parameter (causality {})", self.path.display(), info.causality);
+        }
+        if !v.is_finite() {
+            bail!("{name} = {v} is not a finite number");
+        }
+        let (lo, hi) = self.range(name)?;
+        if v < lo || v > hi {
+            bail!(
+                "{name} = {v} is outside the FMU's range [{lo}, {hi}] (min/max of modelDescription.xml in {})",
+                self.path.display()
+            );
+        }
+        Ok(())
+    }
+}
+
+/// One live FMU instance (owned by one worker thread).
+pub struct FmuInstance {
+    // field order: the instance is dropped before the extracted archive
+    inst: Option<InstanceCS>,
+    import: Fmi2Import,
+    spec: Arc<FmuSpec>,
+    used: bool,
+}
+
+fn fmi_err(spec: &FmuSpec, what: &str, e: impl std::fmt::Display) -> anyhow::Error {
+    anyhow!("{what} failed on FMU {}: {e}", spec.path.display())
+}
+
+impl FmuInstance {
+    pub fn new(spec: Arc<FmuSpec>) -> Result<FmuInstance> {
+        let import: Fmi2Import = fmi::import::from_path(&spec.path)
+            .map_err(|e| anyhow!("cannot open FMU {}: {e}", spec.path.display()))?;
+        let mut me = FmuInstance { inst: None, import, spec, used: false };
+        me.instantiate()?;
+        Ok(me)
+    }
+
+    fn instantiate(&mut self) -> Result<()> {
+        self.inst = None;
+        let inst = self
+            .import
+            .instantiate_cs(&self.spec.model_identifier, false, false)
+            .map_err(|e| fmi_err(&self.spec, "fmi2Instantiate", e))?;
+        self.inst = Some(inst);
+        self.used = false;
+        Ok(())
+    }
+
+    pub fn spec(&self) -> &FmuSpec {
+        &self.spec
+    }
+
+    /// Run one scenario: set `params` (validated against the FMU's ranges) and
+    /// `control.closed_loop`, feed the command at every communication step and record
+    /// `outputs` on the scenario's grid (the first row is the state after initialisation).
+    pub fn simulate(&mut self, sc: &Scenario, params: &[(String, f64)], outputs: &[String]) -> Result<Trace> {
+        let spec = self.spec.clone();
+        for (name, v) in params {
+            spec.check_value(name, *v)?;
+        }
+        let out_vrs: Vec<u32> = outputs.iter().map(|n| spec.var(n).map(|v| v.vr)).collect::<Result<_>>()?;
+        let cmd_vr = spec.var(COMMAND)?.vr;
+        let load_vr = spec.vars.get(LOAD).map(|v| v.vr);
+        let cl = match spec.vars.get(CLOSED_LOOP) {
+            Some(v) => Some(v.vr),
+            None if !sc.closed_loop => bail!(
+                "scenario `{}` needs the open-loop configuration but {} has no `{CLOSED_LOOP}` parameter",
+                sc.name,
+                spec.path.display()
+            ),
+            None => None,
+        };
+        if self.used {
+            let ok = self.inst.as_mut().map(|i| Common::reset(i).is_ok()).unwrap_or(false);
+            if !ok {
+                self.instantiate()?;
+            }
+        }
+        self.used = true;
+        let inst = self.inst.as_mut().ok_or_else(|| anyhow!("no FMU instance"))?;
+        let n = sc.steps();
+        let dt = sc.dt;
+        let t_end = n as f64 * dt;
+        Common::setup_experiment(inst, None, 0.0, Some(t_end + 0.5 * dt)).map_err(|e| fmi_err(&spec, "fmi2SetupExperiment", e))?;
+        if !params.is_empty() {
+            let vrs: Vec<u32> = params.iter().map(|(n, _)| spec.vars[n].vr).collect();
+            let vals: Vec<f64> = params.iter().map(|p| p.1).collect();
+            Common::set_real(inst, &vrs, &vals).map_err(|e| fmi_err(&spec, "fmi2SetReal (parameters)", e))?;
+        }
+        if let Some(vr) = cl {
+            Common::set_boolean(inst, &[vr], &[sc.closed_loop as i32])
+                .map_err(|e| fmi_err(&spec, "fmi2SetBoolean (control.closed_loop)", e))?;
+        }
+        Common::enter_initialization_mode(inst).map_err(|e| fmi_err(&spec, "fmi2EnterInitializationMode", e))?;
+        Common::set_real(inst, &[cmd_vr], &[sc.command.at(0.0)]).map_err(|e| fmi_err(&spec, "fmi2SetReal (command)", e))?;
+        if let Some(vr) = load_vr {
+            Common::set_real(inst, &[vr], &[0.0]).map_err(|e| fmi_err(&spec, "fmi2SetReal (load)", e))?;
+        }
+        Common::exit_initialization_mode(inst).map_err(|e| fmi_err(&spec, "fmi2ExitInitializationMode", e))?;
+        let mut trace = Trace::with_capacity(outputs, n + 1);
+        let mut row = vec![0.0; outputs.len()];
+        Common::get_real(inst, &out_vrs, &mut row).map_err(|e| fmi_err(&spec, "fmi2GetReal", e))?;
+        trace.push(0.0, &row);
+        for k in 0..n {
+            let t = k as f64 * dt;
+            Common::set_real(inst, &[cmd_vr], &[sc.command.at(t)])
+                .map_err(|e| fmi_err(&spec, &format!("fmi2SetReal (command) at t = {t}"), e))?;
+            inst.do_step(t, dt, true).map_err(|e| fmi_err(&spec, &format!("fmi2DoStep at t = {t:.6} s"), e))?;
+            Common::get_real(inst, &out_vrs, &mut row).map_err(|e| fmi_err(&spec, "fmi2GetReal", e))?;
+            if let Some(bad) = row.iter().position(|v| !v.is_finite()) {
+                bail!("FMU {} returned a non-finite `{}` at t = {:.6} s", spec.path.display(), outputs[bad], t + dt);
+            }
+            trace.push((k + 1) as f64 * dt, &row);
+        }
+        let _ = Common::terminate(inst);
+        Ok(trace)
+    }
+}

@@ -1,0 +1,428 @@
+//! Signals on a time grid: the variable names shared by the EMA and monitor FMUs, the
+//! standard commands of the paper (section 6) as sampled scenarios, command tables read from
+//! CSV, and `Trace` (named columns sampled on one time grid) with CSV read/write.
+//!
+//! Durations and sampling (documented choices, see `StdCommand::scenario`):
+//! - communication step 2e-5 s (Nyquist 25 kHz: the 3rd multiple of ~2040 Hz is resolved);
+//! - sine 20 Hz, 0.001 rad, closed loop, 0.15 s (3 periods), steady part from 0.05 s;
+//! - high-slope ramp 10 rad/s from t = 0, closed loop, 0.25 s, steady part from 0.05 s
+//!   (FFT window 0.2 s: frequency resolution 5 Hz);
+//! - open-loop step 0.005 rad at 5 ms, `control.closed_loop` = false, 0.15 s, steady from 0.05 s;
+//! - closed-loop step 0.005 rad at 5 ms, 0.1 s (used by `standard` only).
+
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+use thiserror::Error;
+
+pub const TIME: &str = "time";
+pub const COMMAND: &str = "command.position";
+pub const LOAD: &str = "load.torque";
+pub const CLOSED_LOOP: &str = "control.closed_loop";
+pub const USER_POSITION: &str = "user.position";
+pub const USER_VELOCITY: &str = "user.velocity";
+pub const MOTOR_POSITION: &str = "motor.position";
+pub const MOTOR_VELOCITY: &str = "motor.velocity";
+pub const MOTOR_TORQUE: &str = "motor.torque";
+pub const CURRENT_REFERENCE: &str = "control.current_reference";
+pub const CURRENTS: [&str; 3] = ["motor.current_a", "motor.current_b", "motor.current_c"];
+
+/// The outputs both FMUs have, in the order used in tables.
+pub const COMMON_OUTPUTS: [&str; 6] = [
+    USER_POSITION,
+    USER_VELOCITY,
+    MOTOR_POSITION,
+    MOTOR_VELOCITY,
+    MOTOR_TORQUE,
+    CURRENT_REFERENCE,
+];
+
+/// Short label of a signal for tables and figures.
+pub fn short_label(name: &str) -> &str {
+    match name {
+        USER_POSITION => "user position",
+        USER_VELOCITY => "user velocity",
+        MOTOR_POSITION => "motor position",
+        MOTOR_VELOCITY => "motor velocity",
+        MOTOR_TORQUE => "motor torque",
+        CURRENT_REFERENCE => "reference current",
+        other => other,
+    }
+}
+
+/// Default communication step [s].
+pub const DEFAULT_DT: f64 = 2e-5;
+
+#[derive(Debug, Error)]
+pub enum SignalError {
+    #[error("cannot read CSV file {path}: {msg}")]
+    Io { path: String, msg: String },
+    #[error("CSV file {path} has no column `{column}` (columns found: {found})")]
+    MissingColumn { path: String, column: String, found: String },
+    #[error("CSV file {path}, line {line}, column `{column}`: `{value}` is not a number")]
+    NotNumeric { path: String, line: usize, column: String, value: String },
+    #[error("CSV file {path}, line {line}: expected {expected} fields, found {found}")]
+    Ragged { path: String, line: usize, expected: usize, found: usize },
+    #[error("CSV file {path}: {msg}")]
+    BadTime { path: String, msg: String },
+}
+
+/// A command signal.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub enum Command {
+    /// amp * sin(2 pi f (t - start)) for t >= start, 0 before.
+    Sine { freq: f64, amp: f64, start: f64 },
+    /// slope * (t - start) for t >= start, 0 before.
+    Ramp { slope: f64, start: f64 },
+    /// amp for t >= start, 0 before.
+    Step { amp: f64, start: f64 },
+    /// Piecewise-linear table (held constant outside).
+    Table { time: Vec<f64>, value: Vec<f64> },
+}
+
+impl Command {
+    pub fn at(&self, t: f64) -> f64 {
+        match self {
+            Command::Sine { freq, amp, start } => {
+                if t < *start {
+                    0.0
+                } else {
+                    amp * (2.0 * std::f64::consts::PI * freq * (t - start)).sin()
+                }
+            }
+            Command::Ramp { slope, start } => {
+                if t < *start {
+                    0.0
+                } else {
+                    slope * (t - start)
+                }
+            }
+            Command::Step { amp, start } => {
+                // half a sample of margin so a step "at" a grid point is applied there
+                if t + 1e-12 < *start {
+                    0.0
+                } else {
+                    *amp
+                }
+            }
+            Command::Table { time, value } => interp(time, value, t),
+        }
+    }
+}
+
+/// Linear interpolation in a sorted table, constant outside.
+pub fn interp(xs: &[f64], ys: &[f64], x: f64) -> f64 {
+    if xs.is_empty() {
+        return 0.0;
+    }
+    if x <= xs[0] {
+        return ys[0];
+    }
+    if x >= xs[xs.len() - 1] {
+        return ys[ys.len() - 1];
+    }
+    let i = xs.partition_point(|&v| v <= x) - 1;
+    let (x0, x1, y0, y1) = (xs[i], xs[i + 1], ys[i], ys[i + 1]);
+    if x1 == x0 {
+        y0
+    } else {
+        y0 + (y1 - y0) * (x - x0) / (x1 - x0)
+    }
+}
+
+/// The standard commands of the paper (section 6) plus the closed-loop step of section 5a.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+pub enum StdCommand {
+    Sine,
+    Ramp,
+    OlStep,
+    ClStep,
+}
+
+impl StdCommand {
+    pub const MAP_COMMANDS: [StdCommand; 3] = [StdCommand::Sine, StdCommand::OlStep, StdCommand::Ramp];
+    pub const ALL: [StdCommand; 4] = [StdCommand::Sine, StdCommand::Ramp, StdCommand::OlStep, StdCommand::ClStep];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            StdCommand::Sine => "sine",
+            StdCommand::Ramp => "ramp",
+            StdCommand::OlStep => "ol_step",
+            StdCommand::ClStep => "cl_step",
+        }
+    }
+
+    pub fn label(self) -> &'static str {
+        match self {
+            StdCommand::Sine => "sine 20 Hz 0.001 rad",
+            StdCommand::Ramp => "high-slope ramp 10 rad/s",
+            StdCommand::OlStep => "open-loop step 0.005 rad",
+            StdCommand::ClStep => "closed-loop step 0.005 rad",
+        }
+    }
+
+    pub fn from_name(s: &str) -> Option<StdCommand> {
+        StdCommand::ALL.into_iter().find(|c| c.name() == s)
+    }
+
+    pub fn scenario(self) -> Scenario {
+        let dt = DEFAULT_DT;
+        match self {
+            StdCommand::Sine => Scenario {
+                name: self.name().into(),
+                command: Command::Sine { freq: 20.0, amp: 0.001, start: 0.0 },
+                closed_loop: true,
+                duration: 0.15,
+                dt,
+                steady_from: 0.05,
+            },
+            StdCommand::Ramp => Scenario {
+                name: self.name().into(),
+                command: Command::Ramp { slope: 10.0, start: 0.0 },
+                closed_loop: true,
+                duration: 0.25,
+                dt,
+                steady_from: 0.05,
+            },
+            StdCommand::OlStep => Scenario {
+                name: self.name().into(),
+                command: Command::Step { amp: 0.005, start: 0.005 },
+                closed_loop: false,
+                duration: 0.15,
+                dt,
+                steady_from: 0.05,
+            },
+            StdCommand::ClStep => Scenario {
+                name: self.name().into(),
+                command: Command::Step { amp: 0.005, start: 0.005 },
+                closed_loop: true,
+                duration: 0.1,
+                dt,
+                steady_from: 0.05,
+            },
+        }
+    }
+}
+
+/// A command on a time grid, with the loop configuration and the start of its steady part.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Scenario {
+    pub name: String,
+    pub command: Command,
+    pub closed_loop: bool,
+    pub duration: f64,
+    /// communication step [s]
+    pub dt: f64,
+    /// start of the steady part used for spectra [s]
+    pub steady_from: f64,
+}
+
+impl Scenario {
+    /// Number of communication steps.
+    pub fn steps(&self) -> usize {
+        (self.duration / self.dt).round() as usize
+    }
+
+    /// The sampling grid t_k = k dt, k = 0..=steps.
+    pub fn grid(&self) -> Vec<f64> {
+        (0..=self.steps()).map(|k| k as f64 * self.dt).collect()
+    }
+
+    /// Index of the first sample of the steady part.
+    pub fn steady_index(&self) -> usize {
+        ((self.steady_from / self.dt).ceil() as usize).min(self.steps())
+    }
+
+    /// Frequency of the command if it is periodic.
+    pub fn command_frequency(&self) -> Option<f64> {
+        match self.command {
+            Command::Sine { freq, .. } => Some(freq),
+            _ => None,
+        }
+    }
+
+    /// A scenario that replays a command table (e.g. from CSV) on a uniform grid.
+    pub fn from_table(name: &str, time: Vec<f64>, value: Vec<f64>, closed_loop: bool, dt: f64) -> Scenario {
+        let duration = time.last().copied().unwrap_or(0.0) - time.first().copied().unwrap_or(0.0);
+        Scenario {
+            name: name.into(),
+            command: Command::Table { time, value },
+            closed_loop,
+            duration,
+            dt,
+            steady_from: duration / 3.0,
+        }
+    }
+}
+
+/// Named columns sampled on one time grid.
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
+pub struct Trace {
+    pub time: Vec<f64>,
+    pub names: Vec<String>,
+    pub columns: Vec<Vec<f64>>,
+}
+
+impl Trace {
+    pub fn new(names: &[String]) -> Trace {
+        Trace { time: Vec::new(), names: names.to_vec(), columns: vec![Vec::new(); names.len()] }
+    }
+
+    pub fn with_capacity(names: &[String], n: usize) -> Trace {
+        Trace {
+            time: Vec::with_capacity(n),
+            names: names.to_vec(),
+            columns: vec![Vec::with_capacity(n); names.len()],
+        }
+    }
+
+    pub fn push(&mut self, t: f64, row: &[f64]) {
+        self.time.push(t);
+        for (c, v) in self.columns.iter_mut().zip(row) {
+            c.push(*v);
+        }
+    }
+
+    pub fn len(&self) -> usize {
+        self.time.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.time.is_empty()
+    }
+
+    pub fn get(&self, name: &str) -> Option<&[f64]> {
+        self.names.iter().position(|n| n == name).map(|i| self.columns[i].as_slice())
+    }
+
+    /// Time step of a uniform grid (mean of the differences).
+    pub fn dt(&self) -> f64 {
+        if self.time.len() < 2 {
+            return f64::NAN;
+        }
+        (self.time[self.time.len() - 1] - self.time[0]) / (self.time.len() - 1) as f64
+    }
+
+    pub fn write_csv(&self, path: &Path) -> anyhow::Result<()> {
+        let mut w = csv::Writer::from_path(path)
+            .map_err(|e| anyhow::anyhow!("cannot write {}: {e}", path.display()))?;
+        let mut header = vec![TIME.to_string()];
+        header.extend(self.names.iter().cloned());
+        w.write_record(&header)?;
+        for (k, t) in self.time.iter().enumerate() {
+            let mut rec = vec![format!("{t:.9}")];
+            rec.extend(self.columns.iter().map(|c| format!("{:.9e}", c[k])));
+            w.write_record(&rec)?;
+        }
+        w.flush()?;
+        Ok(())
+    }
+
+    /// Read a CSV with a `time` column and at least the `required` columns (all numeric).
+    /// Other columns are kept if numeric; a non-numeric value in a required column is an error.
+    pub fn read_csv(path: &Path, required: &[&str]) -> Result<Trace, SignalError> {
+        let p = path.display().to_string();
+        let mut r = csv::ReaderBuilder::new()
+            .trim(csv::Trim::All)
+            .flexible(true)
+            .from_path(path)
+            .map_err(|e| SignalError::Io { path: p.clone(), msg: e.to_string() })?;
+        let headers: Vec<String> = r
+            .headers()
+            .map_err(|e| SignalError::Io { path: p.clone(), msg: e.to_string() })?
+            .iter()
+            .map(|s| s.to_string())
+            .collect();
+        let found = headers.join(", ");
+        let find = |name: &str| -> Result<usize, SignalError> {
+            headers.iter().position(|h| h == name).ok_or_else(|| SignalError::MissingColumn {
+                path: p.clone(),
+                column: name.into(),
+                found: found.clone(),
+            })
+        };
+        let ti = find(TIME)?;
+        let mut idx = Vec::new();
+        for name in required {
+            idx.push((name.to_string(), find(name)?));
+        }
+        let mut trace = Trace::new(&idx.iter().map(|(n, _)| n.clone()).collect::<Vec<_>>());
+        for (line0, rec) in r.records().enumerate() {
+            let line = line0 + 2;
+            let rec = rec.map_err(|e| SignalError::Io { path: p.clone(), msg: e.to_string() })?;
+            if rec.len() != headers.len() {
+                return Err(SignalError::Ragged { path: p.clone(), line, expected: headers.len(), found: rec.len() });
+            }
+            let parse = |i: usize, col: &str| -> Result<f64, SignalError> {
+                let s = &rec[i];
+                s.parse::<f64>().ok().filter(|v| v.is_finite()).ok_or_else(|| SignalError::NotNumeric {
+                    path: p.clone(),
+                    line,
+                    column: col.into(),
+                    value: s.into(),
+                })
+            };
+            let t = parse(ti, TIME)?;
+            let row: Vec<f64> = idx.iter().map(|(n, i)| parse(*i, n)).collect::<Result<_, _>>()?;
+            trace.push(t, &row);
+        }
+        if trace.len() < 2 {
+            return Err(SignalError::BadTime { path: p, msg: "fewer than 2 data rows".into() });
+        }
+        if trace.time.windows(2).any(|w| w[1] <= w[0]) {
+            return Err(SignalError::BadTime { path: p, msg: "the time column is not strictly increasing".into() });
+        }
+        Ok(trace)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn commands_sample_as_defined() {
+        let s = StdCommand::Sine.scenario();
+        assert!((s.command.at(0.0125) - 0.001).abs() < 1e-12);
+        let r = StdCommand::Ramp.scenario();
+        assert!((r.command.at(0.1) - 1.0).abs() < 1e-12);
+        let st = StdCommand::OlStep.scenario();
+        assert_eq!(st.command.at(0.004), 0.0);
+        assert_eq!(st.command.at(0.005), 0.005);
+        assert!(!st.closed_loop);
+        assert_eq!(r.grid().len(), r.steps() + 1);
+        assert!((r.grid()[r.steps()] - 0.25).abs() < 1e-12);
+    }
+
+    #[test]
+    fn table_interpolates() {
+        let c = Command::Table { time: vec![0.0, 1.0, 2.0], value: vec![0.0, 2.0, 0.0] };
+        assert_eq!(c.at(0.5), 1.0);
+        assert_eq!(c.at(1.5), 1.0);
+        assert_eq!(c.at(5.0), 0.0);
+    }
+
+    #[test]
+    fn csv_round_trip_and_errors() {
+        let dir = tempfile::tempdir().unwrap();
+        let mut tr = Trace::new(&[USER_POSITION.to_string()]);
+        for k in 0..5 {
+            tr.push(k as f64 * 0.1, &[k as f64]);
+        }
+        let p = dir.path().join("a.csv");
+        tr.write_csv(&p).unwrap();
+        let back = Trace::read_csv(&p, &[USER_POSITION]).unwrap();
+        assert_eq!(back.get(USER_POSITION).unwrap(), &[0.0, 1.0, 2.0, 3.0, 4.0]);
+
+        let e = Trace::read_csv(&p, &[MOTOR_TORQUE]).unwrap_err().to_string();
+        assert!(e.contains("motor.torque") && e.contains("columns found"), "{e}");
+
+        let q = dir.path().join("b.csv");
+        std::fs::write(&q, "time,user.position\n0,1\n0.1,abc\n").unwrap();
+        let e = Trace::read_csv(&q, &[USER_POSITION]).unwrap_err().to_string();
+        assert!(e.contains("line 3") && e.contains("abc"), "{e}");
+
+        let e = Trace::read_csv(&dir.path().join("none.csv"), &[]).unwrap_err().to_string();
+        assert!(e.contains("cannot read"), "{e}");
+    }
+}

@@ -1,0 +1,199 @@
+//! Amplitude spectra with rustfft and the spectral lines of the paper: the fundamental f_M,
+//! its 2nd and 3rd multiples and the sub-harmonics f_M/6, f_M/3, f_M/2, 2 f_M/3, each located
+//! as the largest peak near its expected frequency.
+//!
+//! The signal's mean is removed, a Hann window applied and the single-sided amplitude is
+//! corrected by the window's coherent gain, so a sine of amplitude A centred on a bin reads A.
+//! No zero padding: the bin spacing equals the frequency resolution 1/T of the window length T.
+
+use rustfft::{num_complex::Complex, FftPlanner};
+use serde::{Deserialize, Serialize};
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Spectrum {
+    /// bin frequencies [Hz], 0 .. Nyquist
+    pub freq: Vec<f64>,
+    /// single-sided amplitude, same unit as the signal
+    pub amp: Vec<f64>,
+    /// frequency resolution = bin spacing = 1 / (N dt) [Hz]
+    pub resolution: f64,
+    pub window: String,
+}
+
+/// A spectral line found near an expected frequency.
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq)]
+pub struct Line {
+    pub expected: f64,
+    /// peak frequency, refined by parabolic interpolation [Hz]
+    pub freq: f64,
+    pub amp: f64,
+}
+
+/// The seven lines of the paper for one signal.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Lines {
+    pub fundamental: Line,
+    pub h2: Line,
+    pub h3: Line,
+    pub sub6: Line,
+    pub sub3: Line,
+    pub sub2: Line,
+    pub sub23: Line,
+    pub resolution: f64,
+}
+
+/// Names and ratio to f_M of the lines, in table order.
+pub const LINE_NAMES: [(&str, f64); 7] = [
+    ("f_M", 1.0),
+    ("2f_M", 2.0),
+    ("3f_M", 3.0),
+    ("f_M/6", 1.0 / 6.0),
+    ("f_M/3", 1.0 / 3.0),
+    ("f_M/2", 0.5),
+    ("2f_M/3", 2.0 / 3.0),
+];
+
+impl Lines {
+    pub fn all(&self) -> [Line; 7] {
+        [self.fundamental, self.h2, self.h3, self.sub6, self.sub3, self.sub2, self.sub23]
+    }
+    pub fn by_name(&self, name: &str) -> Option<Line> {
+        LINE_NAMES.iter().position(|(n, _)| *n == name).map(|i| self.all()[i])
+    }
+}
+
+/// Amplitude spectrum of x sampled at dt (Hann window, mean removed).
+pub fn amplitude_spectrum(x: &[f64], dt: f64) -> Spectrum {
+    let n = x.len();
+    if n < 4 {
+        return Spectrum { freq: vec![], amp: vec![], resolution: f64::NAN, window: "hann".into() };
+    }
+    let mean = x.iter().sum::<f64>() / n as f64;
+    let w: Vec<f64> = (0..n)
+        .map(|k| 0.5 - 0.5 * (2.0 * std::f64::consts::PI * k as f64 / n as f64).cos())
+        .collect();
+    let gain: f64 = w.iter().sum::<f64>() / n as f64;
+    let mut buf: Vec<Complex<f64>> = x.iter().zip(&w).map(|(v, w)| Complex::new((v - mean) * w, 0.0)).collect();
+    let mut planner = FftPlanner::new();
+    planner.plan_fft_forward(n).process(&mut buf);
+    let half = n / 2;
+    let res = 1.0 / (n as f64 * dt);
+    let freq: Vec<f64> = (0..=half).map(|k| k as f64 * res).collect();
+    let amp: Vec<f64> = (0..=half)
+        .map(|k| {
+            let a = buf[k].norm() / (n as f64 * gain);
+            if k == 0 || (n % 2 == 0 && k == half) {
+                a
+            } else {
+                2.0 * a
+            }
+        })
+        .collect();
+    Spectrum { freq, amp, resolution: res, window: "hann".into() }
+}
+
+impl Spectrum {
+    /// Largest peak in [f (1 - rel_tol), f (1 + rel_tol)], the band widened to at least
+    /// +-2 bins; frequency refined by a parabola through the peak bin and its neighbours.
+    pub fn line_near(&self, f: f64, rel_tol: f64) -> Option<Line> {
+        if self.amp.len() < 3 || !f.is_finite() || f <= 0.0 {
+            return None;
+        }
+        let half = (f * rel_tol).max(2.0 * self.resolution);
+        let lo = (((f - half) / self.resolution).floor().max(1.0)) as usize;
+        let hi = (((f + half) / self.resolution).ceil() as usize).min(self.amp.len() - 2);
+        if lo > hi {
+            return None;
+        }
+        let k = (lo..=hi).max_by(|&a, &b| self.amp[a].total_cmp(&self.amp[b]))?;
+        let (a, b, c) = (self.amp[k - 1], self.amp[k], self.amp[k + 1]);
+        let den = a - 2.0 * b + c;
+        let delta = if den.abs() > 0.0 { (0.5 * (a - c) / den).clamp(-0.5, 0.5) } else { 0.0 };
+        Some(Line { expected: f, freq: (k as f64 + delta) * self.resolution, amp: b })
+    }
+
+    /// Largest peak above f_min [Hz].
+    pub fn dominant(&self, f_min: f64) -> Option<Line> {
+        let k0 = ((f_min / self.resolution).ceil() as usize).max(1);
+        if k0 + 1 >= self.amp.len() {
+            return None;
+        }
+        let k = (k0..self.amp.len() - 1).max_by(|&a, &b| self.amp[a].total_cmp(&self.amp[b]))?;
+        self.line_near(k as f64 * self.resolution, 0.0)
+    }
+
+    /// The seven lines, given a first guess of the fundamental (searched within +-8 %);
+    /// the multiples and sub-harmonics are searched near ratios of the located fundamental,
+    /// within +-3 % (at least +-2 bins).
+    pub fn lines(&self, f_guess: f64) -> Option<Lines> {
+        let fundamental = self.line_near(f_guess, 0.08)?;
+        let f = fundamental.freq;
+        let get = |r: f64| {
+            self.line_near(f * r, 0.03).unwrap_or(Line { expected: f * r, freq: f64::NAN, amp: 0.0 })
+        };
+        Some(Lines {
+            fundamental,
+            h2: get(2.0),
+            h3: get(3.0),
+            sub6: get(1.0 / 6.0),
+            sub3: get(1.0 / 3.0),
+            sub2: get(0.5),
+            sub23: get(2.0 / 3.0),
+            resolution: self.resolution,
+        })
+    }
+}
+
+/// Expected electrical fundamental of the motor velocity ripple from eq. 7:
+/// f_M = 2 p n f_wM, with f_wM the mean motor speed in Hz.
+pub fn expected_fundamental(mean_motor_speed: f64, pole_pairs: f64, phases: f64) -> f64 {
+    2.0 * pole_pairs * phases * mean_motor_speed.abs() / (2.0 * std::f64::consts::PI)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::f64::consts::PI;
+
+    #[test]
+    fn finds_known_lines_at_stated_resolution() {
+        let dt = 2e-5;
+        let n = 10000; // 0.2 s -> 5 Hz
+        let f0 = 2040.0;
+        let comps = [(1.0, 1.0), (2.0, 0.3), (3.0, 0.2), (1.0 / 6.0, 0.05), (1.0 / 3.0, 0.08), (0.5, 0.04), (2.0 / 3.0, 0.06)];
+        let x: Vec<f64> = (0..n)
+            .map(|k| {
+                let t = k as f64 * dt;
+                500.0 + comps.iter().map(|(r, a)| a * (2.0 * PI * f0 * r * t).sin()).sum::<f64>()
+            })
+            .collect();
+        let s = amplitude_spectrum(&x, dt);
+        assert!((s.resolution - 5.0).abs() < 1e-9);
+        let l = s.lines(2000.0).unwrap();
+        for (line, (r, a)) in l.all().iter().zip(comps.iter()) {
+            assert!((line.freq - f0 * r).abs() <= s.resolution, "{line:?} vs {}", f0 * r);
+            assert!((line.amp - a).abs() < 0.02 * a + 1e-3, "{line:?} amp {a}");
+        }
+        // DC removed
+        assert!(s.amp[0] < 1e-9);
+    }
+
+    #[test]
+    fn off_bin_line_within_half_bin() {
+        let dt = 1e-4;
+        let n = 4000; // 2.5 Hz resolution
+        let f = 123.4;
+        let x: Vec<f64> = (0..n).map(|k| (2.0 * PI * f * k as f64 * dt).sin()).collect();
+        let s = amplitude_spectrum(&x, dt);
+        let l = s.dominant(1.0).unwrap();
+        assert!((l.freq - f).abs() < 0.5 * s.resolution, "{l:?}");
+        // Hann scalloping loss is at most 1.42 dB
+        assert!(l.amp > 0.84 && l.amp <= 1.0 + 1e-9, "{l:?}");
+    }
+
+    #[test]
+    fn electrical_fundamental() {
+        let w = 2040.0 / 24.0 * 2.0 * PI;
+        assert!((expected_fundamental(w, 4.0, 3.0) - 2040.0).abs() < 1e-9);
+    }
+}

@@ -1,0 +1,284 @@
+//! Campaigns of FMU runs: the EMA under a list of (scenario, fault levels) jobs against the
+//! monitor on the same scenario, in parallel on all cores (rayon; one EMA and one monitor FMU
+//! instance per worker), with a progress bar (indicatif). Each run is reduced to its
+//! correlation coefficients and spectral lines (`RunAnalysis`); the reduction is pure and
+//! works on any pair of traces (FMU runs or CSV recordings).
+
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::{Arc, Mutex};
+
+use anyhow::{anyhow, Result};
+use indicatif::{ProgressBar, ProgressStyle};
+use serde::{Deserialize, Serialize};
+
+use crate::correlation::correlation;
+use crate::fmu_runner::{FmuInstance, FmuSpec};
+use crate::signals::{Scenario, Trace, COMMON_OUTPUTS, CURRENTS, MOTOR_VELOCITY, USER_VELOCITY};
+use crate::spectrum::{amplitude_spectrum, expected_fundamental, Lines, Spectrum};
+
+/// Motor data used to place the fundamental (eq. 7).
+#[derive(Debug, Clone, Copy, Serialize, Deserialize)]
+pub struct MotorData {
+    pub pole_pairs: f64,
+    pub phases: f64,
+}
+
+impl Default for MotorData {
+    fn default() -> Self {
+        MotorData { pole_pairs: 4.0, phases: 3.0 }
+    }
+}
+
+/// The EMA and monitor FMUs of a campaign.
+#[derive(Clone)]
+pub struct Pair {
+    pub ema: Arc<FmuSpec>,
+    pub monitor: Arc<FmuSpec>,
+    pub motor: MotorData,
+}
+
+impl Pair {
+    pub fn open(ema: &std::path::Path, monitor: &std::path::Path) -> Result<Pair> {
+        let ema = Arc::new(FmuSpec::open(ema)?);
+        let monitor = Arc::new(FmuSpec::open(monitor)?);
+        for s in COMMON_OUTPUTS {
+            ema.var(s)?;
+            monitor.var(s)?;
+        }
+        let mut motor = MotorData::default();
+        if let Some(p) = ema.vars.get("motor.pole_pairs").and_then(|v| v.start) {
+            motor.pole_pairs = p;
+        }
+        Ok(Pair { ema, monitor, motor })
+    }
+
+    /// Outputs recorded from the EMA: the common ones plus the phase currents it has.
+    pub fn ema_outputs(&self) -> Vec<String> {
+        let mut v: Vec<String> = COMMON_OUTPUTS.iter().map(|s| s.to_string()).collect();
+        v.extend(CURRENTS.iter().filter(|c| self.ema.has(c)).map(|s| s.to_string()));
+        v
+    }
+
+    pub fn monitor_outputs(&self) -> Vec<String> {
+        COMMON_OUTPUTS.iter().map(|s| s.to_string()).collect()
+    }
+}
+
+/// What one EMA run against the monitor reduces to.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct RunAnalysis {
+    pub scenario: String,
+    pub faults: Vec<(String, f64)>,
+    /// C of eq. 2 per common output (NaN where undefined)
+    pub corr: Vec<(String, f64)>,
+    pub mean_motor_speed: f64,
+    pub motor_lines: Option<Lines>,
+    pub user_lines: Option<Lines>,
+}
+
+impl RunAnalysis {
+    pub fn c(&self, signal: &str) -> f64 {
+        self.corr.iter().find(|(n, _)| n == signal).map(|p| p.1).unwrap_or(f64::NAN)
+    }
+    pub fn fault(&self, name: &str) -> Option<f64> {
+        self.faults.iter().find(|(n, _)| n == name).map(|p| p.1)
+    }
+}
+
+/// Spectrum of a signal over the scenario's steady part.
+pub fn steady_spectrum(sc: &Scenario, tr: &Trace, signal: &str) -> Option<Spectrum> {
+    let x = tr.get(signal)?;
+    let i0 = sc.steady_index().min(x.len());
+    if x.len() - i0 < 16 {
+        return None;
+    }
+    Some(amplitude_spectrum(&x[i0..], tr.dt()))
+}
+
+/// The guess of the fundamental: the command frequency for a periodic command, else the
+/// electrical frequency 2 p n f_wM from the mean motor speed over the steady part (eq. 7).
+pub fn fundamental_guess(sc: &Scenario, tr: &Trace, motor: MotorData) -> (f64, f64) {
+    let w = tr.get(MOTOR_VELOCITY).unwrap_or(&[]);
+    let i0 = sc.steady_index().min(w.len());
+    let part = &w[i0..];
+    let mean = if part.is_empty() { 0.0 } else { part.iter().sum::<f64>() / part.len() as f64 };
+    let guess = match sc.command_frequency() {
+        Some(f) => f,
+        None => expected_fundamental(mean, motor.pole_pairs, motor.phases),
+    };
+    (guess, mean)
+}
+
+/// Reduce an EMA trace and a monitor trace on the same grid to C and spectral lines.
+pub fn analyse(sc: &Scenario, faults: &[(String, f64)], ema: &Trace, mon: &Trace, motor: MotorData) -> Result<RunAnalysis> {
+    if ema.len() != mon.len() {
+        return Err(anyhow!("EMA and monitor traces have different lengths ({} vs {})", ema.len(), mon.len()));
+    }
+    let mut corr = Vec::new();
+    for s in COMMON_OUTPUTS {
+        let c = match (ema.get(s), mon.get(s)) {
+            (Some(a), Some(b)) => correlation(a, b, &ema.time).unwrap_or(f64::NAN),
+            _ => f64::NAN,
+        };
+        corr.push((s.to_string(), c));
+    }
+    let (guess, mean) = fundamental_guess(sc, ema, motor);
+    let lines = |sig: &str| -> Option<Lines> {
+        let spec = steady_spectrum(sc, ema, sig)?;
+        if guess < 2.0 * spec.resolution {
+            // the motor is (nearly) at rest: take the dominant line above 2 bins
+            let d = spec.dominant(2.0 * spec.resolution)?;
+            spec.lines(d.freq)
+        } else {
+            spec.lines(guess)
+        }
+    };
+    Ok(RunAnalysis {
+        scenario: sc.name.clone(),
+        faults: faults.to_vec(),
+        corr,
+        mean_motor_speed: mean,
+        motor_lines: lines(MOTOR_VELOCITY),
+        user_lines: lines(USER_VELOCITY),
+    })
+}
+
+/// A job: one EMA run with these fault levels under scenario `scenario` (index).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Job {
+    pub scenario: usize,
+    pub faults: Vec<(String, f64)>,
+}
+
+/// The per-worker FMU instances.
+pub struct Worker {
+    pub ema: FmuInstance,
+    pub monitor: FmuInstance,
+}
+
+fn progress(len: usize, label: &str) -> ProgressBar {
+    let pb = if std::env::var_os("EMA_PHM_NO_PROGRESS").is_some() {
+        ProgressBar::hidden()
+    } else {
+        ProgressBar::new(len as u64)
+    };
+    pb.set_style(
+        ProgressStyle::with_template("{msg:>24} [{bar:40}] {pos}/{len} runs, {elapsed} elapsed, eta {eta}")
+            .unwrap()
+            .progress_chars("=> "),
+    );
+    pb.set_message(label.to_string());
+    pb
+}
+
+/// Run `n` tasks on a pool of workers (one FMU instance of each kind per worker).
+pub fn run_pool<T: Send>(pair: &Pair, n: usize, label: &str, task: impl Fn(&mut Worker, usize) -> Result<T> + Sync) -> Result<Vec<T>> {
+    let pb = progress(n, label);
+    let next = AtomicUsize::new(0);
+    let results: Mutex<Vec<Option<Result<T>>>> = Mutex::new((0..n).map(|_| None).collect());
+    let workers = rayon::current_num_threads().min(n).max(1);
+    let failed = std::sync::atomic::AtomicBool::new(false);
+    rayon::scope(|s| {
+        for _ in 0..workers {
+            s.spawn(|_| {
+                let mut worker = match FmuInstance::new(pair.ema.clone()).and_then(|ema| {
+                    Ok(Worker { ema, monitor: FmuInstance::new(pair.monitor.clone())? })
+                }) {
+                    Ok(w) => w,
+                    Err(e) => {
+                        let i = next.fetch_add(1, Ordering::SeqCst);
+                        if i < n {
+                            results.lock().unwrap()[i] = Some(Err(e));
+                        }
+                        failed.store(true, Ordering::SeqCst);
+                        return;
+                    }
+                };
+                loop {
+                    if failed.load(Ordering::SeqCst) {
+                        return;
+                    }
+                    let i = next.fetch_add(1, Ordering::SeqCst);
+                    if i >= n {
+                        return;
+                    }
+                    let r = task(&mut worker, i);
+                    if r.is_err() {
+                        failed.store(true, Ordering::SeqCst);
+                    }
+                    results.lock().unwrap()[i] = Some(r);
+                    pb.inc(1);
+                }
+            });
+        }
+    });
+    pb.finish_and_clear();
+    let results = results.into_inner().unwrap();
+    let mut out = Vec::with_capacity(n);
+    // report the first error in job order
+    for r in results.iter() {
+        if let Some(Err(e)) = r {
+            return Err(anyhow!("{e:#}"));
+        }
+    }
+    for (i, r) in results.into_iter().enumerate() {
+        match r {
+            Some(Ok(v)) => out.push(v),
+            _ => return Err(anyhow!("run {i} of `{label}` did not complete")),
+        }
+    }
+    Ok(out)
+}
+
+/// Monitor traces for each scenario (the monitor has no faults: one run per scenario).
+pub fn monitor_traces(pair: &Pair, scenarios: &[Scenario]) -> Result<Vec<Trace>> {
+    let outs = pair.monitor_outputs();
+    run_pool(pair, scenarios.len(), "monitor runs", |w, i| w.monitor.simulate(&scenarios[i], &[], &outs))
+}
+
+/// Run a list of EMA jobs against the monitor and reduce each.
+pub fn run_jobs(pair: &Pair, scenarios: &[Scenario], monitors: &[Trace], jobs: &[Job], label: &str) -> Result<Vec<RunAnalysis>> {
+    for j in jobs {
+        for (name, v) in &j.faults {
+            pair.ema.check_value(name, *v)?;
+        }
+    }
+    let outs = pair.ema_outputs();
+    run_pool(pair, jobs.len(), label, |w, i| {
+        let job = &jobs[i];
+        let sc = &scenarios[job.scenario];
+        let tr = w.ema.simulate(sc, &job.faults, &outs)?;
+        analyse(sc, &job.faults, &tr, &monitors[job.scenario], pair.motor)
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::signals::StdCommand;
+
+    #[test]
+    fn analysis_of_synthetic_traces() {
+        let sc = StdCommand::Ramp.scenario();
+        let names: Vec<String> = COMMON_OUTPUTS.iter().map(|s| s.to_string()).collect();
+        let mut ema = Trace::new(&names);
+        let mut mon = Trace::new(&names);
+        let w = 2040.0 / 24.0 * 2.0 * std::f64::consts::PI;
+        for (k, t) in sc.grid().into_iter().enumerate() {
+            let _ = k;
+            let ripple = 5.0 * (2.0 * std::f64::consts::PI * 2040.0 * t).sin() + 2.0 * (2.0 * std::f64::consts::PI * 680.0 * t).sin();
+            let m = [w * t / 500.0, w / 500.0, w * t, w, 0.5, 20.0];
+            let e = [0.98 * w * t / 500.0, (w + ripple) / 500.0, 0.98 * w * t, w + ripple, 0.6, 20.0];
+            mon.push(t, &m);
+            ema.push(t, &e);
+        }
+        let a = analyse(&sc, &[], &ema, &mon, MotorData::default()).unwrap();
+        assert!((a.c(crate::signals::CURRENT_REFERENCE) - 1.0).abs() < 1e-12);
+        assert!((a.c(crate::signals::MOTOR_TORQUE) - 0.5 / 0.6).abs() < 1e-12);
+        assert!((a.c(crate::signals::USER_POSITION) - 1.0 / 0.98).abs() < 1e-9);
+        let l = a.motor_lines.unwrap();
+        assert!((l.fundamental.freq - 2040.0).abs() < 5.0);
+        assert!((l.sub3.amp - 2.0).abs() < 0.1, "{:?}", l.sub3);
+        assert!(l.sub6.amp < 0.1);
+    }
+}
