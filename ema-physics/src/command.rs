@@ -1,0 +1,118 @@
+//! Position commands: the generic step, ramp and sine generators with a start time, and the
+//! standard commands of the paper (sections 5a and 6) with the durations the project fixes.
+//!
+//! The command is an input of both models (`Inputs::command_position`); these generators only
+//! produce its values for tests, benchmarks and tools.
+
+use serde::{Deserialize, Serialize};
+
+/// A position command theta_c(t) [rad] at the user.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub enum Command {
+    /// theta_c = value for all t.
+    Constant { value: f64 },
+    /// theta_c = amplitude for t >= start, 0 before.
+    Step { amplitude: f64, start: f64 },
+    /// theta_c = slope (t - start) for t >= start, 0 before.
+    Ramp { slope: f64, start: f64 },
+    /// theta_c = amplitude sin(2 pi frequency (t - start)) for t >= start, 0 before.
+    Sine { amplitude: f64, frequency: f64, start: f64 },
+}
+
+impl Command {
+    /// Command value at time `t` [s].
+    pub fn value(&self, t: f64) -> f64 {
+        match *self {
+            Command::Constant { value } => value,
+            Command::Step { amplitude, start } => {
+                if t >= start {
+                    amplitude
+                } else {
+                    0.0
+                }
+            }
+            Command::Ramp { slope, start } => slope * (t - start).max(0.0),
+            Command::Sine { amplitude, frequency, start } => {
+                if t >= start {
+                    amplitude * (2.0 * std::f64::consts::PI * frequency * (t - start)).sin()
+                } else {
+                    0.0
+                }
+            }
+        }
+    }
+}
+
+/// The standard commands. All start at `START` = 10 ms so the runs begin from rest.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum StandardCommand {
+    /// 20 Hz, 0.001 rad sine, closed loop (paper section 6).
+    Sine,
+    /// High-slope ramp 10 rad/s, closed loop, beyond the speed limit (paper 5a, 5b, 6).
+    Ramp,
+    /// 0.005 rad step in the open-loop configuration (paper section 6).
+    OlStep,
+    /// 0.05 rad closed-loop step: transient, saturations, friction position error (paper 5a).
+    ClStep,
+    /// Very-low-slope ramp 2e-4 rad/s, closed loop: stick-slip (paper 5a).
+    SlowRamp,
+}
+
+/// Start time of every standard command [s].
+pub const START: f64 = 0.01;
+
+impl StandardCommand {
+    pub const ALL: [StandardCommand; 5] =
+        [StandardCommand::Sine, StandardCommand::Ramp, StandardCommand::OlStep, StandardCommand::ClStep, StandardCommand::SlowRamp];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            StandardCommand::Sine => "sine",
+            StandardCommand::Ramp => "ramp",
+            StandardCommand::OlStep => "ol_step",
+            StandardCommand::ClStep => "cl_step",
+            StandardCommand::SlowRamp => "slow_ramp",
+        }
+    }
+
+    pub fn from_name(name: &str) -> Option<StandardCommand> {
+        StandardCommand::ALL.into_iter().find(|c| c.name() == name)
+    }
+
+    pub fn command(self) -> Command {
+        match self {
+            StandardCommand::Sine => Command::Sine { amplitude: 0.001, frequency: 20.0, start: START },
+            StandardCommand::Ramp => Command::Ramp { slope: 10.0, start: START },
+            StandardCommand::OlStep => Command::Step { amplitude: 0.005, start: START },
+            StandardCommand::ClStep => Command::Step { amplitude: 0.05, start: START },
+            StandardCommand::SlowRamp => Command::Ramp { slope: 2e-4, start: START },
+        }
+    }
+
+    /// Simulated duration [s] of the standard run, start included.
+    ///
+    /// sine: 0.21 s = 4 periods after the start; ramp: 0.4 s, of which more than 0.3 s at the
+    /// saturated speed (3 Hz FFT resolution) while the surface stays clear of the 0.5 rad stop;
+    /// ol_step: 0.2 s at constant speed; cl_step: 0.15 s, enough to settle; slow_ramp: 0.5 s,
+    /// several stick-slip cycles.
+    pub fn duration(self) -> f64 {
+        match self {
+            StandardCommand::Sine => 0.21,
+            StandardCommand::Ramp => 0.4,
+            StandardCommand::OlStep => 0.2,
+            StandardCommand::ClStep => 0.15,
+            StandardCommand::SlowRamp => 0.5,
+        }
+    }
+
+    /// Whether the position loop is closed (false only for the open-loop step).
+    pub fn closed_loop(self) -> bool {
+        !matches!(self, StandardCommand::OlStep)
+    }
+
+    /// Suggested communication (sampling) interval [s]: 10 us resolves the 2 kHz velocity
+    /// fundamental and its harmonics for the FFT studies.
+    pub fn sample_interval(self) -> f64 {
+        1e-5
+    }
+}

@@ -1,0 +1,283 @@
+//! The detailed EMA model (paper section 3, faults of section 5): command -> ACE -> BLDC EM
+//! model -> 2-DOF mechanics with friction, backlash and stops <- aerodynamic load, sensors
+//! closing the loops.
+//!
+//! The whole model (parameters, faults, inputs, derived coefficients and state) is one plain
+//! value: `Clone` and serde give an exact copy, save and restore. Time is an integer step
+//! counter times the fixed step, so it never drifts over long runs.
+
+use crate::bldc::{self, ElecCoeffs, ElecState};
+use crate::controller::Controller;
+use crate::error::{check, ModelError};
+use crate::faults::{Fault, Faults};
+use crate::mechanics::{MechCoeffs, MechState};
+use crate::params::Params;
+use crate::sensors::{Rng, Sensors};
+use serde::{Deserialize, Serialize};
+
+/// Inputs, held constant over each `advance_to` interval.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Inputs {
+    /// Position command theta_c at the user [rad].
+    pub command_position: f64,
+    /// External (aerodynamic) load torque on the surface [N.m]; positive opposes positive motion.
+    pub load_torque: f64,
+}
+
+impl Inputs {
+    pub(crate) fn validate(&self) -> Result<(), ModelError> {
+        check("command.position", self.command_position, -f64::MAX, f64::MAX)?;
+        check("load.torque", self.load_torque, -f64::MAX, f64::MAX)
+    }
+}
+
+/// The signals both models have, with the same meaning.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Outputs {
+    /// theta_U [rad].
+    pub user_position: f64,
+    /// omega_U [rad/s].
+    pub user_velocity: f64,
+    /// theta_M [rad].
+    pub motor_position: f64,
+    /// omega_M [rad/s].
+    pub motor_velocity: f64,
+    /// Electromagnetic torque T_M after saturation, averaged over the last internal step [N.m].
+    pub motor_torque: f64,
+    /// ACE reference current I_ref of the last internal step [A].
+    pub current_reference: f64,
+}
+
+/// The complete dynamic state of the detailed model.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct EmaState {
+    /// Internal steps taken; time = steps * h.
+    pub steps: u64,
+    pub elec: ElecState,
+    pub mech: MechState,
+    pub rng: Rng,
+    pub motor_torque: f64,
+    pub current_reference: f64,
+}
+
+/// Everything the inner loop reads, derived from parameters, faults and configuration.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+struct Coeffs {
+    elec: ElecCoeffs,
+    mech: MechCoeffs,
+    ctrl: Controller,
+    sens: Sensors,
+    /// Sectors of electrical angle per rad of motor angle: 6 p / pi.
+    angle_gain: f64,
+    feedback: f64,
+}
+
+impl Coeffs {
+    fn new(p: &Params, f: &Faults, closed_loop: bool) -> Coeffs {
+        let h = p.step;
+        let r_ll = 2.0 * p.phase_resistance;
+        let l_ll = 2.0 * p.phase_inductance;
+        let decay = (-h * r_ll / l_ll).exp();
+        let ff = f.friction_factor;
+        let user_tmax = p.torque_max * p.gear_ratio;
+        Coeffs {
+            elec: ElecCoeffs {
+                h,
+                half_vdc: 0.5 * p.supply_voltage,
+                r_ll,
+                r_over_l: r_ll / l_ll,
+                decay,
+                gain: (1.0 - decay) / r_ll,
+                band: p.hysteresis,
+                ke: [
+                    p.back_emf_constant * (1.0 - f.coil_short[0]),
+                    p.back_emf_constant * (1.0 - f.coil_short[1]),
+                    p.back_emf_constant * (1.0 - f.coil_short[2]),
+                ],
+                eccentricity: f.eccentricity,
+                torque_max: p.torque_max,
+            },
+            mech: MechCoeffs {
+                h,
+                inv_ratio: 1.0 / p.gear_ratio,
+                motor_h_over_j: h / p.motor_inertia,
+                motor_damping: p.motor_damping,
+                motor_fs: ff * p.motor_friction_static * p.torque_max,
+                motor_fd: ff * p.motor_friction_dynamic * p.torque_max,
+                user_h_over_j: h / p.user_inertia,
+                user_damping: p.user_damping,
+                user_fs: ff * p.user_friction_static * user_tmax,
+                user_fd: ff * p.user_friction_dynamic * user_tmax,
+                stiffness: p.transmission_stiffness,
+                transmission_damping: p.transmission_damping,
+                half_backlash: 0.5 * f.backlash,
+                stop_min: p.stop_min,
+                stop_max: p.stop_max,
+                hinge_stiffness: p.hinge_stiffness,
+            },
+            ctrl: Controller::new(p),
+            sens: Sensors::new(p),
+            angle_gain: 6.0 * p.pole_pairs / std::f64::consts::PI,
+            feedback: if closed_loop { 1.0 } else { 0.0 },
+        }
+    }
+}
+
+/// The detailed EMA model.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Ema {
+    params: Params,
+    faults: Faults,
+    closed_loop: bool,
+    inputs: Inputs,
+    coeffs: Coeffs,
+    state: EmaState,
+}
+
+impl Ema {
+    /// A model at rest at zero position, nominal faults, closed loop, zero inputs.
+    pub fn new(params: Params) -> Result<Ema, ModelError> {
+        params.validate()?;
+        let faults = Faults::nominal();
+        let coeffs = Coeffs::new(&params, &faults, true);
+        let state = EmaState {
+            steps: 0,
+            elec: ElecState::default(),
+            mech: MechState::default(),
+            rng: Rng::new(params.noise_seed as u64),
+            motor_torque: 0.0,
+            current_reference: 0.0,
+        };
+        Ok(Ema { params, faults, closed_loop: true, inputs: Inputs::default(), coeffs, state })
+    }
+
+    pub fn params(&self) -> &Params {
+        &self.params
+    }
+
+    pub fn faults(&self) -> &Faults {
+        &self.faults
+    }
+
+    /// Sets a fault level; allowed between steps (faults grow during a run). On error the
+    /// model is unchanged.
+    pub fn set_fault(&mut self, f: Fault, v: f64) -> Result<(), ModelError> {
+        self.faults.set(f, v)?;
+        self.refresh();
+        Ok(())
+    }
+
+    /// Sets every fault at once; all are checked before any is applied.
+    pub fn set_faults(&mut self, faults: &Faults) -> Result<(), ModelError> {
+        let mut trial = self.faults.clone();
+        for f in Fault::ALL {
+            trial.set(f, faults.get(f))?;
+        }
+        self.faults = trial;
+        self.refresh();
+        Ok(())
+    }
+
+    /// Closed loop (true) or the open-loop configuration (position feedback removed).
+    pub fn set_closed_loop(&mut self, on: bool) {
+        self.closed_loop = on;
+        self.refresh();
+    }
+
+    pub fn closed_loop(&self) -> bool {
+        self.closed_loop
+    }
+
+    fn refresh(&mut self) {
+        self.coeffs = Coeffs::new(&self.params, &self.faults, self.closed_loop);
+    }
+
+    /// Sets the inputs held over the next interval; rejects non-finite values.
+    pub fn set_inputs(&mut self, i: Inputs) -> Result<(), ModelError> {
+        i.validate()?;
+        self.inputs = i;
+        Ok(())
+    }
+
+    pub fn inputs(&self) -> Inputs {
+        self.inputs
+    }
+
+    /// Fixed internal step h [s].
+    pub fn step_size(&self) -> f64 {
+        self.params.step
+    }
+
+    /// Runs whole internal steps until the step counter reaches round(t_end / h).
+    pub fn advance_to(&mut self, t_end: f64) {
+        if !t_end.is_finite() {
+            return;
+        }
+        let target = (t_end / self.params.step).round().max(0.0) as u64;
+        let c = self.coeffs;
+        let inp = self.inputs;
+        let mut s = self.state;
+        while s.steps < target {
+            step(&c, &inp, &mut s);
+        }
+        self.state = s;
+    }
+
+    /// Simulated time = steps * h [s].
+    pub fn time(&self) -> f64 {
+        self.state.steps as f64 * self.params.step
+    }
+
+    pub fn outputs(&self) -> Outputs {
+        let m = &self.state.mech;
+        Outputs {
+            user_position: m.user_position,
+            user_velocity: m.user_velocity,
+            motor_position: m.motor_position,
+            motor_velocity: m.motor_velocity,
+            motor_torque: self.state.motor_torque,
+            current_reference: self.state.current_reference,
+        }
+    }
+
+    /// Phase currents I_a, I_b, I_c [A].
+    pub fn phase_currents(&self) -> [f64; 3] {
+        bldc::phase_currents(&self.state.elec.line_current)
+    }
+
+    /// The dynamic state (read-only; save/restore the whole `Ema` value).
+    pub fn state(&self) -> &EmaState {
+        &self.state
+    }
+
+    /// Transmission reaction torque T_reaz at the user side [N.m] in the current state.
+    pub fn transmission_torque(&self) -> f64 {
+        self.coeffs.mech.reaction(&self.state.mech)
+    }
+
+    /// Electrical angle theta_r in [0, 2 pi) [rad].
+    pub fn electrical_angle(&self) -> f64 {
+        self.state.elec.angle * (std::f64::consts::PI / 6.0)
+    }
+}
+
+/// One internal step: sensors, ACE, BLDC, mechanics, angle.
+#[inline(always)]
+fn step(c: &Coeffs, inp: &Inputs, s: &mut EmaState) {
+    let pos = c.sens.position(s.mech.user_position, &mut s.rng);
+    let spd = c.sens.speed(s.mech.motor_velocity, &mut s.rng);
+    let iref = c.ctrl.reference_current(inp.command_position, pos, spd, c.feedback);
+    let tm = c.elec.step(&mut s.elec, s.mech.motor_velocity, iref);
+    c.mech.step(&mut s.mech, tm, inp.load_torque);
+    let mut a = s.elec.angle + c.angle_gain * s.mech.motor_velocity * c.mech.h;
+    // Incremental wrap: one step moves far less than a sector, a single correction suffices.
+    if a >= 12.0 {
+        a -= 12.0;
+    } else if a < 0.0 {
+        a += 12.0;
+    }
+    s.elec.angle = a;
+    s.motor_torque = tm;
+    s.current_reference = iref;
+    s.steps += 1;
+}

@@ -1,0 +1,210 @@
+//! The one parameter table (`PARAMS`) and the `Params` value built from it.
+//!
+//! Each entry carries its structured FMI name, unit, description, valid range, reference value
+//! and the reason for that value. The struct fields, the table, `get`/`set` and
+//! `Params::reference()` are generated from the same list by one macro, so they cannot drift
+//! apart. The paper prints no numbers: the reference set is the project's, documented per value
+//! (see also the crate README).
+
+use crate::error::{check, ModelError};
+use serde::{Deserialize, Serialize};
+
+/// One row of the parameter table.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ParamInfo {
+    /// Structured FMI-style name, e.g. "motor.phase_resistance".
+    pub name: &'static str,
+    /// FMI unit name.
+    pub unit: &'static str,
+    pub description: &'static str,
+    pub min: f64,
+    pub max: f64,
+    /// Reference value (also the FMU start value).
+    pub reference: f64,
+    /// Why the reference value was chosen.
+    pub reason: &'static str,
+}
+
+macro_rules! param_table {
+    ($( $field:ident : $name:literal [$unit:literal] ($min:expr, $max:expr) = $ref:expr ;
+        $desc:literal ; $reason:literal )*) => {
+        /// Every physical, control, sensor and solver parameter, SI units.
+        #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+        pub struct Params {
+            $( #[doc = $desc] #[doc = ""] #[doc = $reason] pub $field: f64, )*
+        }
+
+        /// The single parameter table: one entry per `Params` field, same order.
+        pub const PARAMS: &[ParamInfo] = &[
+            $( ParamInfo { name: $name, unit: $unit, description: $desc, min: $min, max: $max,
+                           reference: $ref, reason: $reason }, )*
+        ];
+
+        impl Params {
+            /// The calibrated reference set.
+            pub fn reference() -> Params {
+                Params { $( $field: $ref, )* }
+            }
+            /// Value of the parameter named `name` (structured FMI name).
+            pub fn get(&self, name: &str) -> Option<f64> {
+                match name { $( $name => Some(self.$field), )* _ => None }
+            }
+            fn slot(&mut self, name: &str) -> Option<&mut f64> {
+                match name { $( $name => Some(&mut self.$field), )* _ => None }
+            }
+            fn values(&self) -> Vec<f64> {
+                vec![ $( self.$field, )* ]
+            }
+        }
+    };
+}
+
+param_table! {
+    supply_voltage: "supply.voltage" ["V"] (1.0, 1000.0) = 48.0;
+        "DC bus voltage V_dc of the power drive electronics; each phase relay applies +-V_dc/2";
+        "28 V DC aircraft bus boosted to a 48 V actuator bus, as in the project reference notes"
+    phase_resistance: "motor.phase_resistance" ["Ohm"] (1e-4, 100.0) = 0.1;
+        "Phase winding resistance R (line-to-line R_LL = 2 R)";
+        "typical for a 1-2 N.m class BLDC motor; electrical time constant L/R = 5 ms"
+    phase_inductance: "motor.phase_inductance" ["H"] (1e-6, 1.0) = 0.5e-3;
+        "Phase winding inductance L (line-to-line L_LL = 2 L)";
+        "with L_LL = 1 mH and 48 V a 1 A hysteresis band takes tens of microseconds to cross, so the PWM ripple stays in the tens of kHz"
+    back_emf_constant: "motor.back_emf_constant" ["V.s/rad"] (1e-4, 10.0) = 0.0443;
+        "Per-phase back-EMF constant K_e (flat top of the trapezoid per rad/s of shaft speed); torque constant 2 K_e";
+        "calibrated so that the nominal high-slope-ramp speed limit gives a motor-velocity fundamental f_M = 24 f_wM of 2040 Hz (paper section 5b)"
+    pole_pairs: "motor.pole_pairs" ["1"] (1.0, 16.0) = 4.0;
+        "Number of pole pairs p (integer); electrical angle theta_r = p theta_M";
+        "p = 4 as stated in the paper (eq. 7)"
+    torque_max: "motor.torque_max" ["N.m"] (1e-3, 1000.0) = 1.7;
+        "Saturation of the electromagnetic motor torque T_max; friction levels are fractions of it";
+        "slightly below 2 K_e I_max so that torque saturation is reached at full current, as in the paper's saturation block"
+    motor_inertia: "motor.inertia" ["kg.m2"] (1e-9, 1.0) = 5e-5;
+        "Inertia J_M of rotor plus gear train, at the motor shaft";
+        "rotor of a 1-2 N.m BLDC motor plus the first reduction stages"
+    motor_damping: "motor.damping" ["N.m.s/rad"] (0.0, 1.0) = 1e-5;
+        "Viscous damping C_M at the motor shaft (bearings, windage, gear churning)";
+        "about 0.3 % of T_max at the speed limit: viscous losses are small against dry friction"
+    motor_friction_dynamic: "motor.friction_dynamic" ["1"] (0.0, 0.5) = 0.012;
+        "Nominal dynamic (Coulomb) friction of motor and gears, as a fraction of T_max (the paper's CFR); scaled by fault.friction_factor";
+        "1.2 % of T_max: nominal friction of the order of 1-2 % of T_max, so friction_factor up to 10 stays well below T_max but is clearly visible"
+    motor_friction_static: "motor.friction_static" ["1"] (0.0, 0.5) = 0.02;
+        "Nominal static (break-away) friction of motor and gears, as a fraction of T_max; must be >= the dynamic one";
+        "static about 1.7 times dynamic: the gap drives stick-slip at very low speeds"
+    gear_ratio: "gear.ratio" ["1"] (1.0, 10000.0) = 500.0;
+        "Reduction ratio tau = theta_M / theta_U";
+        "high-ratio reducer plus screw typical of flight-control EMAs: 534 rad/s at the motor gives about 1.07 rad/s at the surface"
+    transmission_stiffness: "transmission.stiffness" ["N.m/rad"] (1e2, 1e9) = 1e6;
+        "Torsional stiffness K_tr of the transmission downstream of the reducer, at the user side";
+        "puts the user-on-transmission mode at about 160 Hz, well above the 20 Hz sine and the position-loop bandwidth"
+    transmission_damping: "transmission.damping" ["N.m.s/rad"] (0.0, 1e5) = 100.0;
+        "Structural damping of the transmission while in contact (outside the backlash dead band), at the user side";
+        "about 5 % of critical for the transmission mode: keeps the commutation ripple from ringing the surface unrealistically"
+    user_inertia: "user.inertia" ["kg.m2"] (1e-6, 1e3) = 1.0;
+        "Inertia J_U of the control surface about its hinge";
+        "primary flight-control surface of a light aircraft or a small surface of a transport aircraft"
+    user_damping: "user.damping" ["N.m.s/rad"] (0.0, 1e5) = 10.0;
+        "Viscous damping C_U of the surface (hinge bearings, aerodynamic damping)";
+        "about 0.6 % of T_max (referred to the motor) at the speed limit"
+    user_friction_dynamic: "user.friction_dynamic" ["1"] (0.0, 0.5) = 0.008;
+        "Nominal dynamic friction of hinge and screw, as a fraction of the maximum torque at the user (T_max times gear.ratio); scaled by fault.friction_factor";
+        "0.8 % of tau T_max (6.8 N.m): the user side carries part of the total nominal friction"
+    user_friction_static: "user.friction_static" ["1"] (0.0, 0.5) = 0.014;
+        "Nominal static friction of hinge and screw, as a fraction of tau T_max; must be >= the dynamic one";
+        "static about 1.7 times dynamic, like the motor side"
+    stop_min: "user.stop_min" ["rad"] (-10.0, 10.0) = -0.5;
+        "Lower hard stop of the surface (must be < user.stop_max)";
+        "+-0.5 rad (about +-29 deg) of travel: the 0.4 s high-slope ramp stays off the stop"
+    stop_max: "user.stop_max" ["rad"] (-10.0, 10.0) = 0.5;
+        "Upper hard stop of the surface";
+        "symmetric travel"
+    hinge_stiffness: "load.hinge_stiffness" ["N.m/rad"] (0.0, 1e6) = 0.0;
+        "Aerodynamic hinge-moment stiffness: adds K_h theta_U to the load torque";
+        "off by default: the standard commands are run unloaded, as in the paper's fault study"
+    position_gain: "control.position_gain" ["1/s"] (0.0, 1e4) = 150.0;
+        "Outer position loop gain K_p: user speed reference per rad of position error (times gear.ratio at the motor)";
+        "about 24 Hz position bandwidth: follows the 20 Hz sine with moderate lag, well below the transmission mode"
+    speed_gain: "control.speed_gain" ["A.s/rad"] (0.0, 1e3) = 0.9;
+        "Inner speed loop gain K_v: reference current per rad/s of motor speed error";
+        "about 1500 rad/s speed-loop bandwidth with the reduced inertia, ten times the position loop"
+    current_max: "control.current_max" ["A"] (0.01, 1000.0) = 20.0;
+        "Saturation I_max of the reference current";
+        "drive current rating; 2 K_e I_max is just above T_max"
+    hysteresis: "pwm.hysteresis" ["A"] (1e-3, 100.0) = 0.5;
+        "Half-width of each phase relay's hysteresis band: switch to +V_dc/2 when I_ref,i - I_i > band, to -V_dc/2 when < -band";
+        "a 1 A band: current ripple of a few % of I_max at switching rates of tens of kHz"
+    position_quantum: "sensor.position_quantum" ["rad"] (0.0, 1e-2) = 1e-7;
+        "ADC quantisation step of the user position transducer (0 disables quantisation)";
+        "fine enough (22-bit class over the travel) not to dominate the friction position error of some micro-radians"
+    speed_quantum: "sensor.speed_quantum" ["rad/s"] (0.0, 10.0) = 1e-3;
+        "ADC quantisation step of the motor speed sensor (0 disables quantisation)";
+        "far below the speed-loop error at any relevant current"
+    position_noise: "sensor.position_noise" ["rad"] (0.0, 1e-2) = 0.0;
+        "Amplitude of the uniform electrical noise on the position signal";
+        "0 by default so that the standard runs are exactly deterministic and comparable with the monitor"
+    speed_noise: "sensor.speed_noise" ["rad/s"] (0.0, 100.0) = 0.0;
+        "Amplitude of the uniform electrical noise on the speed signal";
+        "0 by default, as for the position noise"
+    position_offset: "sensor.position_offset" ["rad"] (-0.1, 0.1) = 0.0;
+        "Electrical offset of the position transducer";
+        "0 by default: a calibrated transducer"
+    noise_seed: "sensor.noise_seed" ["1"] (0.0, 4294967295.0) = 1.0;
+        "Seed of the noise generator (integer); the same seed gives the same run";
+        "any fixed value; 1 is the documented default"
+    step: "solver.step" ["s"] (1e-8, 5e-6) = 1e-6;
+        "Fixed internal step h of the detailed model";
+        "resolves the relay switching (events are also located inside the step) and keeps outputs within 1 % of a 10 times finer step"
+    monitor_step: "solver.monitor_step" ["s"] (1e-7, 1e-4) = 1e-5;
+        "Fixed internal step of the monitor model";
+        "the monitor's current loop is treated exactly (Filippov sliding mode), so only the mechanics and the controller limit the step"
+}
+
+impl Default for Params {
+    fn default() -> Params {
+        Params::reference()
+    }
+}
+
+impl Params {
+    /// Checks every value against its range and the cross-parameter constraints.
+    pub fn validate(&self) -> Result<(), ModelError> {
+        for (info, v) in PARAMS.iter().zip(self.values()) {
+            check(info.name, v, info.min, info.max)?;
+        }
+        self.validate_relations()
+    }
+
+    fn validate_relations(&self) -> Result<(), ModelError> {
+        let lim = |name: &str| PARAMS.iter().find(|p| p.name == name).copied().expect("known name");
+        let p = lim("motor.pole_pairs");
+        if self.pole_pairs.fract() != 0.0 {
+            return Err(ModelError::out_of_range(p.name, self.pole_pairs, p.min, p.max));
+        }
+        let s = lim("sensor.noise_seed");
+        if self.noise_seed.fract() != 0.0 {
+            return Err(ModelError::out_of_range(s.name, self.noise_seed, s.min, s.max));
+        }
+        // Static friction below dynamic would make a sliding body accelerate through a stop.
+        check("motor.friction_static", self.motor_friction_static, self.motor_friction_dynamic, 0.5)?;
+        check("user.friction_static", self.user_friction_static, self.user_friction_dynamic, 0.5)?;
+        let mx = lim("user.stop_max");
+        check("user.stop_max", self.stop_max, self.stop_min + 1e-6, mx.max)?;
+        Ok(())
+    }
+
+    /// Sets one parameter by name after checking range, finiteness and the cross-parameter
+    /// constraints; on error `self` is unchanged.
+    pub fn set(&mut self, name: &str, v: f64) -> Result<(), ModelError> {
+        let info = PARAMS.iter().find(|p| p.name == name).ok_or_else(|| ModelError::unknown(name, v))?;
+        check(name, v, info.min, info.max)?;
+        let mut trial = self.clone();
+        *trial.slot(name).expect("table and struct agree") = v;
+        trial.validate_relations()?;
+        *self = trial;
+        Ok(())
+    }
+
+    /// The row of `PARAMS` named `name`.
+    pub fn info(name: &str) -> Option<&'static ParamInfo> {
+        PARAMS.iter().find(|p| p.name == name)
+    }
+}

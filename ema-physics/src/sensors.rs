@@ -1,0 +1,110 @@
+//! Sensors closing the loops of the detailed model: ADC quantisation, additive electrical noise
+//! from a seeded generator, and the position transducer offset.
+//!
+//! The generator (xorshift64*) lives in the model state, so copying or restoring the model also
+//! restores the noise sequence: the same seed gives the same run, bit for bit. With the default
+//! zero noise amplitudes the generator is not even drawn, so the standard runs are
+//! deterministic and noise-free.
+
+use crate::params::Params;
+use serde::{Deserialize, Serialize};
+
+/// xorshift64* generator (Vigna): small, fast, good enough for sensor noise.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Rng {
+    pub state: u64,
+}
+
+impl Rng {
+    /// Seeds through splitmix64 so that small seeds (0, 1, 2) still give unrelated streams
+    /// and the state is never zero.
+    pub fn new(seed: u64) -> Rng {
+        let mut z = seed.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^= z >> 31;
+        Rng { state: if z == 0 { 0x2545_F491_4F6C_DD1D } else { z } }
+    }
+
+    #[inline]
+    pub fn next_u64(&mut self) -> u64 {
+        let mut x = self.state;
+        x ^= x >> 12;
+        x ^= x << 25;
+        x ^= x >> 27;
+        self.state = x;
+        x.wrapping_mul(0x2545_F491_4F6C_DD1D)
+    }
+
+    /// Uniform in [-1, 1).
+    #[inline]
+    pub fn symmetric(&mut self) -> f64 {
+        ((self.next_u64() >> 11) as f64) * (2.0 / (1u64 << 53) as f64) - 1.0
+    }
+}
+
+/// Rounds `x` to the nearest multiple of `q` (half away from zero); `q = 0` passes `x`
+/// through. The integer conversion avoids a libm call on baseline x86-64.
+#[inline(always)]
+pub fn quantise(x: f64, q: f64, inv_q: f64) -> f64 {
+    if q > 0.0 {
+        let y = x * inv_q;
+        ((y + 0.5f64.copysign(y)) as i64) as f64 * q
+    } else {
+        x
+    }
+}
+
+/// Sensor configuration derived from the parameters.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Sensors {
+    pub position_quantum: f64,
+    pub inv_position_quantum: f64,
+    pub speed_quantum: f64,
+    pub inv_speed_quantum: f64,
+    pub position_noise: f64,
+    pub speed_noise: f64,
+    pub position_offset: f64,
+}
+
+fn inv(q: f64) -> f64 {
+    if q > 0.0 {
+        1.0 / q
+    } else {
+        0.0
+    }
+}
+
+impl Sensors {
+    pub fn new(p: &Params) -> Sensors {
+        Sensors {
+            position_quantum: p.position_quantum,
+            inv_position_quantum: inv(p.position_quantum),
+            speed_quantum: p.speed_quantum,
+            inv_speed_quantum: inv(p.speed_quantum),
+            position_noise: p.position_noise,
+            speed_noise: p.speed_noise,
+            position_offset: p.position_offset,
+        }
+    }
+
+    /// Measured user position: transducer offset, then noise, then ADC.
+    #[inline(always)]
+    pub fn position(&self, x: f64, rng: &mut Rng) -> f64 {
+        let mut m = x + self.position_offset;
+        if self.position_noise != 0.0 {
+            m += self.position_noise * rng.symmetric();
+        }
+        quantise(m, self.position_quantum, self.inv_position_quantum)
+    }
+
+    /// Measured motor speed: noise, then ADC.
+    #[inline(always)]
+    pub fn speed(&self, w: f64, rng: &mut Rng) -> f64 {
+        let mut m = w;
+        if self.speed_noise != 0.0 {
+            m += self.speed_noise * rng.symmetric();
+        }
+        quantise(m, self.speed_quantum, self.inv_speed_quantum)
+    }
+}

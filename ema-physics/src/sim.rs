@@ -1,0 +1,165 @@
+//! Driving either model through a command the way a co-simulation master does (inputs held
+//! over each communication interval), plus the small signal measures the tests and the
+//! benchmark use (RMS relative error, windowed single-frequency DFT).
+
+use crate::command::{Command, StandardCommand};
+use crate::ema::{Ema, Inputs, Outputs};
+use crate::error::ModelError;
+use crate::monitor::Monitor;
+
+/// What both models offer to a master.
+pub trait Model {
+    fn set_inputs(&mut self, i: Inputs) -> Result<(), ModelError>;
+    fn advance_to(&mut self, t_end: f64);
+    fn time(&self) -> f64;
+    fn outputs(&self) -> Outputs;
+    fn set_closed_loop(&mut self, on: bool);
+}
+
+impl Model for Ema {
+    fn set_inputs(&mut self, i: Inputs) -> Result<(), ModelError> {
+        Ema::set_inputs(self, i)
+    }
+    fn advance_to(&mut self, t: f64) {
+        Ema::advance_to(self, t)
+    }
+    fn time(&self) -> f64 {
+        Ema::time(self)
+    }
+    fn outputs(&self) -> Outputs {
+        Ema::outputs(self)
+    }
+    fn set_closed_loop(&mut self, on: bool) {
+        Ema::set_closed_loop(self, on)
+    }
+}
+
+impl Model for Monitor {
+    fn set_inputs(&mut self, i: Inputs) -> Result<(), ModelError> {
+        Monitor::set_inputs(self, i)
+    }
+    fn advance_to(&mut self, t: f64) {
+        Monitor::advance_to(self, t)
+    }
+    fn time(&self) -> f64 {
+        Monitor::time(self)
+    }
+    fn outputs(&self) -> Outputs {
+        Monitor::outputs(self)
+    }
+    fn set_closed_loop(&mut self, on: bool) {
+        Monitor::set_closed_loop(self, on)
+    }
+}
+
+/// Sampled outputs: `t[k]` and `y[k]`, k = 0 is the initial state.
+#[derive(Clone, Debug, Default)]
+pub struct Trace {
+    pub t: Vec<f64>,
+    pub y: Vec<Outputs>,
+}
+
+/// The output signals by name, in `Outputs` order.
+pub const SIGNALS: [&str; 6] =
+    ["user_position", "user_velocity", "motor_position", "motor_velocity", "motor_torque", "current_reference"];
+
+impl Trace {
+    /// One signal by its `SIGNALS` index.
+    pub fn signal(&self, k: usize) -> Vec<f64> {
+        self.y
+            .iter()
+            .map(|o| match k {
+                0 => o.user_position,
+                1 => o.user_velocity,
+                2 => o.motor_position,
+                3 => o.motor_velocity,
+                4 => o.motor_torque,
+                _ => o.current_reference,
+            })
+            .collect()
+    }
+}
+
+/// Runs `m` from its current time for `duration` with communication interval `dt`; the
+/// command (and `load_torque`) are sampled at the start of each interval and held.
+pub fn run<M: Model>(m: &mut M, cmd: &Command, load_torque: f64, duration: f64, dt: f64) -> Trace {
+    let t0 = m.time();
+    let n = (duration / dt).round() as usize;
+    let mut tr = Trace { t: Vec::with_capacity(n + 1), y: Vec::with_capacity(n + 1) };
+    tr.t.push(t0);
+    tr.y.push(m.outputs());
+    for k in 0..n {
+        let t = t0 + k as f64 * dt;
+        m.set_inputs(Inputs { command_position: cmd.value(t), load_torque }).expect("finite command");
+        let te = t0 + (k + 1) as f64 * dt;
+        m.advance_to(te);
+        tr.t.push(te);
+        tr.y.push(m.outputs());
+    }
+    tr
+}
+
+/// Runs a standard command from rest, in its loop configuration, at its sampling interval.
+pub fn run_standard<M: Model>(m: &mut M, c: StandardCommand) -> Trace {
+    m.set_closed_loop(c.closed_loop());
+    run(m, &c.command(), 0.0, c.duration(), c.sample_interval())
+}
+
+/// RMS of (a - b) over RMS of b (b is the reference); 0 when both are identically zero.
+pub fn rms_relative_error(a: &[f64], b: &[f64]) -> f64 {
+    let n = a.len().min(b.len());
+    let (mut e, mut r) = (0.0, 0.0);
+    for k in 0..n {
+        e += (a[k] - b[k]).powi(2);
+        r += b[k].powi(2);
+    }
+    if r == 0.0 {
+        if e == 0.0 {
+            0.0
+        } else {
+            f64::INFINITY
+        }
+    } else {
+        (e / r).sqrt()
+    }
+}
+
+/// Amplitude of the component at frequency `f` [Hz] of `x` sampled at `dt`, mean removed,
+/// Hann window (amplitude-corrected).
+pub fn dft_amplitude(x: &[f64], dt: f64, f: f64) -> f64 {
+    let n = x.len();
+    if n < 2 {
+        return 0.0;
+    }
+    let mean = x.iter().sum::<f64>() / n as f64;
+    let w = 2.0 * std::f64::consts::PI * f * dt;
+    let (mut re, mut im, mut wsum) = (0.0, 0.0, 0.0);
+    // Recurrence for the phasor keeps this O(n) without a trig call per sample.
+    let (c1, s1) = (w.cos(), w.sin());
+    let (mut c, mut s) = (1.0f64, 0.0f64);
+    for (k, &v) in x.iter().enumerate() {
+        let win = 0.5 - 0.5 * (2.0 * std::f64::consts::PI * k as f64 / (n - 1) as f64).cos();
+        let y = (v - mean) * win;
+        re += y * c;
+        im -= y * s;
+        wsum += win;
+        let cn = c * c1 - s * s1;
+        s = s * c1 + c * s1;
+        c = cn;
+    }
+    2.0 * (re * re + im * im).sqrt() / wsum
+}
+
+/// Frequency [Hz] of the largest DFT amplitude of `x` in [f_lo, f_hi], scanned at `df`.
+pub fn peak_frequency(x: &[f64], dt: f64, f_lo: f64, f_hi: f64, df: f64) -> (f64, f64) {
+    let mut best = (f_lo, 0.0);
+    let mut f = f_lo;
+    while f <= f_hi {
+        let a = dft_amplitude(x, dt, f);
+        if a > best.1 {
+            best = (f, a);
+        }
+        f += df;
+    }
+    best
+}
