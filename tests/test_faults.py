@@ -1,0 +1,176 @@
+"""Each fault parameter of the EMA changes its response in the physically expected direction
+(paper section 5b-c), and a fault raised between two doStep calls takes effect from that step."""
+
+import numpy as np
+import pytest
+
+from conftest import (
+    COMM_STEP,
+    FAULTS,
+    Slave,
+    band_peak,
+    correlation_coefficient,
+    mechanical_energy,
+    rms,
+    simulate,
+    spectrum,
+    standard_command,
+    steady_ramp_window,
+    window,
+)
+
+FRICTION = 4.0  # x nominal (the paper's "4 NC")
+BACKLASH = 0.5e-3  # rad of total free play at the user
+COIL_SHORT = 0.2  # fraction of shorted turns in one phase
+ECCENTRICITY = 0.1  # static eccentricity ratio zeta
+
+
+def fault_value(ema, name, wanted):
+    """`wanted`, checked to lie inside the fault's declared range."""
+    v = ema.var(name)
+    assert float(v.min) <= wanted <= float(v.max), f"{name}={wanted} outside [{v.min}, {v.max}]"
+    return wanted
+
+
+def sine_periods(res, cmd):
+    """The sine run from the end of the first period, over whole periods."""
+    n_per = int(round(1.0 / (cmd.freq * COMM_STEP)))
+    w = window(res, 1.0 / cmd.freq)
+    return w[: (len(w) // n_per) * n_per]
+
+
+# ---- friction ----------------------------------------------------------------------------
+
+
+def test_friction_lowers_ramp_speed_and_raises_torque(ema):
+    """More dry friction: at the speed limit the motor needs more torque, so more current,
+    so less voltage is left against the back-EMF: the saturated speed drops (slightly,
+    as the paper reports) and the motor torque rises."""
+    cmd = standard_command("ramp")
+    nom = steady_ramp_window(simulate(ema, cmd))
+    flt = steady_ramp_window(simulate(ema, cmd, {"fault.friction_factor": fault_value(ema, "fault.friction_factor", FRICTION)}))
+    v_n, v_f = nom["user.velocity"].mean(), flt["user.velocity"].mean()
+    assert v_f < v_n * (1 - 1e-3), f"saturated speed: nominal {v_n:.5f}, 4xNC {v_f:.5f} rad/s"
+    t_n, t_f = nom["motor.torque"].mean(), flt["motor.torque"].mean()
+    assert t_f > 1.2 * t_n > 0, f"mean motor torque: nominal {t_n:.4f}, 4xNC {t_f:.4f} N.m"
+
+
+def test_friction_raises_torque_and_current_under_sine(ema):
+    """Same motion, more friction: more work dissipated by the motor over whole periods,
+    higher RMS torque and higher RMS current reference."""
+    cmd = standard_command("sine")
+    nom = sine_periods(simulate(ema, cmd), cmd)
+    flt = sine_periods(simulate(ema, cmd, {"fault.friction_factor": fault_value(ema, "fault.friction_factor", FRICTION)}), cmd)
+    e_n, e_f = mechanical_energy(nom), mechanical_energy(flt)
+    assert e_f > 1.5 * e_n > 0, f"motor work over the periods: nominal {e_n:.3e} J, 4xNC {e_f:.3e} J"
+    for name in ("motor.torque", "control.current_reference"):
+        r_n, r_f = rms(nom[name]), rms(flt[name])
+        assert r_f > 1.01 * r_n, f"RMS {name}: nominal {r_n:.4g}, 4xNC {r_f:.4g}"
+
+
+# ---- backlash ----------------------------------------------------------------------------
+
+
+def test_backlash_adds_motor_user_position_difference(ema, gear_ratio):
+    """Free play between reducer and surface: when the sine reverses, the motor crosses the
+    gap alone, so the peak-to-peak of theta_M / tau - theta_U grows by about the backlash."""
+    cmd = standard_command("sine")
+    b = fault_value(ema, "fault.backlash", BACKLASH)
+
+    def ptp_diff(res):
+        d = res["motor.position"] / gear_ratio - res["user.position"]
+        return float(np.ptp(d))
+
+    p_n = ptp_diff(sine_periods(simulate(ema, cmd), cmd))
+    p_f = ptp_diff(sine_periods(simulate(ema, cmd, {"fault.backlash": b}), cmd))
+    assert 0.5 * b < p_f - p_n < 2.0 * b, (
+        f"ptp(theta_M/tau - theta_U): nominal {p_n:.3e}, backlash {b:.1e} -> {p_f:.3e} rad")
+
+
+# ---- coil short ---------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("phase", ["a", "b", "c"])
+def test_coil_short_raises_current_for_same_torque(ema, phase):
+    """Shorted turns lower that phase's back-EMF constant, hence its torque constant: the
+    same motion needs more current per unit torque, and the current reference changes
+    (its correlation coefficient against the nominal run moves away from 1)."""
+    cmd = standard_command("sine")
+    name = f"fault.coil_short_{phase}"
+    nom = sine_periods(simulate(ema, cmd), cmd)
+    flt = sine_periods(simulate(ema, cmd, {name: fault_value(ema, name, COIL_SHORT)}), cmd)
+    k_n = rms(nom["control.current_reference"]) / rms(nom["motor.torque"])
+    k_f = rms(flt["control.current_reference"]) / rms(flt["motor.torque"])
+    assert k_f > 1.02 * k_n, f"RMS current/torque: nominal {k_n:.3f}, {name}={COIL_SHORT}: {k_f:.3f} A/(N.m)"
+    c = correlation_coefficient(flt["control.current_reference"], nom["control.current_reference"])
+    assert abs(1.0 - c) > 0.01, f"current-reference correlation coefficient C = {c:.4f}"
+
+
+def test_coil_short_adds_third_harmonic_line(ema):
+    """Under the ramp, a coil short makes the phases unequal: a line at f_M / 3 appears in
+    the motor-velocity spectrum (paper Fig. 13)."""
+    cmd = standard_command("ramp")
+    f, a_n = spectrum(steady_ramp_window(simulate(ema, cmd))["motor.velocity"])
+    f_m, _ = band_peak(f, a_n, 1000.0, 4500.0)
+    flt = steady_ramp_window(simulate(ema, cmd, {"fault.coil_short_a": fault_value(ema, "fault.coil_short_a", 0.1)}))
+    f2, a_f = spectrum(flt["motor.velocity"])
+    lo, hi = f_m / 3 * 0.95, f_m / 3 * 1.05
+    _, line_n = band_peak(f, a_n, lo, hi)
+    _, line_f = band_peak(f2, a_f, lo, hi)
+    assert line_f > 3 * line_n, f"f_M/3 line: nominal {line_n:.3g}, coil short {line_f:.3g} rad/s"
+
+
+# ---- eccentricity ------------------------------------------------------------------------
+
+
+def test_eccentricity_adds_fm6_line(ema):
+    """Static eccentricity modulates the back-EMF constants with the electrical angle:
+    under the ramp a line at f_M / 6 (~340 Hz) appears in the motor-velocity spectrum and
+    is the dominant sub-harmonic (paper Fig. 14)."""
+    cmd = standard_command("ramp")
+    f, a_n = spectrum(steady_ramp_window(simulate(ema, cmd))["motor.velocity"])
+    f_m, _ = band_peak(f, a_n, 1000.0, 4500.0)
+    flt = steady_ramp_window(simulate(ema, cmd, {"fault.eccentricity": fault_value(ema, "fault.eccentricity", ECCENTRICITY)}))
+    f2, a_f = spectrum(flt["motor.velocity"])
+    lo, hi = f_m / 6 * 0.95, f_m / 6 * 1.05
+    _, line_n = band_peak(f, a_n, lo, hi)
+    _, line_f = band_peak(f2, a_f, lo, hi)
+    assert line_f > 3 * line_n, f"f_M/6 line: nominal {line_n:.3g}, zeta={ECCENTRICITY}: {line_f:.3g} rad/s"
+    f_dom, _ = band_peak(f2, a_f, f_m / 12, 0.4 * f_m)
+    assert f_dom == pytest.approx(f_m / 6, rel=0.05), (
+        f"dominant sub-harmonic at {f_dom:.0f} Hz, f_M/6 = {f_m / 6:.0f} Hz")
+
+
+# ---- a fault raised in the middle of a run ----------------------------------------------
+
+MID_RUN = {  # fault -> value raised at T_FAULT
+    "fault.friction_factor": FRICTION,
+    "fault.backlash": BACKLASH,
+    "fault.coil_short_a": COIL_SHORT,
+    "fault.coil_short_b": COIL_SHORT,
+    "fault.coil_short_c": COIL_SHORT,
+    "fault.eccentricity": ECCENTRICITY,
+}
+N_BEFORE = 300  # steps before the fault (30 ms: the ramp has reached the speed limit)
+N_AFTER = 50
+
+
+@pytest.mark.parametrize("fault", FAULTS)
+def test_fault_raised_mid_run_takes_effect_from_that_step(ema, fault):
+    """Two instances run the same ramp; in one, the fault parameter is set between two
+    doStep calls.  Outputs are identical up to that point and differ from the very next
+    step on; the fault value reads back."""
+    cmd = standard_command("ramp")
+    value = fault_value(ema, fault, MID_RUN[fault])
+    with Slave(ema, "reference") as ref, Slave(ema, "faulty") as flt:
+        ref.init()
+        flt.init()
+        a0 = ref.run(cmd, N_BEFORE)
+        b0 = flt.run(cmd, N_BEFORE)
+        assert np.array_equal(a0, b0), "two identical runs differ before the fault"
+        flt.set(fault, value)
+        assert flt.get(fault) == value
+        a1 = ref.run(cmd, N_AFTER)
+        b1 = flt.run(cmd, N_AFTER)
+    assert not np.array_equal(a1[0], b1[0]), f"{fault}={value} had no effect on the first step after it was set"
+    assert not np.allclose(a1[-1], b1[-1], rtol=1e-6, atol=0), f"{fault}={value}: no lasting effect"

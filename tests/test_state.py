@@ -1,0 +1,123 @@
+"""FMU state: get/set replays identically, serialized state round-trips (also into a fresh
+instance), corrupt serialized state is refused, and two instances in one process are
+independent."""
+
+import numpy as np
+import pytest
+from fmpy.fmi1 import FMICallException
+
+from conftest import Slave, run_slave, standard_command
+
+N1 = 400  # steps before saving the state
+N2 = 400  # steps after
+
+
+def faulty_params(fmu):
+    """A few faults for the EMA (so the state must carry them), none for the monitor."""
+    if fmu.key == "ema":
+        return {"fault.friction_factor": 3.0, "fault.eccentricity": 0.05, "fault.backlash": 2e-4}
+    return {}
+
+
+def assert_moving(out):
+    assert np.ptp(out[:, 0]) > 0, "the run did not move: the comparison would be vacuous"
+
+
+def test_get_set_state_replays_identically(model):
+    cmd = standard_command("sine")
+    with Slave(model) as s:
+        s.init(faulty_params(model))
+        s.run(cmd, N1)
+        saved = s.save()
+        a = s.run(cmd, N2)
+        s.restore(saved)
+        b = s.run(cmd, N2)
+        s.restore(saved)
+        c = s.run(cmd, N2)
+        s.s.freeFMUstate(saved[0])
+    assert_moving(a)
+    assert np.array_equal(a, b), f"replay differs, max |diff| {np.max(np.abs(a - b)):.3e}"
+    assert np.array_equal(a, c), "second replay differs"
+
+
+def test_state_restores_fault_values(ema):
+    """Tunable fault parameters are part of the state: a fault set after saving is undone
+    by restoring."""
+    cmd = standard_command("ramp")
+    with Slave(ema) as s:
+        s.init()
+        s.run(cmd, N1)
+        saved = s.save()
+        a = s.run(cmd, N2)
+        s.restore(saved)
+        s.set("fault.friction_factor", 4.0)
+        b = s.run(cmd, N2)
+        s.restore(saved)
+        assert s.get("fault.friction_factor") == 1.0
+        c = s.run(cmd, N2)
+    assert not np.array_equal(a, b), "the fault set after saving had no effect"
+    assert np.array_equal(a, c), "restoring the state did not restore the fault value"
+
+
+def test_serialized_state_round_trips(model):
+    cmd = standard_command("sine")
+    params = faulty_params(model)
+    with Slave(model, "first") as s:
+        s.init(params)
+        s.run(cmd, N1)
+        state = s.s.getFMUstate()
+        blob = s.s.serializeFMUstate(state)
+        a = s.run(cmd, N2)
+        # deserialize into the same instance
+        state2 = s.s.deSerializeFMUstate(blob)
+        s.restore((state2, N1))
+        b = s.run(cmd, N2)
+    assert isinstance(blob, bytes) and len(blob) > 0
+    assert np.array_equal(a, b), "same-instance deserialized state replays differently"
+
+    # ... and into a fresh instance initialised with default (nominal) parameters
+    with Slave(model, "second") as fresh:
+        fresh.init()
+        fresh.restore((fresh.s.deSerializeFMUstate(blob), N1))
+        c = fresh.run(cmd, N2)
+        blob2 = fresh.s.serializeFMUstate(fresh.s.getFMUstate())
+    assert_moving(a)
+    assert np.array_equal(a, c), "a fresh instance restored from the serialized state runs differently"
+    assert len(blob2) > 0
+
+
+@pytest.mark.parametrize("corrupt", ["garbage", "truncated", "empty"])
+def test_corrupt_serialized_state_refused(model, corrupt):
+    with Slave(model) as s:
+        s.init()
+        s.run(standard_command("sine"), 10)
+        blob = s.s.serializeFMUstate(s.s.getFMUstate())
+        bad = {"garbage": bytes(range(256)) * 4, "truncated": blob[: len(blob) // 2], "empty": b""}[corrupt]
+        with pytest.raises(FMICallException):
+            s.s.deSerializeFMUstate(bad)
+        s.s.reset()
+        s.init()
+        s.step(0.0)
+        assert np.all(np.isfinite(s.get_outputs()))
+
+
+def test_two_instances_are_independent(model):
+    """Two instances with different commands and parameters, stepped alternately in one
+    process, give exactly what each gives alone."""
+    sine, ramp = standard_command("sine"), standard_command("ramp")
+    pa, pb = {}, faulty_params(model)
+    alone_a = run_slave(model, sine, N1, pa)
+    alone_b = run_slave(model, ramp, N1, pb)
+    assert not np.array_equal(alone_a, alone_b)
+    with Slave(model, "a") as a, Slave(model, "b") as b:
+        a.init(pa)
+        b.init(pb)
+        out_a = np.empty_like(alone_a)
+        out_b = np.empty_like(alone_b)
+        for i in range(N1):
+            a.step(float(sine.value(a.t)))
+            b.step(float(ramp.value(b.t)))
+            out_a[i] = a.get_outputs()
+            out_b[i] = b.get_outputs()
+    assert np.array_equal(out_a, alone_a), "instance a was disturbed by instance b"
+    assert np.array_equal(out_b, alone_b), "instance b was disturbed by instance a"
