@@ -1,1 +1,135 @@
-//! The generic FMI 2.0 Co-Simulation layer.
+//! The one generic FMI 2.0 Co-Simulation layer shared by every FMU of the project.
+//!
+//! What lives where:
+//! - [`ffi`]: the standard's C types, by their standard names.
+//! - [`states`]: the state machine as a table of masks (which call is legal in which state).
+//! - [`instance`]: the per-instance data (no global state) and the logger wrapper.
+//! - [`api`]: every fmi2 function body, generic over a [`Model`]; each body runs behind
+//!   `catch_unwind` and returns errors as `fmi2Status` with a log message.
+//! - [`serial`]: the versioned, checksummed byte format of a serialised FMU state.
+//! - `src/shims.rs`: the `#[no_mangle] extern "C"` one-line shims. It is *not* a module of
+//!   this crate (that would export the symbols from every binary linking the rlib); each
+//!   FMU crate includes it with [`export_fmi2!`], and cbindgen reads the same file to write
+//!   the C header, so the header is exactly what is exported.
+//!
+//! A model binding implements [`Model`]: its variable table, get/set by value reference,
+//! initialization and stepping. The layer does all the checking that the table allows
+//! (unknown value references, types, causality vs. state, NaN, min/max) before the binding
+//! sees a value.
+
+extern crate self as fmi2_cs;
+
+pub mod api;
+pub mod ffi;
+pub mod instance;
+pub mod serial;
+pub mod states;
+
+#[cfg(test)]
+mod tests;
+
+pub use model_description;
+use model_description::{BaseType, ModelDescription, Variable};
+
+/// A failure a model binding reports; the layer logs it and returns fmi2Error.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{0}")]
+pub struct ModelError(pub String);
+
+impl ModelError {
+    pub fn new(msg: impl Into<String>) -> Self {
+        ModelError(msg.into())
+    }
+}
+
+/// The static description of a model: the model description, its GUID and a lookup from
+/// value reference to variable. Built once per process by the binding (immutable).
+#[derive(Debug)]
+pub struct Description {
+    pub model: ModelDescription,
+    pub guid: String,
+}
+
+impl Description {
+    pub fn new(model: ModelDescription) -> Self {
+        let guid = model.guid();
+        Description { model, guid }
+    }
+
+    pub fn variables(&self) -> &[Variable] {
+        &self.model.variables
+    }
+
+    /// The variable of a base type with this value reference. In FMI 2.0 value references
+    /// are unique per base type.
+    pub fn variable(&self, vr: u32, ty: BaseType) -> Option<&Variable> {
+        self.model.variables.iter().find(|v| v.value_reference == vr && v.base_type() == ty)
+    }
+
+    /// Any variable with this value reference, for error messages about a type mismatch.
+    pub fn any_variable(&self, vr: u32) -> Option<&Variable> {
+        self.model.variables.iter().find(|v| v.value_reference == vr)
+    }
+}
+
+/// What a model binding provides. The binding is a plain value: the FMU state is a clone
+/// of it, and serialisation goes through serde, so restoring a state and stepping on
+/// reproduces a run bit for bit.
+pub trait Model: Clone + serde::Serialize + serde::de::DeserializeOwned + 'static {
+    /// The model's description, built once (e.g. in a `OnceLock`).
+    fn description() -> &'static Description;
+
+    /// A new instance with every variable at its start value.
+    fn new() -> Self;
+
+    /// The value of a Real variable. The layer has checked that `vr` is a Real of the table.
+    fn get_real(&self, vr: u32) -> Result<f64, ModelError>;
+
+    /// Sets a Real variable. The layer has checked the table: settable in this state,
+    /// finite and within min/max.
+    fn set_real(&mut self, vr: u32, value: f64) -> Result<(), ModelError>;
+
+    fn get_boolean(&self, vr: u32) -> Result<bool, ModelError> {
+        Err(ModelError(format!("no Boolean variable with value reference {vr}")))
+    }
+
+    fn set_boolean(&mut self, vr: u32, _value: bool) -> Result<(), ModelError> {
+        Err(ModelError(format!("no Boolean variable with value reference {vr}")))
+    }
+
+    fn get_integer(&self, vr: u32) -> Result<i32, ModelError> {
+        Err(ModelError(format!("no Integer variable with value reference {vr}")))
+    }
+
+    fn set_integer(&mut self, vr: u32, _value: i32) -> Result<(), ModelError> {
+        Err(ModelError(format!("no Integer variable with value reference {vr}")))
+    }
+
+    /// Called at fmi2ExitInitializationMode: validate the parameters and build the model.
+    /// An error keeps the instance in initialization mode, so the importer can correct a
+    /// parameter and try again.
+    fn exit_initialization(&mut self) -> Result<(), ModelError>;
+
+    /// Advance the model to `t_end` seconds after the experiment's start time.
+    fn do_step(&mut self, t_end: f64) -> Result<(), ModelError>;
+}
+
+/// Exports the FMI 2.0 functions of a model from the invoking cdylib crate.
+///
+/// Expands to a module that includes `fmi2-cs/src/shims.rs` with `Model` bound to the
+/// given type. The path is relative to the invoking crate's `src/` directory because
+/// `include!` resolves relative to the call site; the FMU crates live beside `fmi2-cs` in
+/// the workspace.
+#[macro_export]
+macro_rules! export_fmi2 {
+    ($model:ty) => {
+        #[doc(hidden)]
+        #[allow(non_snake_case, clippy::missing_safety_doc)]
+        pub mod fmi2_exports {
+            #[allow(unused_imports)]
+            use super::*;
+            type Model = $model;
+            include!("../../fmi2-cs/src/shims.rs");
+        }
+    };
+}

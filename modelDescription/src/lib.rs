@@ -1,1 +1,692 @@
-//! FMI 2.0 modelDescription types and writer.
+//! FMI 2.0 modelDescription as Rust types, the variable table type, the XML writer and the
+//! GUID derivation.
+//!
+//! This crate owns the one format that turns a model's variable table (built by each FMU
+//! crate from the physics tables) into `modelDescription.xml`. The same table is what the
+//! generic FMI layer (`fmi2-cs`) checks value references, types, causality and ranges
+//! against, so the XML and the binary cannot disagree.
+//!
+//! The writer emits elements and attributes in the order of the FMI 2.0 XSD
+//! (`fmi2ModelDescription.xsd`, `fmi2ScalarVariable.xsd`, `fmi2Unit.xsd`), because some
+//! importers validate against the schema and the schema uses `xs:sequence`.
+
+pub mod html;
+pub mod units;
+
+use quick_xml::events::{BytesDecl, BytesEnd, BytesStart, Event};
+use quick_xml::Writer;
+use sha2::{Digest, Sha256};
+
+/// FMI 2.0 causality of a scalar variable.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Causality {
+    Parameter,
+    CalculatedParameter,
+    Input,
+    Output,
+    Local,
+    Independent,
+}
+
+impl Causality {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Causality::Parameter => "parameter",
+            Causality::CalculatedParameter => "calculatedParameter",
+            Causality::Input => "input",
+            Causality::Output => "output",
+            Causality::Local => "local",
+            Causality::Independent => "independent",
+        }
+    }
+}
+
+/// FMI 2.0 variability of a scalar variable.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Variability {
+    Constant,
+    Fixed,
+    Tunable,
+    Discrete,
+    Continuous,
+}
+
+impl Variability {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Variability::Constant => "constant",
+            Variability::Fixed => "fixed",
+            Variability::Tunable => "tunable",
+            Variability::Discrete => "discrete",
+            Variability::Continuous => "continuous",
+        }
+    }
+}
+
+/// FMI 2.0 `initial` attribute.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Initial {
+    Exact,
+    Approx,
+    Calculated,
+}
+
+impl Initial {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Initial::Exact => "exact",
+            Initial::Approx => "approx",
+            Initial::Calculated => "calculated",
+        }
+    }
+}
+
+/// The type-specific part of a scalar variable.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Kind {
+    Real {
+        /// FMI unit name; `None` for dimensionless quantities.
+        unit: Option<&'static str>,
+        display_unit: Option<&'static str>,
+        min: Option<f64>,
+        max: Option<f64>,
+        start: Option<f64>,
+    },
+    Integer {
+        min: Option<i32>,
+        max: Option<i32>,
+        start: Option<i32>,
+    },
+    Boolean {
+        start: Option<bool>,
+    },
+    String {
+        start: Option<String>,
+    },
+}
+
+/// The base type of a variable, as the fmi2Get/Set function families see it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum BaseType {
+    Real,
+    Integer,
+    Boolean,
+    String,
+}
+
+impl BaseType {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            BaseType::Real => "Real",
+            BaseType::Integer => "Integer",
+            BaseType::Boolean => "Boolean",
+            BaseType::String => "String",
+        }
+    }
+}
+
+/// One row of a model's variable table: everything the XML, the documentation and the
+/// runtime checks need to know about a variable.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Variable {
+    pub name: String,
+    pub value_reference: u32,
+    pub description: String,
+    pub causality: Causality,
+    pub variability: Variability,
+    pub initial: Option<Initial>,
+    pub kind: Kind,
+}
+
+impl Variable {
+    pub fn base_type(&self) -> BaseType {
+        match self.kind {
+            Kind::Real { .. } => BaseType::Real,
+            Kind::Integer { .. } => BaseType::Integer,
+            Kind::Boolean { .. } => BaseType::Boolean,
+            Kind::String { .. } => BaseType::String,
+        }
+    }
+
+    /// A real input with a start value.
+    pub fn real_input(name: &str, vr: u32, unit: Option<&'static str>, desc: &str, start: f64) -> Self {
+        Variable {
+            name: name.into(),
+            value_reference: vr,
+            description: desc.into(),
+            causality: Causality::Input,
+            variability: Variability::Continuous,
+            initial: None,
+            kind: Kind::Real { unit, display_unit: units::display_unit_for(unit), min: None, max: None, start: Some(start) },
+        }
+    }
+
+    /// A real output computed by the model (initial = calculated, so no start value).
+    pub fn real_output(name: &str, vr: u32, unit: Option<&'static str>, desc: &str) -> Self {
+        Variable {
+            name: name.into(),
+            value_reference: vr,
+            description: desc.into(),
+            causality: Causality::Output,
+            variability: Variability::Continuous,
+            initial: Some(Initial::Calculated),
+            kind: Kind::Real { unit, display_unit: units::display_unit_for(unit), min: None, max: None, start: None },
+        }
+    }
+
+    /// A real parameter with start value and range.
+    #[allow(clippy::too_many_arguments)]
+    pub fn real_parameter(
+        name: &str,
+        vr: u32,
+        variability: Variability,
+        unit: Option<&'static str>,
+        desc: &str,
+        start: f64,
+        min: f64,
+        max: f64,
+    ) -> Self {
+        Variable {
+            name: name.into(),
+            value_reference: vr,
+            description: desc.into(),
+            causality: Causality::Parameter,
+            variability,
+            initial: Some(Initial::Exact),
+            kind: Kind::Real {
+                unit,
+                display_unit: units::display_unit_for(unit),
+                min: Some(min),
+                max: Some(max),
+                start: Some(start),
+            },
+        }
+    }
+
+    /// A Boolean parameter with a start value.
+    pub fn boolean_parameter(name: &str, vr: u32, variability: Variability, desc: &str, start: bool) -> Self {
+        Variable {
+            name: name.into(),
+            value_reference: vr,
+            description: desc.into(),
+            causality: Causality::Parameter,
+            variability,
+            initial: Some(Initial::Exact),
+            kind: Kind::Boolean { start: Some(start) },
+        }
+    }
+
+    /// Range of a real variable, `(-inf, inf)` where unbounded.
+    pub fn real_range(&self) -> (f64, f64) {
+        match self.kind {
+            Kind::Real { min, max, .. } => (min.unwrap_or(f64::NEG_INFINITY), max.unwrap_or(f64::INFINITY)),
+            _ => (f64::NEG_INFINITY, f64::INFINITY),
+        }
+    }
+
+    pub fn unit(&self) -> Option<&'static str> {
+        match self.kind {
+            Kind::Real { unit, .. } => unit,
+            _ => None,
+        }
+    }
+}
+
+/// The `<CoSimulation>` element's capability flags.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CoSimulation {
+    pub model_identifier: String,
+    pub needs_execution_tool: bool,
+    pub can_handle_variable_communication_step_size: bool,
+    pub can_interpolate_inputs: bool,
+    pub max_output_derivative_order: u32,
+    pub can_run_asynchronuously: bool,
+    pub can_be_instantiated_only_once_per_process: bool,
+    pub can_not_use_memory_management_functions: bool,
+    pub can_get_and_set_fmu_state: bool,
+    pub can_serialize_fmu_state: bool,
+    pub provides_directional_derivative: bool,
+}
+
+impl CoSimulation {
+    /// The capabilities of every FMU built on `fmi2-cs`.
+    pub fn fmi2_cs(model_identifier: &str) -> Self {
+        CoSimulation {
+            model_identifier: model_identifier.into(),
+            needs_execution_tool: false,
+            can_handle_variable_communication_step_size: true,
+            can_interpolate_inputs: false,
+            max_output_derivative_order: 0,
+            can_run_asynchronuously: false,
+            can_be_instantiated_only_once_per_process: false,
+            can_not_use_memory_management_functions: true,
+            can_get_and_set_fmu_state: true,
+            can_serialize_fmu_state: true,
+            provides_directional_derivative: false,
+        }
+    }
+}
+
+/// `<DefaultExperiment>`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DefaultExperiment {
+    pub start_time: f64,
+    pub stop_time: f64,
+    pub tolerance: Option<f64>,
+    pub step_size: f64,
+}
+
+/// A declared log category.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LogCategory {
+    pub name: &'static str,
+    pub description: &'static str,
+}
+
+/// The whole model description. `guid` is derived, see [`ModelDescription::guid`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModelDescription {
+    pub model_name: String,
+    pub description: String,
+    pub author: String,
+    pub version: String,
+    pub license: String,
+    pub generation_tool: String,
+    pub co_simulation: CoSimulation,
+    pub log_categories: Vec<LogCategory>,
+    pub default_experiment: DefaultExperiment,
+    pub variables: Vec<Variable>,
+}
+
+/// Errors found when checking a variable table for consistency.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum TableError {
+    #[error("duplicate variable name {0:?}")]
+    DuplicateName(String),
+    #[error("duplicate value reference {vr} ({first} and {second})")]
+    DuplicateValueReference { vr: u32, first: String, second: String },
+    #[error("unit {unit:?} of {name} has no definition in the unit table")]
+    UnknownUnit { name: String, unit: String },
+    #[error("start value {start} of {name} is outside [{min}, {max}]")]
+    StartOutOfRange { name: String, start: f64, min: f64, max: f64 },
+}
+
+fn fmt_real(v: f64) -> String {
+    // Rust's shortest round-trip formatting: parsing the text gives back the same f64.
+    if v.is_infinite() {
+        if v > 0.0 { "INF".into() } else { "-INF".into() }
+    } else {
+        let s = format!("{v:?}");
+        s
+    }
+}
+
+impl ModelDescription {
+    /// Checks names and value references are unique, every unit is defined and every start
+    /// value lies in its range. The FMU crates call this from a test; the writer does not
+    /// need it to succeed.
+    pub fn check(&self) -> Result<(), TableError> {
+        let mut names = std::collections::HashMap::new();
+        let mut vrs: std::collections::HashMap<(BaseType, u32), &str> = std::collections::HashMap::new();
+        for v in &self.variables {
+            if names.insert(v.name.as_str(), ()).is_some() {
+                return Err(TableError::DuplicateName(v.name.clone()));
+            }
+            if let Some(first) = vrs.insert((v.base_type(), v.value_reference), &v.name) {
+                return Err(TableError::DuplicateValueReference {
+                    vr: v.value_reference,
+                    first: first.to_string(),
+                    second: v.name.clone(),
+                });
+            }
+            if let Kind::Real { unit, display_unit, min, max, start } = &v.kind {
+                if let Some(u) = unit {
+                    if units::lookup(u).is_none() {
+                        return Err(TableError::UnknownUnit { name: v.name.clone(), unit: u.to_string() });
+                    }
+                }
+                if let Some(d) = display_unit {
+                    let declared = unit.and_then(units::lookup).is_some_and(|u| u.display.iter().any(|x| x.name == *d));
+                    if !declared {
+                        return Err(TableError::UnknownUnit { name: v.name.clone(), unit: d.to_string() });
+                    }
+                }
+                if let Some(s) = start {
+                    let (lo, hi) = (min.unwrap_or(f64::NEG_INFINITY), max.unwrap_or(f64::INFINITY));
+                    if !(lo..=hi).contains(s) {
+                        return Err(TableError::StartOutOfRange { name: v.name.clone(), start: *s, min: lo, max: hi });
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Units used by the variables, in first-use order, without duplicates.
+    pub fn used_units(&self) -> Vec<&'static str> {
+        let mut out: Vec<&'static str> = Vec::new();
+        for v in &self.variables {
+            if let Some(u) = v.unit() {
+                if !out.contains(&u) {
+                    out.push(u);
+                }
+            }
+        }
+        out
+    }
+
+    /// 1-based indices (as ModelStructure counts them) of the outputs.
+    pub fn output_indices(&self) -> Vec<usize> {
+        self.variables
+            .iter()
+            .enumerate()
+            .filter(|(_, v)| v.causality == Causality::Output)
+            .map(|(i, _)| i + 1)
+            .collect()
+    }
+
+    /// 1-based indices of the InitialUnknowns: in Co-Simulation these are the outputs with
+    /// initial approx or calculated and the calculated parameters.
+    pub fn initial_unknown_indices(&self) -> Vec<usize> {
+        self.variables
+            .iter()
+            .enumerate()
+            .filter(|(_, v)| {
+                (v.causality == Causality::Output && v.initial != Some(Initial::Exact))
+                    || v.causality == Causality::CalculatedParameter
+            })
+            .map(|(i, _)| i + 1)
+            .collect()
+    }
+
+    /// The GUID: a UUID-shaped SHA-256 digest of the XML written without the guid attribute.
+    /// Any change to the interface changes the GUID, and the same description always gives
+    /// the same GUID (no clock, no randomness), so builds are reproducible.
+    pub fn guid(&self) -> String {
+        let xml = self.write_xml(None);
+        let d = Sha256::digest(xml.as_bytes());
+        let h: String = d.iter().take(16).map(|b| format!("{b:02x}")).collect();
+        format!("{{{}-{}-{}-{}-{}}}", &h[0..8], &h[8..12], &h[12..16], &h[16..20], &h[20..32])
+    }
+
+    /// The complete modelDescription.xml text, GUID included.
+    pub fn to_xml(&self) -> String {
+        let guid = self.guid();
+        self.write_xml(Some(&guid))
+    }
+
+    fn write_xml(&self, guid: Option<&str>) -> String {
+        let mut w = Writer::new_with_indent(Vec::new(), b' ', 2);
+        // Writing into a Vec cannot fail; the expect documents that.
+        let io = "writing XML into memory";
+        w.write_event(Event::Decl(BytesDecl::new("1.0", Some("UTF-8"), None))).expect(io);
+
+        let mut root = BytesStart::new("fmiModelDescription");
+        root.push_attribute(("fmiVersion", "2.0"));
+        root.push_attribute(("modelName", self.model_name.as_str()));
+        if let Some(g) = guid {
+            root.push_attribute(("guid", g));
+        }
+        root.push_attribute(("description", self.description.as_str()));
+        root.push_attribute(("author", self.author.as_str()));
+        root.push_attribute(("version", self.version.as_str()));
+        root.push_attribute(("license", self.license.as_str()));
+        root.push_attribute(("generationTool", self.generation_tool.as_str()));
+        root.push_attribute(("variableNamingConvention", "structured"));
+        root.push_attribute(("numberOfEventIndicators", "0"));
+        w.write_event(Event::Start(root)).expect(io);
+
+        // XSD order: ModelExchange?, CoSimulation?, UnitDefinitions?, TypeDefinitions?,
+        // LogCategories?, DefaultExperiment?, VendorAnnotations?, ModelVariables, ModelStructure.
+        let cs = &self.co_simulation;
+        let b = |x: bool| if x { "true" } else { "false" };
+        let mut e = BytesStart::new("CoSimulation");
+        e.push_attribute(("modelIdentifier", cs.model_identifier.as_str()));
+        e.push_attribute(("needsExecutionTool", b(cs.needs_execution_tool)));
+        e.push_attribute(("canHandleVariableCommunicationStepSize", b(cs.can_handle_variable_communication_step_size)));
+        e.push_attribute(("canInterpolateInputs", b(cs.can_interpolate_inputs)));
+        e.push_attribute(("maxOutputDerivativeOrder", cs.max_output_derivative_order.to_string().as_str()));
+        e.push_attribute(("canRunAsynchronuously", b(cs.can_run_asynchronuously)));
+        e.push_attribute(("canBeInstantiatedOnlyOncePerProcess", b(cs.can_be_instantiated_only_once_per_process)));
+        e.push_attribute(("canNotUseMemoryManagementFunctions", b(cs.can_not_use_memory_management_functions)));
+        e.push_attribute(("canGetAndSetFMUstate", b(cs.can_get_and_set_fmu_state)));
+        e.push_attribute(("canSerializeFMUstate", b(cs.can_serialize_fmu_state)));
+        e.push_attribute(("providesDirectionalDerivative", b(cs.provides_directional_derivative)));
+        w.write_event(Event::Empty(e)).expect(io);
+
+        let used = self.used_units();
+        if !used.is_empty() {
+            w.write_event(Event::Start(BytesStart::new("UnitDefinitions"))).expect(io);
+            for name in &used {
+                let mut u = BytesStart::new("Unit");
+                u.push_attribute(("name", *name));
+                w.write_event(Event::Start(u)).expect(io);
+                // The unit table is checked by `check()`; an unknown unit is written without
+                // a BaseUnit so the XML stays valid.
+                if let Some(def) = units::lookup(name) {
+                    let mut bu = BytesStart::new("BaseUnit");
+                    for (attr, exp) in def.exponents() {
+                        bu.push_attribute((attr, exp.to_string().as_str()));
+                    }
+                    w.write_event(Event::Empty(bu)).expect(io);
+                    for d in def.display {
+                        let mut du = BytesStart::new("DisplayUnit");
+                        du.push_attribute(("name", d.name));
+                        du.push_attribute(("factor", fmt_real(d.factor).as_str()));
+                        w.write_event(Event::Empty(du)).expect(io);
+                    }
+                }
+                w.write_event(Event::End(BytesEnd::new("Unit"))).expect(io);
+            }
+            w.write_event(Event::End(BytesEnd::new("UnitDefinitions"))).expect(io);
+        }
+
+        if !self.log_categories.is_empty() {
+            w.write_event(Event::Start(BytesStart::new("LogCategories"))).expect(io);
+            for c in &self.log_categories {
+                let mut e = BytesStart::new("Category");
+                e.push_attribute(("name", c.name));
+                e.push_attribute(("description", c.description));
+                w.write_event(Event::Empty(e)).expect(io);
+            }
+            w.write_event(Event::End(BytesEnd::new("LogCategories"))).expect(io);
+        }
+
+        let de = &self.default_experiment;
+        let mut e = BytesStart::new("DefaultExperiment");
+        e.push_attribute(("startTime", fmt_real(de.start_time).as_str()));
+        e.push_attribute(("stopTime", fmt_real(de.stop_time).as_str()));
+        if let Some(t) = de.tolerance {
+            e.push_attribute(("tolerance", fmt_real(t).as_str()));
+        }
+        e.push_attribute(("stepSize", fmt_real(de.step_size).as_str()));
+        w.write_event(Event::Empty(e)).expect(io);
+
+        w.write_event(Event::Start(BytesStart::new("ModelVariables"))).expect(io);
+        for (i, v) in self.variables.iter().enumerate() {
+            w.write_event(Event::Comment(quick_xml::events::BytesText::new(&format!(" Index {} ", i + 1))))
+                .expect(io);
+            let mut sv = BytesStart::new("ScalarVariable");
+            sv.push_attribute(("name", v.name.as_str()));
+            sv.push_attribute(("valueReference", v.value_reference.to_string().as_str()));
+            sv.push_attribute(("description", v.description.as_str()));
+            sv.push_attribute(("causality", v.causality.as_str()));
+            sv.push_attribute(("variability", v.variability.as_str()));
+            if let Some(init) = v.initial {
+                sv.push_attribute(("initial", init.as_str()));
+            }
+            w.write_event(Event::Start(sv)).expect(io);
+            let t = match &v.kind {
+                Kind::Real { unit, display_unit, min, max, start } => {
+                    let mut t = BytesStart::new("Real");
+                    if let Some(u) = unit {
+                        t.push_attribute(("unit", *u));
+                    }
+                    if let Some(d) = display_unit {
+                        t.push_attribute(("displayUnit", *d));
+                    }
+                    if let Some(m) = min {
+                        t.push_attribute(("min", fmt_real(*m).as_str()));
+                    }
+                    if let Some(m) = max {
+                        t.push_attribute(("max", fmt_real(*m).as_str()));
+                    }
+                    if let Some(s) = start {
+                        t.push_attribute(("start", fmt_real(*s).as_str()));
+                    }
+                    t
+                }
+                Kind::Integer { min, max, start } => {
+                    let mut t = BytesStart::new("Integer");
+                    for (a, x) in [("min", min), ("max", max), ("start", start)] {
+                        if let Some(x) = x {
+                            t.push_attribute((a, x.to_string().as_str()));
+                        }
+                    }
+                    t
+                }
+                Kind::Boolean { start } => {
+                    let mut t = BytesStart::new("Boolean");
+                    if let Some(s) = start {
+                        t.push_attribute(("start", b(*s)));
+                    }
+                    t
+                }
+                Kind::String { start } => {
+                    let mut t = BytesStart::new("String");
+                    if let Some(s) = start {
+                        t.push_attribute(("start", s.as_str()));
+                    }
+                    t
+                }
+            };
+            w.write_event(Event::Empty(t)).expect(io);
+            w.write_event(Event::End(BytesEnd::new("ScalarVariable"))).expect(io);
+        }
+        w.write_event(Event::End(BytesEnd::new("ModelVariables"))).expect(io);
+
+        // ModelStructure order: Outputs?, Derivatives?, InitialUnknowns?
+        w.write_event(Event::Start(BytesStart::new("ModelStructure"))).expect(io);
+        for (tag, idx) in [("Outputs", self.output_indices()), ("InitialUnknowns", self.initial_unknown_indices())] {
+            if idx.is_empty() {
+                continue;
+            }
+            w.write_event(Event::Start(BytesStart::new(tag))).expect(io);
+            for i in idx {
+                let mut u = BytesStart::new("Unknown");
+                u.push_attribute(("index", i.to_string().as_str()));
+                w.write_event(Event::Empty(u)).expect(io);
+            }
+            w.write_event(Event::End(BytesEnd::new(tag))).expect(io);
+        }
+        w.write_event(Event::End(BytesEnd::new("ModelStructure"))).expect(io);
+        w.write_event(Event::End(BytesEnd::new("fmiModelDescription"))).expect(io);
+        let mut s = String::from_utf8(w.into_inner()).expect("quick-xml writes UTF-8");
+        s.push('\n');
+        s
+    }
+}
+
+/// Standard log categories of every FMU built on `fmi2-cs`. Their names are the ones the
+/// layer passes to the logger; keep both in sync through this table.
+pub const LOG_CATEGORIES: &[LogCategory] = &[
+    LogCategory { name: "logStatusError", description: "Errors: illegal calls, invalid arguments, rejected values" },
+    LogCategory { name: "logStatusFatal", description: "Fatal errors: internal failures (a caught panic)" },
+    LogCategory { name: "logStatusWarning", description: "Warnings" },
+    LogCategory { name: "logCalls", description: "Trace of the fmi2 calls (debug)" },
+    LogCategory { name: "logModel", description: "Model events: initialization, reset, state restore (debug)" },
+];
+
+/// Compares a generated text with its committed copy. With the environment variable
+/// `UPDATE_GENERATED=1` the committed file is rewritten instead; otherwise a difference is
+/// an error that says how to refresh it. Used by the FMU crates' freshness tests.
+pub fn check_generated(path: &std::path::Path, generated: &str) -> Result<(), String> {
+    if std::env::var("UPDATE_GENERATED").as_deref() == Ok("1") {
+        if let Some(dir) = path.parent() {
+            std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+        }
+        std::fs::write(path, generated).map_err(|e| format!("{}: {e}", path.display()))?;
+        return Ok(());
+    }
+    let committed = std::fs::read_to_string(path)
+        .map_err(|e| format!("{}: {e} (run the test with UPDATE_GENERATED=1 to create it)", path.display()))?;
+    if committed != generated {
+        return Err(format!(
+            "{} is stale: it differs from what the variable table generates; \
+             rerun the test with UPDATE_GENERATED=1 and commit the result",
+            path.display()
+        ));
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sample() -> ModelDescription {
+        ModelDescription {
+            model_name: "m".into(),
+            description: "d".into(),
+            author: "a".into(),
+            version: "1".into(),
+            license: "MIT".into(),
+            generation_tool: "t".into(),
+            co_simulation: CoSimulation::fmi2_cs("m"),
+            log_categories: LOG_CATEGORIES.to_vec(),
+            default_experiment: DefaultExperiment { start_time: 0.0, stop_time: 1.0, tolerance: None, step_size: 1e-3 },
+            variables: vec![
+                Variable::real_input("u.x", 1, Some("rad"), "in", 0.0),
+                Variable::real_output("y", 2, Some("N.m"), "out"),
+                Variable::real_parameter("p", 3, Variability::Fixed, None, "gain", 2.0, 0.0, 10.0),
+                Variable::boolean_parameter("b", 1, Variability::Fixed, "flag", true),
+            ],
+        }
+    }
+
+    #[test]
+    fn guid_is_deterministic_and_changes_with_the_table() {
+        let a = sample();
+        assert_eq!(a.guid(), sample().guid());
+        assert_eq!(a.guid().len(), 38);
+        let mut b = sample();
+        b.variables[2].description = "other".into();
+        assert_ne!(a.guid(), b.guid());
+        assert!(a.to_xml().contains(&a.guid()));
+    }
+
+    #[test]
+    fn xml_has_xsd_order_and_structure() {
+        let x = sample().to_xml();
+        let pos = |s: &str| x.find(s).unwrap_or_else(|| panic!("{s} missing"));
+        assert!(pos("<CoSimulation") < pos("<UnitDefinitions"));
+        assert!(pos("<UnitDefinitions") < pos("<LogCategories"));
+        assert!(pos("<LogCategories") < pos("<DefaultExperiment"));
+        assert!(pos("<DefaultExperiment") < pos("<ModelVariables"));
+        assert!(pos("<ModelVariables") < pos("<ModelStructure"));
+        assert!(pos("<Outputs>") < pos("<InitialUnknowns>"));
+        assert!(x.contains(r#"<DisplayUnit name="deg""#));
+        assert!(x.contains(r#"<Unknown index="2"/>"#));
+    }
+
+    #[test]
+    fn check_finds_errors() {
+        assert_eq!(sample().check(), Ok(()));
+        let mut m = sample();
+        m.variables[1].value_reference = 1;
+        assert!(matches!(m.check(), Err(TableError::DuplicateValueReference { .. })));
+        let mut m = sample();
+        m.variables[2] = Variable::real_parameter("p", 3, Variability::Fixed, Some("furlong"), "x", 20.0, 0.0, 10.0);
+        assert!(matches!(m.check(), Err(TableError::UnknownUnit { .. })));
+        let mut m = sample();
+        m.variables[2] = Variable::real_parameter("p", 3, Variability::Fixed, None, "x", 20.0, 0.0, 10.0);
+        assert!(matches!(m.check(), Err(TableError::StartOutOfRange { .. })));
+    }
+
+    #[test]
+    fn reals_round_trip_through_text() {
+        for v in [0.1, 1e-4, 57.29577951308232, 1e5, -3.0, 2.5e-10] {
+            assert_eq!(fmt_real(v).parse::<f64>().unwrap(), v);
+        }
+    }
+}
