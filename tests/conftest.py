@@ -111,15 +111,18 @@ class Command:
         return Command(**d)
 
 
+# Amplitudes and start time (10 ms, from rest) as in ema_physics::command::StandardCommand;
+# the durations are shorter than the project's standard runs to keep the suite fast.
+T0 = 0.01
 STANDARD_COMMANDS = {
-    # 20 Hz, 1 mrad sine, closed loop: 6 periods
-    "sine": Command("sine", "sine", 0.001, t_end=0.30, freq=20.0),
+    # 20 Hz, 1 mrad sine, closed loop: 5 periods after the start
+    "sine": Command("sine", "sine", 0.001, t_end=T0 + 0.25, t_start=T0, freq=20.0),
     # 10 rad/s ramp, closed loop: far beyond the speed limit, the motor saturates
-    "ramp": Command("ramp", "ramp", 10.0, t_end=0.25),
+    "ramp": Command("ramp", "ramp", 10.0, t_end=0.25, t_start=T0),
     # 5 mrad step, open loop (position feedback removed, inner loops kept)
-    "ol_step": Command("ol_step", "step", 0.005, t_end=0.10, t_start=0.01, closed_loop=False),
-    # 5 mrad step, closed loop
-    "cl_step": Command("cl_step", "step", 0.005, t_end=0.20, t_start=0.01),
+    "ol_step": Command("ol_step", "step", 0.005, t_end=0.10, t_start=T0, closed_loop=False),
+    # 50 mrad step, closed loop (transient, saturations, friction position error)
+    "cl_step": Command("cl_step", "step", 0.05, t_end=0.15, t_start=T0),
 }
 
 
@@ -393,6 +396,13 @@ def band_peak(freqs, amps, f_lo: float, f_hi: float):
     assert m.any(), f"no spectral bin in [{f_lo}, {f_hi}] Hz"
     i = np.argmax(np.where(m, amps, -1.0))
     return float(freqs[i]), float(amps[i])
+
+
+def sine_periods(res: np.ndarray, cmd: Command) -> np.ndarray:
+    """The sine run after its first period (the transient), over whole periods only."""
+    n_per = int(round(1.0 / (cmd.freq * COMM_STEP)))
+    w = window(res, cmd.t_start + 1.0 / cmd.freq + COMM_STEP / 2)
+    return w[: (len(w) // n_per) * n_per]
 
 
 def steady_ramp_window(res: np.ndarray) -> np.ndarray:

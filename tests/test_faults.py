@@ -13,6 +13,7 @@ from conftest import (
     mechanical_energy,
     rms,
     simulate,
+    sine_periods,
     spectrum,
     standard_command,
     steady_ramp_window,
@@ -30,13 +31,6 @@ def fault_value(ema, name, wanted):
     v = ema.var(name)
     assert float(v.min) <= wanted <= float(v.max), f"{name}={wanted} outside [{v.min}, {v.max}]"
     return wanted
-
-
-def sine_periods(res, cmd):
-    """The sine run from the end of the first period, over whole periods."""
-    n_per = int(round(1.0 / (cmd.freq * COMM_STEP)))
-    w = window(res, 1.0 / cmd.freq)
-    return w[: (len(w) // n_per) * n_per]
 
 
 # ---- friction ----------------------------------------------------------------------------
@@ -73,18 +67,22 @@ def test_friction_raises_torque_and_current_under_sine(ema):
 
 def test_backlash_adds_motor_user_position_difference(ema, gear_ratio):
     """Free play between reducer and surface: when the sine reverses, the motor crosses the
-    gap alone, so the peak-to-peak of theta_M / tau - theta_U grows by about the backlash."""
+    gap alone, so the peak-to-peak of theta_M / tau - theta_U grows by at least about the
+    backlash (more when the loop, closed on the surface position, hunts in the gap and the
+    surface hits the gear), and grows with the backlash."""
     cmd = standard_command("sine")
-    b = fault_value(ema, "fault.backlash", BACKLASH)
+    b1 = fault_value(ema, "fault.backlash", BACKLASH / 4)
+    b2 = fault_value(ema, "fault.backlash", BACKLASH)
 
-    def ptp_diff(res):
-        d = res["motor.position"] / gear_ratio - res["user.position"]
-        return float(np.ptp(d))
+    def ptp_diff(params):
+        res = sine_periods(simulate(ema, cmd, params), cmd)
+        return float(np.ptp(res["motor.position"] / gear_ratio - res["user.position"]))
 
-    p_n = ptp_diff(sine_periods(simulate(ema, cmd), cmd))
-    p_f = ptp_diff(sine_periods(simulate(ema, cmd, {"fault.backlash": b}), cmd))
-    assert 0.5 * b < p_f - p_n < 2.0 * b, (
-        f"ptp(theta_M/tau - theta_U): nominal {p_n:.3e}, backlash {b:.1e} -> {p_f:.3e} rad")
+    p_n, p_1, p_2 = ptp_diff({}), ptp_diff({"fault.backlash": b1}), ptp_diff({"fault.backlash": b2})
+    msg = f"ptp(theta_M/tau - theta_U): nominal {p_n:.3e}, backlash {b1:.1e}: {p_1:.3e}, {b2:.1e}: {p_2:.3e} rad"
+    assert p_1 - p_n > 0.5 * b1, msg
+    assert p_2 - p_n > 0.5 * b2, msg
+    assert p_2 > p_1, msg
 
 
 # ---- coil short ---------------------------------------------------------------------------

@@ -12,9 +12,9 @@ from conftest import (
     correlation_coefficient,
     rms,
     simulate,
+    sine_periods,
     standard_command,
     steady_ramp_window,
-    window,
 )
 
 
@@ -25,7 +25,7 @@ def pair(ema, monitor, name):
 
 def test_monitor_follows_ema_sine(ema, monitor):
     cmd, e, m = pair(ema, monitor, "sine")
-    e, m = window(e, 1.0 / cmd.freq), window(m, 1.0 / cmd.freq)
+    e, m = sine_periods(e, cmd), sine_periods(m, cmd)
     x_t, x_m = e["user.position"], m["user.position"]
     c = correlation_coefficient(x_t, x_m)
     assert c == pytest.approx(1.0, abs=0.10), f"C(user.position) = {c:.4f}"
