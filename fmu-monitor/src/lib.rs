@@ -1,1 +1,176 @@
-//! The monitor FMU.
+//! The ideal monitor FMU (modelIdentifier `ema_monitor`): binds `ema_physics::Monitor` to
+//! the generic FMI 2.0 Co-Simulation layer `fmi2-cs`.
+//!
+//! Same inputs, common outputs, closed-loop switch and physical parameters as the EMA, with
+//! the same names and value references, so a master can drive both with one signal table;
+//! no faults and no phase currents. The monitor's equivalent single-phase current is an
+//! extra output, `motor.current`.
+
+#[path = "../../fmu-ema/src/common.rs"]
+pub mod common;
+
+use std::sync::OnceLock;
+
+use common::*;
+use ema_physics::{Inputs, Monitor, Outputs};
+use fmi2_cs::{Description, Model, ModelError};
+use model_description::html::DocSection;
+use model_description::{ModelDescription, Variable};
+
+pub const MODEL_IDENTIFIER: &str = "ema_monitor";
+pub const VR_CURRENT: u32 = 19;
+
+/// The monitor's model description: the single source of the XML, the GUID and the docs.
+pub fn model_description() -> ModelDescription {
+    let mut vars = inputs();
+    vars.extend(common_outputs());
+    vars.push(Variable::real_output(
+        "motor.current",
+        VR_CURRENT,
+        Some("A"),
+        "Equivalent single-phase motor current of the monitor model",
+    ));
+    vars.push(closed_loop());
+    vars.extend(parameters());
+    description(
+        MODEL_IDENTIFIER,
+        "Ideal monitoring model of the electromechanical actuator: simplified single-phase motor, ideal \
+         transmission, no faults; the reference against which the detailed EMA is compared",
+        vars,
+    )
+}
+
+pub fn doc_sections() -> Vec<DocSection> {
+    vec![standard_commands_section(), usage_section()]
+}
+
+/// The `documentation/index.html` text.
+pub fn documentation_html() -> String {
+    model_description::html::render(&model_description(), &doc_sections())
+}
+
+/// The binding: what the importer set, and the monitor model once initialized.
+#[derive(Clone, serde::Serialize, serde::Deserialize)]
+pub struct MonitorFmu {
+    params: ParamValues,
+    closed_loop: bool,
+    inputs: Inputs,
+    model: Option<Monitor>,
+}
+
+fn phys(e: ema_physics::ModelError) -> ModelError {
+    ModelError(e.to_string())
+}
+
+impl Model for MonitorFmu {
+    fn description() -> &'static Description {
+        static D: OnceLock<Description> = OnceLock::new();
+        D.get_or_init(|| Description::new(model_description()))
+    }
+
+    fn new() -> Self {
+        MonitorFmu { params: ParamValues::reference(), closed_loop: true, inputs: Inputs::default(), model: None }
+    }
+
+    fn get_real(&self, vr: u32) -> Result<f64, ModelError> {
+        let o = self.model.as_ref().map(|m| m.outputs()).unwrap_or(Outputs::default());
+        if let Some(v) = common_output(&o, vr) {
+            return Ok(v);
+        }
+        Ok(match vr {
+            VR_COMMAND_POSITION => self.inputs.command_position,
+            VR_LOAD_TORQUE => self.inputs.load_torque,
+            VR_CURRENT => self.model.as_ref().map(|m| m.current()).unwrap_or(0.0),
+            _ => match ParamValues::index(vr) {
+                Some(k) => self.params.0[k],
+                None => return Err(ModelError(format!("no Real variable with value reference {vr}"))),
+            },
+        })
+    }
+
+    fn set_real(&mut self, vr: u32, v: f64) -> Result<(), ModelError> {
+        match vr {
+            VR_COMMAND_POSITION | VR_LOAD_TORQUE => {
+                let mut inputs = self.inputs;
+                if vr == VR_COMMAND_POSITION {
+                    inputs.command_position = v;
+                } else {
+                    inputs.load_torque = v;
+                }
+                if let Some(m) = &mut self.model {
+                    m.set_inputs(inputs).map_err(phys)?;
+                }
+                self.inputs = inputs;
+            }
+            _ => match ParamValues::index(vr) {
+                Some(k) => self.params.0[k] = v,
+                None => return Err(ModelError(format!("value reference {vr} is not settable"))),
+            },
+        }
+        Ok(())
+    }
+
+    fn get_boolean(&self, vr: u32) -> Result<bool, ModelError> {
+        match vr {
+            VR_CLOSED_LOOP => Ok(self.closed_loop),
+            _ => Err(ModelError(format!("no Boolean variable with value reference {vr}"))),
+        }
+    }
+
+    fn set_boolean(&mut self, vr: u32, v: bool) -> Result<(), ModelError> {
+        match vr {
+            VR_CLOSED_LOOP => {
+                self.closed_loop = v;
+                Ok(())
+            }
+            _ => Err(ModelError(format!("no Boolean variable with value reference {vr}"))),
+        }
+    }
+
+    fn exit_initialization(&mut self) -> Result<(), ModelError> {
+        let params = self.params.build().map_err(phys)?;
+        let mut m = Monitor::new(params).map_err(phys)?;
+        m.set_closed_loop(self.closed_loop);
+        m.set_inputs(self.inputs).map_err(phys)?;
+        self.model = Some(m);
+        Ok(())
+    }
+
+    fn do_step(&mut self, t_end: f64) -> Result<(), ModelError> {
+        let m = self.model.as_mut().ok_or_else(|| ModelError("model not initialized".into()))?;
+        m.advance_to(t_end);
+        let o = m.outputs();
+        let all = [o.user_position, o.user_velocity, o.motor_position, o.motor_velocity, o.motor_torque, o.current_reference, m.current()];
+        if all.iter().any(|x| !x.is_finite()) {
+            return Err(ModelError("the model diverged (non-finite output)".into()));
+        }
+        Ok(())
+    }
+}
+
+fmi2_cs::export_fmi2!(MonitorFmu);
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::path::Path;
+
+    fn generated(name: &str) -> std::path::PathBuf {
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../modelDescription/generated").join(name)
+    }
+
+    #[test]
+    fn table_is_consistent() {
+        model_description().check().unwrap();
+    }
+
+    #[test]
+    fn generated_model_description_is_fresh() {
+        model_description::check_generated(&generated("ema_monitor.xml"), &model_description().to_xml()).unwrap();
+    }
+
+    #[test]
+    fn generated_documentation_is_fresh() {
+        model_description::check_generated(&generated("ema_monitor.html"), &documentation_html()).unwrap();
+    }
+}

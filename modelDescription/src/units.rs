@@ -40,6 +40,8 @@ const fn u(name: &'static str, kg: i32, m: i32, s: i32, a: i32, rad: i32, displa
 
 /// The table. Mechanical units are written as FMI names ("N.m", "kg.m2").
 pub const UNITS: &[UnitDef] = &[
+    // Dimensionless quantities carry the unit "1" so every parameter names its unit.
+    u("1", 0, 0, 0, 0, 0, &[]),
     u("rad", 0, 0, 0, 0, 1, &[DisplayUnitDef { name: "deg", factor: DEG }]),
     u("rad/s", 0, 0, -1, 0, 1, &[DisplayUnitDef { name: "deg/s", factor: DEG }]),
     u("rad/s2", 0, 0, -2, 0, 1, &[DisplayUnitDef { name: "deg/s2", factor: DEG }]),
@@ -81,11 +83,11 @@ pub fn display_unit_for(unit: Option<&'static str>) -> Option<&'static str> {
     unit.and_then(lookup).and_then(|u| u.display.first()).map(|d| d.name)
 }
 
-/// Normalises a physics unit name to the FMI form: "1" and "" mean dimensionless (no unit
-/// attribute).
+/// Normalises a physics unit name to the FMI form: "" means no unit attribute; "1" stays
+/// the dimensionless unit "1".
 pub fn fmi_unit(unit: &'static str) -> Option<&'static str> {
     match unit {
-        "" | "1" | "-" => None,
+        "" => None,
         u => Some(u),
     }
 }

@@ -1,0 +1,204 @@
+//! What both FMU crates share: the value references and rows of the signals both models
+//! have (inputs, common outputs, the closed-loop switch, the physical parameters), the
+//! parameter values held until initialization, and the documentation sections.
+//!
+//! `fmu-monitor` includes this file with `#[path]` instead of depending on `fmu-ema`: a
+//! dependency on the other cdylib crate would link its exported fmi2 symbols twice.
+
+use ema_physics::{Outputs, Params, StandardCommand, PARAMS};
+use model_description::html::DocSection;
+use model_description::units::fmi_unit;
+use model_description::{CoSimulation, DefaultExperiment, ModelDescription, Variability, Variable, LOG_CATEGORIES};
+
+pub const VR_COMMAND_POSITION: u32 = 1;
+pub const VR_LOAD_TORQUE: u32 = 2;
+pub const VR_USER_POSITION: u32 = 10;
+pub const VR_USER_VELOCITY: u32 = 11;
+pub const VR_MOTOR_POSITION: u32 = 12;
+pub const VR_MOTOR_VELOCITY: u32 = 13;
+pub const VR_MOTOR_TORQUE: u32 = 14;
+pub const VR_CURRENT_REFERENCE: u32 = 15;
+pub const VR_CLOSED_LOOP: u32 = 100;
+/// `fault.*` parameters: `VR_FAULT0 + index in Fault::ALL`.
+pub const VR_FAULT0: u32 = 200;
+/// Physical parameters: `VR_PARAM0 + index in PARAMS`.
+pub const VR_PARAM0: u32 = 1000;
+
+/// The two inputs.
+pub fn inputs() -> Vec<Variable> {
+    vec![
+        Variable::real_input("command.position", VR_COMMAND_POSITION, Some("rad"), "Position command theta_c at the user (surface)", 0.0),
+        Variable::real_input(
+            "load.torque",
+            VR_LOAD_TORQUE,
+            Some("N.m"),
+            "Aerodynamic hinge moment on the surface; positive opposes positive motion",
+            0.0,
+        ),
+    ]
+}
+
+/// The outputs both models have, same names and value references.
+pub fn common_outputs() -> Vec<Variable> {
+    vec![
+        Variable::real_output("user.position", VR_USER_POSITION, Some("rad"), "Surface (user) position theta_U"),
+        Variable::real_output("user.velocity", VR_USER_VELOCITY, Some("rad/s"), "Surface (user) angular velocity omega_U"),
+        Variable::real_output("motor.position", VR_MOTOR_POSITION, Some("rad"), "Motor shaft position theta_M"),
+        Variable::real_output("motor.velocity", VR_MOTOR_VELOCITY, Some("rad/s"), "Motor shaft angular velocity omega_M"),
+        Variable::real_output(
+            "motor.torque",
+            VR_MOTOR_TORQUE,
+            Some("N.m"),
+            "Electromagnetic motor torque T_M after saturation, averaged over the last internal step",
+        ),
+        Variable::real_output(
+            "control.current_reference",
+            VR_CURRENT_REFERENCE,
+            Some("A"),
+            "Reference current I_ref computed by the actuator control electronics",
+        ),
+    ]
+}
+
+/// The value of a common output, or None if `vr` is not one.
+pub fn common_output(o: &Outputs, vr: u32) -> Option<f64> {
+    Some(match vr {
+        VR_USER_POSITION => o.user_position,
+        VR_USER_VELOCITY => o.user_velocity,
+        VR_MOTOR_POSITION => o.motor_position,
+        VR_MOTOR_VELOCITY => o.motor_velocity,
+        VR_MOTOR_TORQUE => o.motor_torque,
+        VR_CURRENT_REFERENCE => o.current_reference,
+        _ => return None,
+    })
+}
+
+pub fn closed_loop() -> Variable {
+    Variable::boolean_parameter(
+        "control.closed_loop",
+        VR_CLOSED_LOOP,
+        Variability::Fixed,
+        "Position loop closed (true) or the open-loop configuration with the position feedback removed (false)",
+        true,
+    )
+}
+
+/// Every row of `PARAMS` as a fixed parameter.
+pub fn parameters() -> Vec<Variable> {
+    PARAMS
+        .iter()
+        .enumerate()
+        .map(|(i, p)| {
+            Variable::real_parameter(
+                p.name,
+                VR_PARAM0 + i as u32,
+                Variability::Fixed,
+                fmi_unit(p.unit),
+                p.description,
+                p.reference,
+                p.min,
+                p.max,
+            )
+        })
+        .collect()
+}
+
+/// The description skeleton both FMUs share; the caller supplies its variables.
+pub fn description(model_identifier: &str, description: &str, variables: Vec<Variable>) -> ModelDescription {
+    ModelDescription {
+        model_name: model_identifier.into(),
+        description: description.into(),
+        author: "EMA prognostics project".into(),
+        version: env!("CARGO_PKG_VERSION").into(),
+        license: "MIT OR Apache-2.0".into(),
+        generation_tool: "fmi2-cs (Rust)".into(),
+        co_simulation: CoSimulation::fmi2_cs(model_identifier),
+        log_categories: LOG_CATEGORIES.to_vec(),
+        // The longest standard command (slow ramp) runs 0.5 s; 0.1 ms sampling resolves the
+        // ~2 kHz commutation line.
+        default_experiment: DefaultExperiment { start_time: 0.0, stop_time: 0.5, tolerance: None, step_size: 1e-4 },
+        variables,
+    }
+}
+
+/// Parameter values as set by the importer, kept apart from the physics `Params` until
+/// initialization: the physics checks relations between parameters (e.g. static friction
+/// not below dynamic), and an importer sets parameters in any order.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct ParamValues(pub Vec<f64>);
+
+impl ParamValues {
+    pub fn reference() -> Self {
+        ParamValues(PARAMS.iter().map(|p| p.reference).collect())
+    }
+
+    /// Index into `PARAMS` of a parameter value reference.
+    pub fn index(vr: u32) -> Option<usize> {
+        vr.checked_sub(VR_PARAM0).map(|i| i as usize).filter(|&i| i < PARAMS.len())
+    }
+
+    /// Builds the physics parameters. Values are applied in passes until none is left, so
+    /// the order in which the importer set them does not matter; a value that still cannot
+    /// be applied is reported with the physics' message (name, value, range).
+    pub fn build(&self) -> Result<Params, ema_physics::ModelError> {
+        let mut params = Params::reference();
+        let mut pending: Vec<usize> = (0..PARAMS.len()).filter(|&i| params.get(PARAMS[i].name) != Some(self.0[i])).collect();
+        while !pending.is_empty() {
+            let mut left = Vec::new();
+            let mut first_err = None;
+            for &i in &pending {
+                if let Err(e) = params.set(PARAMS[i].name, self.0[i]) {
+                    first_err.get_or_insert(e);
+                    left.push(i);
+                }
+            }
+            if left.len() == pending.len() {
+                return Err(first_err.expect("a pass without progress has an error"));
+            }
+            pending = left;
+        }
+        params.validate()?;
+        Ok(params)
+    }
+}
+
+/// The documentation sections beyond the variable tables: the standard commands.
+pub fn standard_commands_section() -> DocSection {
+    DocSection {
+        title: "Standard commands".into(),
+        intro: "The commands of the paper's studies, applied to the input command.position from t = 10 ms. \
+                Suggested communication step: 0.1 ms or less."
+            .into(),
+        rows: StandardCommand::ALL
+            .iter()
+            .map(|c| {
+                let what = match c.command() {
+                    ema_physics::Command::Constant { value } => format!("constant {value} rad"),
+                    ema_physics::Command::Step { amplitude, start } => format!("step of {amplitude} rad at {start} s"),
+                    ema_physics::Command::Ramp { slope, start } => format!("ramp of {slope} rad/s from {start} s"),
+                    ema_physics::Command::Sine { amplitude, frequency, start } => {
+                        format!("sine {amplitude} rad, {frequency} Hz from {start} s")
+                    }
+                };
+                let lp = if c.closed_loop() { "closed loop" } else { "open loop (control.closed_loop = false)" };
+                (c.name().to_string(), format!("{what}, {lp}, duration {} s", c.duration()))
+            })
+            .collect(),
+    }
+}
+
+/// The documentation section on calling conventions.
+pub fn usage_section() -> DocSection {
+    DocSection {
+        title: "Use".into(),
+        intro: "Fixed parameters are set before fmi2ExitInitializationMode; tunable parameters and inputs also between \
+                steps. A NaN or a value outside [min, max] is refused with fmi2Error and a log message naming the \
+                variable, and is not applied. The FMU state can be saved, restored and serialised; restoring and \
+                stepping on reproduces a run bit for bit."
+            .into(),
+        rows: vec![
+            ("log categories".into(), LOG_CATEGORIES.iter().map(|c| c.name).collect::<Vec<_>>().join(", ")),
+            ("platform".into(), "binaries/linux64".into()),
+        ],
+    }
+}

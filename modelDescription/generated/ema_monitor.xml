@@ -1,0 +1,251 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="2.0" modelName="ema_monitor" guid="{52f41e96-110a-485b-34a9-e69ccd90820f}" description="Ideal monitoring model of the electromechanical actuator: simplified single-phase motor, ideal transmission, no faults; the reference against which the detailed EMA is compared" author="EMA prognostics project" version="0.1.0" license="MIT OR Apache-2.0" generationTool="fmi2-cs (Rust)" variableNamingConvention="structured" numberOfEventIndicators="0">
+  <CoSimulation modelIdentifier="ema_monitor" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
+  <UnitDefinitions>
+    <Unit name="rad">
+      <BaseUnit rad="1"/>
+      <DisplayUnit name="deg" factor="57.29577951308232"/>
+    </Unit>
+    <Unit name="N.m">
+      <BaseUnit kg="1" m="2" s="-2"/>
+    </Unit>
+    <Unit name="rad/s">
+      <BaseUnit s="-1" rad="1"/>
+      <DisplayUnit name="deg/s" factor="57.29577951308232"/>
+    </Unit>
+    <Unit name="A">
+      <BaseUnit A="1"/>
+    </Unit>
+    <Unit name="V">
+      <BaseUnit kg="1" m="2" s="-3" A="-1"/>
+    </Unit>
+    <Unit name="Ohm">
+      <BaseUnit kg="1" m="2" s="-3" A="-2"/>
+    </Unit>
+    <Unit name="H">
+      <BaseUnit kg="1" m="2" s="-2" A="-2"/>
+    </Unit>
+    <Unit name="V.s/rad">
+      <BaseUnit kg="1" m="2" s="-2" A="-1" rad="-1"/>
+    </Unit>
+    <Unit name="1">
+      <BaseUnit/>
+    </Unit>
+    <Unit name="kg.m2">
+      <BaseUnit kg="1" m="2"/>
+    </Unit>
+    <Unit name="N.m.s/rad">
+      <BaseUnit kg="1" m="2" s="-1" rad="-1"/>
+    </Unit>
+    <Unit name="N.m/rad">
+      <BaseUnit kg="1" m="2" s="-2" rad="-1"/>
+    </Unit>
+    <Unit name="1/s">
+      <BaseUnit s="-1"/>
+    </Unit>
+    <Unit name="A.s/rad">
+      <BaseUnit s="1" A="1" rad="-1"/>
+    </Unit>
+    <Unit name="s">
+      <BaseUnit s="1"/>
+    </Unit>
+  </UnitDefinitions>
+  <LogCategories>
+    <Category name="logStatusError" description="Errors: illegal calls, invalid arguments, rejected values"/>
+    <Category name="logStatusFatal" description="Fatal errors: internal failures (a caught panic)"/>
+    <Category name="logStatusWarning" description="Warnings"/>
+    <Category name="logCalls" description="Trace of the fmi2 calls (debug)"/>
+    <Category name="logModel" description="Model events: initialization, reset, state restore (debug)"/>
+  </LogCategories>
+  <DefaultExperiment startTime="0.0" stopTime="0.5" stepSize="0.0001"/>
+  <ModelVariables>
+    <!-- Index 1 -->
+    <ScalarVariable name="command.position" valueReference="1" description="Position command theta_c at the user (surface)" causality="input" variability="continuous">
+      <Real unit="rad" displayUnit="deg" start="0.0"/>
+    </ScalarVariable>
+    <!-- Index 2 -->
+    <ScalarVariable name="load.torque" valueReference="2" description="Aerodynamic hinge moment on the surface; positive opposes positive motion" causality="input" variability="continuous">
+      <Real unit="N.m" start="0.0"/>
+    </ScalarVariable>
+    <!-- Index 3 -->
+    <ScalarVariable name="user.position" valueReference="10" description="Surface (user) position theta_U" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad" displayUnit="deg"/>
+    </ScalarVariable>
+    <!-- Index 4 -->
+    <ScalarVariable name="user.velocity" valueReference="11" description="Surface (user) angular velocity omega_U" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad/s" displayUnit="deg/s"/>
+    </ScalarVariable>
+    <!-- Index 5 -->
+    <ScalarVariable name="motor.position" valueReference="12" description="Motor shaft position theta_M" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad" displayUnit="deg"/>
+    </ScalarVariable>
+    <!-- Index 6 -->
+    <ScalarVariable name="motor.velocity" valueReference="13" description="Motor shaft angular velocity omega_M" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad/s" displayUnit="deg/s"/>
+    </ScalarVariable>
+    <!-- Index 7 -->
+    <ScalarVariable name="motor.torque" valueReference="14" description="Electromagnetic motor torque T_M after saturation, averaged over the last internal step" causality="output" variability="continuous" initial="calculated">
+      <Real unit="N.m"/>
+    </ScalarVariable>
+    <!-- Index 8 -->
+    <ScalarVariable name="control.current_reference" valueReference="15" description="Reference current I_ref computed by the actuator control electronics" causality="output" variability="continuous" initial="calculated">
+      <Real unit="A"/>
+    </ScalarVariable>
+    <!-- Index 9 -->
+    <ScalarVariable name="motor.current" valueReference="19" description="Equivalent single-phase motor current of the monitor model" causality="output" variability="continuous" initial="calculated">
+      <Real unit="A"/>
+    </ScalarVariable>
+    <!-- Index 10 -->
+    <ScalarVariable name="control.closed_loop" valueReference="100" description="Position loop closed (true) or the open-loop configuration with the position feedback removed (false)" causality="parameter" variability="fixed" initial="exact">
+      <Boolean start="true"/>
+    </ScalarVariable>
+    <!-- Index 11 -->
+    <ScalarVariable name="supply.voltage" valueReference="1000" description="DC bus voltage V_dc of the power drive electronics; each phase relay applies +-V_dc/2" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="V" min="1.0" max="1000.0" start="48.0"/>
+    </ScalarVariable>
+    <!-- Index 12 -->
+    <ScalarVariable name="motor.phase_resistance" valueReference="1001" description="Phase winding resistance R (line-to-line R_LL = 2 R)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="Ohm" min="0.0001" max="100.0" start="0.1"/>
+    </ScalarVariable>
+    <!-- Index 13 -->
+    <ScalarVariable name="motor.phase_inductance" valueReference="1002" description="Phase winding inductance L (line-to-line L_LL = 2 L)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="H" min="1e-6" max="1.0" start="0.0005"/>
+    </ScalarVariable>
+    <!-- Index 14 -->
+    <ScalarVariable name="motor.back_emf_constant" valueReference="1003" description="Per-phase back-EMF constant K_e (flat top of the trapezoid per rad/s of shaft speed); torque constant 2 K_e" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="V.s/rad" min="0.0001" max="10.0" start="0.0443"/>
+    </ScalarVariable>
+    <!-- Index 15 -->
+    <ScalarVariable name="motor.pole_pairs" valueReference="1004" description="Number of pole pairs p (integer); electrical angle theta_r = p theta_M" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="1.0" max="16.0" start="4.0"/>
+    </ScalarVariable>
+    <!-- Index 16 -->
+    <ScalarVariable name="motor.torque_max" valueReference="1005" description="Saturation of the electromagnetic motor torque T_max; friction levels are fractions of it" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N.m" min="0.001" max="1000.0" start="1.7"/>
+    </ScalarVariable>
+    <!-- Index 17 -->
+    <ScalarVariable name="motor.inertia" valueReference="1006" description="Inertia J_M of rotor plus gear train, at the motor shaft" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg.m2" min="1e-9" max="1.0" start="5e-5"/>
+    </ScalarVariable>
+    <!-- Index 18 -->
+    <ScalarVariable name="motor.damping" valueReference="1007" description="Viscous damping C_M at the motor shaft (bearings, windage, gear churning)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N.m.s/rad" min="0.0" max="1.0" start="1e-5"/>
+    </ScalarVariable>
+    <!-- Index 19 -->
+    <ScalarVariable name="motor.friction_dynamic" valueReference="1008" description="Nominal dynamic (Coulomb) friction of motor and gears, as a fraction of T_max (the paper&apos;s CFR); scaled by fault.friction_factor" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0.0" max="0.5" start="0.012"/>
+    </ScalarVariable>
+    <!-- Index 20 -->
+    <ScalarVariable name="motor.friction_static" valueReference="1009" description="Nominal static (break-away) friction of motor and gears, as a fraction of T_max; must be &gt;= the dynamic one" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0.0" max="0.5" start="0.02"/>
+    </ScalarVariable>
+    <!-- Index 21 -->
+    <ScalarVariable name="gear.ratio" valueReference="1010" description="Reduction ratio tau = theta_M / theta_U" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="1.0" max="10000.0" start="500.0"/>
+    </ScalarVariable>
+    <!-- Index 22 -->
+    <ScalarVariable name="transmission.stiffness" valueReference="1011" description="Torsional stiffness K_tr of the transmission downstream of the reducer, at the user side" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N.m/rad" min="100.0" max="1000000000.0" start="1000000.0"/>
+    </ScalarVariable>
+    <!-- Index 23 -->
+    <ScalarVariable name="transmission.damping" valueReference="1012" description="Structural damping of the transmission while in contact (outside the backlash dead band), at the user side" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N.m.s/rad" min="0.0" max="100000.0" start="100.0"/>
+    </ScalarVariable>
+    <!-- Index 24 -->
+    <ScalarVariable name="user.inertia" valueReference="1013" description="Inertia J_U of the control surface about its hinge" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg.m2" min="1e-6" max="1000.0" start="1.0"/>
+    </ScalarVariable>
+    <!-- Index 25 -->
+    <ScalarVariable name="user.damping" valueReference="1014" description="Viscous damping C_U of the surface (hinge bearings, aerodynamic damping)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N.m.s/rad" min="0.0" max="100000.0" start="10.0"/>
+    </ScalarVariable>
+    <!-- Index 26 -->
+    <ScalarVariable name="user.friction_dynamic" valueReference="1015" description="Nominal dynamic friction of hinge and screw, as a fraction of the maximum torque at the user (T_max times gear.ratio); scaled by fault.friction_factor" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0.0" max="0.5" start="0.008"/>
+    </ScalarVariable>
+    <!-- Index 27 -->
+    <ScalarVariable name="user.friction_static" valueReference="1016" description="Nominal static friction of hinge and screw, as a fraction of tau T_max; must be &gt;= the dynamic one" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0.0" max="0.5" start="0.014"/>
+    </ScalarVariable>
+    <!-- Index 28 -->
+    <ScalarVariable name="user.stop_min" valueReference="1017" description="Lower hard stop of the surface (must be &lt; user.stop_max)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad" displayUnit="deg" min="-10.0" max="10.0" start="-0.5"/>
+    </ScalarVariable>
+    <!-- Index 29 -->
+    <ScalarVariable name="user.stop_max" valueReference="1018" description="Upper hard stop of the surface" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad" displayUnit="deg" min="-10.0" max="10.0" start="0.5"/>
+    </ScalarVariable>
+    <!-- Index 30 -->
+    <ScalarVariable name="load.hinge_stiffness" valueReference="1019" description="Aerodynamic hinge-moment stiffness: adds K_h theta_U to the load torque" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N.m/rad" min="0.0" max="1000000.0" start="0.0"/>
+    </ScalarVariable>
+    <!-- Index 31 -->
+    <ScalarVariable name="control.position_gain" valueReference="1020" description="Outer position loop gain K_p: user speed reference per rad of position error (times gear.ratio at the motor)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1/s" min="0.0" max="10000.0" start="150.0"/>
+    </ScalarVariable>
+    <!-- Index 32 -->
+    <ScalarVariable name="control.speed_gain" valueReference="1021" description="Inner speed loop gain K_v: reference current per rad/s of motor speed error" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="A.s/rad" min="0.0" max="1000.0" start="0.9"/>
+    </ScalarVariable>
+    <!-- Index 33 -->
+    <ScalarVariable name="control.current_max" valueReference="1022" description="Saturation I_max of the reference current" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="A" min="0.01" max="1000.0" start="20.0"/>
+    </ScalarVariable>
+    <!-- Index 34 -->
+    <ScalarVariable name="pwm.hysteresis" valueReference="1023" description="Half-width of each phase relay&apos;s hysteresis band: switch to +V_dc/2 when I_ref,i - I_i &gt; band, to -V_dc/2 when &lt; -band" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="A" min="0.001" max="100.0" start="0.5"/>
+    </ScalarVariable>
+    <!-- Index 35 -->
+    <ScalarVariable name="sensor.position_quantum" valueReference="1024" description="ADC quantisation step of the user position transducer (0 disables quantisation)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad" displayUnit="deg" min="0.0" max="0.01" start="1e-9"/>
+    </ScalarVariable>
+    <!-- Index 36 -->
+    <ScalarVariable name="sensor.speed_quantum" valueReference="1025" description="ADC quantisation step of the motor speed sensor (0 disables quantisation)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad/s" displayUnit="deg/s" min="0.0" max="10.0" start="0.001"/>
+    </ScalarVariable>
+    <!-- Index 37 -->
+    <ScalarVariable name="sensor.position_noise" valueReference="1026" description="Amplitude of the uniform electrical noise on the position signal" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad" displayUnit="deg" min="0.0" max="0.01" start="0.0"/>
+    </ScalarVariable>
+    <!-- Index 38 -->
+    <ScalarVariable name="sensor.speed_noise" valueReference="1027" description="Amplitude of the uniform electrical noise on the speed signal" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad/s" displayUnit="deg/s" min="0.0" max="100.0" start="0.0"/>
+    </ScalarVariable>
+    <!-- Index 39 -->
+    <ScalarVariable name="sensor.position_offset" valueReference="1028" description="Electrical offset of the position transducer" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad" displayUnit="deg" min="-0.1" max="0.1" start="0.0"/>
+    </ScalarVariable>
+    <!-- Index 40 -->
+    <ScalarVariable name="sensor.noise_seed" valueReference="1029" description="Seed of the noise generator (integer); the same seed gives the same run" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0.0" max="4294967295.0" start="1.0"/>
+    </ScalarVariable>
+    <!-- Index 41 -->
+    <ScalarVariable name="solver.step" valueReference="1030" description="Fixed internal step h of the detailed model" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" min="1e-8" max="5e-6" start="1e-6"/>
+    </ScalarVariable>
+    <!-- Index 42 -->
+    <ScalarVariable name="solver.monitor_step" valueReference="1031" description="Fixed internal step of the monitor model" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" min="1e-7" max="0.0001" start="1e-5"/>
+    </ScalarVariable>
+  </ModelVariables>
+  <ModelStructure>
+    <Outputs>
+      <Unknown index="3"/>
+      <Unknown index="4"/>
+      <Unknown index="5"/>
+      <Unknown index="6"/>
+      <Unknown index="7"/>
+      <Unknown index="8"/>
+      <Unknown index="9"/>
+    </Outputs>
+    <InitialUnknowns>
+      <Unknown index="3"/>
+      <Unknown index="4"/>
+      <Unknown index="5"/>
+      <Unknown index="6"/>
+      <Unknown index="7"/>
+      <Unknown index="8"/>
+      <Unknown index="9"/>
+    </InitialUnknowns>
+  </ModelStructure>
+</fmiModelDescription>
