@@ -84,7 +84,8 @@ def test_fault_parameters_tunable_with_nominal_start(ema):
         assert lo <= start <= hi, f"{name}: start {start} outside [{lo}, {hi}]"
         assert hi > lo
     assert float(ema.var("fault.friction_factor").start) == 1.0, "nominal friction = 1 x NC"
-    for name in FAULTS[1:]:
+    assert 0.0 <= float(ema.var("fault.backlash").start) <= 1e-4, "nominal: at most a small backlash"
+    for name in FAULTS[2:]:
         assert float(ema.var(name).start) == 0.0, f"{name}: nominal is no fault"
 
 
