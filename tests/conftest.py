@@ -1,6 +1,6 @@
 """Shared fixtures and helpers for the fmpy / libcosimpy tests of the packaged FMUs.
 
-The FMUs are looked up in dist/ (built by `cargo run --release -p fmu-pack -- --out dist`,
+The FMUs are looked up in dist/ (or $EMA_DIST; built by `cargo run --release -p fmu-pack -- --out dist`,
 which scripts/test.sh runs first).  A missing FMU is a test *error*, never a skip.
 
 Conventions used by every test:
@@ -15,6 +15,7 @@ Conventions used by every test:
 from __future__ import annotations
 
 import math
+import os
 import shutil
 import tempfile
 from dataclasses import dataclass, field
@@ -27,7 +28,8 @@ from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Slave
 
 REPO = Path(__file__).resolve().parents[1]
-DIST = REPO / "dist"
+# EMA_DIST overrides the FMU folder (for running the suite on FMUs packaged elsewhere).
+DIST = Path(os.environ.get("EMA_DIST", REPO / "dist"))
 FMU_FILES = {"ema": DIST / "ema.fmu", "ema_monitor": DIST / "ema_monitor.fmu"}
 
 COMM_STEP = 1e-4  # s, communication step of every run
@@ -111,18 +113,21 @@ class Command:
         return Command(**d)
 
 
-# Amplitudes and start time (10 ms, from rest) as in ema_physics::command::StandardCommand;
-# the durations are shorter than the project's standard runs to keep the suite fast.
+# Amplitudes, start time (10 ms, from rest) and durations as in
+# ema_physics::command::StandardCommand (the project's standard runs).
 T0 = 0.01
 STANDARD_COMMANDS = {
-    # 20 Hz, 1 mrad sine, closed loop: 5 periods after the start
-    "sine": Command("sine", "sine", 0.001, t_end=T0 + 0.25, t_start=T0, freq=20.0),
+    # 20 Hz, 1 mrad sine, closed loop: 4 periods after the start
+    "sine": Command("sine", "sine", 0.001, t_end=0.21, t_start=T0, freq=20.0),
     # 10 rad/s ramp, closed loop: far beyond the speed limit, the motor saturates
-    "ramp": Command("ramp", "ramp", 10.0, t_end=0.25, t_start=T0),
+    # (the surface stays clear of the 0.5 rad stop)
+    "ramp": Command("ramp", "ramp", 10.0, t_end=0.4, t_start=T0),
     # 5 mrad step, open loop (position feedback removed, inner loops kept)
-    "ol_step": Command("ol_step", "step", 0.005, t_end=0.10, t_start=T0, closed_loop=False),
+    "ol_step": Command("ol_step", "step", 0.005, t_end=0.2, t_start=T0, closed_loop=False),
     # 50 mrad step, closed loop (transient, saturations, friction position error)
     "cl_step": Command("cl_step", "step", 0.05, t_end=0.15, t_start=T0),
+    # very-low-slope ramp 2e-4 rad/s, closed loop: stick-slip (paper section 5a)
+    "slow_ramp": Command("slow_ramp", "ramp", 2e-4, t_end=0.5, t_start=T0),
 }
 
 

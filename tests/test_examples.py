@@ -5,7 +5,7 @@ import sys
 
 import pytest
 
-from conftest import REPO, load_fmu
+from conftest import DIST, REPO, load_fmu
 
 
 @pytest.mark.parametrize("script, args, expect", [
@@ -14,7 +14,7 @@ from conftest import REPO, load_fmu
 ])
 def test_example_runs(script, args, expect):
     load_fmu("ema"), load_fmu("ema_monitor")  # fail clearly if dist/ lacks them
-    p = subprocess.run([sys.executable, str(REPO / "examples" / script), "--dist", str(REPO / "dist")] + args,
+    p = subprocess.run([sys.executable, str(REPO / "examples" / script), "--dist", str(DIST)] + args,
                        capture_output=True, text=True, timeout=300)
     assert p.returncode == 0, f"{script} failed:\n{p.stdout}\n{p.stderr}"
     assert expect in p.stdout, p.stdout

@@ -163,3 +163,48 @@ def test_closed_loop_step_settles(model):
     err = np.max(np.abs(tail["user.position"] - a))
     assert err < 0.05 * a, f"not settled: max error {err:.2e} rad over the last 30 %"
     assert np.max(np.abs(tail["user.velocity"])) < 0.01, "surface still moving at the end"
+
+
+def test_closed_loop_step_holds_a_load(model, gear_ratio):
+    """An aerodynamic load on the surface (positive opposes positive motion): once settled,
+    the motor holds it with T_M = T_load / tau (within the static-friction band) and the
+    position droops in the load's direction (proportional position loop)."""
+    cmd = standard_command("cl_step")
+    load = 300.0  # N.m at the surface
+    t_max = model.start("motor.torque_max")
+    band = (model.start("motor.friction_static") + model.start("user.friction_static")) * t_max
+    settled = {}
+    for sign in (+1, -1):
+        w = window(simulate(model, cmd, load_torque=sign * load), cmd.t_start + 0.7 * (cmd.t_end - cmd.t_start))
+        t_m = float(w["motor.torque"].mean())
+        assert abs(t_m - sign * load / gear_ratio) < band + 0.02 * load / gear_ratio, (
+            f"load {sign * load} N.m: motor torque {t_m:.4f} N.m, expected {sign * load / gear_ratio:.4f}")
+        settled[sign] = float(w["user.position"].mean())
+        assert abs(settled[sign] - cmd.amplitude) < 0.05 * cmd.amplitude
+    assert settled[+1] < settled[-1], f"droop: +load {settled[+1]:.6f} rad, -load {settled[-1]:.6f} rad"
+
+
+# ---- very-low-slope ramp: stick-slip ------------------------------------------------------
+
+
+def test_slow_ramp_stick_slip(ema):
+    """At 2e-4 rad/s the dry friction of the EMA makes the surface stick (at rest most of
+    the time) and slip (bursts well above the command slope), while following the ramp on
+    average (paper section 5a, Fig. 12)."""
+    cmd = standard_command("slow_ramp")
+    res = simulate(ema, cmd)
+    late = window(res, 0.1)
+    v = late["user.velocity"]
+    stuck = float(np.mean(np.abs(v) < 0.01 * cmd.amplitude))
+    assert stuck > 0.3, f"at rest only {100 * stuck:.0f} % of the time"
+    assert v.max() > 5 * cmd.amplitude, f"no slip burst: max velocity {v.max():.2e} rad/s"
+    err = abs(res["user.position"][-1] - res["command.position"][-1])
+    assert err < 0.2 * res["command.position"][-1], f"does not follow the ramp: error {err:.2e} rad"
+
+
+def test_slow_ramp_monitor_moves_smoothly(monitor):
+    """The monitor has no friction: it follows the slow ramp smoothly, no stick-slip."""
+    cmd = standard_command("slow_ramp")
+    v = window(simulate(monitor, cmd), 0.25)["user.velocity"]
+    assert np.all(np.abs(v - cmd.amplitude) < 0.1 * cmd.amplitude), (
+        f"monitor velocity in [{v.min():.3e}, {v.max():.3e}] rad/s, slope {cmd.amplitude:.1e}")
