@@ -104,19 +104,32 @@ pub fn phase_currents(line: &[f64; 3]) -> [f64; 3] {
     [line[0] - line[2], line[1] - line[0], line[2] - line[1]]
 }
 
+/// Motor torque over one step: the mean drives the mechanics; the instantaneous extremes let
+/// the static-friction test see the relay-ripple peaks, which a step mean would shave off by
+/// an amount proportional to the step (and the break-away instant with it).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StepTorque {
+    pub mean: f64,
+    pub lo: f64,
+    pub hi: f64,
+}
+
 /// Electrical state: line-to-line currents I_1..I_3, relay outputs (+1/-1 for +-V_dc/2) and the
 /// electrical angle in sector units.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ElecState {
     pub line_current: [f64; 3],
     pub relay: [f64; 3],
+    /// Electrical angle in 30-degree sector units, [0, 12).
     pub angle: f64,
+    /// Integer part of `angle`, tracked incrementally.
+    pub sector: u8,
 }
 
 impl Default for ElecState {
     fn default() -> ElecState {
         // All relays on the same side: zero line voltages, so a model at rest stays at rest.
-        ElecState { line_current: [0.0; 3], relay: [1.0; 3], angle: 0.0 }
+        ElecState { line_current: [0.0; 3], relay: [1.0; 3], angle: 0.0, sector: 0 }
     }
 }
 
@@ -152,19 +165,98 @@ impl ElecCoeffs {
         [self.ke[0] * m, self.ke[1] * m, self.ke[2] * m]
     }
 
-    /// Advances the electrical state by one step at motor speed `w` with reference current
-    /// amplitude `iref`; returns the step-averaged, saturated motor torque.
+    /// Advances the electrical angle by `d` sector units (one step moves far less than a
+    /// sector, so one wrap correction suffices) and keeps the sector index in step with it.
+    /// The index is only recomputed when the angle leaves its sector, a rare, well-predicted
+    /// branch, which keeps the float-to-integer conversion out of the loop's critical path.
     #[inline(always)]
-    pub fn step(&self, s: &mut ElecState, w: f64, iref: f64) -> f64 {
-        let k = sector(s.angle);
-        let f = shapes(s.angle);
-        let ke = self.ke_at(s.angle);
+    pub fn advance_angle(s: &mut ElecState, d: f64) {
+        let mut a = s.angle + d;
+        if a >= 12.0 {
+            a -= 12.0;
+        } else if a < 0.0 {
+            a += 12.0;
+            if a >= 12.0 {
+                a = 0.0;
+            }
+        }
+        s.angle = a;
+        let k = s.sector as f64;
+        if a < k || a >= k + 1.0 {
+            s.sector = sector(a) as u8;
+        }
+    }
+
+    /// exp(-r_over_l h frac) and the matching gain for a fraction of the step. A Taylor
+    /// polynomial replaces the libm call in the usual case where the step is tiny against the
+    /// electrical time constant (error below 1e-16 for arguments under 1e-3).
+    #[inline(always)]
+    fn partial(&self, frac: f64) -> (f64, f64) {
+        let x = self.r_over_l * self.h * frac;
+        let a = if x < 1e-3 { 1.0 - x * (1.0 - x * (0.5 - x * (1.0 / 6.0))) } else { (-x).exp() };
+        // (1 - a) / R without cancellation: x (1 - x/2 + x^2/6 - x^3/24) / R.
+        let g = if x < 1e-3 { x * (1.0 - x * (0.5 - x * (1.0 / 6.0 - x * (1.0 / 24.0)))) / self.r_ll } else { (1.0 - a) / self.r_ll };
+        (a, g)
+    }
+
+    /// Advances the electrical state by one step at motor speed `w` with reference current
+    /// amplitude `iref`; returns the saturated motor torque: its mean over the step and the
+    /// range of its instantaneous value within the step.
+    ///
+    /// The common step (no relay threshold crossed) is straight-line code; a step with a
+    /// crossing goes to the out-of-line event path.
+    #[inline(always)]
+    pub fn step(&self, s: &mut ElecState, w: f64, iref: f64) -> StepTorque {
+        // The sector is tracked with the angle (see `advance_angle`), so the table rows are
+        // known before the angle itself: only one multiply-add per phase depends on it.
+        let k = s.sector as usize;
+        let (sa, sb) = (&SHAPE_A[k], &SHAPE_B[k]);
+        let x = s.angle;
+        let f = [sa[0] + sb[0] * x, sa[1] + sb[1] * x, sa[2] + sb[2] * x];
+        let ke = self.ke_at(x);
         let kf = [ke[0] * f[0], ke[1] * f[1], ke[2] * f[2]];
         let sg = &REFERENCE_SIGNS[k];
         let ir = [sg[0] * iref, sg[1] * iref, sg[2] * iref];
-        let e = [kf[0] * w, kf[1] * w, kf[2] * w];
-        let el = [e[0] - e[1], e[1] - e[2], e[2] - e[0]];
+        let ku = [kf[0] - kf[1], kf[1] - kf[2], kf[2] - kf[0]];
+        let el = [ku[0] * w, ku[1] * w, ku[2] * w];
+        let line = s.line_current;
+        let r = s.relay;
+        // End-of-step line currents without the back-EMF, then with it.
+        let base = [
+            self.decay * line[0] + self.gain * ((r[0] - r[1]) * self.half_vdc),
+            self.decay * line[1] + self.gain * ((r[1] - r[2]) * self.half_vdc),
+            self.decay * line[2] + self.gain * ((r[2] - r[0]) * self.half_vdc),
+        ];
+        let end = [base[0] - self.gain * el[0], base[1] - self.gain * el[1], base[2] - self.gain * el[2]];
+        let p0 = phase_currents(&line);
+        let p1 = phase_currents(&end);
+        // A relay at +1 must switch when its error falls below -band, at -1 when it rises above
+        // +band: r (I_ref - I) < -band in both cases.
+        let m = (r[0] * (ir[0] - p1[0])).min(r[1] * (ir[1] - p1[1])).min(r[2] * (ir[2] - p1[2]));
+        if m >= -self.band {
+            s.line_current = end;
+            let t0 = kf[0] * p0[0] + kf[1] * p0[1] + kf[2] * p0[2];
+            // End torque as T_base + w T_w, so the speed enters by one multiply-add (the loop
+            // is latency-bound). With phase(ku)_i = 3 kf_i - sum(kf):
+            // sum_i kf_i phase(ku)_i = 3 sum(kf^2) - sum(kf)^2.
+            let pb = phase_currents(&base);
+            let t_base = kf[0] * pb[0] + kf[1] * pb[1] + kf[2] * pb[2];
+            let sk = kf[0] + kf[1] + kf[2];
+            let t_w = -self.gain * (3.0 * (kf[0] * kf[0] + kf[1] * kf[1] + kf[2] * kf[2]) - sk * sk);
+            let t1 = t_base + t_w * w;
+            return self.saturate(0.5 * (t0 + t1), t0.min(t1), t0.max(t1));
+        }
+        self.step_with_events(s, &kf, &ir, &el)
+    }
 
+    /// A step in which at least one relay switches: the step is split at each located
+    /// threshold crossing, in time order.
+    #[cold]
+    #[inline(never)]
+    fn step_with_events(&self, s: &mut ElecState, kf: &[f64; 3], ir: &[f64; 3], el: &[f64; 3]) -> StepTorque {
+        let inst = |p: &[f64; 3]| kf[0] * p[0] + kf[1] * p[1] + kf[2] * p[2];
+        let t_start = inst(&phase_currents(&s.line_current));
+        let (mut lo, mut hi) = (t_start, t_start);
         let mut line = s.line_current;
         let mut relay = s.relay;
         let mut rem = 1.0f64;
@@ -173,12 +265,7 @@ impl ElecCoeffs {
         for iter in 0..=MAX_EVENTS {
             let v = [relay[0] * self.half_vdc, relay[1] * self.half_vdc, relay[2] * self.half_vdc];
             let u = [v[0] - v[1] - el[0], v[1] - v[2] - el[1], v[2] - v[0] - el[2]];
-            let (a, g) = if rem == 1.0 {
-                (self.decay, self.gain)
-            } else {
-                let a = (-self.r_over_l * self.h * rem).exp();
-                (a, (1.0 - a) / self.r_ll)
-            };
+            let (a, g) = self.partial(rem);
             let end = [a * line[0] + g * u[0], a * line[1] + g * u[1], a * line[2] + g * u[2]];
             let p0 = phase_currents(&line);
             let p1 = phase_currents(&end);
@@ -186,12 +273,12 @@ impl ElecCoeffs {
             let mut who = 3usize;
             if iter < MAX_EVENTS {
                 for i in 0..3 {
-                    // Relay at +1 switches when the error falls below -band, at -1 when it
-                    // rises above +band.
                     let thr = -relay[i] * self.band;
                     let e1 = ir[i] - p1[i];
                     if relay[i] * (e1 - thr) < 0.0 {
                         let e0 = ir[i] - p0[i];
+                        // Already beyond the threshold at the start (I_ref jumped at a sector
+                        // change): switch at once. Otherwise interpolate the crossing.
                         let frac = if relay[i] * (e0 - thr) <= 0.0 { 0.0 } else { (e0 - thr) / (e0 - e1) };
                         if frac < first {
                             first = frac;
@@ -201,22 +288,33 @@ impl ElecCoeffs {
                 }
             }
             if who == 3 {
-                tq += rem * 0.5 * (kf[0] * (p0[0] + p1[0]) + kf[1] * (p0[1] + p1[1]) + kf[2] * (p0[2] + p1[2]));
+                let t1 = inst(&p1);
+                tq += rem * 0.5 * (inst(&p0) + t1);
+                lo = lo.min(t1);
+                hi = hi.max(t1);
                 line = end;
                 break;
             }
             let dt = first * rem;
-            let a = (-self.r_over_l * self.h * dt).exp();
-            let g = (1.0 - a) / self.r_ll;
+            let (a, g) = self.partial(dt);
             let mid = [a * line[0] + g * u[0], a * line[1] + g * u[1], a * line[2] + g * u[2]];
             let pm = phase_currents(&mid);
-            tq += dt * 0.5 * (kf[0] * (p0[0] + pm[0]) + kf[1] * (p0[1] + pm[1]) + kf[2] * (p0[2] + pm[2]));
+            let tm = inst(&pm);
+            tq += dt * 0.5 * (inst(&p0) + tm);
+            lo = lo.min(tm);
+            hi = hi.max(tm);
             line = mid;
             relay[who] = -relay[who];
             rem -= dt;
         }
         s.line_current = line;
         s.relay = relay;
-        tq.clamp(-self.torque_max, self.torque_max)
+        self.saturate(tq, lo, hi)
+    }
+
+    #[inline(always)]
+    fn saturate(&self, mean: f64, lo: f64, hi: f64) -> StepTorque {
+        let t = self.torque_max;
+        StepTorque { mean: mean.clamp(-t, t), lo: lo.clamp(-t, t), hi: hi.clamp(-t, t) }
     }
 }

@@ -42,9 +42,9 @@ pub struct Outputs {
     pub motor_position: f64,
     /// omega_M [rad/s].
     pub motor_velocity: f64,
-    /// Electromagnetic torque T_M after saturation, averaged over the last internal step [N.m].
+    /// Electromagnetic torque T_M after saturation, mean over the last `advance_to` interval [N.m].
     pub motor_torque: f64,
-    /// ACE reference current I_ref of the last internal step [A].
+    /// ACE reference current I_ref, mean over the last `advance_to` interval [A].
     pub current_reference: f64,
 }
 
@@ -56,8 +56,14 @@ pub struct EmaState {
     pub elec: ElecState,
     pub mech: MechState,
     pub rng: Rng,
+    /// Motor torque of the last internal step [N.m].
     pub motor_torque: f64,
+    /// Reference current of the last internal step [A].
     pub current_reference: f64,
+    /// Mean motor torque over the last `advance_to` interval (the `Outputs` value) [N.m].
+    pub mean_motor_torque: f64,
+    /// Mean reference current over the last `advance_to` interval (the `Outputs` value) [A].
+    pub mean_current_reference: f64,
 }
 
 /// Everything the inner loop reads, derived from parameters, faults and configuration.
@@ -147,6 +153,8 @@ impl Ema {
             rng: Rng::new(params.noise_seed as u64),
             motor_torque: 0.0,
             current_reference: 0.0,
+            mean_motor_torque: 0.0,
+            mean_current_reference: 0.0,
         };
         Ok(Ema { params, faults, closed_loop: true, inputs: Inputs::default(), coeffs, state })
     }
@@ -217,9 +225,21 @@ impl Ema {
         let c = self.coeffs;
         let inp = self.inputs;
         let mut s = self.state;
+        if s.steps >= target {
+            return;
+        }
+        let n = target - s.steps;
+        let (mut tq, mut ir) = (0.0, 0.0);
         while s.steps < target {
             step(&c, &inp, &mut s);
+            tq += s.motor_torque;
+            ir += s.current_reference;
         }
+        // Integrate-and-dump over the communication interval: the relay chatter of the
+        // electrical signals is averaged the way a sampled torque/current channel with
+        // anti-aliasing would see it; positions and speeds stay instantaneous.
+        s.mean_motor_torque = tq / n as f64;
+        s.mean_current_reference = ir / n as f64;
         self.state = s;
     }
 
@@ -235,8 +255,8 @@ impl Ema {
             user_velocity: m.user_velocity,
             motor_position: m.motor_position,
             motor_velocity: m.motor_velocity,
-            motor_torque: self.state.motor_torque,
-            current_reference: self.state.current_reference,
+            motor_torque: self.state.mean_motor_torque,
+            current_reference: self.state.mean_current_reference,
         }
     }
 
@@ -267,17 +287,15 @@ fn step(c: &Coeffs, inp: &Inputs, s: &mut EmaState) {
     let pos = c.sens.position(s.mech.user_position, &mut s.rng);
     let spd = c.sens.speed(s.mech.motor_velocity, &mut s.rng);
     let iref = c.ctrl.reference_current(inp.command_position, pos, spd, c.feedback);
-    let tm = c.elec.step(&mut s.elec, s.mech.motor_velocity, iref);
+    let w0 = s.mech.motor_velocity;
+    let tm = c.elec.step(&mut s.elec, w0, iref);
     c.mech.step(&mut s.mech, tm, inp.load_torque);
-    let mut a = s.elec.angle + c.angle_gain * s.mech.motor_velocity * c.mech.h;
-    // Incremental wrap: one step moves far less than a sector, a single correction suffices.
-    if a >= 12.0 {
-        a -= 12.0;
-    } else if a < 0.0 {
-        a += 12.0;
-    }
-    s.elec.angle = a;
-    s.motor_torque = tm;
+    // The electrical angle advances with the speed at the start of the step (the motor
+    // position uses the end speed): the angle for the next step is then ready while this
+    // step's mechanics are still being computed. The two never drift apart: the difference
+    // of the sums is (w_end - w_start) h.
+    ElecCoeffs::advance_angle(&mut s.elec, c.angle_gain * w0 * c.mech.h);
+    s.motor_torque = tm.mean;
     s.current_reference = iref;
     s.steps += 1;
 }

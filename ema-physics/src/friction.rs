@@ -28,6 +28,34 @@ pub fn borello_step(v: f64, stuck: bool, active: f64, fs: f64, fd: f64, h_over_j
     }
 }
 
+/// Borello step where the active torque varies within the step between `lo` and `hi` (relay
+/// ripple of the motor torque) around its mean `active`. A body at rest breaks away as soon as
+/// the instantaneous torque exceeds the static friction anywhere in the step, so the
+/// break-away instant does not depend on how the step averages the ripple; the motion itself
+/// is driven by the mean. A moving body is as in `borello_step`.
+#[inline(always)]
+pub fn borello_step_range(v: f64, stuck: bool, active: f64, lo: f64, hi: f64, fs: f64, fd: f64, h_over_j: f64) -> (f64, bool) {
+    if stuck {
+        let up = hi - fs;
+        let down = -fs - lo;
+        if up <= 0.0 && down <= 0.0 {
+            (0.0, true)
+        } else {
+            // Break in the direction of the larger exceedance; dynamic friction may stop the
+            // body again within the same step if the mean torque cannot keep it moving.
+            let dir = if up >= down { 1.0 } else { -1.0 };
+            let vn = h_over_j * (active - fd * dir);
+            if vn * dir > 0.0 {
+                (vn, false)
+            } else {
+                (0.0, true)
+            }
+        }
+    } else {
+        borello_step(v, false, active, fs, fd, h_over_j)
+    }
+}
+
 /// Friction torque the body feels in the state `(v, stuck)` under `active` (for outputs and
 /// tests): it balances the active torque while stuck, otherwise opposes the motion.
 pub fn friction_torque(v: f64, stuck: bool, active: f64, fs: f64, fd: f64) -> f64 {

@@ -6,7 +6,8 @@
 //! velocities. At h = 1 us the fastest mechanical mode (the surface on the transmission, about
 //! 1000 rad/s) has omega h = 1e-3, so the scheme is accurate and its energy error bounded.
 
-use crate::friction::borello_step;
+use crate::bldc::StepTorque;
+use crate::friction::{borello_step, borello_step_range};
 use serde::{Deserialize, Serialize};
 
 /// Dead band of total width `backlash` (free play +-backlash/2 around zero).
@@ -74,10 +75,19 @@ impl MechCoeffs {
     /// One step under motor torque `tm` and external load torque `load` (positive load opposes
     /// positive surface motion). Returns the reaction torque used.
     #[inline(always)]
-    pub fn step(&self, s: &mut MechState, tm: f64, load: f64) -> f64 {
+    pub fn step(&self, s: &mut MechState, tm: StepTorque, load: f64) -> f64 {
         let t_reaz = self.reaction(s);
-        let act_m = tm - self.motor_damping * s.motor_velocity - t_reaz * self.inv_ratio;
-        let (wm, stuck_m) = borello_step(s.motor_velocity, s.motor_stuck, act_m, self.motor_fs, self.motor_fd, self.motor_h_over_j);
+        let rest = -self.motor_damping * s.motor_velocity - t_reaz * self.inv_ratio;
+        let (wm, stuck_m) = borello_step_range(
+            s.motor_velocity,
+            s.motor_stuck,
+            tm.mean + rest,
+            tm.lo + rest,
+            tm.hi + rest,
+            self.motor_fs,
+            self.motor_fd,
+            self.motor_h_over_j,
+        );
         let act_u = t_reaz - self.user_damping * s.user_velocity - load - self.hinge_stiffness * s.user_position;
         let (wu, stuck_u) = borello_step(s.user_velocity, s.user_stuck, act_u, self.user_fs, self.user_fd, self.user_h_over_j);
         s.motor_velocity = wm;

@@ -34,8 +34,14 @@ pub struct MonitorState {
     pub current: f64,
     pub motor_position: f64,
     pub motor_velocity: f64,
+    /// Motor torque of the last internal step [N.m].
     pub motor_torque: f64,
+    /// Reference current of the last internal step [A].
     pub current_reference: f64,
+    /// Mean motor torque over the last `advance_to` interval (the `Outputs` value) [N.m].
+    pub mean_motor_torque: f64,
+    /// Mean reference current over the last `advance_to` interval (the `Outputs` value) [A].
+    pub mean_current_reference: f64,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -143,9 +149,21 @@ impl Monitor {
         let c = self.coeffs;
         let inp = self.inputs;
         let mut s = self.state;
+        if s.steps >= target {
+            return;
+        }
+        let n = target - s.steps;
+        let (mut tq, mut ir) = (0.0, 0.0);
         while s.steps < target {
             monitor_step(&c, &inp, &mut s);
+            tq += s.motor_torque;
+            ir += s.current_reference;
         }
+        // Integrate-and-dump over the communication interval: the relay chatter of the
+        // electrical signals is averaged the way a sampled torque/current channel with
+        // anti-aliasing would see it; positions and speeds stay instantaneous.
+        s.mean_motor_torque = tq / n as f64;
+        s.mean_current_reference = ir / n as f64;
         self.state = s;
     }
 
@@ -160,8 +178,8 @@ impl Monitor {
             user_velocity: s.motor_velocity * self.coeffs.inv_ratio,
             motor_position: s.motor_position,
             motor_velocity: s.motor_velocity,
-            motor_torque: s.motor_torque,
-            current_reference: s.current_reference,
+            motor_torque: s.mean_motor_torque,
+            current_reference: s.mean_current_reference,
         }
     }
 

@@ -132,7 +132,7 @@ param_table! {
     hysteresis: "pwm.hysteresis" ["A"] (1e-3, 100.0) = 0.5;
         "Half-width of each phase relay's hysteresis band: switch to +V_dc/2 when I_ref,i - I_i > band, to -V_dc/2 when < -band";
         "a 1 A band: current ripple of a few % of I_max at switching rates of tens of kHz"
-    position_quantum: "sensor.position_quantum" ["rad"] (0.0, 1e-2) = 1e-7;
+    position_quantum: "sensor.position_quantum" ["rad"] (0.0, 1e-2) = 1e-9;
         "ADC quantisation step of the user position transducer (0 disables quantisation)";
         "fine enough (22-bit class over the travel) not to dominate the friction position error of some micro-radians"
     speed_quantum: "sensor.speed_quantum" ["rad/s"] (0.0, 10.0) = 1e-3;

@@ -127,39 +127,62 @@ pub fn rms_relative_error(a: &[f64], b: &[f64]) -> f64 {
 /// Amplitude of the component at frequency `f` [Hz] of `x` sampled at `dt`, mean removed,
 /// Hann window (amplitude-corrected).
 pub fn dft_amplitude(x: &[f64], dt: f64, f: f64) -> f64 {
-    let n = x.len();
-    if n < 2 {
-        return 0.0;
-    }
-    let mean = x.iter().sum::<f64>() / n as f64;
-    let w = 2.0 * std::f64::consts::PI * f * dt;
-    let (mut re, mut im, mut wsum) = (0.0, 0.0, 0.0);
-    // Recurrence for the phasor keeps this O(n) without a trig call per sample.
-    let (c1, s1) = (w.cos(), w.sin());
-    let (mut c, mut s) = (1.0f64, 0.0f64);
-    for (k, &v) in x.iter().enumerate() {
-        let win = 0.5 - 0.5 * (2.0 * std::f64::consts::PI * k as f64 / (n - 1) as f64).cos();
-        let y = (v - mean) * win;
-        re += y * c;
-        im -= y * s;
-        wsum += win;
-        let cn = c * c1 - s * s1;
-        s = s * c1 + c * s1;
-        c = cn;
-    }
-    2.0 * (re * re + im * im).sqrt() / wsum
+    Windowed::new(x).amplitude(dt, f)
 }
 
-/// Frequency [Hz] of the largest DFT amplitude of `x` in [f_lo, f_hi], scanned at `df`.
+/// A mean-removed, Hann-windowed copy of a signal, for repeated single-frequency DFTs.
+pub struct Windowed {
+    y: Vec<f64>,
+    wsum: f64,
+}
+
+impl Windowed {
+    pub fn new(x: &[f64]) -> Windowed {
+        let n = x.len();
+        let mean = x.iter().sum::<f64>() / n.max(1) as f64;
+        let mut wsum = 0.0;
+        let y = x
+            .iter()
+            .enumerate()
+            .map(|(k, &v)| {
+                let w = if n > 1 { 0.5 - 0.5 * (2.0 * std::f64::consts::PI * k as f64 / (n - 1) as f64).cos() } else { 1.0 };
+                wsum += w;
+                (v - mean) * w
+            })
+            .collect();
+        Windowed { y, wsum }
+    }
+
+    /// Amplitude at `f` [Hz]: Goertzel recurrence, O(n) without a trig call per sample.
+    pub fn amplitude(&self, dt: f64, f: f64) -> f64 {
+        if self.wsum == 0.0 {
+            return 0.0;
+        }
+        let w = 2.0 * std::f64::consts::PI * f * dt;
+        let coeff = 2.0 * w.cos();
+        let (mut s1, mut s2) = (0.0f64, 0.0f64);
+        for &v in &self.y {
+            let s0 = v + coeff * s1 - s2;
+            s2 = s1;
+            s1 = s0;
+        }
+        let p = s1 * s1 + s2 * s2 - coeff * s1 * s2;
+        2.0 * p.max(0.0).sqrt() / self.wsum
+    }
+}
+
+/// Frequency [Hz] and amplitude of the largest DFT amplitude of `x` in [f_lo, f_hi], scanned
+/// at `df`.
 pub fn peak_frequency(x: &[f64], dt: f64, f_lo: f64, f_hi: f64, df: f64) -> (f64, f64) {
+    let wx = Windowed::new(x);
     let mut best = (f_lo, 0.0);
-    let mut f = f_lo;
-    while f <= f_hi {
-        let a = dft_amplitude(x, dt, f);
+    let n = ((f_hi - f_lo) / df).floor() as usize;
+    for k in 0..=n {
+        let f = f_lo + k as f64 * df;
+        let a = wx.amplitude(dt, f);
         if a > best.1 {
             best = (f, a);
         }
-        f += df;
     }
     best
 }
