@@ -4,11 +4,15 @@
 //!
 //! Durations and sampling (documented choices, see `StdCommand::scenario`):
 //! - communication step 2e-5 s (Nyquist 25 kHz: the 3rd multiple of ~2040 Hz is resolved);
-//! - sine 20 Hz, 0.001 rad, closed loop, 0.15 s (3 periods), steady part from 0.05 s;
-//! - high-slope ramp 10 rad/s from t = 0, closed loop, 0.25 s, steady part from 0.05 s
-//!   (FFT window 0.2 s: frequency resolution 5 Hz);
-//! - open-loop step 0.005 rad at 5 ms, `control.closed_loop` = false, 0.15 s, steady from 0.05 s;
-//! - closed-loop step 0.005 rad at 5 ms, 0.1 s (used by `standard` only).
+//! - every command starts at t = 0.01 s (`START`);
+//! - sine 20 Hz, 0.001 rad, closed loop, 0.16 s (3 periods), steady part from 0.06 s;
+//! - high-slope ramp 10 rad/s, closed loop, 0.26 s, steady part from 0.06 s (FFT window
+//!   0.2 s: frequency resolution 5 Hz; the surface travels about 0.25 rad, clear of its stops);
+//! - open-loop step 0.005 rad, `control.closed_loop` = false, 0.16 s, steady from 0.06 s;
+//! - closed-loop step 0.05 rad, 0.15 s (used by `standard` only).
+//!
+//! These are shorter than the physics crate's own standard runs so that the default three-map
+//! campaign (8 x 6 fault levels x 3 commands) stays within its time budget.
 
 use std::path::Path;
 
@@ -52,6 +56,9 @@ pub fn short_label(name: &str) -> &str {
 
 /// Default communication step [s].
 pub const DEFAULT_DT: f64 = 2e-5;
+
+/// Start time of every standard command [s].
+pub const START: f64 = 0.01;
 
 #[derive(Debug, Error)]
 pub enum SignalError {
@@ -157,7 +164,7 @@ impl StdCommand {
             StdCommand::Sine => "sine 20 Hz 0.001 rad",
             StdCommand::Ramp => "high-slope ramp 10 rad/s",
             StdCommand::OlStep => "open-loop step 0.005 rad",
-            StdCommand::ClStep => "closed-loop step 0.005 rad",
+            StdCommand::ClStep => "closed-loop step 0.05 rad",
         }
     }
 
@@ -170,35 +177,35 @@ impl StdCommand {
         match self {
             StdCommand::Sine => Scenario {
                 name: self.name().into(),
-                command: Command::Sine { freq: 20.0, amp: 0.001, start: 0.0 },
+                command: Command::Sine { freq: 20.0, amp: 0.001, start: START },
                 closed_loop: true,
-                duration: 0.15,
+                duration: 0.16,
                 dt,
-                steady_from: 0.05,
+                steady_from: 0.06,
             },
             StdCommand::Ramp => Scenario {
                 name: self.name().into(),
-                command: Command::Ramp { slope: 10.0, start: 0.0 },
+                command: Command::Ramp { slope: 10.0, start: START },
                 closed_loop: true,
-                duration: 0.25,
+                duration: 0.26,
                 dt,
-                steady_from: 0.05,
+                steady_from: 0.06,
             },
             StdCommand::OlStep => Scenario {
                 name: self.name().into(),
-                command: Command::Step { amp: 0.005, start: 0.005 },
+                command: Command::Step { amp: 0.005, start: START },
                 closed_loop: false,
-                duration: 0.15,
+                duration: 0.16,
                 dt,
-                steady_from: 0.05,
+                steady_from: 0.06,
             },
             StdCommand::ClStep => Scenario {
                 name: self.name().into(),
-                command: Command::Step { amp: 0.005, start: 0.005 },
+                command: Command::Step { amp: 0.05, start: START },
                 closed_loop: true,
-                duration: 0.1,
+                duration: 0.15,
                 dt,
-                steady_from: 0.05,
+                steady_from: 0.06,
             },
         }
     }
@@ -230,7 +237,7 @@ impl Scenario {
 
     /// Index of the first sample of the steady part.
     pub fn steady_index(&self) -> usize {
-        ((self.steady_from / self.dt).ceil() as usize).min(self.steps())
+        ((self.steady_from / self.dt - 1e-9).ceil() as usize).min(self.steps())
     }
 
     /// Frequency of the command if it is periodic.
@@ -383,15 +390,17 @@ mod tests {
     #[test]
     fn commands_sample_as_defined() {
         let s = StdCommand::Sine.scenario();
-        assert!((s.command.at(0.0125) - 0.001).abs() < 1e-12);
+        assert!((s.command.at(0.0225) - 0.001).abs() < 1e-12);
         let r = StdCommand::Ramp.scenario();
-        assert!((r.command.at(0.1) - 1.0).abs() < 1e-12);
+        assert!((r.command.at(0.11) - 1.0).abs() < 1e-12);
         let st = StdCommand::OlStep.scenario();
-        assert_eq!(st.command.at(0.004), 0.0);
-        assert_eq!(st.command.at(0.005), 0.005);
+        assert_eq!(st.command.at(0.009), 0.0);
+        assert_eq!(st.command.at(0.01), 0.005);
         assert!(!st.closed_loop);
         assert_eq!(r.grid().len(), r.steps() + 1);
-        assert!((r.grid()[r.steps()] - 0.25).abs() < 1e-12);
+        assert!((r.grid()[r.steps()] - 0.26).abs() < 1e-12);
+        // 0.2 s steady window at 2e-5 s: 5 Hz resolution
+        assert_eq!(r.steps() - r.steady_index(), 10000);
     }
 
     #[test]

@@ -88,11 +88,14 @@ impl RunAnalysis {
 /// Spectrum of a signal over the scenario's steady part.
 pub fn steady_spectrum(sc: &Scenario, tr: &Trace, signal: &str) -> Option<Spectrum> {
     let x = tr.get(signal)?;
-    let i0 = sc.steady_index().min(x.len());
-    if x.len() - i0 < 16 {
+    // window [steady_from, duration): a whole number of samples, so that the resolution is
+    // exactly 1 / (duration - steady_from)
+    let end = x.len().saturating_sub(1);
+    let i0 = sc.steady_index().min(end);
+    if end - i0 < 16 {
         return None;
     }
-    Some(amplitude_spectrum(&x[i0..], tr.dt()))
+    Some(amplitude_spectrum(&x[i0..end], tr.dt()))
 }
 
 /// The guess of the fundamental: the command frequency for a periodic command, else the

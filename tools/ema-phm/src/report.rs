@@ -1,0 +1,482 @@
+//! The study report: the paper's findings checked one by one against the results
+//! (`findings`), and the report folder (`write_study`): report.md with the SVG figures, the
+//! findings table, study.json with every number, and CSV tables (single-fault sweeps, trends,
+//! fault maps, findings).
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use anyhow::{Context, Result};
+
+use crate::plots::Figure;
+use crate::signals::{short_label, StdCommand, COMMON_OUTPUTS, CURRENT_REFERENCE, MOTOR_POSITION, MOTOR_TORQUE, MOTOR_VELOCITY, USER_POSITION, USER_VELOCITY};
+use crate::spectrum::LINE_NAMES;
+use crate::study::{map_scenarios, FaultKind, Finding, StudyResults, TrendRow};
+use crate::sweep::steady_spectrum;
+use crate::trend::Trend;
+
+fn f3(v: f64) -> String {
+    if !v.is_finite() {
+        return "n/a".into();
+    }
+    let a = v.abs();
+    if a != 0.0 && !(1e-3..1e4).contains(&a) {
+        format!("{v:.3e}")
+    } else {
+        format!("{v:.4}")
+    }
+}
+
+fn seq(t: &TrendRow) -> String {
+    t.values.iter().map(|v| f3(*v)).collect::<Vec<_>>().join(", ")
+}
+
+fn fin(id: &str, paper: &str, this: String, agrees: Option<bool>, why: String) -> Finding {
+    Finding { id: id.into(), paper: paper.into(), this_implementation: this, agrees, why }
+}
+
+/// Levels above a threshold where a line dominates the other sub-harmonics.
+fn dominance(r: &StudyResults, f: FaultKind, line: &str, others: &[&str], above: f64) -> (Vec<f64>, Vec<bool>) {
+    let mut levels = Vec::new();
+    let mut dom = Vec::new();
+    let Some(t) = r.trend(f, StdCommand::Ramp, &format!("motor {line} amp")) else { return (levels, dom) };
+    for (k, &lv) in t.levels.iter().enumerate() {
+        if lv <= above + 1e-12 {
+            continue;
+        }
+        let a = t.values[k];
+        let ok = others.iter().all(|o| r.trend(f, StdCommand::Ramp, &format!("motor {o} amp")).map(|x| a > x.values[k]).unwrap_or(false));
+        levels.push(lv);
+        dom.push(ok);
+    }
+    (levels, dom)
+}
+
+/// Check the paper's findings on the study's numbers.
+pub fn findings(r: &StudyResults) -> Vec<Finding> {
+    let mut out = Vec::new();
+    let tr = |f, c, q: &str| r.trend(f, c, q);
+    use FaultKind::*;
+    use StdCommand::*;
+
+    // F1: nominal fundamental
+    if let Some(t) = tr(Friction, Ramp, "motor f_M freq") {
+        let f0 = t.values[0];
+        let ok = (f0 - 2040.0).abs() / 2040.0 < 0.05;
+        out.push(fin(
+            "F1",
+            "Nominal high-slope ramp: fundamental of the velocity spectrum near 2040 Hz",
+            format!("{} Hz (motor velocity, resolution {} Hz)", f3(f0), f3(r.single.iter().find_map(|s| s.run.motor_lines.as_ref().map(|l| l.resolution)).unwrap_or(f64::NAN))),
+            Some(ok),
+            if ok { "within 5 % of 2040 Hz: the motor runs at its speed limit, f_M = 2 p n f_wM (eq. 7)".into() } else { "more than 5 % from 2040 Hz: the model's speed limit differs from the paper's calibration".into() },
+        ));
+    }
+    // F2: f_M falls slightly with friction, amplitude rises
+    if let (Some(tf), Some(ta)) = (tr(Friction, Ramp, "motor f_M freq"), tr(Friction, Ramp, "motor f_M amp")) {
+        let drop = (tf.values[0] - tf.values.last().unwrap()) / tf.values[0];
+        let ok_f = drop > 0.0 && drop < 0.15 && matches!(tf.trend, Trend::Decreasing | Trend::Constant | Trend::NonMonotonic) && tf.values.last() < tf.values.first();
+        out.push(fin(
+            "F2a",
+            "Ramp: the fundamental slightly decreases as friction grows",
+            format!("f_M over friction {}: {} Hz ({}; drop {:.2} %)", seq_levels(tf), seq(tf), tf.trend.label(), 100.0 * drop),
+            Some(ok_f),
+            if ok_f { "friction lowers the saturated motor speed, so f_M = 2 p n f_wM falls a little".into() } else { "f_M does not fall slightly with friction in this model".into() },
+        ));
+        let ok_a = ta.trend == Trend::Increasing;
+        out.push(fin(
+            "F2b",
+            "Ramp: the amplitude of the fundamental increases monotonically with friction",
+            format!("amplitude of f_M: {} rad/s ({})", seq(ta), ta.trend.label()),
+            Some(ok_a),
+            if ok_a { "more friction, larger torque ripple at the commutation frequency".into() } else { format!("trend is {}: the ripple amplitude here is set by the relay current band, which friction does not widen monotonically", ta.trend.label()) },
+        ));
+    }
+    if let (Some(h2), Some(h3)) = (tr(Friction, Ramp, "motor 2f_M amp"), tr(Friction, Ramp, "motor 3f_M amp")) {
+        let up = |t: &TrendRow| t.values.last().unwrap() > t.values.first().unwrap();
+        let ok = up(h2) && up(h3);
+        out.push(fin(
+            "F2c",
+            "Ramp: increasing, non-monotonic 2nd and 3rd multiples arise with friction",
+            format!("2f_M: {} ({}); 3f_M: {} ({})", seq(h2), h2.trend.label(), seq(h3), h3.trend.label()),
+            Some(ok),
+            if ok { "both multiples are larger at the highest friction than at nominal".into() } else { "the multiples do not grow with friction here".into() },
+        ));
+    }
+    // F3: backlash invisible to the FFT
+    if let (Some(tf), Some(ta)) = (tr(Backlash, Ramp, "motor f_M freq"), tr(Backlash, Ramp, "motor f_M amp")) {
+        let df = crate::trend::relative_span(&tf.values);
+        let da = crate::trend::relative_span(&ta.values);
+        let ok = df < 0.01 && da < 0.10;
+        out.push(fin(
+            "F3",
+            "Backlash is not detected by the FFT",
+            format!("over backlash {}: f_M changes by {:.2} %, its amplitude by {:.1} %", seq_levels(tf), 100.0 * df, 100.0 * da),
+            Some(ok),
+            if ok { "the free play, downstream of the reducer, is crossed once at the start of the ramp and leaves the steady spectrum unchanged".into() } else { "backlash changes the steady spectrum noticeably in this model".into() },
+        ));
+    }
+    // F4: ramp, C motor torque decreasing with friction; F5: C current ref = 1
+    if let Some(t) = tr(Friction, Ramp, &format!("C {MOTOR_TORQUE}")) {
+        let ok = t.trend == Trend::Decreasing;
+        out.push(fin("F4", "Ramp: C of motor torque falls monotonically with friction", format!("{} ({})", seq(t), t.trend.label()), Some(ok),
+            if ok { "the EMA needs more torque than the frictionless monitor: x_T grows, C = int x_T x_M / int x_T^2 falls".into() } else { format!("trend is {}", t.trend.label()) }));
+    }
+    if let Some(t) = tr(Friction, Ramp, &format!("C {CURRENT_REFERENCE}")) {
+        let dev = t.values.iter().map(|v| (v - 1.0).abs()).fold(0.0, f64::max);
+        let ok = dev < 1e-3;
+        out.push(fin("F5", "Ramp: C of reference current is always 1", format!("max |C - 1| = {} over friction {}", f3(dev), seq_levels(t)), Some(ok),
+            if ok { "both controllers saturate the current reference at I_max during the ramp (velocity regime)".into() } else { "the current reference is not saturated for the whole run in both models: the start transient and the approach to saturation differ".into() }));
+    }
+    // F6: ramp, user position/velocity negligible change with friction
+    if let (Some(p), Some(v)) = (tr(Friction, Ramp, &format!("C {USER_POSITION}")), tr(Friction, Ramp, &format!("C {USER_VELOCITY}"))) {
+        let dp = p.values.last().unwrap() - p.values[0];
+        let dv = v.values.last().unwrap() - v.values[0];
+        let ok = dp >= -1e-4 && dv >= -1e-4 && dp.abs() < 0.05 && dv.abs() < 0.05;
+        out.push(fin("F6", "Ramp: C of user position and velocity shows a negligible increase with friction",
+            format!("change over the friction range: user position {:+.4}, user velocity {:+.4}", dp, dv), Some(ok),
+            if ok { "friction slows the surface slightly: x_T shrinks and C rises a little".into() } else { "the change is not a small increase".into() }));
+    }
+    // F7: sine, only motor torque and ref current move with friction
+    {
+        let kin: Vec<(String, f64)> = [USER_POSITION, USER_VELOCITY, MOTOR_POSITION, MOTOR_VELOCITY]
+            .iter()
+            .filter_map(|s| tr(Friction, Sine, &format!("C {s}")).map(|t| (short_label(s).to_string(), t.relative_span)))
+            .collect();
+        let mt = tr(Friction, Sine, &format!("C {MOTOR_TORQUE}"));
+        let cr = tr(Friction, Sine, &format!("C {CURRENT_REFERENCE}"));
+        if let (Some(mt), Some(cr)) = (mt, cr) {
+            let kin_ok = kin.iter().all(|(_, s)| *s <= 0.01);
+            let mov = |t: &TrendRow| t.trend == Trend::Decreasing && t.relative_span > 0.01;
+            let ok = kin_ok && mov(mt) && mov(cr);
+            out.push(fin("F7", "Sine: only motor torque and reference current C move with friction (monotonic decrease); others vary <= 1 %",
+                format!("relative spans: {}; motor torque {} ({}), reference current {} ({})",
+                    kin.iter().map(|(n, s)| format!("{n} {:.2} %", 100.0 * s)).collect::<Vec<_>>().join(", "),
+                    seq(mt), mt.trend.label(), seq(cr), cr.trend.label()),
+                Some(ok),
+                if ok { "the position loop follows the small sine in both models; the EMA needs more torque (and current) to overcome friction".into() }
+                else { "see the figures: which signals move more than 1 % or are not monotonic decreasing".into() }));
+        }
+    }
+    // F8: sine FFT shows only the command frequency
+    {
+        let rows: Vec<_> = r.single.iter().filter(|s| s.fault == Friction && s.command == Sine).collect();
+        if !rows.is_empty() {
+            let ok = rows.iter().all(|s| s.run.user_lines.as_ref().map(|l| (l.fundamental.freq - 20.0).abs() < 2.0 * l.resolution && l.fundamental.amp >= l.all().iter().skip(1).map(|x| x.amp).fold(0.0, f64::max)).unwrap_or(false));
+            out.push(fin("F8", "Sine: the FFT cannot detect friction or backlash, the command frequency prevails",
+                format!("user-velocity dominant line at 20 Hz for every friction level: {}", if ok { "yes" } else { "no" }), Some(ok),
+                if ok { "the 20 Hz line is the largest of the seven lines at every level".into() } else { "another line exceeds the command frequency at some level".into() }));
+        }
+    }
+    // F9: coil short, f/3 and 2f/3, f/3 dominant above 0.02
+    if let (Some(s3), Some(s23)) = (tr(CoilShort, Ramp, "motor f_M/3 amp"), tr(CoilShort, Ramp, "motor 2f_M/3 amp")) {
+        let rise = s3.values.last() > s3.values.first() && s23.values.last() > s23.values.first();
+        let (lv, dom) = dominance(r, CoilShort, "f_M/3", &["f_M/6", "f_M/2", "2f_M/3"], 0.02);
+        let dom_ok = !dom.is_empty() && dom.iter().all(|d| *d);
+        out.push(fin("F9a", "Coil short brings the f_M/3 and 2 f_M/3 sub-harmonics (monotonic)",
+            format!("f_M/3: {} ({}); 2f_M/3: {} ({}) over coil short {}", seq(s3), s3.trend.label(), seq(s23), s23.trend.label(), seq_levels(s3)),
+            Some(rise && s3.trend == Trend::Increasing),
+            if rise { "an unbalanced phase modulates the torque once per electrical period in that phase: lines at f_M/3 and 2f_M/3".into() } else { "the sub-harmonics do not rise".into() }));
+        out.push(fin("F9b", "Coil short: f_M/3 is the dominant sub-harmonic above a 0.02 fault ratio",
+            format!("f_M/3 largest of the sub-harmonics at levels {}: {}", lv.iter().map(|v| f3(*v)).collect::<Vec<_>>().join(", "), dom.iter().map(|d| if *d { "yes" } else { "no" }).collect::<Vec<_>>().join(", ")),
+            Some(dom_ok), if dom_ok { "as in the paper's Fig. 13".into() } else { "f_M/3 is not the largest sub-harmonic at every level above 0.02".into() }));
+    }
+    // F10: eccentricity f/6, f/2, f/6 dominant above 1 %
+    if let (Some(s6), Some(s2)) = (tr(Eccentricity, Ramp, "motor f_M/6 amp"), tr(Eccentricity, Ramp, "motor f_M/2 amp")) {
+        let rise = s6.values.last() > s6.values.first() && s2.values.last() > s2.values.first();
+        let (lv, dom) = dominance(r, Eccentricity, "f_M/6", &["f_M/3", "f_M/2", "2f_M/3"], 0.01);
+        let dom_ok = !dom.is_empty() && dom.iter().all(|d| *d);
+        out.push(fin("F10a", "Eccentricity brings the f_M/6 and f_M/2 sub-harmonics (monotonic)",
+            format!("f_M/6: {} ({}); f_M/2: {} ({}) over eccentricity {}", seq(s6), s6.trend.label(), seq(s2), s2.trend.label(), seq_levels(s6)),
+            Some(rise && s6.trend == Trend::Increasing),
+            if rise { "k_e modulated by (1 + zeta cos theta_r) beats with the commutation".into() } else { "the sub-harmonics do not rise".into() }));
+        out.push(fin("F10b", "Eccentricity: f_M/6 is the dominant sub-harmonic above 1 %",
+            format!("f_M/6 largest of the sub-harmonics at levels {}: {}", lv.iter().map(|v| f3(*v)).collect::<Vec<_>>().join(", "), dom.iter().map(|d| if *d { "yes" } else { "no" }).collect::<Vec<_>>().join(", ")),
+            Some(dom_ok), if dom_ok { "as in the paper's Fig. 14".into() } else { "f_M/6 is not the largest sub-harmonic at every level above 1 %".into() }));
+    }
+    // F11: sine, C ref current decreasing with coil short
+    if let Some(t) = tr(CoilShort, Sine, &format!("C {CURRENT_REFERENCE}")) {
+        let ok = t.trend == Trend::Decreasing;
+        out.push(fin("F11", "Sine: C of reference current falls monotonically with coil short", format!("{} ({}, span {:.2} %)", seq(t), t.trend.label(), 100.0 * t.relative_span), Some(ok),
+            if ok { "a shorted phase gives less torque per ampere: the loop asks for more current than the monitor".into() } else { format!("trend is {}", t.trend.label()) }));
+    }
+    // F12: ramp, only motor torque C monotonic for both BLDC faults
+    {
+        let mono: Vec<String> = [CoilShort, Eccentricity]
+            .iter()
+            .map(|&f| {
+                let m: Vec<&str> = COMMON_OUTPUTS.iter().filter(|s| tr(f, Ramp, &format!("C {s}")).map(|t| t.trend.is_monotonic()).unwrap_or(false)).map(|s| short_label(s)).collect();
+                format!("{}: {}", f.key(), if m.is_empty() { "none".to_string() } else { m.join(", ") })
+            })
+            .collect();
+        let ok = [CoilShort, Eccentricity].iter().all(|&f| tr(f, Ramp, &format!("C {MOTOR_TORQUE}")).map(|t| t.trend.is_monotonic()).unwrap_or(false));
+        out.push(fin("F12", "Ramp, BLDC faults: motor torque C shows monotonic trends for both faults", format!("monotonic C: {}", mono.join("; ")), Some(ok),
+            if ok { "the torque ripple of the faulty motor is what the monitor cannot reproduce".into() } else { "motor torque C is not monotonic for both BLDC faults".into() }));
+    }
+    // F13: default maps usable
+    if !r.default_maps.is_empty() {
+        let ok = r.default_maps.iter().all(|m| m.quality.non_intersecting);
+        let usable = r.default_maps.iter().all(|m| m.quality.usable);
+        out.push(fin("F13", "Friction x coil short: the three maps (Figs. 15-17) have non-intersecting curves",
+            r.default_maps.iter().map(|m| format!("{}: {}{}", m.param.label(), if m.quality.non_intersecting { "non-intersecting" } else { "curves intersect" }, if m.quality.usable { ", usable" } else { &"" }.to_string() + &if m.quality.usable { String::new() } else { format!(", not usable ({})", m.quality.reason) })).collect::<Vec<_>>().join("; "),
+            Some(ok), if usable { "all three maps pass every check".into() } else if ok { "the curves do not cross but a map fails a sensitivity check".into() } else { "at least one map has crossing curves in this model".into() }));
+    }
+    // F14: pair search
+    if r.pairs.len() > 1 {
+        let fc = r.pairs.iter().find(|p| p.g1 == Friction && p.g2 == CoilShort).map(|p| p.three_independent).unwrap_or(false);
+        let ce = r.pairs.iter().find(|p| p.g1 == CoilShort && p.g2 == Eccentricity);
+        let three: Vec<String> = r.pairs.iter().filter(|p| p.three_independent).map(|p| format!("{} x {}", p.g1.key(), p.g2.key())).collect();
+        out.push(fin("F14a", "Friction x coil short has (at least) three independent usable maps", format!("pairs with three independent usable maps: {}", if three.is_empty() { "none".into() } else { three.join(", ") }), Some(fc),
+            if fc { "usable maps exist under all three commands".into() } else { "fewer than three commands give a usable friction x coil map".into() }));
+        if let Some(ce) = ce {
+            let ok = ce.independent == 2;
+            out.push(fin("F14b", "Coil short x eccentricity has only two employable maps", format!("{} usable candidate maps over {} independent commands", ce.usable.len(), ce.independent), Some(ok),
+                if ok { "as in the paper".into() } else { "the number of independent usable maps differs from the paper's two".into() }));
+        }
+    }
+    // F15: Fig. 18
+    if let Some(f) = &r.fig18 {
+        let id = &f.identification;
+        let iv = |i: &crate::identify::Interval| match (i.low, i.high) {
+            (Some(a), Some(b)) => format!("[{}, {}], estimate {}", f3(a), f3(b), f3(i.estimate)),
+            _ => format!("empty, estimate {}", f3(i.estimate)),
+        };
+        let ok = f.friction_in_interval && f.coil_in_interval;
+        out.push(fin("F15", "Fig. 18: friction 4 x nominal, coil short 4 %, eccentricity 0.05 identified within intervals that contain it",
+            format!("friction factor {}; coil short {}", iv(&id.g1), iv(&id.g2)), Some(ok),
+            if ok { "the three maps intersect in a region containing the true levels; the eccentricity the maps do not model shifts P by less than the 5 % dispersion".into() }
+            else if id.empty { "the three bands have no common point: the unmodelled eccentricity (or map non-linearity) shifts a parameter by more than its 5 % dispersion".into() }
+            else { "the region misses the true level: a parameter is shifted by the unmodelled eccentricity".into() }));
+    }
+    out
+}
+
+fn seq_levels(t: &TrendRow) -> String {
+    t.levels.iter().map(|v| f3(*v)).collect::<Vec<_>>().join(", ")
+}
+
+fn md_escape(s: &str) -> String {
+    s.replace('|', "\\|")
+}
+
+fn figure_trend(r: &StudyResults, f: FaultKind, c: StdCommand, path: &Path) -> Result<()> {
+    let mut fig = Figure::new(&format!("C vs {} ({})", f.key(), c.label()), f.label(), "correlation coefficient C");
+    for (k, s) in COMMON_OUTPUTS.iter().enumerate() {
+        if let Some(t) = r.trend(f, c, &format!("C {s}")) {
+            fig = fig.line_points(short_label(s), &t.levels, &t.values, k);
+        }
+    }
+    fig.render_svg(path)
+}
+
+fn figure_lines(r: &StudyResults, f: FaultKind, path: &Path) -> Result<()> {
+    let mut fig = Figure::new(&format!("motor velocity lines vs {} (ramp)", f.key()), f.label(), "line amplitude [rad/s]");
+    fig.log_y = true;
+    for (k, (n, _)) in LINE_NAMES.iter().enumerate() {
+        if let Some(t) = r.trend(f, StdCommand::Ramp, &format!("motor {n} amp")) {
+            fig = fig.line_points(n, &t.levels, &t.values, k);
+        }
+    }
+    fig.render_svg(path)
+}
+
+/// Write the study report folder.
+pub fn write_study(r: &StudyResults, out: &Path) -> Result<()> {
+    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
+    let figs = out.join("figures");
+    std::fs::create_dir_all(&figs)?;
+    let scen = map_scenarios();
+    let mut md = String::new();
+    writeln!(md, "# EMA prognostics study: reproduction of sections 5 and 6\n")?;
+    writeln!(md, "EMA FMU `{}`, monitor FMU `{}`. Every number below was computed by `ema-phm study` through FMI 2.0 Co-Simulation; the model was not tuned to the paper.\n", r.ema_fmu, r.monitor_fmu)?;
+    writeln!(md, "Runs: {} FMU simulations in {:.1} s (monitor {:.1} s, single-fault sweeps {:.1} s, three-map campaign {:.1} s, pair search {:.1} s, Fig. 18 case {:.1} s).\n",
+        r.timings.runs, r.timings.total_s, r.timings.monitor_s, r.timings.single_fault_s, r.timings.campaign_s, r.timings.pair_search_s, r.timings.fig18_s)?;
+    writeln!(md, "## Method\n")?;
+    writeln!(md, "- Commands (one time grid, communication step 2e-5 s, command fed through `command.position` every step): {}.", scen.iter().map(|s| format!("{} ({} s, steady part from {} s)", s.name, s.duration, s.steady_from)).collect::<Vec<_>>().join(", "))?;
+    writeln!(md, "- C of eq. 2, C = int x_T x_M dt / int x_T^2 dt over the whole run (trapezoidal rule), x_T the EMA, x_M the monitor.")?;
+    writeln!(md, "- Spectra: mean removed, Hann window, over the steady part; frequency resolution 1/T = {} Hz for the ramp. f_M is located within +-8 % of 2 p n f_wM (eq. 7, p = 4, n = 3, f_wM from the mean motor speed) or at the command frequency for the sine; the multiples and sub-harmonics within +-3 % of their ratio to the located f_M.",
+        f3(1.0 / (scen[2].duration - scen[2].steady_from)))?;
+    writeln!(md, "- Fault levels from the FMU's modelDescription: nominal = start value, range = min/max. {}.", r.ranges.iter().zip(&r.nominal).map(|((k, a, b), (_, n))| format!("{k}: nominal {}, range [{}, {}]", f3(*n), f3(*a), f3(*b))).collect::<Vec<_>>().join("; "))?;
+    writeln!(md, "- A trend is monotonic if every step between successive levels has the same sign (steps below 2e-5 for C, below 0.5 % of the largest value for spectral amplitudes, count as no change). A usable precursor is monotonic with a relative span of at least 1 %.")?;
+    writeln!(md, "- Fault maps: curves P = f(G1), one per G2 level; usable if the curves do not cross, every curve is monotonic in G1, the spread is at least {} and each fault moves P by more than twice the dispersion. Dispersion = 5 % of the map's largest variation (max - min of P over the map, our reading of the paper's \"maximum variation between the curves\"). Identification intersects the bands on a {}x{} grid with bilinear interpolation; the interval of each fault is the region's extent (widened by half a fine-grid cell); the point estimate minimises the sum of squared band-normalised residuals over the region.\n",
+        r.config.min_map_spread, r.config.identify_resolution, r.config.identify_resolution)?;
+
+    // findings
+    writeln!(md, "## Findings\n")?;
+    writeln!(md, "| # | paper | this implementation | agrees | why |\n|---|---|---|---|---|")?;
+    for f in &r.findings {
+        let a = match f.agrees { Some(true) => "yes", Some(false) => "**no**", None => "n/a" };
+        writeln!(md, "| {} | {} | {} | {} | {} |", f.id, md_escape(&f.paper), md_escape(&f.this_implementation), a, md_escape(&f.why))?;
+    }
+    let agree = r.findings.iter().filter(|f| f.agrees == Some(true)).count();
+    writeln!(md, "\n{} of {} findings agree.\n", agree, r.findings.len())?;
+
+    // time responses
+    writeln!(md, "## Time responses, EMA against monitor\n")?;
+    for (ci, sc) in scen.iter().enumerate() {
+        for (label, _, tr) in r.traces.iter().filter(|(l, s, _)| *s == ci && (l.starts_with("nominal") || l.starts_with("fig18"))) {
+            for sig in [USER_POSITION, MOTOR_VELOCITY, MOTOR_TORQUE, CURRENT_REFERENCE] {
+                let name = format!("time_{}_{}_{}.svg", label.replace(' ', "_"), sc.name, sig.replace('.', "_"));
+                let (Some(e), Some(m)) = (tr.get(sig), r.monitors[ci].get(sig)) else { continue };
+                Figure::new(&format!("{} - {} ({})", short_label(sig), label, sc.name), "time [s]", sig)
+                    .line("EMA", &tr.time, e, 1)
+                    .line("monitor", &r.monitors[ci].time, m, 0)
+                    .render_svg(&figs.join(&name))?;
+                writeln!(md, "![{label} {sig}](figures/{name})")?;
+            }
+        }
+    }
+    // spectra
+    writeln!(md, "\n## Spectra (ramp, motor velocity, harmonics marked)\n")?;
+    let ri = 2usize;
+    for (label, ci, tr) in r.traces.iter().filter(|(_, s, _)| *s == ri) {
+        let _ = ci;
+        let sc = &scen[ri];
+        let Some(spec) = steady_spectrum(sc, tr, MOTOR_VELOCITY) else { continue };
+        let (guess, _) = crate::sweep::fundamental_guess(sc, tr, Default::default());
+        let Some(lines) = spec.lines(guess) else { continue };
+        let f = lines.fundamental.freq;
+        let mut fig = Figure::new(&format!("motor velocity spectrum - {label} (resolution {} Hz)", f3(spec.resolution)), "frequency [Hz]", "amplitude [rad/s]");
+        fig = fig.line("EMA", &spec.freq, &spec.amp, 1);
+        if let Some(ms) = steady_spectrum(sc, &r.monitors[ri], MOTOR_VELOCITY) {
+            fig = fig.line("monitor", &ms.freq, &ms.amp, 0);
+        }
+        fig.log_y = true;
+        fig.x_range = Some((0.0, 3.4 * f));
+        for (n, ratio) in LINE_NAMES {
+            fig.vlines.push((f * ratio, n.to_string()));
+        }
+        let name = format!("spectrum_{}.svg", label.replace(' ', "_"));
+        fig.render_svg(&figs.join(&name))?;
+        writeln!(md, "![{label}](figures/{name})")?;
+    }
+    // single-fault trends
+    writeln!(md, "\n## Single-fault study\n")?;
+    for f in FaultKind::ALL {
+        writeln!(md, "### {}\n", f.key())?;
+        for c in StdCommand::MAP_COMMANDS {
+            let name = format!("trend_{}_{}.svg", f.key(), c.name());
+            figure_trend(r, f, c, &figs.join(&name))?;
+            writeln!(md, "![C vs {} {}](figures/{name})", f.key(), c.name())?;
+        }
+        let name = format!("lines_{}_ramp.svg", f.key());
+        figure_lines(r, f, &figs.join(&name))?;
+        writeln!(md, "![lines vs {}](figures/{name})\n", f.key())?;
+        writeln!(md, "| command | quantity | values over levels {} | trend | rel. span |\n|---|---|---|---|---|",
+            r.trend(f, StdCommand::Sine, &format!("C {USER_POSITION}")).map(seq_levels).unwrap_or_default())?;
+        for t in r.trends.iter().filter(|t| t.fault == f) {
+            writeln!(md, "| {} | {} | {} | {} | {:.2} % |", t.command.name(), t.quantity, seq(t), t.trend.label(), 100.0 * t.relative_span)?;
+        }
+        writeln!(md, "\nUsable precursors of {} (monotonic, span >= 1 %), best first: {}\n", f.key(),
+            r.rankings.get(f.key()).map(|v| if v.is_empty() { "none".to_string() } else { v.iter().take(8).map(|t| format!("{} / {} ({:.1} %, {})", t.quantity, t.command.name(), 100.0 * t.relative_span, t.trend.label())).collect::<Vec<_>>().join("; ") }).unwrap_or_default())?;
+    }
+    // fault maps
+    writeln!(md, "## Fault maps: friction x coil short\n")?;
+    let fig18 = r.fig18.as_ref();
+    for (k, m) in r.default_maps.iter().enumerate() {
+        let name = format!("map_{}.svg", k + 1);
+        let mut fig = Figure::new(&format!("fault map {}: {}", k + 1, m.param.label()), FaultKind::Friction.label(), &m.param.label());
+        for (j, lv) in m.map.g2_levels.iter().enumerate() {
+            fig = fig.line_points(&format!("coil short {}", f3(*lv)), &m.map.g1_levels, &m.map.values[j], j);
+        }
+        if let Some(f) = fig18 {
+            let st = &f.identification.stages[k];
+            fig.hband = Some((st.measured - st.dispersion, st.measured + st.dispersion, "measured P +- 5 %".into()));
+            if let (Some(a), Some(b)) = (f.identification.g1.low, f.identification.g1.high) {
+                fig.vband = Some((a, b, "identified friction interval".into()));
+            }
+            fig.crosses.push((r.config.fig18_friction, st.measured, " X (Fig. 18 case)".into()));
+        }
+        fig.render_svg(&figs.join(&name))?;
+        writeln!(md, "![map {}](figures/{name})\n", k + 1)?;
+        writeln!(md, "{}: non-intersecting {}, monotonic in friction {}, spread {}, usable {}{}\n", m.param.label(), m.quality.non_intersecting, m.quality.monotonic_g1, f3(m.quality.spread), m.quality.usable,
+            if m.quality.reason.is_empty() { String::new() } else { format!(" ({})", m.quality.reason) })?;
+    }
+    if let Some(f) = fig18 {
+        let id = &f.identification;
+        // identified region in the (friction, coil) plane
+        let mut xs = Vec::new();
+        let mut ys = Vec::new();
+        for (j, row) in id.mask.iter().enumerate() {
+            for (i, &ok) in row.iter().enumerate() {
+                if ok && (i % 4 == 0) && (j % 4 == 0) {
+                    xs.push(id.grid_g1[i]);
+                    ys.push(id.grid_g2[j]);
+                }
+            }
+        }
+        let mut fig = Figure::new("identified region (friction x coil short)", FaultKind::Friction.label(), FaultKind::CoilShort.label());
+        fig = fig.scatter("feasible region (every 4th grid point)", &xs, &ys, 2);
+        fig.x_range = Some((id.grid_g1[0], *id.grid_g1.last().unwrap()));
+        fig.crosses.push((r.config.fig18_friction, r.config.fig18_coil, " truth".into()));
+        fig.crosses.push((id.g1.estimate, id.g2.estimate, " estimate".into()));
+        fig.render_svg(&figs.join("identified_region.svg"))?;
+        writeln!(md, "## Fig. 18 case: identification\n")?;
+        writeln!(md, "Truth (not seen by the identification): {}. Measured: {}.\n", f.truth.iter().map(|(k, v)| format!("{k} = {}", f3(*v))).collect::<Vec<_>>().join(", "), f.measured.iter().map(|(k, v)| format!("{k} = {:.6}", v)).collect::<Vec<_>>().join(", "))?;
+        writeln!(md, "| after map | P measured | dispersion | friction interval | coil interval | area left |\n|---|---|---|---|---|---|")?;
+        for s in &id.stages {
+            let iv = |b: Option<(f64, f64)>| b.map(|(a, b)| format!("[{}, {}]", f3(a), f3(b))).unwrap_or("empty".into());
+            writeln!(md, "| {} | {:.6} | {:.2e} | {} | {} | {:.1} % |", s.parameter, s.measured, s.dispersion, iv(s.g1), iv(s.g2), 100.0 * s.area_fraction)?;
+        }
+        writeln!(md, "\nResult: friction factor {:?} (estimate {}), coil short {:?} (estimate {}), region empty: {}. True values inside: friction {}, coil {}.\n",
+            (id.g1.low, id.g1.high), f3(id.g1.estimate), (id.g2.low, id.g2.high), f3(id.g2.estimate), id.empty, f.friction_in_interval, f.coil_in_interval)?;
+        writeln!(md, "![identified region](figures/identified_region.svg)\n")?;
+    }
+    writeln!(md, "## All friction x coil short candidate maps\n\n| parameter | non-intersecting | monotonic in G1 | spread | usable | reason |\n|---|---|---|---|---|---|")?;
+    for m in &r.friction_coil_candidates {
+        writeln!(md, "| {} | {} | {} | {} | {} | {} |", m.param.label(), m.quality.non_intersecting, m.quality.monotonic_g1, f3(m.quality.spread), m.quality.usable, md_escape(&m.quality.reason))?;
+    }
+    writeln!(md, "\n## Pair search: usable maps per fault pair\n\n| G1 | G2 | usable maps | independent commands | three independent |\n|---|---|---|---|---|")?;
+    for p in &r.pairs {
+        writeln!(md, "| {} | {} | {} | {} | {} |", p.g1.key(), p.g2.key(), if p.usable.is_empty() { "none".into() } else { p.usable.join(", ") }, p.independent, p.three_independent)?;
+    }
+    std::fs::write(out.join("report.md"), md)?;
+
+    // JSON
+    std::fs::write(out.join("study.json"), serde_json::to_string_pretty(r)?)?;
+    // CSV: single-fault sweeps
+    let mut w = csv::Writer::from_path(out.join("single_fault.csv"))?;
+    let qs = crate::study::quantity_names();
+    let mut h = vec!["fault".to_string(), "level".into(), "command".into()];
+    h.extend(qs.iter().cloned());
+    w.write_record(&h)?;
+    for s in &r.single {
+        let mut rec = vec![s.fault.key().to_string(), format!("{}", s.level), s.command.name().into()];
+        rec.extend(qs.iter().map(|q| format!("{}", crate::study::quantity(&s.run, q))));
+        w.write_record(&rec)?;
+    }
+    w.flush()?;
+    let mut w = csv::Writer::from_path(out.join("trends.csv"))?;
+    w.write_record(["fault", "command", "quantity", "trend", "relative_span", "usable_precursor", "levels", "values"])?;
+    for t in &r.trends {
+        w.write_record([t.fault.key().to_string(), t.command.name().into(), t.quantity.clone(), t.trend.label().into(), format!("{}", t.relative_span), format!("{}", t.usable_precursor),
+            t.levels.iter().map(|v| v.to_string()).collect::<Vec<_>>().join(" "), t.values.iter().map(|v| v.to_string()).collect::<Vec<_>>().join(" ")])?;
+    }
+    w.flush()?;
+    let mut w = csv::Writer::from_path(out.join("fault_maps.csv"))?;
+    w.write_record(["parameter", "g1", "g1_level", "g2", "g2_level", "value"])?;
+    for m in &r.friction_coil_candidates {
+        for (j, b) in m.map.g2_levels.iter().enumerate() {
+            for (i, a) in m.map.g1_levels.iter().enumerate() {
+                w.write_record([m.param.label(), m.map.g1.clone(), a.to_string(), m.map.g2.clone(), b.to_string(), m.map.values[j][i].to_string()])?;
+            }
+        }
+    }
+    w.flush()?;
+    let mut w = csv::Writer::from_path(out.join("findings.csv"))?;
+    w.write_record(["id", "paper", "this_implementation", "agrees", "why"])?;
+    for f in &r.findings {
+        w.write_record([f.id.clone(), f.paper.clone(), f.this_implementation.clone(), f.agrees.map(|a| a.to_string()).unwrap_or("n/a".into()), f.why.clone()])?;
+    }
+    w.flush()?;
+    Ok(())
+}
+
+/// Findings table as plain text for the terminal.
+pub fn findings_text(r: &StudyResults) -> String {
+    let mut s = String::new();
+    for f in &r.findings {
+        let a = match f.agrees { Some(true) => "agrees", Some(false) => "DISAGREES", None => "n/a" };
+        let _ = writeln!(s, "{:<5} {:<10} {}\n      -> {}", f.id, a, f.paper, f.this_implementation);
+    }
+    s
+}
