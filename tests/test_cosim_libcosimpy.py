@@ -14,12 +14,26 @@ from libcosimpy.CosimSlave import CosimLocalSlave
 from conftest import (
     CLOSED_LOOP,
     COMM_STEP,
+    Slave,
     correlation_coefficient,
     run_slave,
     standard_command,
 )
 
 log_output_level(CosimLogLevel.WARNING)
+
+
+@pytest.fixture(scope="module", autouse=True)
+def instantiable(ema, monitor):
+    """libcosim crashes the whole process (segfault) on an FMU that fails to instantiate
+    (e.g. a GUID mismatch between modelDescription.xml and the binary), so check that
+    first with fmpy, where it is a clean failure."""
+    for fmu in (ema, monitor):
+        try:
+            with Slave(fmu) as s:
+                s.init()
+        except Exception as e:  # noqa: BLE001 - any failure here makes the co-simulation meaningless
+            pytest.fail(f"{fmu.path.name} does not instantiate and initialise in fmpy: {e}", pytrace=False)
 
 N_STEPS = 1000  # 0.1 s at the 0.1 ms step
 
@@ -35,6 +49,7 @@ class Cosim:
         self.slaves = {}
         for fmu, name, params in slaves:
             local = CosimLocalSlave(fmu_path=str(fmu.path), instance_name=name)
+            assert local.ptr(), f"libcosim could not load {fmu.path}"
             self.keep.append(local)
             idx = self.ex.add_local_slave(local_slave=local)
             assert idx >= 0, f"libcosim could not add {fmu.path}"
