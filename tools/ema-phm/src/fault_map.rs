@@ -8,6 +8,15 @@ use serde::{Deserialize, Serialize};
 /// Fraction of the map's largest variation used as the measurement dispersion (paper: 5 %).
 pub const DISPERSION_FRACTION: f64 = 0.05;
 
+/// Two readings of the paper's "maximum variation between the curves of each map".
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum DispersionRule {
+    /// max - min of P over the whole map (default)
+    MapRange,
+    /// largest separation between the curves at one G1 level (the G2 effect only)
+    CurveSeparation,
+}
+
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct FaultMap {
     /// FMU variable name of G1 (x axis)
@@ -65,7 +74,26 @@ impl FaultMap {
 
     /// Half-width of the dispersion band: 5 % of the largest variation of P on the map.
     pub fn dispersion(&self) -> f64 {
-        DISPERSION_FRACTION * self.spread()
+        self.dispersion_with(DispersionRule::MapRange)
+    }
+
+    pub fn dispersion_with(&self, rule: DispersionRule) -> f64 {
+        match rule {
+            DispersionRule::MapRange => DISPERSION_FRACTION * self.spread(),
+            DispersionRule::CurveSeparation => DISPERSION_FRACTION * self.sensitivity_g2(),
+        }
+    }
+
+    /// Largest change of P along G1 on one curve.
+    pub fn sensitivity_g1(&self) -> f64 {
+        self.values.iter().map(|c| crate::trend::span(c)).fold(0.0, f64::max)
+    }
+
+    /// Largest separation between the curves at one G1 level.
+    pub fn sensitivity_g2(&self) -> f64 {
+        (0..self.g1_levels.len())
+            .map(|i| crate::trend::span(&self.values.iter().map(|c| c[i]).collect::<Vec<_>>()))
+            .fold(0.0, f64::max)
     }
 
     /// Whether curves j and k cross: their difference changes sign by more than `tol`.
@@ -88,8 +116,9 @@ impl FaultMap {
         (0..n).any(|j| (j + 1..n).any(|k| self.cross(j, k, tol)))
     }
 
-    /// Assess the map; `min_spread` is the smallest useful spread of P (noise floor).
-    pub fn quality(&self, min_spread: f64) -> MapQuality {
+    /// Assess the map; `min_sensitivity` is the smallest change of P that counts as
+    /// measurable: each fault must move P by at least that much over the map.
+    pub fn quality(&self, min_sensitivity: f64) -> MapQuality {
         let spread = self.spread();
         let tol = 1e-9 * spread.max(1e-12);
         let non_intersecting = !self.curves_intersect();
@@ -97,10 +126,8 @@ impl FaultMap {
             .values
             .iter()
             .all(|c| crate::trend::classify(c, tol).is_monotonic() || crate::trend::span(c) <= tol);
-        let sensitivity_g1 = self.values.iter().map(|c| crate::trend::span(c)).fold(0.0, f64::max);
-        let sensitivity_g2 = (0..self.g1_levels.len())
-            .map(|i| crate::trend::span(&self.values.iter().map(|c| c[i]).collect::<Vec<_>>()))
-            .fold(0.0, f64::max);
+        let sensitivity_g1 = self.sensitivity_g1();
+        let sensitivity_g2 = self.sensitivity_g2();
         let finite = self.all().all(f64::is_finite);
         let mut reasons = Vec::new();
         if !finite {
@@ -112,15 +139,11 @@ impl FaultMap {
         if !monotonic_g1 {
             reasons.push("a curve is not monotonic in G1".to_string());
         }
-        if !(spread >= min_spread) {
-            reasons.push(format!("spread {spread:.2e} below {min_spread:.1e}"));
+        if !(sensitivity_g1 >= min_sensitivity) {
+            reasons.push(format!("insensitive to G1 ({sensitivity_g1:.1e} < {min_sensitivity:.0e})"));
         }
-        // each fault must move P by more than the dispersion band (2 x 5 % of the spread)
-        if !(sensitivity_g1 > 2.0 * self.dispersion()) {
-            reasons.push("insensitive to G1".to_string());
-        }
-        if !(sensitivity_g2 > 2.0 * self.dispersion()) {
-            reasons.push("insensitive to G2".to_string());
+        if !(sensitivity_g2 >= min_sensitivity) {
+            reasons.push(format!("insensitive to G2 ({sensitivity_g2:.1e} < {min_sensitivity:.0e})"));
         }
         MapQuality {
             non_intersecting,
@@ -190,8 +213,9 @@ pub(crate) mod tests {
         assert!(!x.quality(1e-3).usable);
 
         // insensitive to G2
-        let y = synthetic("Y", |a, b| 1.0 - 0.01 * a - 1e-6 * b);
+        let y = synthetic("Y", |a, b| 1.0 - 0.01 * a - 1e-3 * b);
         let q = y.quality(1e-3);
         assert!(!q.usable && q.reason.contains("G2"), "{q:?}");
+        assert!((y.dispersion_with(DispersionRule::CurveSeparation) - 0.05 * 1e-4).abs() < 1e-12);
     }
 }

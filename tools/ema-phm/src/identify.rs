@@ -10,7 +10,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::fault_map::FaultMap;
+use crate::fault_map::{DispersionRule, FaultMap};
 
 #[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq)]
 pub struct Interval {
@@ -61,8 +61,13 @@ fn linspace(a: f64, b: f64, n: usize) -> Vec<f64> {
     (0..n).map(|k| a + (b - a) * k as f64 / (n - 1) as f64).collect()
 }
 
-/// Identify (G1, G2) from measured values, one per map, maps applied in the given order.
+/// Identify (G1, G2) from measured values, one per map, maps applied in the given order,
+/// with the default dispersion rule (5 % of the map's range).
 pub fn identify(maps: &[FaultMap], measured: &[f64], resolution: usize) -> Result<Identification, IdentifyError> {
+    identify_with(maps, measured, resolution, DispersionRule::MapRange)
+}
+
+pub fn identify_with(maps: &[FaultMap], measured: &[f64], resolution: usize, rule: DispersionRule) -> Result<Identification, IdentifyError> {
     if maps.is_empty() {
         return Err(IdentifyError::NoMaps);
     }
@@ -87,7 +92,7 @@ pub fn identify(maps: &[FaultMap], measured: &[f64], resolution: usize) -> Resul
     let gy = linspace(lo2, hi2, n);
     let mut mask = vec![vec![true; n]; n];
     let mut stages = Vec::new();
-    let deltas: Vec<f64> = maps.iter().map(|m| m.dispersion().max(1e-12)).collect();
+    let deltas: Vec<f64> = maps.iter().map(|m| m.dispersion_with(rule).max(1e-12)).collect();
     let mut cost = vec![vec![0.0f64; n]; n];
     for ((m, &p), &d) in maps.iter().zip(measured).zip(&deltas) {
         for (j, &y) in gy.iter().enumerate() {

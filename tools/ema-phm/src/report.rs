@@ -66,7 +66,7 @@ pub fn findings(r: &StudyResults) -> Vec<Finding> {
         out.push(fin(
             "F1",
             "Nominal high-slope ramp: fundamental of the velocity spectrum near 2040 Hz",
-            format!("{} Hz (motor velocity, resolution {} Hz)", f3(f0), f3(r.single.iter().find_map(|s| s.run.motor_lines.as_ref().map(|l| l.resolution)).unwrap_or(f64::NAN))),
+            format!("{} Hz (motor velocity, resolution {} Hz)", f3(f0), f3(r.single.iter().filter(|s| s.command == Ramp).find_map(|s| s.run.motor_lines.as_ref().map(|l| l.resolution)).unwrap_or(f64::NAN))),
             Some(ok),
             if ok { "within 5 % of 2040 Hz: the motor runs at its speed limit, f_M = 2 p n f_wM (eq. 7)".into() } else { "more than 5 % from 2040 Hz: the model's speed limit differs from the paper's calibration".into() },
         ));
@@ -134,7 +134,9 @@ pub fn findings(r: &StudyResults) -> Vec<Finding> {
         let ok = dp >= -1e-4 && dv >= -1e-4 && dp.abs() < 0.05 && dv.abs() < 0.05;
         out.push(fin("F6", "Ramp: C of user position and velocity shows a negligible increase with friction",
             format!("change over the friction range: user position {:+.4}, user velocity {:+.4}", dp, dv), Some(ok),
-            if ok { "friction slows the surface slightly: x_T shrinks and C rises a little".into() } else { "the change is not a small increase".into() }));
+            if ok { "friction slows the surface slightly: x_T shrinks and C rises a little".into() }
+            else if dp > 0.0 && dv > 0.0 { format!("C does rise with friction, but by more than a negligible amount over this FMU's friction range (up to {} x nominal): the saturated speed falls with friction (see F2a), so the EMA lags the monitor more and more during the ramp", f3(*p.levels.last().unwrap())) }
+            else { "C does not rise with friction in this model".into() }));
     }
     // F7: sine, only motor torque and ref current move with friction
     {
@@ -154,7 +156,14 @@ pub fn findings(r: &StudyResults) -> Vec<Finding> {
                     seq(mt), mt.trend.label(), seq(cr), cr.trend.label()),
                 Some(ok),
                 if ok { "the position loop follows the small sine in both models; the EMA needs more torque (and current) to overcome friction".into() }
-                else { "see the figures: which signals move more than 1 % or are not monotonic decreasing".into() }));
+                else {
+                    let big: Vec<String> = kin.iter().filter(|(_, s)| *s > 0.01).map(|(n, s)| format!("{n} ({:.1} %)", 100.0 * s)).collect();
+                    if !big.is_empty() && mov(mt) && mov(cr) {
+                        format!("motor torque and reference current do fall monotonically, but {} also move by more than 1 %: with the 0.001 rad sine the motion is small and friction (up to {} x nominal here) delays the reversals of the surface, which changes its velocity waveform against the frictionless monitor", big.join(", "), f3(*mt.levels.last().unwrap()))
+                    } else {
+                        "motor torque or reference current C is not monotonic decreasing with friction".into()
+                    }
+                }));
         }
     }
     // F8: sine FFT shows only the command frequency
@@ -208,9 +217,41 @@ pub fn findings(r: &StudyResults) -> Vec<Finding> {
                 format!("{}: {}", f.key(), if m.is_empty() { "none".to_string() } else { m.join(", ") })
             })
             .collect();
-        let ok = [CoilShort, Eccentricity].iter().all(|&f| tr(f, Ramp, &format!("C {MOTOR_TORQUE}")).map(|t| t.trend.is_monotonic()).unwrap_or(false));
-        out.push(fin("F12", "Ramp, BLDC faults: motor torque C shows monotonic trends for both faults", format!("monotonic C: {}", mono.join("; ")), Some(ok),
-            if ok { "the torque ripple of the faulty motor is what the monitor cannot reproduce".into() } else { "motor torque C is not monotonic for both BLDC faults".into() }));
+        let torque_mono = [CoilShort, Eccentricity].iter().all(|&f| tr(f, Ramp, &format!("C {MOTOR_TORQUE}")).map(|t| t.trend.is_monotonic()).unwrap_or(false));
+        // "only": the other signals' C must be no usable precursor (not monotonic or span < 1 %)
+        let others_usable: Vec<String> = [CoilShort, Eccentricity]
+            .iter()
+            .flat_map(|&f| COMMON_OUTPUTS.iter().filter(|s| **s != MOTOR_TORQUE).filter_map(move |s| tr(f, Ramp, &format!("C {s}")).filter(|t| t.usable_precursor).map(|t| format!("{} under {} ({:.1} %)", short_label(s), f.key(), 100.0 * t.relative_span))))
+            .collect();
+        let ok = torque_mono && others_usable.is_empty();
+        out.push(fin("F12", "Ramp, BLDC faults: in terms of C, only motor torque shows monotonic trends for both faults", format!("monotonic C: {}", mono.join("; ")), Some(ok),
+            if ok { "the torque ripple of the faulty motor is what the monitor cannot reproduce; the other C move by less than 1 %".into() }
+            else if torque_mono { format!("motor torque C is monotonic for both faults, but so are other signals with a span of 1 % or more: {}; the BLDC faults lower the mean torque constant, so the saturated speed and with it the kinematic C change too", others_usable.join(", ")) }
+            else { "motor torque C is not monotonic for both BLDC faults".into() }));
+    }
+    // F16: open-loop step, BLDC faults: monotonic but not significant
+    {
+        let mut all_mono = true;
+        let mut max_span: f64 = 0.0;
+        let mut desc = Vec::new();
+        for f in [CoilShort, Eccentricity] {
+            for s in COMMON_OUTPUTS {
+                if let Some(t) = tr(f, OlStep, &format!("C {s}")) {
+                    all_mono &= t.trend.is_monotonic() || t.trend == Trend::Constant;
+                    max_span = max_span.max(t.relative_span);
+                    if !t.trend.is_monotonic() {
+                        desc.push(format!("{} / {} {}", short_label(s), f.key(), t.trend.label()));
+                    }
+                }
+            }
+        }
+        let small = max_span < 0.1;
+        out.push(fin("F16", "Open-loop step, BLDC faults: all C show monotonic trends, but the variations are too small for prognostics",
+            format!("largest relative span {:.2} %; not monotonic: {}", 100.0 * max_span, if desc.is_empty() { "none".into() } else { desc.join(", ") }),
+            Some(all_mono && small),
+            if all_mono && small { "the open-loop speed is set by the current limit, which a BLDC fault changes only slightly".into() }
+            else if !all_mono { "some C are not monotonic with the BLDC fault under the open-loop step".into() }
+            else { "some C vary by 10 % or more".into() }));
     }
     // F13: default maps usable
     if !r.default_maps.is_empty() {
@@ -241,8 +282,10 @@ pub fn findings(r: &StudyResults) -> Vec<Finding> {
             _ => format!("empty, estimate {}", f3(i.estimate)),
         };
         let ok = f.friction_in_interval && f.coil_in_interval;
+        let alt = &f.alternative;
+        let alt_txt = format!("; with the dispersion read as 5 % of the curve separation: friction {}, coil {}", iv(&alt.g1), iv(&alt.g2));
         out.push(fin("F15", "Fig. 18: friction 4 x nominal, coil short 4 %, eccentricity 0.05 identified within intervals that contain it",
-            format!("friction factor {}; coil short {}", iv(&id.g1), iv(&id.g2)), Some(ok),
+            format!("friction factor {}; coil short {}{}", iv(&id.g1), iv(&id.g2), alt_txt), Some(ok),
             if ok { "the three maps intersect in a region containing the true levels; the eccentricity the maps do not model shifts P by less than the 5 % dispersion".into() }
             else if id.empty { "the three bands have no common point: the unmodelled eccentricity (or map non-linearity) shifts a parameter by more than its 5 % dispersion".into() }
             else { "the region misses the true level: a parameter is shifted by the unmodelled eccentricity".into() }));
@@ -297,8 +340,8 @@ pub fn write_study(r: &StudyResults, out: &Path) -> Result<()> {
         f3(1.0 / (scen[2].duration - scen[2].steady_from)))?;
     writeln!(md, "- Fault levels from the FMU's modelDescription: nominal = start value, range = min/max. {}.", r.ranges.iter().zip(&r.nominal).map(|((k, a, b), (_, n))| format!("{k}: nominal {}, range [{}, {}]", f3(*n), f3(*a), f3(*b))).collect::<Vec<_>>().join("; "))?;
     writeln!(md, "- A trend is monotonic if every step between successive levels has the same sign (steps below 2e-5 for C, below 0.5 % of the largest value for spectral amplitudes, count as no change). A usable precursor is monotonic with a relative span of at least 1 %.")?;
-    writeln!(md, "- Fault maps: curves P = f(G1), one per G2 level; usable if the curves do not cross, every curve is monotonic in G1, the spread is at least {} and each fault moves P by more than twice the dispersion. Dispersion = 5 % of the map's largest variation (max - min of P over the map, our reading of the paper's \"maximum variation between the curves\"). Identification intersects the bands on a {}x{} grid with bilinear interpolation; the interval of each fault is the region's extent (widened by half a fine-grid cell); the point estimate minimises the sum of squared band-normalised residuals over the region.\n",
-        r.config.min_map_spread, r.config.identify_resolution, r.config.identify_resolution)?;
+    writeln!(md, "- Fault maps: curves P = f(G1), one per G2 level; usable if the curves do not cross, every curve is monotonic in G1 and each fault moves P by at least {} over the map (the smallest change of C we count as measurable). Dispersion = 5 % of the map's largest variation (max - min of P over the map, our reading of the paper's \"maximum variation between the curves\"). Identification intersects the bands on a {}x{} grid with bilinear interpolation; the interval of each fault is the region's extent (widened by half a fine-grid cell); the point estimate minimises the sum of squared band-normalised residuals over the region.\n",
+        r.config.min_map_sensitivity, r.config.identify_resolution, r.config.identify_resolution)?;
 
     // findings
     writeln!(md, "## Findings\n")?;

@@ -15,7 +15,8 @@ use anyhow::{anyhow, bail, Result};
 use serde::{Deserialize, Serialize};
 
 use crate::fault_map::{FaultMap, MapQuality};
-use crate::identify::{identify, Identification};
+use crate::fault_map::DispersionRule;
+use crate::identify::{identify, identify_with, Identification};
 use crate::signals::{short_label, Scenario, StdCommand, Trace, COMMON_OUTPUTS, CURRENT_REFERENCE, USER_POSITION, USER_VELOCITY};
 use crate::spectrum::LINE_NAMES;
 use crate::sweep::{monitor_traces, run_jobs, run_pool, Job, Pair, RunAnalysis};
@@ -100,8 +101,9 @@ pub struct StudyConfig {
     pub fig18_eccentricity: f64,
     /// fine-grid resolution of the identification
     pub identify_resolution: usize,
-    /// smallest spread of C on a usable map
-    pub min_map_spread: f64,
+    /// smallest change of C that counts as measurable: each fault of a usable map must move
+    /// C by at least this much over the map (0.1 % of C)
+    pub min_map_sensitivity: f64,
 }
 
 impl Default for StudyConfig {
@@ -116,7 +118,7 @@ impl Default for StudyConfig {
             fig18_coil: 0.04,
             fig18_eccentricity: 0.05,
             identify_resolution: 241,
-            min_map_spread: 1e-3,
+            min_map_sensitivity: 1e-3,
         }
     }
 }
@@ -284,6 +286,8 @@ pub struct Fig18 {
     pub identification: Identification,
     pub friction_in_interval: bool,
     pub coil_in_interval: bool,
+    /// the same case with the other reading of the dispersion (5 % of the curve separation)
+    pub alternative: Identification,
 }
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -398,8 +402,8 @@ pub fn default_campaign(pair: &Pair, monitors: &[Trace], cfg: &StudyConfig) -> R
     let l2 = map_levels(pair, FaultKind::CoilShort, cfg.map_g2_levels)?;
     let jobs = campaign_jobs(&nominal, FaultKind::Friction, &l1, FaultKind::CoilShort, &l2);
     let runs = run_jobs(pair, &map_scenarios(), monitors, &jobs, "fault-map campaign")?;
-    let default_maps = build_maps(FaultKind::Friction, &l1, FaultKind::CoilShort, &l2, &runs, &MapParam::paper_default(), cfg.min_map_spread)?;
-    let candidates = build_maps(FaultKind::Friction, &l1, FaultKind::CoilShort, &l2, &runs, &all_params(), cfg.min_map_spread)?;
+    let default_maps = build_maps(FaultKind::Friction, &l1, FaultKind::CoilShort, &l2, &runs, &MapParam::paper_default(), cfg.min_map_sensitivity)?;
+    let candidates = build_maps(FaultKind::Friction, &l1, FaultKind::CoilShort, &l2, &runs, &all_params(), cfg.min_map_sensitivity)?;
     Ok(Campaign { g1_levels: l1, g2_levels: l2, runs, default_maps, candidates })
 }
 
@@ -527,7 +531,7 @@ pub fn run_study(pair: &Pair, cfg: &StudyConfig) -> Result<StudyResults> {
         let res = run_jobs(pair, &scenarios, &monitors, &all_jobs, "pair search")?;
         runs_count += res.len();
         for ((a, b), (g1, l1, g2, l2)) in spans.into_iter().zip(pair_levels) {
-            let maps = build_maps(g1, &l1, g2, &l2, &res[a..b], &all_params(), cfg.min_map_spread)?;
+            let maps = build_maps(g1, &l1, g2, &l2, &res[a..b], &all_params(), cfg.min_map_sensitivity)?;
             let (u, ind) = fc_usable(&maps);
             pairs.push(PairResult { g1, g2, candidates: maps.len(), usable: u, independent: ind, three_independent: ind >= 3 });
         }
@@ -546,7 +550,9 @@ pub fn run_study(pair: &Pair, cfg: &StudyConfig) -> Result<StudyResults> {
     runs_count += 3;
     let maps: Vec<FaultMap> = camp.default_maps.iter().map(|m| m.map.clone()).collect();
     let id = identify(&maps, &measured, cfg.identify_resolution).map_err(|e| anyhow!("identification: {e}"))?;
+    let alternative = identify_with(&maps, &measured, cfg.identify_resolution, DispersionRule::CurveSeparation).map_err(|e| anyhow!("identification: {e}"))?;
     let fig18 = Fig18 {
+        alternative,
         truth: truth.iter().map(|(f, v)| (f.key().to_string(), *v)).collect(),
         measured: MapParam::paper_default().iter().map(|p| p.label()).zip(measured.iter().copied()).collect(),
         friction_in_interval: id.g1.contains(cfg.fig18_friction),
