@@ -4,7 +4,7 @@ fn main() {
     let mut p = Params::reference();
     if let Ok(v) = std::env::var("H") { p.step = v.parse().unwrap(); }
     if let Ok(v) = std::env::var("HM") { p.monitor_step = v.parse().unwrap(); }
-    let dt = 1e-4;
+    let dt: f64 = std::env::var("DT").map(|v| v.parse().unwrap()).unwrap_or(1e-4);
     for c in StandardCommand::ALL {
         let cmd = c.command();
         let n = (c.duration() / dt).round() as usize;

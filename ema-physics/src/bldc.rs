@@ -14,6 +14,25 @@
 
 use serde::{Deserialize, Serialize};
 
+/// Plain minimum (a single `minsd`; `f64::min`'s NaN rules cost extra instructions here).
+#[inline(always)]
+pub(crate) fn fmin(a: f64, b: f64) -> f64 {
+    if a < b {
+        a
+    } else {
+        b
+    }
+}
+
+#[inline(always)]
+pub(crate) fn fmax(a: f64, b: f64) -> f64 {
+    if a > b {
+        a
+    } else {
+        b
+    }
+}
+
 /// Unit trapezoid f_a of eq. 3 (E = 1) as a function of the angle in 30-degree sectors, x in
 /// [0, 12): rises on [0,1), +1 on [1,5), falls on [5,7), -1 on [7,11), rises on [11,12).
 pub const fn trapezoid(x: f64) -> f64 {
@@ -232,7 +251,7 @@ impl ElecCoeffs {
         let p1 = phase_currents(&end);
         // A relay at +1 must switch when its error falls below -band, at -1 when it rises above
         // +band: r (I_ref - I) < -band in both cases.
-        let m = (r[0] * (ir[0] - p1[0])).min(r[1] * (ir[1] - p1[1])).min(r[2] * (ir[2] - p1[2]));
+        let m = fmin(fmin(r[0] * (ir[0] - p1[0]), r[1] * (ir[1] - p1[1])), r[2] * (ir[2] - p1[2]));
         if m >= -self.band {
             s.line_current = end;
             let t0 = kf[0] * p0[0] + kf[1] * p0[1] + kf[2] * p0[2];
@@ -244,7 +263,7 @@ impl ElecCoeffs {
             let sk = kf[0] + kf[1] + kf[2];
             let t_w = -self.gain * (3.0 * (kf[0] * kf[0] + kf[1] * kf[1] + kf[2] * kf[2]) - sk * sk);
             let t1 = t_base + t_w * w;
-            return self.saturate(0.5 * (t0 + t1), t0.min(t1), t0.max(t1));
+            return self.saturate(0.5 * (t0 + t1), fmin(t0, t1), fmax(t0, t1));
         }
         self.step_with_events(s, &kf, &ir, &el)
     }
@@ -315,6 +334,6 @@ impl ElecCoeffs {
     #[inline(always)]
     fn saturate(&self, mean: f64, lo: f64, hi: f64) -> StepTorque {
         let t = self.torque_max;
-        StepTorque { mean: mean.clamp(-t, t), lo: lo.clamp(-t, t), hi: hi.clamp(-t, t) }
+        StepTorque { mean: fmin(fmax(mean, -t), t), lo: fmin(fmax(lo, -t), t), hi: fmin(fmax(hi, -t), t) }
     }
 }

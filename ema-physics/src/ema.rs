@@ -221,8 +221,8 @@ impl Ema {
         if !t_end.is_finite() {
             return;
         }
-        let target = (t_end / self.params.step).round().max(0.0) as u64;
-        let c = self.coeffs;
+        let target = step_target(t_end, self.params.step);
+        let c = &self.coeffs;
         let inp = self.inputs;
         let mut s = self.state;
         if s.steps >= target {
@@ -231,7 +231,7 @@ impl Ema {
         let n = target - s.steps;
         let (mut tq, mut ir) = (0.0, 0.0);
         while s.steps < target {
-            step(&c, &inp, &mut s);
+            step(c, &inp, &mut s);
             tq += s.motor_torque;
             ir += s.current_reference;
         }
@@ -298,4 +298,16 @@ fn step(c: &Coeffs, inp: &Inputs, s: &mut EmaState) {
     s.motor_torque = tm.mean;
     s.current_reference = iref;
     s.steps += 1;
+}
+
+/// round(t_end / h) as a step count (negative times give 0). The cast form avoids a libm
+/// `round` call on every `advance_to`.
+#[inline]
+pub(crate) fn step_target(t_end: f64, h: f64) -> u64 {
+    let q = t_end / h;
+    if q <= 0.0 {
+        0
+    } else {
+        (q + 0.5) as u64
+    }
 }

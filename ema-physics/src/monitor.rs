@@ -65,6 +65,16 @@ struct MonitorCoeffs {
     hinge_stiffness: f64,
     ctrl: Controller,
     feedback: f64,
+    /// K_v K_p tau fb / tau: the position part of the raw reference current per rad of motor.
+    raw_x: f64,
+    /// Exact discretisation of the sliding, unsaturated closed loop: (theta_M, omega_M) from
+    /// (theta_M, omega_M) and from (command, load torque).
+    lin_phi: [[f64; 2]; 2],
+    lin_gamma: [[f64; 2]; 2],
+    /// Exact discretisation of the supply-limited motor: (I, omega_M, theta_M) from itself
+    /// and from (applied voltage, load torque).
+    sup_phi: [[f64; 3]; 3],
+    sup_gamma: [[f64; 2]; 3],
 }
 
 impl MonitorCoeffs {
@@ -74,6 +84,34 @@ impl MonitorCoeffs {
         let l_eq = 4.0 * p.phase_inductance / 3.0;
         let decay = (-h * r_eq / l_eq).exp();
         let tau = p.gear_ratio;
+        let ctrl = Controller::new(p);
+        let fb = if closed_loop { 1.0 } else { 0.0 };
+        let j = p.motor_inertia + p.user_inertia / (tau * tau);
+        let c_eq = p.motor_damping + p.user_damping / (tau * tau);
+        let g_m = 2.0 * p.back_emf_constant;
+        let kh = p.hinge_stiffness / (tau * tau);
+        // Sliding closed loop: J w' = G K_v (K_p tau (cmd - fb x / tau) - w) - C w - (load + K_h x / tau) / tau.
+        let gk = g_m * ctrl.speed_gain;
+        let a_lin = [
+            [0.0, 1.0, 0.0, 0.0],
+            [-(gk * ctrl.position_gain_motor * fb / tau + kh) / j, -(gk + c_eq) / j, gk * ctrl.position_gain_motor / j, -1.0 / (tau * j)],
+            [0.0; 4],
+            [0.0; 4],
+        ];
+        let e = expm(a_lin.map(|r| r.map(|v| v * h)));
+        let lin_phi = [[e[0][0], e[0][1]], [e[1][0], e[1][1]]];
+        let lin_gamma = [[e[0][2], e[0][3]], [e[1][2], e[1][3]]];
+        // Supply-limited: L I' = V - k w - R I; J w' = G I - C w - (load + K_h x / tau) / tau; x' = w.
+        let a_sup = [
+            [-r_eq / l_eq, -g_m / l_eq, 0.0, 1.0 / l_eq, 0.0],
+            [g_m / j, -c_eq / j, -kh / j, 0.0, -1.0 / (tau * j)],
+            [0.0, 1.0, 0.0, 0.0, 0.0],
+            [0.0; 5],
+            [0.0; 5],
+        ];
+        let e = expm(a_sup.map(|r| r.map(|v| v * h)));
+        let sup_phi: [[f64; 3]; 3] = std::array::from_fn(|r| [e[r][0], e[r][1], e[r][2]]);
+        let sup_gamma: [[f64; 2]; 3] = std::array::from_fn(|r| [e[r][3], e[r][4]]);
         MonitorCoeffs {
             h,
             v_acm: p.supply_voltage,
@@ -90,8 +128,13 @@ impl MonitorCoeffs {
             stop_min_motor: p.stop_min * tau,
             stop_max_motor: p.stop_max * tau,
             hinge_stiffness: p.hinge_stiffness,
-            ctrl: Controller::new(p),
-            feedback: if closed_loop { 1.0 } else { 0.0 },
+            raw_x: ctrl.speed_gain * ctrl.position_gain_motor * fb / tau,
+            ctrl,
+            feedback: fb,
+            lin_phi,
+            lin_gamma,
+            sup_phi,
+            sup_gamma,
         }
     }
 }
@@ -145,9 +188,9 @@ impl Monitor {
         if !t_end.is_finite() {
             return;
         }
-        let target = (t_end / self.params.monitor_step).round().max(0.0) as u64;
-        let c = self.coeffs;
-        let inp = self.inputs;
+        let target = crate::ema::step_target(t_end, self.params.monitor_step);
+        let c = &self.coeffs;
+        let hd = Held::new(c, &self.inputs);
         let mut s = self.state;
         if s.steps >= target {
             return;
@@ -155,7 +198,7 @@ impl Monitor {
         let n = target - s.steps;
         let (mut tq, mut ir) = (0.0, 0.0);
         while s.steps < target {
-            monitor_step(&c, &inp, &mut s);
+            monitor_step(c, &hd, &mut s);
             tq += s.motor_torque;
             ir += s.current_reference;
         }
@@ -193,30 +236,145 @@ impl Monitor {
     }
 }
 
+/// exp(M) for a small square matrix: scaling and squaring with a 20-term Taylor series
+/// (used once per construction to discretise the monitor's linear regimes exactly).
+fn expm<const N: usize>(m: [[f64; N]; N]) -> [[f64; N]; N] {
+    let norm = m.iter().map(|r| r.iter().map(|v| v.abs()).sum::<f64>()).fold(0.0, f64::max);
+    let mut sq = 0;
+    let mut scale = 1.0;
+    while norm * scale > 0.5 {
+        scale *= 0.5;
+        sq += 1;
+    }
+    let a: [[f64; N]; N] = std::array::from_fn(|i| std::array::from_fn(|j| m[i][j] * scale));
+    let mul = |x: &[[f64; N]; N], y: &[[f64; N]; N]| -> [[f64; N]; N] {
+        std::array::from_fn(|i| std::array::from_fn(|j| (0..N).map(|k| x[i][k] * y[k][j]).sum()))
+    };
+    let mut result: [[f64; N]; N] = std::array::from_fn(|i| std::array::from_fn(|j| if i == j { 1.0 } else { 0.0 }));
+    let mut term = result;
+    for k in 1..=20 {
+        term = mul(&term, &a);
+        let inv = 1.0 / k as f64;
+        for row in term.iter_mut() {
+            for v in row.iter_mut() {
+                *v *= inv;
+            }
+        }
+        for i in 0..N {
+            for j in 0..N {
+                result[i][j] += term[i][j];
+            }
+        }
+    }
+    for _ in 0..sq {
+        result = mul(&result, &result);
+    }
+    result
+}
+
+/// Input terms held over one `advance_to` interval, computed once per call rather than once
+/// per step.
+struct Held {
+    /// K_v K_p tau theta_c: the command part of the raw reference current.
+    raw_cmd: f64,
+    /// Gamma u of the linear regime for (theta_M, omega_M).
+    lin_u: [f64; 2],
+    /// Gamma u of the supply-limited regime at +V_acm and at -V_acm.
+    sup_pos: [f64; 3],
+    sup_neg: [f64; 3],
+    load: f64,
+}
+
+impl Held {
+    fn new(c: &MonitorCoeffs, inp: &Inputs) -> Held {
+        let (cmd, load) = (inp.command_position, inp.load_torque);
+        let (g, q) = (&c.lin_gamma, &c.sup_gamma);
+        Held {
+            raw_cmd: c.ctrl.speed_gain * c.ctrl.position_gain_motor * cmd,
+            lin_u: [g[0][0] * cmd + g[0][1] * load, g[1][0] * cmd + g[1][1] * load],
+            sup_pos: std::array::from_fn(|r| q[r][0] * c.v_acm + q[r][1] * load),
+            sup_neg: std::array::from_fn(|r| -q[r][0] * c.v_acm + q[r][1] * load),
+            load,
+        }
+    }
+}
+
+/// Supply-limited step (full +-V_acm; the speed limit): linear in (I, omega_M, theta_M) and
+/// advanced exactly; `None` when the torque would saturate (then the Euler path applies).
+/// Returns (current at start, current at end, omega_M, theta_M).
 #[inline(always)]
-fn monitor_step(c: &MonitorCoeffs, inp: &Inputs, s: &mut MonitorState) {
+fn supply_limited(c: &MonitorCoeffs, z: f64, w: f64, x: f64, u: &[f64; 3]) -> Option<(f64, f64, f64, f64)> {
+    let p = &c.sup_phi;
+    // Sums grouped as trees: the loop is latency-bound.
+    let row = |r: usize| (p[r][0] * z + p[r][1] * w) + (p[r][2] * x + u[r]);
+    let i = row(0);
+    if (c.g_m * i).abs() < c.torque_max {
+        Some((z, i, row(1), row(2)))
+    } else {
+        None
+    }
+}
+
+#[cold]
+#[inline(never)]
+fn supply_limited_negative(c: &MonitorCoeffs, z: f64, w: f64, x: f64, u: &[f64; 3]) -> Option<(f64, f64, f64, f64)> {
+    supply_limited(c, z, w, x, u)
+}
+
+#[inline(always)]
+fn monitor_step(c: &MonitorCoeffs, hd: &Held, s: &mut MonitorState) {
     let w = s.motor_velocity;
-    let iref = c.ctrl.reference_current(inp.command_position, s.motor_position * c.inv_ratio, w, c.feedback);
+    let x = s.motor_position;
+    let ctrl = &c.ctrl;
+    let raw = hd.raw_cmd - c.raw_x * x - ctrl.speed_gain * w;
+    let iref = raw.clamp(-ctrl.current_max, ctrl.current_max);
     let emf = c.ke_eq * w;
     // Voltage that lands the exact R-L solution on I_ref at the end of the step (Filippov).
     let v_req = (iref - c.decay * s.current) * c.inv_gain + emf;
-    let v = v_req.clamp(-c.v_acm, c.v_acm);
-    let i = c.decay * s.current + c.gain * (v - emf);
-    let tm = (c.g_m * i).clamp(-c.torque_max, c.torque_max);
-    let load = (inp.load_torque + c.hinge_stiffness * s.motor_position * c.inv_ratio) * c.inv_ratio;
-    let mut wn = w + c.h_over_j * (tm - c.damping * w - load);
-    let mut x = s.motor_position + wn * c.h;
-    if x >= c.stop_max_motor {
-        x = c.stop_max_motor;
+    let sat = c.v_acm;
+    // The applied voltage is a constant on each supply-limited path (two branches rather
+    // than a sign select), so the state update does not wait for the sign test.
+    let r = if v_req > sat {
+        supply_limited(c, s.current, w, x, &hd.sup_pos)
+    } else if v_req < -sat {
+        supply_limited_negative(c, s.current, w, x, &hd.sup_neg)
+    } else if raw.abs() < ctrl.current_max && (c.g_m * iref).abs() < c.torque_max {
+        // Sliding with the loops unsaturated: a linear system in (theta_M, omega_M), advanced
+        // by its exact discretisation; the current is the reference at the end of the step.
+        let p = &c.lin_phi;
+        let xn = (p[0][0] * x + p[0][1] * w) + hd.lin_u[0];
+        let wn = (p[1][0] * x + p[1][1] * w) + hd.lin_u[1];
+        let r = hd.raw_cmd - c.raw_x * xn - ctrl.speed_gain * wn;
+        Some((iref, r.clamp(-ctrl.current_max, ctrl.current_max), wn, xn))
+    } else {
+        None
+    };
+    let (i0, i, mut wn, mut xn) = match r {
+        Some(v) => v,
+        None => {
+            // Torque or current saturation transients: Filippov current, semi-implicit Euler.
+            let v = v_req.clamp(-c.v_acm, c.v_acm);
+            let i = c.decay * s.current + c.gain * (v - emf);
+            let tm = (c.g_m * i).clamp(-c.torque_max, c.torque_max);
+            let ld = (hd.load + c.hinge_stiffness * x * c.inv_ratio) * c.inv_ratio;
+            let wn = w + c.h_over_j * (tm - c.damping * w - ld);
+            (s.current, i, wn, x + wn * c.h)
+        }
+    };
+    if xn >= c.stop_max_motor {
+        xn = c.stop_max_motor;
         wn = wn.min(0.0);
-    } else if x <= c.stop_min_motor {
-        x = c.stop_min_motor;
+    } else if xn <= c.stop_min_motor {
+        xn = c.stop_min_motor;
         wn = wn.max(0.0);
     }
+    // Step means by the trapezoid rule (second order on the smooth monitor), so the interval
+    // means do not lag by half a step.
+    let iref_end = (hd.raw_cmd - c.raw_x * xn - ctrl.speed_gain * wn).clamp(-ctrl.current_max, ctrl.current_max);
+    s.motor_torque = (c.g_m * 0.5 * (i0 + i)).clamp(-c.torque_max, c.torque_max);
+    s.current_reference = 0.5 * (iref + iref_end);
     s.current = i;
     s.motor_velocity = wn;
-    s.motor_position = x;
-    s.motor_torque = tm;
-    s.current_reference = iref;
+    s.motor_position = xn;
     s.steps += 1;
 }
