@@ -206,18 +206,6 @@ impl ElecCoeffs {
         }
     }
 
-    /// exp(-r_over_l h frac) and the matching gain for a fraction of the step. A Taylor
-    /// polynomial replaces the libm call in the usual case where the step is tiny against the
-    /// electrical time constant (error below 1e-16 for arguments under 1e-3).
-    #[inline(always)]
-    fn partial(&self, frac: f64) -> (f64, f64) {
-        let x = self.r_over_l * self.h * frac;
-        let a = if x < 1e-3 { 1.0 - x * (1.0 - x * (0.5 - x * (1.0 / 6.0))) } else { (-x).exp() };
-        // (1 - a) / R without cancellation: x (1 - x/2 + x^2/6 - x^3/24) / R.
-        let g = if x < 1e-3 { x * (1.0 - x * (0.5 - x * (1.0 / 6.0 - x * (1.0 / 24.0)))) / self.r_ll } else { (1.0 - a) / self.r_ll };
-        (a, g)
-    }
-
     /// Advances the electrical state by one step at motor speed `w` with reference current
     /// amplitude `iref`; returns the saturated motor torque: its mean over the step and the
     /// range of its instantaneous value within the step.
@@ -265,68 +253,79 @@ impl ElecCoeffs {
             let t1 = t_base + t_w * w;
             return self.saturate(0.5 * (t0 + t1), fmin(t0, t1), fmax(t0, t1));
         }
-        self.step_with_events(s, &kf, &ir, &el)
+        self.step_with_events(s, &kf, &ir, &end)
     }
 
     /// A step in which at least one relay switches: the step is split at each located
     /// threshold crossing, in time order.
+    ///
+    /// Within one step the exact R-L solution is linear in time to a relative 1e-8 (h R/L is
+    /// about 4e-4 at the reference step), so the crossing instants come from linear
+    /// interpolation, and a relay flip at fraction tau of the step shifts the end-of-step line
+    /// currents by (1 - tau) times the full-step response to the voltage change. No libm call
+    /// and one division per crossing phase.
     #[cold]
     #[inline(never)]
-    fn step_with_events(&self, s: &mut ElecState, kf: &[f64; 3], ir: &[f64; 3], el: &[f64; 3]) -> StepTorque {
+    fn step_with_events(&self, s: &mut ElecState, kf: &[f64; 3], ir: &[f64; 3], end: &[f64; 3]) -> StepTorque {
         let inst = |p: &[f64; 3]| kf[0] * p[0] + kf[1] * p[1] + kf[2] * p[2];
-        let t_start = inst(&phase_currents(&s.line_current));
-        let (mut lo, mut hi) = (t_start, t_start);
-        let mut line = s.line_current;
+        let mut start = s.line_current;
+        let mut end = *end;
         let mut relay = s.relay;
-        let mut rem = 1.0f64;
+        let mut p_start = phase_currents(&start);
+        let mut t_start = inst(&p_start);
+        let (mut lo, mut hi) = (t_start, t_start);
+        let mut tau0 = 0.0f64;
         let mut tq = 0.0;
         const MAX_EVENTS: usize = 6;
-        for iter in 0..=MAX_EVENTS {
-            let v = [relay[0] * self.half_vdc, relay[1] * self.half_vdc, relay[2] * self.half_vdc];
-            let u = [v[0] - v[1] - el[0], v[1] - v[2] - el[1], v[2] - v[0] - el[2]];
-            let (a, g) = self.partial(rem);
-            let end = [a * line[0] + g * u[0], a * line[1] + g * u[1], a * line[2] + g * u[2]];
-            let p0 = phase_currents(&line);
-            let p1 = phase_currents(&end);
+        for _ in 0..MAX_EVENTS {
+            let p_end = phase_currents(&end);
             let mut first = f64::INFINITY;
             let mut who = 3usize;
-            if iter < MAX_EVENTS {
-                for i in 0..3 {
-                    let thr = -relay[i] * self.band;
-                    let e1 = ir[i] - p1[i];
-                    if relay[i] * (e1 - thr) < 0.0 {
-                        let e0 = ir[i] - p0[i];
-                        // Already beyond the threshold at the start (I_ref jumped at a sector
-                        // change): switch at once. Otherwise interpolate the crossing.
-                        let frac = if relay[i] * (e0 - thr) <= 0.0 { 0.0 } else { (e0 - thr) / (e0 - e1) };
-                        if frac < first {
-                            first = frac;
-                            who = i;
-                        }
+            for i in 0..3 {
+                // Relay at +1 switches when the error falls below -band, at -1 when it rises
+                // above +band.
+                let thr = -relay[i] * self.band;
+                let e1 = ir[i] - p_end[i];
+                if relay[i] * (e1 - thr) < 0.0 {
+                    let e0 = ir[i] - p_start[i];
+                    // Already beyond the threshold at the start (I_ref jumped at a sector
+                    // change, or the previous flip): switch at once.
+                    let f = if relay[i] * (e0 - thr) <= 0.0 { 0.0 } else { (e0 - thr) / (e0 - e1) };
+                    if f < first {
+                        first = f;
+                        who = i;
                     }
                 }
             }
             if who == 3 {
-                let t1 = inst(&p1);
-                tq += rem * 0.5 * (inst(&p0) + t1);
-                lo = lo.min(t1);
-                hi = hi.max(t1);
-                line = end;
                 break;
             }
-            let dt = first * rem;
-            let (a, g) = self.partial(dt);
-            let mid = [a * line[0] + g * u[0], a * line[1] + g * u[1], a * line[2] + g * u[2]];
-            let pm = phase_currents(&mid);
-            let tm = inst(&pm);
-            tq += dt * 0.5 * (inst(&p0) + tm);
-            lo = lo.min(tm);
-            hi = hi.max(tm);
-            line = mid;
+            let mid: [f64; 3] = std::array::from_fn(|j| start[j] + first * (end[j] - start[j]));
+            let tau_c = tau0 + first * (1.0 - tau0);
+            let p_mid = phase_currents(&mid);
+            let t_mid = inst(&p_mid);
+            tq += (tau_c - tau0) * 0.5 * (t_start + t_mid);
+            lo = fmin(lo, t_mid);
+            hi = fmax(hi, t_mid);
+            // Flip: the phase voltage changes by -2 r V_dc/2, i.e. the two lines touching the
+            // phase change by -+ r V_dc.
+            let dv = -relay[who] * 2.0 * self.half_vdc;
             relay[who] = -relay[who];
-            rem -= dt;
+            let k = (1.0 - tau_c) * self.gain * dv;
+            // Line j is (phase j) - (phase j+1): phase `who` enters line `who` with + and line
+            // `who - 1` with -.
+            end[who] += k;
+            end[(who + 2) % 3] -= k;
+            start = mid;
+            p_start = p_mid;
+            t_start = t_mid;
+            tau0 = tau_c;
         }
-        s.line_current = line;
+        let t_end = inst(&phase_currents(&end));
+        tq += (1.0 - tau0) * 0.5 * (t_start + t_end);
+        lo = fmin(lo, t_end);
+        hi = fmax(hi, t_end);
+        s.line_current = end;
         s.relay = relay;
         self.saturate(tq, lo, hi)
     }

@@ -150,11 +150,11 @@ param_table! {
     noise_seed: "sensor.noise_seed" ["1"] (0.0, 4294967295.0) = 1.0;
         "Seed of the noise generator (integer); the same seed gives the same run";
         "any fixed value; 1 is the documented default"
-    step: "solver.step" ["s"] (1e-8, 5e-6) = 1e-6;
-        "Fixed internal step h of the detailed model";
-        "resolves the relay switching (events are also located inside the step) and keeps outputs within 1 % of a 10 times finer step"
+    step: "solver.step" ["s"] (1e-8, 5e-6) = 2e-6;
+        "Fixed internal step h of the detailed model (should divide the communication interval)";
+        "relay switchings are located inside the step, so 2 us (a tenth of the 20 us it takes the current to cross the 1 A band) keeps the positions and speeds within 1 % of a 10 times finer step while running about 50 times faster than real time"
     monitor_step: "solver.monitor_step" ["s"] (1e-7, 1e-4) = 1e-5;
-        "Fixed internal step of the monitor model";
+        "Fixed internal step of the monitor model (should divide the communication interval)";
         "the monitor's current loop is treated exactly (Filippov sliding mode), so only the mechanics and the controller limit the step"
 }
 
