@@ -551,3 +551,26 @@ fn freed_instance_pointer_is_rejected_while_memory_is_intact() {
         assert_eq!(fmi2Reset(f.c), FMI2_OK);
     }
 }
+
+#[test]
+fn time_stays_exact_over_long_runs() {
+    // A master accumulating t += h drifts from n * h by many ulps after 10^6 steps; both
+    // kinds of communication points are accepted and the model's step count stays exact.
+    let h = 1e-4;
+    let f = Fmu::new();
+    f.init();
+    let mut t = 0.0f64;
+    for _ in 0..1_000_000 {
+        assert_eq!(f.step(t, h), FMI2_OK);
+        t += h;
+    }
+    let g = Fmu::new();
+    g.init();
+    for n in 0..1_000_000u64 {
+        assert_eq!(g.step(n as f64 * h, h), FMI2_OK);
+    }
+    assert!((t - 100.0).abs() > 1e-12, "accumulated time drifted as expected: {t}");
+    let steps = |x: &Fmu| unsafe { (*(x.c as *const crate::instance::Instance<Integrator>)).model().steps };
+    assert_eq!(steps(&f), 100_000);
+    assert_eq!(steps(&g), 100_000);
+}

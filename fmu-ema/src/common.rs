@@ -49,13 +49,13 @@ pub fn common_outputs() -> Vec<Variable> {
             "motor.torque",
             VR_MOTOR_TORQUE,
             Some("N.m"),
-            "Electromagnetic motor torque T_M after saturation, averaged over the last internal step",
+            "Electromagnetic motor torque T_M after saturation, mean over the last communication step",
         ),
         Variable::real_output(
             "control.current_reference",
             VR_CURRENT_REFERENCE,
             Some("A"),
-            "Reference current I_ref computed by the actuator control electronics",
+            "Reference current I_ref of the actuator control electronics, mean over the last communication step",
         ),
     ]
 }

@@ -12,7 +12,7 @@ pub mod common;
 use std::sync::OnceLock;
 
 use common::*;
-use ema_physics::{Inputs, Monitor, Outputs};
+use ema_physics::{Inputs, Monitor};
 use fmi2_cs::{Description, Model, ModelError};
 use model_description::html::DocSection;
 use model_description::{ModelDescription, Variable};
@@ -73,7 +73,7 @@ impl Model for MonitorFmu {
     }
 
     fn get_real(&self, vr: u32) -> Result<f64, ModelError> {
-        let o = self.model.as_ref().map(|m| m.outputs()).unwrap_or(Outputs::default());
+        let o = self.model.as_ref().map(|m| m.outputs()).unwrap_or_default();
         if let Some(v) = common_output(&o, vr) {
             return Ok(v);
         }

@@ -1,0 +1,177 @@
+//! The EMA binding through its exported functions: faults tunable between steps, fixed
+//! parameters only before initialization, the open-loop switch, communication steps of any
+//! size giving the same trajectory, state restore bit for bit, instances in threads.
+
+use ema::common::*;
+use ema::fmi2_exports as exports;
+use ema::VR_CURRENT_A;
+use fmi2_cs::ffi::*;
+use fmi2_cs::Model;
+
+mod harness;
+use harness::Slave;
+
+fn guid() -> String {
+    ema::EmaFmu::description().guid.clone()
+}
+
+fn vr_param(name: &str) -> u32 {
+    VR_PARAM0 + ema_physics::PARAMS.iter().position(|p| p.name == name).unwrap() as u32
+}
+
+const VR_FRICTION: u32 = VR_FAULT0;
+const VR_BACKLASH: u32 = VR_FAULT0 + 1;
+
+/// The state-like outputs (instantaneous values).
+fn states(s: &Slave) -> Vec<u64> {
+    [VR_USER_POSITION, VR_USER_VELOCITY, VR_MOTOR_POSITION, VR_MOTOR_VELOCITY, VR_CURRENT_A]
+        .iter()
+        .map(|&vr| s.get(vr).to_bits())
+        .collect()
+}
+
+fn outputs(s: &Slave) -> Vec<u64> {
+    [VR_USER_POSITION, VR_USER_VELOCITY, VR_MOTOR_POSITION, VR_MOTOR_VELOCITY, VR_MOTOR_TORQUE, VR_CURRENT_REFERENCE, VR_CURRENT_A]
+        .iter()
+        .map(|&vr| s.get(vr).to_bits())
+        .collect()
+}
+
+#[test]
+fn communication_step_size_does_not_change_the_trajectory() {
+    let run = |steps: &[f64]| {
+        let mut s = Slave::new(&guid());
+        s.init();
+        assert_eq!(s.set(VR_COMMAND_POSITION, 0.003), FMI2_OK);
+        for &h in steps {
+            assert_eq!(s.step(h), FMI2_OK, "{}", s.last_log());
+        }
+        // motor.torque and control.current_reference are means over the last
+        // communication step, so only the instantaneous outputs are compared.
+        states(&s)
+    };
+    let one = run(&[0.004]);
+    let many = run(&[1e-4; 40]);
+    let uneven = run(&[0.0013, 0.00007, 0.00063, 0.002]);
+    assert_eq!(one, many);
+    assert_eq!(one, uneven);
+}
+
+#[test]
+fn faults_are_tunable_between_steps_and_fixed_parameters_are_not() {
+    let mut s = Slave::new(&guid());
+    s.enter_init();
+    assert_eq!(s.set(vr_param("gear.ratio"), ema_physics::Params::reference().gear_ratio), FMI2_OK);
+    s.exit_init();
+    assert_eq!(s.set(VR_COMMAND_POSITION, 0.005), FMI2_OK);
+    assert_eq!(s.step(0.002), FMI2_OK);
+    assert_eq!(s.set(VR_FRICTION, 3.0), FMI2_OK, "{}", s.last_log());
+    assert_eq!(s.get(VR_FRICTION), 3.0);
+    assert_eq!(s.set(VR_BACKLASH, 2e-4), FMI2_OK);
+    assert_eq!(s.set(VR_BACKLASH, 1.0), FMI2_ERROR);
+    let m = s.last_log();
+    assert!(m.contains("fault.backlash") && m.contains("range"), "{m}");
+    assert_eq!(s.get(VR_BACKLASH), 2e-4, "a refused value is not applied");
+    assert_eq!(s.set(vr_param("gear.ratio"), 10.0), FMI2_ERROR);
+    assert!(s.last_log().contains("gear.ratio"));
+    assert_eq!(s.set_bool(VR_CLOSED_LOOP, false), FMI2_ERROR);
+    assert_eq!(s.step(0.002), FMI2_OK);
+}
+
+#[test]
+fn open_loop_configuration_differs_from_closed_loop() {
+    let run = |closed: bool| {
+        let mut s = Slave::new(&guid());
+        s.enter_init();
+        assert_eq!(s.set_bool(VR_CLOSED_LOOP, closed), FMI2_OK);
+        s.exit_init();
+        s.set(VR_COMMAND_POSITION, 0.005);
+        for _ in 0..300 {
+            assert_eq!(s.step(1e-4), FMI2_OK);
+        }
+        s.get(VR_USER_POSITION)
+    };
+    assert_ne!(run(true).to_bits(), run(false).to_bits());
+}
+
+#[test]
+fn invalid_physical_parameter_combination_is_reported_at_initialization() {
+    let s = Slave::new(&guid());
+    s.enter_init();
+    let fd = ema_physics::Params::info("motor.friction_dynamic").unwrap();
+    let fs = ema_physics::Params::info("motor.friction_static").unwrap();
+    // Static friction below dynamic: each value is in range, the pair is not.
+    assert_eq!(s.set(vr_param(fs.name), fs.min), FMI2_OK);
+    assert_eq!(s.set(vr_param(fd.name), fd.max), FMI2_OK);
+    if fd.max > fs.min {
+        assert_eq!(unsafe { exports::fmi2ExitInitializationMode(s.c) }, FMI2_ERROR);
+        assert!(s.last_log().contains("friction"), "{}", s.last_log());
+        // Fix it and go on.
+        assert_eq!(s.set(vr_param(fd.name), fd.reference), FMI2_OK);
+        assert_eq!(s.set(vr_param(fs.name), fs.reference), FMI2_OK);
+    }
+    s.exit_init();
+}
+
+#[test]
+fn restoring_a_serialised_state_reproduces_the_run_bit_for_bit() {
+    let mut a = Slave::new(&guid());
+    a.init();
+    a.set(VR_COMMAND_POSITION, 0.004);
+    a.set(VR_FRICTION, 2.0);
+    for _ in 0..20 {
+        a.step(1e-4);
+    }
+    let saved = a.get_state();
+    let t0 = a.t;
+    let mut reference = Vec::new();
+    for k in 0..20 {
+        a.set(VR_COMMAND_POSITION, 0.004 + k as f64 * 1e-4);
+        a.step(1e-4);
+        reference.push(outputs(&a));
+    }
+    let mut b = Slave::new(&guid());
+    assert_eq!(b.set_state(&saved), FMI2_OK, "{}", b.last_log());
+    b.t = t0;
+    let mut again = Vec::new();
+    for k in 0..20 {
+        b.set(VR_COMMAND_POSITION, 0.004 + k as f64 * 1e-4);
+        assert_eq!(b.step(1e-4), FMI2_OK, "{}", b.last_log());
+        again.push(outputs(&b));
+    }
+    assert_eq!(reference, again);
+    // A monitor state is foreign to the EMA.
+    let mut foreign = saved.clone();
+    let g = guid();
+    let pos = foreign.windows(g.len()).position(|w| w == g.as_bytes()).unwrap();
+    foreign[pos + 1] ^= 1;
+    assert_eq!(b.set_state(&foreign), FMI2_ERROR);
+    assert!(b.last_log().contains("belongs to model"), "{}", b.last_log());
+}
+
+#[test]
+fn instances_in_threads_are_independent() {
+    let g = guid();
+    let run = move |amp: f64| {
+        let mut s = Slave::new(&g);
+        s.init();
+        s.set(VR_COMMAND_POSITION, amp);
+        for _ in 0..30 {
+            assert_eq!(s.step(1e-4), FMI2_OK);
+        }
+        outputs(&s)
+    };
+    let solo: Vec<_> = [0.001, 0.004].iter().map(|&a| run(a)).collect();
+    let threads: Vec<_> = [0.001, 0.004, 0.001, 0.004]
+        .iter()
+        .map(|&a| {
+            let r = run.clone();
+            std::thread::spawn(move || r(a))
+        })
+        .collect();
+    let res: Vec<_> = threads.into_iter().map(|h| h.join().unwrap()).collect();
+    assert_eq!(res[0], solo[0]);
+    assert_eq!(res[1], solo[1]);
+    assert_eq!(res[2], solo[0]);
+    assert_eq!(res[3], solo[1]);
+}

@@ -1,0 +1,132 @@
+//! A minimal in-process importer of the FMU crate's exported functions, for the binding
+//! tests of both FMU crates (`fmu-monitor` includes this file with `#[path]`). The calls go
+//! to the crate's `fmi2_exports` module, which the including test names `exports`.
+
+#![allow(dead_code)]
+
+use std::ffi::{c_char, c_void, CStr, CString};
+use std::ptr::null;
+use std::sync::Mutex;
+
+use fmi2_cs::ffi::*;
+
+use super::exports as f;
+
+#[derive(Default)]
+pub struct Log(pub Mutex<Vec<String>>);
+
+unsafe extern "C" fn logger(
+    env: fmi2ComponentEnvironment,
+    _name: fmi2String,
+    _status: fmi2Status,
+    _category: fmi2String,
+    _fmt: fmi2String,
+    text: *const c_char,
+) {
+    let log = &*(env as *const Log);
+    log.0.lock().unwrap().push(CStr::from_ptr(text).to_string_lossy().into_owned());
+}
+
+pub struct Slave {
+    pub c: fmi2Component,
+    pub log: Box<Log>,
+    _cb: Box<fmi2CallbackFunctions>,
+    pub t: f64,
+}
+
+impl Slave {
+    pub fn new(guid: &str) -> Slave {
+        type Fixed = unsafe extern "C" fn(fmi2ComponentEnvironment, fmi2String, fmi2Status, fmi2String, fmi2String, *const c_char);
+        type Variadic = unsafe extern "C" fn(fmi2ComponentEnvironment, fmi2String, fmi2Status, fmi2String, fmi2String, ...);
+        let log = Box::new(Log::default());
+        // SAFETY: the layer passes exactly one variadic argument, a char*; on the FMI
+        // platforms such a call reaches a non-variadic callee with the same arguments.
+        let lg = unsafe { std::mem::transmute::<Fixed, Variadic>(logger) };
+        let cb = Box::new(fmi2CallbackFunctions {
+            logger: Some(lg),
+            allocateMemory: None,
+            freeMemory: None,
+            stepFinished: None,
+            componentEnvironment: &*log as *const Log as *mut c_void,
+        });
+        let g = CString::new(guid).unwrap();
+        let c = unsafe { f::fmi2Instantiate(c"t".as_ptr(), FMI2_CO_SIMULATION, g.as_ptr(), null(), &*cb, 0, 0) };
+        assert!(!c.is_null());
+        Slave { c, log, _cb: cb, t: 0.0 }
+    }
+
+    pub fn last_log(&self) -> String {
+        self.log.0.lock().unwrap().last().cloned().unwrap_or_default()
+    }
+
+    pub fn enter_init(&self) {
+        unsafe {
+            assert_eq!(f::fmi2SetupExperiment(self.c, 0, 0.0, 0.0, 0, 0.0), FMI2_OK);
+            assert_eq!(f::fmi2EnterInitializationMode(self.c), FMI2_OK);
+        }
+    }
+
+    pub fn exit_init(&self) {
+        assert_eq!(unsafe { f::fmi2ExitInitializationMode(self.c) }, FMI2_OK, "{}", self.last_log());
+    }
+
+    pub fn init(&self) {
+        self.enter_init();
+        self.exit_init();
+    }
+
+    pub fn set(&self, vr: u32, v: f64) -> fmi2Status {
+        unsafe { f::fmi2SetReal(self.c, &vr, 1, &v) }
+    }
+
+    pub fn set_bool(&self, vr: u32, v: bool) -> fmi2Status {
+        let b = v as fmi2Boolean;
+        unsafe { f::fmi2SetBoolean(self.c, &vr, 1, &b) }
+    }
+
+    pub fn get(&self, vr: u32) -> f64 {
+        let mut v = f64::NAN;
+        assert_eq!(unsafe { f::fmi2GetReal(self.c, &vr, 1, &mut v) }, FMI2_OK, "{}", self.last_log());
+        v
+    }
+
+    pub fn step(&mut self, h: f64) -> fmi2Status {
+        let s = unsafe { f::fmi2DoStep(self.c, self.t, h, 0) };
+        if s == FMI2_OK {
+            self.t += h;
+        }
+        s
+    }
+
+    pub fn get_state(&self) -> Vec<u8> {
+        unsafe {
+            let mut s: fmi2FMUstate = std::ptr::null_mut();
+            assert_eq!(f::fmi2GetFMUstate(self.c, &mut s), FMI2_OK);
+            let mut n = 0usize;
+            assert_eq!(f::fmi2SerializedFMUstateSize(self.c, s, &mut n), FMI2_OK);
+            let mut b = vec![0u8; n];
+            assert_eq!(f::fmi2SerializeFMUstate(self.c, s, b.as_mut_ptr() as *mut fmi2Byte, n), FMI2_OK);
+            assert_eq!(f::fmi2FreeFMUstate(self.c, &mut s), FMI2_OK);
+            b
+        }
+    }
+
+    pub fn set_state(&self, b: &[u8]) -> fmi2Status {
+        unsafe {
+            let mut s: fmi2FMUstate = std::ptr::null_mut();
+            let r = f::fmi2DeSerializeFMUstate(self.c, b.as_ptr() as *const fmi2Byte, b.len(), &mut s);
+            if r != FMI2_OK {
+                return r;
+            }
+            let r = f::fmi2SetFMUstate(self.c, s);
+            assert_eq!(f::fmi2FreeFMUstate(self.c, &mut s), FMI2_OK);
+            r
+        }
+    }
+}
+
+impl Drop for Slave {
+    fn drop(&mut self) {
+        unsafe { f::fmi2FreeInstance(self.c) }
+    }
+}
