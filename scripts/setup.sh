@@ -9,19 +9,27 @@ cd "$(dirname "${BASH_SOURCE[0]}")/.."
 fail() { echo "setup.sh: ERROR: $*" >&2; exit 1; }
 
 # --- Debian packages ---------------------------------------------------------
-if ! dpkg -s libclang-dev >/dev/null 2>&1; then
-    echo "setup.sh: installing libclang-dev"
-    SUDO=""
+APT_LOG=/tmp/setup-apt.log
+APT_UPDATED=""
+apt_install() {   # apt_install PACKAGE...: apt-get update (once) and install, quietly
+    local sudo=""
     if [ "$(id -u)" -ne 0 ]; then
-        command -v sudo >/dev/null 2>&1 || fail "libclang-dev is missing and we are not root (no sudo)"
-        SUDO="sudo"
+        command -v sudo >/dev/null 2>&1 || fail "$* missing and we are not root (no sudo)"
+        sudo="sudo"
     fi
+    echo "setup.sh: installing $*"
     export DEBIAN_FRONTEND=noninteractive
-    $SUDO apt-get update -qq >/tmp/setup-apt.log 2>&1 \
-        || { tail -20 /tmp/setup-apt.log >&2; fail "apt-get update failed (log: /tmp/setup-apt.log)"; }
-    $SUDO apt-get install -y -qq libclang-dev >>/tmp/setup-apt.log 2>&1 \
-        || { tail -20 /tmp/setup-apt.log >&2; fail "apt-get install libclang-dev failed (log: /tmp/setup-apt.log)"; }
-fi
+    if [ -z "$APT_UPDATED" ]; then
+        $sudo apt-get update -qq >>"$APT_LOG" 2>&1 \
+            || { tail -20 "$APT_LOG" >&2; fail "apt-get update failed (log: $APT_LOG)"; }
+        APT_UPDATED=1
+    fi
+    $sudo apt-get install -y -qq "$@" >>"$APT_LOG" 2>&1 \
+        || { tail -20 "$APT_LOG" >&2; fail "apt-get install $* failed (log: $APT_LOG)"; }
+}
+
+# the `fmi` crate (used by ema-phm) runs bindgen, which needs libclang
+dpkg -s libclang-dev >/dev/null 2>&1 || apt_install libclang-dev
 
 # --- Python virtual environment ---------------------------------------------
 REQ=tests/requirements.txt
@@ -33,7 +41,12 @@ want="$(sha256sum "$REQ" | cut -d' ' -f1)"
 if [ ! -x "$VENV/bin/python" ] || ! "$VENV/bin/python" -c 'import sys' >/dev/null 2>&1; then
     echo "setup.sh: creating $VENV"
     rm -rf "$VENV"
-    python3 -m venv "$VENV" || fail "python3 -m venv failed (is python3-venv installed?)"
+    if ! python3 -m venv "$VENV" >/tmp/setup-venv.log 2>&1; then
+        # Debian's own python3 needs python3-venv for ensurepip
+        rm -rf "$VENV"
+        apt_install python3-venv
+        python3 -m venv "$VENV" || fail "python3 -m venv failed (log: /tmp/setup-venv.log)"
+    fi
 fi
 
 if [ "$(cat "$STAMP" 2>/dev/null || true)" != "$want" ]; then

@@ -15,12 +15,14 @@ for f in dist/ema.fmu dist/ema_monitor.fmu; do
     [ -s "$f" ] || { echo "test.sh: ERROR: the packager did not produce $f" >&2; exit 1; }
 done
 
+# Time limits well inside CI's 90 minutes, so that a hang fails instead of eating the budget
+# (the first release build takes a few minutes on 2 cores; pytest takes seconds).
 rc=0
 step "Rust tests: cargo test --workspace --release"
-cargo test --workspace --release || rc=$?
+timeout 45m cargo test --workspace --release || rc=$?
 
 step "Python tests: .venv/bin/python -m pytest tests -q"
-.venv/bin/python -m pytest tests -q || rc=$?
+timeout 20m .venv/bin/python -m pytest tests -q || rc=$?
 
 if [ "$rc" -ne 0 ]; then
     echo "test.sh: FAILED (exit $rc)" >&2
