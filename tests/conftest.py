@@ -44,6 +44,7 @@ COMMON_OUTPUTS = (
     "control.current_reference",
 )
 EMA_ONLY_OUTPUTS = ("motor.current_a", "motor.current_b", "motor.current_c")
+MONITOR_ONLY_OUTPUTS = ("motor.current",)  # single-phase-equivalent current
 FAULTS = (
     "fault.friction_factor",
     "fault.backlash",
@@ -164,7 +165,7 @@ class Fmu:
 
     @property
     def outputs(self) -> tuple:
-        return COMMON_OUTPUTS + (EMA_ONLY_OUTPUTS if self.key == "ema" else ())
+        return COMMON_OUTPUTS + (EMA_ONLY_OUTPUTS if self.key == "ema" else MONITOR_ONLY_OUTPUTS)
 
     def real_parameters(self):
         """Real parameters (fixed or tunable) with their declared range."""

@@ -20,6 +20,7 @@ UNITS = {
     "motor.current_a": "A",
     "motor.current_b": "A",
     "motor.current_c": "A",
+    "motor.current": "A",
     "fault.backlash": "rad",
 }
 
