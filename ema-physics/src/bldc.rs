@@ -336,3 +336,187 @@ impl ElecCoeffs {
         StepTorque { mean: fmin(fmax(mean, -t), t), lo: fmin(fmax(lo, -t), t), hi: fmin(fmax(hi, -t), t) }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The paper's eq. 3 for e_b and e_c (E = 1), with the misprinted last segment of e_b
+    /// corrected to -E, as functions of theta in rad.
+    fn paper_eb(th: f64) -> f64 {
+        let pi = std::f64::consts::PI;
+        if th < pi / 2.0 {
+            -1.0
+        } else if th < 5.0 * pi / 6.0 {
+            6.0 / pi * th - 4.0
+        } else if th < 9.0 * pi / 6.0 {
+            1.0
+        } else if th < 11.0 * pi / 6.0 {
+            -6.0 / pi * th + 10.0
+        } else {
+            -1.0
+        }
+    }
+    fn paper_ec(th: f64) -> f64 {
+        let pi = std::f64::consts::PI;
+        if th < pi / 6.0 {
+            1.0
+        } else if th < pi / 2.0 {
+            -6.0 / pi * th + 2.0
+        } else if th < 7.0 * pi / 6.0 {
+            -1.0
+        } else if th < 9.0 * pi / 6.0 {
+            6.0 / pi * th - 8.0
+        } else {
+            1.0
+        }
+    }
+
+    #[test]
+    fn trapezoid_matches_eq3_for_all_phases() {
+        let n = 12_000;
+        for k in 0..n {
+            let x = 12.0 * (k as f64 + 0.5) / n as f64;
+            let th = x * std::f64::consts::PI / 6.0;
+            let f = shapes(x);
+            assert!((f[0] - trapezoid(x)).abs() < 1e-12, "f_a at {x}");
+            assert!((f[1] - paper_eb(th)).abs() < 1e-9, "f_b at {x}: {} vs {}", f[1], paper_eb(th));
+            assert!((f[2] - paper_ec(th)).abs() < 1e-9, "f_c at {x}: {} vs {}", f[2], paper_ec(th));
+            // Balanced set: the three shapes are 120 degrees apart.
+            assert!((f[1] - trapezoid((x + 8.0) % 12.0)).abs() < 1e-9);
+        }
+        // Flat tops, slopes and continuity at the breakpoints.
+        assert_eq!(trapezoid(0.0), 0.0);
+        assert_eq!(trapezoid(3.0), 1.0);
+        assert_eq!(trapezoid(9.0), -1.0);
+        assert!((trapezoid(6.0)).abs() < 1e-15);
+        for b in [1.0f64, 5.0, 7.0, 11.0] {
+            assert!((trapezoid(b - 1e-9) - trapezoid(b)).abs() < 1e-8, "continuity at {b}");
+        }
+    }
+
+    #[test]
+    fn table1_sectors_conduct_on_flat_tops() {
+        for k in 0..12 {
+            let s = REFERENCE_SIGNS[k];
+            assert_eq!(s.iter().sum::<f64>(), 0.0, "sector {k}: currents balance");
+            assert_eq!(s.iter().filter(|v| **v == 0.0).count(), 1, "sector {k}: one phase off");
+            for x in [k as f64 + 0.01, k as f64 + 0.5, k as f64 + 0.99] {
+                let f = shapes(x);
+                for i in 0..3 {
+                    if s[i] != 0.0 {
+                        assert!((s[i] * f[i] - 1.0).abs() < 1e-12, "sector {k} phase {i}: on the flat top of the right sign");
+                    }
+                }
+            }
+        }
+        // Table 1 rows as printed (degrees -> sector).
+        assert_eq!(REFERENCE_SIGNS[0], [0.0, -1.0, 1.0]);
+        assert_eq!(REFERENCE_SIGNS[1], [1.0, -1.0, 0.0]);
+        assert_eq!(REFERENCE_SIGNS[4], [1.0, 0.0, -1.0]);
+        assert_eq!(REFERENCE_SIGNS[6], [0.0, 1.0, -1.0]);
+        assert_eq!(REFERENCE_SIGNS[8], [-1.0, 1.0, 0.0]);
+        assert_eq!(REFERENCE_SIGNS[10], [-1.0, 0.0, 1.0]);
+        assert_eq!(REFERENCE_SIGNS[11], [0.0, -1.0, 1.0]);
+    }
+
+    fn coeffs(h: f64) -> ElecCoeffs {
+        let r_ll = 0.2;
+        let l_ll = 1e-3;
+        let decay = (-h * r_ll / l_ll).exp();
+        ElecCoeffs {
+            h,
+            half_vdc: 24.0,
+            r_ll,
+            r_over_l: r_ll / l_ll,
+            decay,
+            gain: (1.0 - decay) / r_ll,
+            band: 0.5,
+            ke: [0.0443; 3],
+            eccentricity: 0.0,
+            torque_max: 1.7,
+        }
+    }
+
+    /// Locked rotor at 2.5 sectors (75 electrical degrees): a and b conduct.
+    fn locked(iref: f64, steps: usize) -> (Vec<[f64; 3]>, Vec<f64>) {
+        let c = coeffs(1e-6);
+        let mut s = ElecState { angle: 2.5, sector: 2, ..ElecState::default() };
+        let mut cur = Vec::new();
+        let mut tq = Vec::new();
+        for _ in 0..steps {
+            let t = c.step(&mut s, 0.0, iref);
+            cur.push(phase_currents(&s.line_current));
+            tq.push(t.mean);
+        }
+        (cur, tq)
+    }
+
+    #[test]
+    fn torque_constant_is_twice_ke() {
+        let (_, tq) = locked(8.0, 20_000);
+        let mean = tq[10_000..].iter().sum::<f64>() / 10_000.0;
+        let expect = 2.0 * 0.0443 * 8.0;
+        assert!((mean / expect - 1.0).abs() < 0.02, "mean torque {mean} vs 2 K_e I = {expect}");
+    }
+
+    #[test]
+    fn relay_keeps_current_in_its_hysteresis_band() {
+        let (cur, _) = locked(8.0, 20_000);
+        let ia: Vec<f64> = cur[5_000..].iter().map(|c| c[0]).collect();
+        let (lo, hi) = ia.iter().fold((f64::MAX, f64::MIN), |(l, h), v| (l.min(*v), h.max(*v)));
+        // Band +-0.5 A around 8 A; the crossing is located inside the step, so the current
+        // never overshoots the threshold by more than rounding.
+        assert!(hi <= 8.5 + 1e-6 && lo >= 7.5 - 1e-6, "I_a in [{lo}, {hi}]");
+        assert!(hi - lo > 0.9, "the relay uses its whole band: {}", hi - lo);
+        // Phase b carries the opposite current; phase c is held near zero on average.
+        let ib = cur[5_000..].iter().map(|c| c[1]).sum::<f64>() / ia.len() as f64;
+        let ic = cur[5_000..].iter().map(|c| c[2]).sum::<f64>() / ia.len() as f64;
+        assert!((ib + 8.0).abs() < 0.5, "I_b mean {ib}");
+        assert!(ic.abs() < 0.5, "I_c mean {ic}");
+    }
+
+    #[test]
+    fn event_location_makes_switching_step_independent() {
+        // Same locked-rotor run at 1 us and 0.25 us: the number of switchings in 10 ms agrees.
+        let count = |h: f64| {
+            let c = coeffs(h);
+            let mut s = ElecState { angle: 2.5, sector: 2, ..ElecState::default() };
+            let mut n = 0;
+            let steps = (0.01 / h) as usize;
+            let mut prev = s.relay;
+            for _ in 0..steps {
+                c.step(&mut s, 0.0, 8.0);
+                n += (0..3).filter(|&i| s.relay[i] != prev[i]).count();
+                prev = s.relay;
+            }
+            n as f64
+        };
+        let (a, b) = (count(1e-6), count(0.25e-6));
+        assert!((a / b - 1.0).abs() < 0.05, "switchings {a} vs {b}");
+    }
+
+    #[test]
+    fn angle_wraps_and_tracks_sector() {
+        let mut s = ElecState::default();
+        for _ in 0..10_000 {
+            ElecCoeffs::advance_angle(&mut s, 0.0037);
+            assert!(s.angle >= 0.0 && s.angle < 12.0);
+            assert_eq!(s.sector as usize, sector(s.angle));
+        }
+        for _ in 0..20_000 {
+            ElecCoeffs::advance_angle(&mut s, -0.0041);
+            assert!(s.angle >= 0.0 && s.angle < 12.0);
+            assert_eq!(s.sector as usize, sector(s.angle));
+        }
+    }
+
+    #[test]
+    fn eccentricity_modulates_ke_with_electrical_angle() {
+        let mut c = coeffs(1e-6);
+        c.eccentricity = 0.2;
+        assert!((c.ke_at(0.0)[0] - 0.0443 * 1.2).abs() < 1e-12);
+        assert!((c.ke_at(6.0)[1] - 0.0443 * 0.8).abs() < 1e-12);
+        assert!((c.ke_at(3.0)[2] - 0.0443).abs() < 1e-12);
+    }
+}

@@ -116,3 +116,36 @@ impl StandardCommand {
         1e-5
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn generators() {
+        let s = Command::Step { amplitude: 0.1, start: 0.5 };
+        assert_eq!((s.value(0.49), s.value(0.5), s.value(3.0)), (0.0, 0.1, 0.1));
+        let r = Command::Ramp { slope: 2.0, start: 1.0 };
+        assert_eq!((r.value(0.0), r.value(1.0)), (0.0, 0.0));
+        assert!((r.value(1.25) - 0.5).abs() < 1e-15);
+        let w = Command::Sine { amplitude: 0.001, frequency: 20.0, start: 0.01 };
+        assert_eq!(w.value(0.0), 0.0);
+        assert!((w.value(0.01 + 0.0125) - 0.001).abs() < 1e-12);
+        assert_eq!(Command::Constant { value: 3.0 }.value(-5.0), 3.0);
+    }
+
+    #[test]
+    fn standard_commands() {
+        let names: Vec<&str> = StandardCommand::ALL.iter().map(|c| c.name()).collect();
+        assert_eq!(names, ["sine", "ramp", "ol_step", "cl_step", "slow_ramp"]);
+        for c in StandardCommand::ALL {
+            assert_eq!(StandardCommand::from_name(c.name()), Some(c));
+            assert!(c.duration() > START);
+            assert_eq!(c.closed_loop(), c != StandardCommand::OlStep);
+            assert_eq!(c.command().value(0.0), 0.0, "{} starts from rest", c.name());
+        }
+        assert_eq!(StandardCommand::Sine.command(), Command::Sine { amplitude: 0.001, frequency: 20.0, start: START });
+        assert_eq!(StandardCommand::Ramp.command(), Command::Ramp { slope: 10.0, start: START });
+        assert_eq!(StandardCommand::OlStep.command(), Command::Step { amplitude: 0.005, start: START });
+    }
+}

@@ -127,3 +127,40 @@ impl Faults {
         Ok(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_ranges_and_nominal() {
+        let names: Vec<&str> = Fault::ALL.iter().map(|f| f.name()).collect();
+        assert_eq!(
+            names,
+            ["fault.friction_factor", "fault.backlash", "fault.coil_short_a", "fault.coil_short_b", "fault.coil_short_c", "fault.eccentricity"]
+        );
+        let n = Faults::nominal();
+        for f in Fault::ALL {
+            let (lo, hi) = f.range();
+            assert!(lo <= f.nominal() && f.nominal() <= hi);
+            assert_eq!(n.get(f), f.nominal());
+            assert_eq!(Fault::from_name(f.name()), Some(f));
+            assert!(!f.description().is_empty() && !f.unit().is_empty());
+        }
+        assert_eq!(Fault::Backlash.unit(), "rad");
+    }
+
+    #[test]
+    fn set_rejects_out_of_range_and_keeps_value() {
+        let mut f = Faults::nominal();
+        for (fault, bad) in [(Fault::FrictionFactor, -0.1), (Fault::Backlash, 2e-3), (Fault::CoilShortB, f64::NAN), (Fault::Eccentricity, f64::INFINITY)] {
+            let e = f.set(fault, bad).unwrap_err();
+            assert_eq!(e.name(), fault.name());
+            assert!(e.to_string().contains(fault.name()));
+            assert_eq!(e.range(), fault.range());
+            assert_eq!(f, Faults::nominal());
+        }
+        f.set(Fault::CoilShortC, 0.2).unwrap();
+        assert_eq!(f.get(Fault::CoilShortC), 0.2);
+    }
+}

@@ -69,3 +69,62 @@ pub fn friction_torque(v: f64, stuck: bool, active: f64, fs: f64, fd: f64) -> f6
         -fd.copysign(v)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    const H_J: f64 = 1e-6 / 5e-5;
+
+    #[test]
+    fn stays_stuck_within_static_friction() {
+        for a in [0.0, 0.03, -0.03, 0.034, -0.034] {
+            assert_eq!(borello_step(0.0, true, a, 0.034, 0.02, H_J), (0.0, true));
+            assert!((friction_torque(0.0, true, a, 0.034, 0.02) + a).abs() < 1e-15);
+        }
+    }
+
+    #[test]
+    fn breaks_away_beyond_static_friction() {
+        let (v, stuck) = borello_step(0.0, true, 0.05, 0.034, 0.02, H_J);
+        assert!(!stuck);
+        assert!((v - H_J * (0.05 - 0.02)).abs() < 1e-15, "accelerates against the dynamic friction");
+        let (v, stuck) = borello_step(0.0, true, -0.05, 0.034, 0.02, H_J);
+        assert!(!stuck && v < 0.0);
+    }
+
+    #[test]
+    fn keeps_sliding_with_dynamic_friction() {
+        // Active torque between dynamic and static friction: a moving body keeps moving and
+        // accelerates (this is what makes stick-slip possible).
+        let (v, stuck) = borello_step(1.0, false, 0.025, 0.034, 0.02, H_J);
+        assert!(!stuck && v > 1.0);
+        // Below the dynamic friction it decelerates but does not stop within the step.
+        let (v, stuck) = borello_step(1.0, false, 0.0, 0.034, 0.02, H_J);
+        assert!(!stuck && v < 1.0 && v > 0.0);
+        assert_eq!(friction_torque(1.0, false, 0.0, 0.034, 0.02), -0.02);
+    }
+
+    #[test]
+    fn stops_exactly_at_a_velocity_reversal() {
+        // The step would carry the velocity through zero: the body stops exactly.
+        let (v, stuck) = borello_step(1e-4, false, -0.5, 0.034, 0.02, H_J);
+        assert_eq!((v, stuck), (0.0, true));
+        let (v, stuck) = borello_step(-1e-4, false, 0.5, 0.034, 0.02, H_J);
+        assert_eq!((v, stuck), (0.0, true));
+        // And the static test applies at the next step: the large torque breaks it away in the
+        // new direction.
+        let (v, stuck) = borello_step(0.0, true, 0.5, 0.034, 0.02, H_J);
+        assert!(!stuck && v > 0.0);
+    }
+
+    #[test]
+    fn ripple_peak_breaks_away_a_stuck_body() {
+        // Mean torque below the static friction, but the in-step peak above it.
+        let (v, stuck) = borello_step_range(0.0, true, 0.03, 0.025, 0.036, 0.034, 0.02, H_J);
+        assert!(!stuck && v > 0.0);
+        // Peak above static but mean below dynamic: it cannot keep moving.
+        assert_eq!(borello_step_range(0.0, true, 0.015, 0.0, 0.036, 0.034, 0.02, H_J), (0.0, true));
+        // All within the static friction.
+        assert_eq!(borello_step_range(0.0, true, 0.0, -0.03, 0.03, 0.034, 0.02, H_J), (0.0, true));
+    }
+}

@@ -117,3 +117,120 @@ impl MechCoeffs {
         t_reaz
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::bldc::StepTorque;
+
+    fn coeffs(backlash: f64) -> MechCoeffs {
+        MechCoeffs {
+            h: 1e-6,
+            inv_ratio: 1.0 / 500.0,
+            motor_h_over_j: 1e-6 / 5e-5,
+            motor_damping: 1e-5,
+            motor_fs: 0.0,
+            motor_fd: 0.0,
+            user_h_over_j: 1e-6 / 1.0,
+            user_damping: 10.0,
+            user_fs: 0.0,
+            user_fd: 0.0,
+            stiffness: 1e6,
+            transmission_damping: 100.0,
+            half_backlash: 0.5 * backlash,
+            stop_min: -0.5,
+            stop_max: 0.5,
+            hinge_stiffness: 0.0,
+        }
+    }
+
+    fn torque(t: f64) -> StepTorque {
+        StepTorque { mean: t, lo: t, hi: t }
+    }
+
+    #[test]
+    fn dead_band_has_the_full_free_play() {
+        assert_eq!(dead_band(0.4e-3, 0.5e-3), 0.0);
+        assert_eq!(dead_band(-0.5e-3, 0.5e-3), 0.0);
+        assert!((dead_band(0.7e-3, 0.5e-3) - 0.2e-3).abs() < 1e-15);
+        assert!((dead_band(-0.7e-3, 0.5e-3) + 0.2e-3).abs() < 1e-15);
+        assert_eq!(dead_band(1e-4, 0.0), 1e-4);
+    }
+
+    #[test]
+    fn backlash_decouples_the_motor_inside_the_free_play() {
+        // Motor turned by 0.4 mrad at the user side inside a 1 mrad free play: no reaction,
+        // the surface does not move.
+        let c = coeffs(1e-3);
+        let mut s = MechState { motor_position: 0.4e-3 * 500.0, ..MechState::default() };
+        assert_eq!(c.reaction(&s), 0.0);
+        for _ in 0..1000 {
+            c.step(&mut s, torque(0.0), 0.0);
+        }
+        assert_eq!(s.user_position, 0.0);
+        // Beyond the free play the transmission pulls the surface along.
+        let mut s = MechState { motor_position: 0.6e-3 * 500.0, ..MechState::default() };
+        assert!((c.reaction(&s) - 1e6 * 0.1e-3).abs() < 1e-9);
+        for _ in 0..1000 {
+            c.step(&mut s, torque(0.0), 0.0);
+        }
+        assert!(s.user_position > 0.0);
+    }
+
+    #[test]
+    fn hard_stop_holds_the_surface_and_releases_it() {
+        let mut c = coeffs(0.0);
+        c.user_fs = 5.0;
+        c.user_fd = 3.0;
+        // Start 1 mrad below the upper stop and push gently into it.
+        let x0 = c.stop_max - 1e-3;
+        let mut s = MechState { motor_position: x0 * 500.0, user_position: x0, ..MechState::default() };
+        for _ in 0..300_000 {
+            c.step(&mut s, torque(0.05), 0.0);
+            assert!(s.user_position <= c.stop_max);
+        }
+        assert_eq!(s.user_position, c.stop_max, "held at the stop");
+        assert_eq!(s.user_velocity, 0.0);
+        // The transmission winds up against the stop: the motor oscillates, lightly damped,
+        // about T tau / K_tr = 25 urad ahead of the surface.
+        let wind = s.motor_position / 500.0 - s.user_position;
+        assert!(wind > 0.0 && wind < 4.0 * 0.05 * 500.0 / 1e6, "wind-up {wind}");
+        // Reverse the torque: the surface leaves the stop.
+        for _ in 0..300_000 {
+            c.step(&mut s, torque(-0.05), 0.0);
+        }
+        assert!(s.user_position < c.stop_max - 1e-4, "left the stop: {}", s.user_position);
+    }
+
+    #[test]
+    fn surface_reaching_a_stop_at_speed_is_stopped_inelastically() {
+        // The user's velocity into the stop is zeroed; the motor rebounds on the elastic
+        // transmission (its energy is returned by the shaft spring), never passing the stop.
+        let c = coeffs(0.0);
+        let mut s = MechState::default();
+        for _ in 0..300_000 {
+            c.step(&mut s, torque(1.5), 0.0);
+            assert!(s.user_position <= c.stop_max && s.user_position >= c.stop_min);
+            assert!(s.user_position < c.stop_max || s.user_velocity <= 0.0);
+        }
+    }
+
+    #[test]
+    fn stuck_surface_with_friction_holds_against_a_small_load() {
+        let mut c = coeffs(0.0);
+        c.user_fs = 20.0;
+        c.user_fd = 10.0;
+        c.motor_fs = 0.03;
+        c.motor_fd = 0.02;
+        let mut s = MechState::default();
+        for _ in 0..10_000 {
+            c.step(&mut s, torque(0.0), 15.0);
+        }
+        assert_eq!((s.user_position, s.user_velocity, s.user_stuck), (0.0, 0.0, true));
+        // A load beyond the break-away torque moves it.
+        for _ in 0..10_000 {
+            c.step(&mut s, torque(0.0), 60.0);
+        }
+        assert!(s.user_position < 0.0);
+    }
+}

@@ -208,3 +208,52 @@ impl Params {
         PARAMS.iter().find(|p| p.name == name)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn table_is_complete_unique_and_consistent() {
+        let p = Params::reference();
+        p.validate().expect("reference set is valid");
+        let mut names: Vec<&str> = PARAMS.iter().map(|i| i.name).collect();
+        names.sort();
+        names.dedup();
+        assert_eq!(names.len(), PARAMS.len(), "unique names");
+        for info in PARAMS {
+            assert_eq!(p.get(info.name), Some(info.reference), "{}", info.name);
+            assert!(info.min <= info.reference && info.reference <= info.max, "{} in range", info.name);
+            assert!(!info.unit.is_empty() && !info.description.is_empty() && !info.reason.is_empty());
+            assert!(info.name.contains('.'), "structured name {}", info.name);
+        }
+        assert_eq!(p.get("no.such"), None);
+    }
+
+    #[test]
+    fn set_checks_range_and_finiteness_and_leaves_value_on_error() {
+        let mut p = Params::reference();
+        for bad in [f64::NAN, f64::INFINITY, -1.0, 1e9] {
+            let e = p.set("motor.phase_resistance", bad).unwrap_err();
+            let msg = e.to_string();
+            assert!(msg.contains("motor.phase_resistance"), "{msg}");
+            assert!(msg.contains(&format!("{bad}")), "{msg}");
+            assert!(msg.contains("1e-4") && msg.contains("1e2"), "range in message: {msg}");
+            assert_eq!(p, Params::reference());
+        }
+        p.set("motor.phase_resistance", 0.2).unwrap();
+        assert_eq!(p.phase_resistance, 0.2);
+        assert!(p.set("no.such", 1.0).unwrap_err().to_string().contains("no.such"));
+    }
+
+    #[test]
+    fn cross_parameter_constraints() {
+        let mut p = Params::reference();
+        // Static friction below dynamic is refused.
+        assert!(p.set("motor.friction_static", 0.001).is_err());
+        assert!(p.set("user.stop_min", 0.6).is_err());
+        assert!(p.set("motor.pole_pairs", 3.5).is_err());
+        assert_eq!(p, Params::reference());
+        p.set("motor.pole_pairs", 2.0).unwrap();
+    }
+}

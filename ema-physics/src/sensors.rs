@@ -108,3 +108,60 @@ impl Sensors {
         quantise(m, self.speed_quantum, self.inv_speed_quantum)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn quantisation_rounds_to_the_nearest_level() {
+        assert!((quantise(0.26, 0.1, 10.0) - 0.3).abs() < 1e-15);
+        assert!((quantise(0.25, 0.1, 10.0) - 0.3).abs() < 1e-15, "half away from zero");
+        assert!((quantise(0.24, 0.1, 10.0) - 0.2).abs() < 1e-15);
+        assert!((quantise(-0.26, 0.1, 10.0) + 0.3).abs() < 1e-15);
+        assert_eq!(quantise(0.123456, 0.0, 0.0), 0.123456);
+    }
+
+    #[test]
+    fn same_seed_same_noise_and_seeds_differ() {
+        let mut a = Rng::new(7);
+        let mut b = Rng::new(7);
+        let mut c = Rng::new(8);
+        let va: Vec<f64> = (0..100).map(|_| a.symmetric()).collect();
+        let vb: Vec<f64> = (0..100).map(|_| b.symmetric()).collect();
+        let vc: Vec<f64> = (0..100).map(|_| c.symmetric()).collect();
+        assert_eq!(va, vb);
+        assert_ne!(va, vc);
+        let mut r = Rng::new(0);
+        let n = 100_000;
+        let xs: Vec<f64> = (0..n).map(|_| r.symmetric()).collect();
+        assert!(xs.iter().all(|x| (-1.0..1.0).contains(x)));
+        let mean = xs.iter().sum::<f64>() / n as f64;
+        let var = xs.iter().map(|x| x * x).sum::<f64>() / n as f64;
+        assert!(mean.abs() < 0.01, "mean {mean}");
+        assert!((var - 1.0 / 3.0).abs() < 0.01, "variance of U(-1,1) is 1/3: {var}");
+    }
+
+    #[test]
+    fn offset_noise_and_adc_in_the_measurement() {
+        let mut p = crate::Params::reference();
+        p.position_offset = 1e-3;
+        p.position_quantum = 1e-4;
+        p.speed_noise = 0.5;
+        p.speed_quantum = 0.0;
+        let s = Sensors::new(&p);
+        let mut rng = Rng::new(3);
+        assert!((s.position(0.01234, &mut rng) - 0.0133).abs() < 1e-12);
+        let before = rng;
+        let w: Vec<f64> = (0..1000).map(|_| s.speed(10.0, &mut rng)).collect();
+        assert!(w.iter().all(|v| (v - 10.0).abs() <= 0.5));
+        assert!(w.iter().any(|v| (v - 10.0).abs() > 0.1));
+        assert_ne!(rng, before, "noise draws advance the generator");
+        // Zero noise does not touch the generator.
+        let q = Sensors::new(&crate::Params::reference());
+        let r0 = rng;
+        q.speed(1.0, &mut rng);
+        q.position(1.0, &mut rng);
+        assert_eq!(rng, r0);
+    }
+}
