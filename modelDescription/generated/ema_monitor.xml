@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="ema_monitor" guid="{52f41e96-110a-485b-34a9-e69ccd90820f}" description="Ideal monitoring model of the electromechanical actuator: simplified single-phase motor, ideal transmission, no faults; the reference against which the detailed EMA is compared" author="EMA prognostics project" version="0.1.0" license="MIT OR Apache-2.0" generationTool="fmi2-cs (Rust)" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="ema_monitor" guid="{25f31385-148c-1caa-6aeb-755ec2ff3e4d}" description="Ideal monitoring model of the electromechanical actuator: simplified single-phase motor, ideal transmission, no faults; the reference against which the detailed EMA is compared" author="EMA prognostics project" version="0.1.0" license="MIT OR Apache-2.0" generationTool="fmi2-cs (Rust)" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="ema_monitor" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="rad">
@@ -84,11 +84,11 @@
       <Real unit="rad/s" displayUnit="deg/s"/>
     </ScalarVariable>
     <!-- Index 7 -->
-    <ScalarVariable name="motor.torque" valueReference="14" description="Electromagnetic motor torque T_M after saturation, averaged over the last internal step" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="motor.torque" valueReference="14" description="Electromagnetic motor torque T_M after saturation, mean over the last communication step" causality="output" variability="continuous" initial="calculated">
       <Real unit="N.m"/>
     </ScalarVariable>
     <!-- Index 8 -->
-    <ScalarVariable name="control.current_reference" valueReference="15" description="Reference current I_ref computed by the actuator control electronics" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="control.current_reference" valueReference="15" description="Reference current I_ref of the actuator control electronics, mean over the last communication step" causality="output" variability="continuous" initial="calculated">
       <Real unit="A"/>
     </ScalarVariable>
     <!-- Index 9 -->
@@ -220,11 +220,11 @@
       <Real unit="1" min="0.0" max="4294967295.0" start="1.0"/>
     </ScalarVariable>
     <!-- Index 41 -->
-    <ScalarVariable name="solver.step" valueReference="1030" description="Fixed internal step h of the detailed model" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="s" min="1e-8" max="5e-6" start="1e-6"/>
+    <ScalarVariable name="solver.step" valueReference="1030" description="Fixed internal step h of the detailed model (should divide the communication interval)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" min="1e-8" max="5e-6" start="2e-6"/>
     </ScalarVariable>
     <!-- Index 42 -->
-    <ScalarVariable name="solver.monitor_step" valueReference="1031" description="Fixed internal step of the monitor model" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="solver.monitor_step" valueReference="1031" description="Fixed internal step of the monitor model (should divide the communication interval)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="s" min="1e-7" max="0.0001" start="1e-5"/>
     </ScalarVariable>
   </ModelVariables>

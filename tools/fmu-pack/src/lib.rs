@@ -105,6 +105,80 @@ pub fn archive(spec: &FmuSpec, xml: &[u8], library: &[u8], html: &[u8]) -> Resul
     Ok(z.finish()?.into_inner())
 }
 
+/// The `guid` attribute of a modelDescription.xml text.
+pub fn guid_of(xml: &str) -> Result<&str> {
+    let start = xml.find(" guid=\"").context("modelDescription.xml has no guid attribute")? + 7;
+    let len = xml[start..].find('"').context("unterminated guid attribute")?;
+    Ok(&xml[start..start + len])
+}
+
+/// Asks the built library itself whether it accepts the XML's GUID, through the standard
+/// fmi2Instantiate: the binary derives its GUID from the variable table it was compiled
+/// with, so a committed XML that no longer matches the table (say, after a physics
+/// parameter changed) is caught here instead of in the importer.
+pub fn check_guid(library: &Path, guid: &str) -> Result<()> {
+    #[repr(C)]
+    struct Callbacks {
+        logger: *const std::ffi::c_void,
+        allocate: *const std::ffi::c_void,
+        free: *const std::ffi::c_void,
+        step_finished: *const std::ffi::c_void,
+        env: *const std::ffi::c_void,
+    }
+    type Instantiate = unsafe extern "C" fn(
+        *const std::ffi::c_char,
+        i32,
+        *const std::ffi::c_char,
+        *const std::ffi::c_char,
+        *const Callbacks,
+        i32,
+        i32,
+    ) -> *mut std::ffi::c_void;
+    type Free = unsafe extern "C" fn(*mut std::ffi::c_void);
+    let cb = Callbacks {
+        logger: std::ptr::null(),
+        allocate: std::ptr::null(),
+        free: std::ptr::null(),
+        step_finished: std::ptr::null(),
+        env: std::ptr::null(),
+    };
+    let g = std::ffi::CString::new(guid).context("GUID with a NUL byte")?;
+    // SAFETY: the library is one of this project's FMU binaries, which export the FMI 2.0
+    // functions with the standard signatures (checked by the ccheck test). A NULL logger is
+    // accepted by the layer.
+    unsafe {
+        let lib = libloading::Library::new(library).with_context(|| format!("loading {}", library.display()))?;
+        let inst: libloading::Symbol<Instantiate> = lib.get(b"fmi2Instantiate\0").context("fmi2Instantiate not exported")?;
+        let free: libloading::Symbol<Free> = lib.get(b"fmi2FreeInstance\0").context("fmi2FreeInstance not exported")?;
+        let c = inst(c"fmu-pack".as_ptr(), 1, g.as_ptr(), std::ptr::null(), &cb, 0, 0);
+        if c.is_null() {
+            bail!(
+                "{} refuses GUID {guid} of the committed modelDescription.xml: the generated files are stale. \
+                 Regenerate them with `UPDATE_GENERATED=1 cargo test --release -p fmu-ema -p fmu-monitor --lib` \
+                 (or run fmu-pack with --update-generated) and commit modelDescription/generated/",
+                library.display()
+            );
+        }
+        free(c);
+    }
+    Ok(())
+}
+
+/// Rewrites the committed generated files from the current variable tables by running the
+/// FMU crates' freshness tests with `UPDATE_GENERATED=1`.
+pub fn update_generated(root: &Path) -> Result<()> {
+    let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
+    let mut cmd = Command::new(cargo);
+    cmd.current_dir(root).env("UPDATE_GENERATED", "1").args(["test", "--release", "--lib"]);
+    for f in FMUS {
+        cmd.args(["-p", f.package]);
+    }
+    cmd.args(["--", "generated_"]);
+    let status = cmd.status().context("running the generated-file tests")?;
+    ensure!(status.success(), "regenerating modelDescription/generated failed ({status})");
+    Ok(())
+}
+
 /// Packages one FMU from the repository's generated files and a built library; returns the
 /// path written.
 pub fn package(root: &Path, target: &Path, out: &Path, spec: &FmuSpec) -> Result<PathBuf> {
@@ -115,6 +189,8 @@ pub fn package(root: &Path, target: &Path, out: &Path, spec: &FmuSpec) -> Result
     let lib = read(&lib_path).with_context(|| {
         format!("the library of {} is missing: run `cargo build --release -p {}` (or fmu-pack without --no-build)", spec.model_identifier, spec.package)
     })?;
+    let text = std::str::from_utf8(&xml).context("modelDescription.xml is not UTF-8")?;
+    check_guid(&lib_path, guid_of(text)?)?;
     let bytes = archive(spec, &xml, &lib, &html)?;
     std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
     let dest = out.join(format!("{}.fmu", spec.model_identifier));
@@ -127,7 +203,15 @@ pub fn package(root: &Path, target: &Path, out: &Path, spec: &FmuSpec) -> Result
 
 /// Builds (unless `build` is false) and packages every FMU into `out`.
 pub fn run(out: &Path, build: bool) -> Result<Vec<PathBuf>> {
+    run_with(out, build, false)
+}
+
+/// As [`run`], optionally regenerating the committed files first.
+pub fn run_with(out: &Path, build: bool, regenerate: bool) -> Result<Vec<PathBuf>> {
     let root = workspace_root();
+    if regenerate {
+        update_generated(&root)?;
+    }
     if build {
         build_libraries(&root)?;
     }
