@@ -66,6 +66,21 @@ pub unsafe fn guard<M: Model>(
     mask: u32,
     body: impl FnOnce(&mut Instance<M>) -> CallResult,
 ) -> fmi2Status {
+    guard_args(c, func, mask, String::new, body)
+}
+
+/// As [`guard`], with the call's arguments for the `logCalls` trace (formatted only when
+/// that category is on).
+///
+/// # Safety
+/// `c` must be null or a pointer returned by `instantiate::<M>`.
+pub unsafe fn guard_args<M: Model>(
+    c: fmi2Component,
+    func: &'static str,
+    mask: u32,
+    args: impl FnOnce() -> String,
+    body: impl FnOnce(&mut Instance<M>) -> CallResult,
+) -> fmi2Status {
     let Some(inst) = resolve::<M>(c) else {
         // Nothing to log with: no instance, so no logger.
         return FMI2_ERROR;
@@ -81,7 +96,7 @@ pub unsafe fn guard<M: Model>(
             ));
             return FMI2_ERROR;
         }
-        inst.log_call(|| func.to_string());
+        inst.log_call(|| format!("{func}({})", args()));
         match body(inst) {
             Ok(s) => s,
             Err(f) => {
@@ -308,7 +323,8 @@ pub unsafe fn setup_experiment<M: Model>(
     stop_time_defined: fmi2Boolean,
     stop_time: fmi2Real,
 ) -> fmi2Status {
-    guard::<M>(c, "fmi2SetupExperiment", states::MASK_SETUP_EXPERIMENT, |inst| {
+    let args = || format!("startTime={start_time}, stopTimeDefined={stop_time_defined}, stopTime={stop_time}");
+    guard_args::<M>(c, "fmi2SetupExperiment", states::MASK_SETUP_EXPERIMENT, args, |inst| {
         if !start_time.is_finite() {
             return Err(fail(format!("startTime = {start_time} is not finite")));
         }
@@ -375,7 +391,8 @@ pub unsafe fn reset<M: Model>(c: fmi2Component) -> fmi2Status {
 /// # Safety
 /// `vr` and `value` NULL or valid for `nvr` elements.
 pub unsafe fn get_real<M: Model>(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *mut fmi2Real) -> fmi2Status {
-    guard::<M>(c, "fmi2GetReal", states::MASK_GET, |inst| {
+    let args = || unsafe { format!("vr={:?}", slice(vr, nvr, "").unwrap_or(&[])) };
+    guard_args::<M>(c, "fmi2GetReal", states::MASK_GET, args, |inst| {
         let vrs = slice(vr, nvr, "vr")?;
         let out = slice_mut(value, nvr, "value")?;
         for (o, &r) in out.iter_mut().zip(vrs) {
@@ -432,7 +449,8 @@ pub unsafe fn get_string<M: Model>(c: fmi2Component, vr: *const fmi2ValueReferen
 /// # Safety
 /// `vr` and `value` NULL or valid for `nvr` elements.
 pub unsafe fn set_real<M: Model>(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *const fmi2Real) -> fmi2Status {
-    guard::<M>(c, "fmi2SetReal", states::MASK_SET_REAL, |inst| {
+    let args = || unsafe { format!("vr={:?}, value={:?}", slice(vr, nvr, "").unwrap_or(&[]), slice(value, nvr, "").unwrap_or(&[])) };
+    guard_args::<M>(c, "fmi2SetReal", states::MASK_SET_REAL, args, |inst| {
         let vrs = slice(vr, nvr, "vr")?;
         let vals = slice(value, nvr, "value")?;
         // Check every value first, so a rejected call changes nothing.
@@ -724,7 +742,8 @@ pub unsafe fn do_step<M: Model>(
     h: fmi2Real,
     _no_set_prior: fmi2Boolean,
 ) -> fmi2Status {
-    guard::<M>(c, "fmi2DoStep", states::MASK_DO_STEP, |inst| {
+    let args = || format!("currentCommunicationPoint={current}, communicationStepSize={h}");
+    guard_args::<M>(c, "fmi2DoStep", states::MASK_DO_STEP, args, |inst| {
         if !(h.is_finite() && h > 0.0) {
             return Err(fail(format!("communicationStepSize = {h}, expected a finite value > 0")));
         }

@@ -402,7 +402,7 @@ fn debug_logging_categories() {
     unsafe {
         assert_eq!(fmi2SetDebugLogging(f.c, 1, 0, null()), FMI2_OK);
         f.step(0.1, 0.1);
-        assert!(f.log.texts().iter().any(|t| t == "fmi2DoStep"));
+        assert!(f.log.texts().iter().any(|t| t == "fmi2DoStep(currentCommunicationPoint=0.1, communicationStepSize=0.1)"), "{:?}", f.log.texts());
         f.log.clear();
         let p = c"logCalls".as_ptr();
         assert_eq!(fmi2SetDebugLogging(f.c, 0, 1, &p), FMI2_OK);
