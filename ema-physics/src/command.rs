@@ -93,14 +93,15 @@ impl StandardCommand {
     ///
     /// sine: 0.21 s = 4 periods after the start; ramp: 0.4 s, of which more than 0.3 s at the
     /// saturated speed (3 Hz FFT resolution) while the surface stays clear of the 0.5 rad stop;
-    /// ol_step: 0.2 s at constant speed; cl_step: 0.15 s, enough to settle; slow_ramp: 0.5 s,
+    /// ol_step: 0.2 s at constant speed; cl_step: 0.2 s, settled and stuck by friction for the
+    /// last 30 ms or more; slow_ramp: 0.5 s,
     /// several stick-slip cycles.
     pub fn duration(self) -> f64 {
         match self {
             StandardCommand::Sine => 0.21,
             StandardCommand::Ramp => 0.4,
             StandardCommand::OlStep => 0.2,
-            StandardCommand::ClStep => 0.15,
+            StandardCommand::ClStep => 0.2,
             StandardCommand::SlowRamp => 0.5,
         }
     }
