@@ -199,12 +199,62 @@ pub struct FmuInstance {
     used: bool,
 }
 
+thread_local! {
+    /// Messages the FMU sent to the logger callback on this thread (warnings and errors).
+    static FMU_MESSAGES: std::cell::RefCell<Vec<String>> = const { std::cell::RefCell::new(Vec::new()) };
+}
+
+/// Collects the FMU's logger messages (the `fmi` crate forwards them to the `log` facade)
+/// so that a failing FMI call can say what the FMU reported.
+struct FmuLogger;
+
+impl log::Log for FmuLogger {
+    fn enabled(&self, m: &log::Metadata) -> bool {
+        m.level() <= log::Level::Warn
+    }
+    fn log(&self, r: &log::Record) {
+        if self.enabled(r.metadata()) {
+            let msg = format!("[{} {}] {}", r.target(), r.level(), r.args());
+            FMU_MESSAGES.with(|m| {
+                let mut m = m.borrow_mut();
+                m.push(msg);
+                let n = m.len();
+                if n > 8 {
+                    m.drain(..n - 8);
+                }
+            });
+        }
+    }
+    fn flush(&self) {}
+}
+
+static LOGGER: FmuLogger = FmuLogger;
+
+fn install_logger() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| {
+        if log::set_logger(&LOGGER).is_ok() {
+            log::set_max_level(log::LevelFilter::Warn);
+        }
+    });
+}
+
+fn take_messages() -> Vec<String> {
+    FMU_MESSAGES.with(|m| std::mem::take(&mut *m.borrow_mut()))
+}
+
 fn fmi_err(spec: &FmuSpec, what: &str, e: impl std::fmt::Display) -> anyhow::Error {
-    anyhow!("{what} failed on FMU {}: {e}", spec.path.display())
+    let msgs = take_messages();
+    if msgs.is_empty() {
+        anyhow!("{what} failed on FMU {}: {e} (the FMU logged no message)", spec.path.display())
+    } else {
+        anyhow!("{what} failed on FMU {}: {e}; the FMU said: {}", spec.path.display(), msgs.join(" | "))
+    }
 }
 
 impl FmuInstance {
     pub fn new(spec: Arc<FmuSpec>) -> Result<FmuInstance> {
+        install_logger();
         let import: Fmi2Import = fmi::import::from_path(&spec.path)
             .map_err(|e| anyhow!("cannot open FMU {}: {e}", spec.path.display()))?;
         let mut me = FmuInstance { inst: None, import, spec, used: false };
@@ -216,7 +266,7 @@ impl FmuInstance {
         self.inst = None;
         let inst = self
             .import
-            .instantiate_cs(&self.spec.model_identifier, false, false)
+            .instantiate_cs(&self.spec.model_identifier, false, true)
             .map_err(|e| fmi_err(&self.spec, "fmi2Instantiate", e))?;
         self.inst = Some(inst);
         self.used = false;
@@ -254,6 +304,7 @@ impl FmuInstance {
             }
         }
         self.used = true;
+        take_messages();
         let inst = self.inst.as_mut().ok_or_else(|| anyhow!("no FMU instance"))?;
         let n = sc.steps();
         let dt = sc.dt;

@@ -8,11 +8,9 @@ use anyhow::{anyhow, bail, Context, Result};
 use clap::{Args, Parser, Subcommand};
 use serde_json::json;
 
-use ema_phm::correlation::correlation;
 use ema_phm::fault_map::FaultMap;
-use ema_phm::fmu_runner::FmuInstance;
 use ema_phm::identify::{identify, Identification, Interval};
-use ema_phm::signals::{interp, short_label, Scenario, StdCommand, Trace, COMMAND, COMMON_OUTPUTS};
+use ema_phm::signals::{short_label, Scenario, StdCommand, Trace, COMMAND, COMMON_OUTPUTS};
 use ema_phm::study::{self, MapParam, StudyConfig};
 use ema_phm::sweep::{self, Pair};
 
@@ -168,32 +166,6 @@ fn load_maps(path: &Path) -> Result<Vec<FaultMap>> {
     Ok(maps)
 }
 
-/// C of a recorded signal (CSV) against the monitor run on the same command and grid.
-fn measured_from_csv(pair: &Pair, p: &MapParam, path: &Path) -> Result<f64> {
-    let tr = Trace::read_csv(path, &[p.signal.as_str()])?;
-    let cmd = Trace::read_csv(path, &[COMMAND]).ok();
-    let std = p.command.scenario();
-    let dt = tr.dt();
-    let t0 = tr.time[0];
-    if tr.time.windows(2).any(|w| ((w[1] - w[0]) - dt).abs() > 1e-3 * dt) {
-        bail!("{}: the time column is not uniformly sampled", path.display());
-    }
-    let duration = tr.time[tr.len() - 1] - t0;
-    let sc = match cmd {
-        Some(c) => {
-            let times: Vec<f64> = c.time.iter().map(|t| t - t0).collect();
-            Scenario::from_table(&std.name, times, c.get(COMMAND).unwrap().to_vec(), std.closed_loop, dt)
-        }
-        None => Scenario { duration, dt, ..std },
-    };
-    let mut mon = FmuInstance::new(pair.monitor.clone())?;
-    let m = mon.simulate(&sc, &[], &[p.signal.clone()])?;
-    let xs: Vec<f64> = tr.time.iter().map(|t| t - t0).collect();
-    let x = tr.get(&p.signal).unwrap();
-    let x_t: Vec<f64> = m.time.iter().map(|&t| interp(&xs, x, t)).collect();
-    correlation(&x_t, m.get(&p.signal).unwrap(), &m.time).map_err(|e| anyhow!("{}: C of {}: {e}", path.display(), p.signal))
-}
-
 fn print_identification(id: &Identification, measured: &[(String, f64)], truth: &[(String, f64)], as_json: bool) -> Result<()> {
     if as_json {
         let v = json!({
@@ -245,6 +217,15 @@ fn run(cli: Cli) -> Result<()> {
         }
         Cmd::Identify { fmus, faults, maps, measured_sine, measured_ol_step, measured_ramp, json } => {
             let pair = Pair::open(&fmus.ema, &fmus.monitor)?;
+            // validate the measured case before building the maps
+            for (n, v) in faults.list() {
+                pair.ema.check_value(&n, v)?;
+            }
+            for p in [&measured_sine, &measured_ol_step, &measured_ramp].into_iter().flatten() {
+                if !p.is_file() {
+                    bail!("measured CSV not found: {}", p.display());
+                }
+            }
             let params = MapParam::paper_default();
             let cfg = StudyConfig::default();
             let scen = study::map_scenarios();
@@ -257,7 +238,7 @@ fn run(cli: Cli) -> Result<()> {
                 if !faults.list().is_empty() {
                     bail!("give either fault levels (an EMA FMU run) or --measured-* CSV files, not both");
                 }
-                let v = vec![measured_from_csv(&pair, &params[0], s)?, measured_from_csv(&pair, &params[1], o)?, measured_from_csv(&pair, &params[2], r)?];
+                let v = vec![study::measured_from_csv(&pair, &params[0], s)?, study::measured_from_csv(&pair, &params[1], o)?, study::measured_from_csv(&pair, &params[2], r)?];
                 (v, Vec::new())
             } else {
                 if faults.friction_factor.is_none() || faults.coil_short.is_none() {

@@ -78,6 +78,21 @@ pub fn decimate(x: &[f64], y: &[f64], buckets: usize) -> (Vec<f64>, Vec<f64>) {
     (ox, oy)
 }
 
+/// Compact tick label: scientific notation for very small or large magnitudes, otherwise
+/// up to 6 decimals with trailing zeros trimmed.
+pub fn tick(v: f64) -> String {
+    if v == 0.0 {
+        return "0".into();
+    }
+    let a = v.abs();
+    if !(1e-4..1e5).contains(&a) {
+        return format!("{v:.1e}");
+    }
+    let s = format!("{v:.6}");
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    s.to_string()
+}
+
 fn finite_range(vals: impl Iterator<Item = f64>, log: bool) -> (f64, f64) {
     let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
     for v in vals.filter(|v| v.is_finite() && (!log || *v > 0.0)) {
@@ -147,7 +162,13 @@ impl Figure {
         macro_rules! draw_all {
             ($chart:expr) => {{
                 let mut chart = $chart;
-                chart.configure_mesh().x_desc(&self.x_label).y_desc(&self.y_label).draw()?;
+                chart
+                    .configure_mesh()
+                    .x_desc(&self.x_label)
+                    .y_desc(&self.y_label)
+                    .x_label_formatter(&|v: &f64| tick(*v))
+                    .y_label_formatter(&|v: &f64| tick(*v))
+                    .draw()?;
                 if let Some((a, b, label)) = &self.vband {
                     chart
                         .draw_series(std::iter::once(Rectangle::new([(*a, y0), (*b, y1)], RGBColor(255, 200, 0).mix(0.25).filled())))?
@@ -232,6 +253,9 @@ mod tests {
         let mut g = Figure::new("log", "f", "A").line("s", &x, &y.iter().map(|v| v.abs() + 1e-3).collect::<Vec<_>>(), 2);
         g.log_y = true;
         g.render_svg(&dir.path().join("g.svg")).unwrap();
+        assert_eq!(tick(0.0002), "0.0002");
+        assert_eq!(tick(1e-5), "1.0e-5");
+        assert_eq!(tick(2040.0), "2040");
         let (dx, _) = decimate(&x, &y, 100);
         assert!(dx.len() <= 200);
     }

@@ -128,8 +128,13 @@ impl Spectrum {
     pub fn lines(&self, f_guess: f64) -> Option<Lines> {
         let fundamental = self.line_near(f_guess, 0.08)?;
         let f = fundamental.freq;
+        // a line closer to DC than 2 bins is not resolved: NaN
         let get = |r: f64| {
-            self.line_near(f * r, 0.03).unwrap_or(Line { expected: f * r, freq: f64::NAN, amp: 0.0 })
+            let unresolved = Line { expected: f * r, freq: f64::NAN, amp: f64::NAN };
+            if f * r < 2.0 * self.resolution {
+                return unresolved;
+            }
+            self.line_near(f * r, 0.03).unwrap_or(unresolved)
         };
         Some(Lines {
             fundamental,
@@ -176,6 +181,10 @@ mod tests {
         }
         // DC removed
         assert!(s.amp[0] < 1e-9);
+        // a 20 Hz fundamental at 5 Hz resolution: f/6 and f/3 are not resolved
+        let y: Vec<f64> = (0..n).map(|k| (2.0 * PI * 20.0 * k as f64 * dt).sin()).collect();
+        let l = amplitude_spectrum(&y, dt).lines(20.0).unwrap();
+        assert!(l.sub6.amp.is_nan() && l.sub3.amp.is_nan() && l.sub2.amp.is_finite());
     }
 
     #[test]

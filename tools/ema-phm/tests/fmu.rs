@@ -1,0 +1,242 @@
+//! Tests against the packaged FMUs (dist/ema.fmu, dist/ema_monitor.fmu, or the folder in
+//! EMA_DIST). They fail, not skip, when the FMUs are missing: CI packages them first.
+
+use std::path::PathBuf;
+use std::process::Command;
+use std::sync::OnceLock;
+
+use ema_phm::fmu_runner::FmuInstance;
+use ema_phm::signals::{StdCommand, COMMON_OUTPUTS};
+use ema_phm::study::{self, FaultKind, StudyConfig, StudyResults};
+use ema_phm::sweep::{analyse, Pair};
+use ema_phm::trend::Trend;
+
+fn dist() -> PathBuf {
+    match std::env::var_os("EMA_DIST") {
+        Some(d) => PathBuf::from(d),
+        None => PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../dist"),
+    }
+}
+
+fn fmus() -> (PathBuf, PathBuf) {
+    let d = dist();
+    let (e, m) = (d.join("ema.fmu"), d.join("ema_monitor.fmu"));
+    assert!(
+        e.is_file() && m.is_file(),
+        "the FMUs are missing: expected {} and {} (package them with `cargo run --release -p fmu-pack -- --out dist`, or set EMA_DIST)",
+        e.display(),
+        m.display()
+    );
+    (e, m)
+}
+
+fn pair() -> Pair {
+    let (e, m) = fmus();
+    Pair::open(&e, &m).expect("open the FMUs")
+}
+
+fn bin() -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_ema-phm"));
+    c.env("EMA_PHM_NO_PROGRESS", "1");
+    c
+}
+
+fn study() -> &'static StudyResults {
+    static S: OnceLock<StudyResults> = OnceLock::new();
+    S.get_or_init(|| study::run_study(&pair(), &StudyConfig::default()).expect("study"))
+}
+
+#[test]
+fn ranges_come_from_the_fmu() {
+    let p = pair();
+    let (lo, hi) = p.ema.range("fault.coil_short_a").unwrap();
+    assert!(lo.is_finite() && hi.is_finite() && hi > lo);
+    let e = p.ema.check_value("fault.coil_short_a", hi + 0.1).unwrap_err().to_string();
+    assert!(e.contains(&format!("[{lo}, {hi}]")) && e.contains("fault.coil_short_a"), "{e}");
+    assert!(p.ema.check_value("fault.coil_short_a", 0.5 * (lo + hi)).is_ok());
+}
+
+#[test]
+fn cli_errors_are_clear() {
+    let out = bin().args(["run", "--ema", "/nonexistent/ema.fmu"]).output().unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("FMU not found") && err.contains("/nonexistent/ema.fmu"), "{err}");
+
+    let (e, m) = fmus();
+    let out = bin().args(["run", "--command", "ramp", "--friction-factor", "1e6"]).arg("--ema").arg(&e).arg("--monitor").arg(&m).output().unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("fault.friction_factor") && err.contains("outside the FMU's range"), "{err}");
+
+    let dir = tempfile::tempdir().unwrap();
+    let bad = dir.path().join("bad.csv");
+    std::fs::write(&bad, "time,command.position\n0,0\n0.1,oops\n").unwrap();
+    let out = bin().args(["run", "--command-csv"]).arg(&bad).arg("--ema").arg(&e).arg("--monitor").arg(&m).output().unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("not a number") && err.contains("oops"), "{err}");
+
+    let missing = dir.path().join("missing.csv");
+    std::fs::write(&missing, "time,x\n0,0\n0.1,1\n").unwrap();
+    let out = bin().args(["run", "--command-csv"]).arg(&missing).arg("--ema").arg(&e).arg("--monitor").arg(&m).output().unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("no column `command.position`"), "{err}");
+}
+
+#[test]
+fn ema_against_itself_gives_c_one_and_runs_are_deterministic() {
+    let p = pair();
+    let sc = StdCommand::Sine.scenario();
+    let outs = p.ema_outputs();
+    let mut a = FmuInstance::new(p.ema.clone()).unwrap();
+    let t1 = a.simulate(&sc, &[("fault.friction_factor".into(), 3.0)], &outs).unwrap();
+    // reuse of the same instance after reset must give the same run
+    let t2 = a.simulate(&sc, &[("fault.friction_factor".into(), 3.0)], &outs).unwrap();
+    let r = analyse(&sc, &[], &t1, &t2, p.motor).unwrap();
+    for s in COMMON_OUTPUTS {
+        assert!((r.c(s) - 1.0).abs() < 1e-12, "{s}: {}", r.c(s));
+    }
+    assert_eq!(t1.len(), sc.steps() + 1);
+}
+
+#[test]
+fn study_findings_hold() {
+    let r = study();
+    // every finding is evaluated and explained
+    assert!(r.findings.len() >= 20);
+    for f in &r.findings {
+        assert!(f.agrees.is_some() && !f.why.is_empty(), "{f:?}");
+    }
+    let t = |f, c, q: &str| r.trend(f, c, q).unwrap_or_else(|| panic!("no trend {q}"));
+    use FaultKind::*;
+    use StdCommand::*;
+    // nominal ramp fundamental near 2040 Hz, falling slightly with friction, amplitude rising
+    let ff = t(Friction, Ramp, "motor f_M freq");
+    assert!((ff.values[0] - 2040.0).abs() < 0.05 * 2040.0, "{:?}", ff.values);
+    assert!(ff.values.last().unwrap() < &ff.values[0] && ff.values.last().unwrap() > &(0.85 * ff.values[0]));
+    assert_eq!(t(Friction, Ramp, "motor f_M amp").trend, Trend::Increasing);
+    // backlash invisible to the FFT
+    assert!(t(Backlash, Ramp, "motor f_M freq").relative_span < 0.01);
+    assert!(t(Backlash, Ramp, "motor f_M amp").relative_span < 0.1);
+    // ramp: C motor torque falls with friction, C reference current stays 1
+    assert_eq!(t(Friction, Ramp, "C motor.torque").trend, Trend::Decreasing);
+    assert!(t(Friction, Ramp, "C control.current_reference").values.iter().all(|v| (v - 1.0).abs() < 1e-3));
+    // sine: motor torque and reference current fall with friction
+    assert_eq!(t(Friction, Sine, "C motor.torque").trend, Trend::Decreasing);
+    assert_eq!(t(Friction, Sine, "C control.current_reference").trend, Trend::Decreasing);
+    // coil short: f_M/3 and 2f_M/3 rise, f_M/3 dominant above 0.02
+    let s3 = t(CoilShort, Ramp, "motor f_M/3 amp");
+    assert_eq!(s3.trend, Trend::Increasing);
+    for (k, lv) in s3.levels.iter().enumerate().filter(|(_, l)| **l > 0.02) {
+        for o in ["f_M/6", "f_M/2", "2f_M/3"] {
+            let v = t(CoilShort, Ramp, &format!("motor {o} amp")).values[k];
+            assert!(s3.values[k] > v, "coil {lv}: f_M/3 {} <= {o} {v}", s3.values[k]);
+        }
+    }
+    // eccentricity: f_M/6 rises and dominates above 1 %
+    let s6 = t(Eccentricity, Ramp, "motor f_M/6 amp");
+    assert_eq!(s6.trend, Trend::Increasing);
+    for (k, lv) in s6.levels.iter().enumerate().filter(|(_, l)| **l > 0.01) {
+        for o in ["f_M/3", "f_M/2", "2f_M/3"] {
+            let v = t(Eccentricity, Ramp, &format!("motor {o} amp")).values[k];
+            assert!(s6.values[k] > v, "eccentricity {lv}: f_M/6 {} <= {o} {v}", s6.values[k]);
+        }
+    }
+    // sine: C reference current falls with coil short
+    assert_eq!(t(CoilShort, Sine, "C control.current_reference").trend, Trend::Decreasing);
+    // the paper's three maps do not intersect
+    assert!(r.default_maps.iter().all(|m| m.quality.non_intersecting));
+    // Fig. 18 case identified within intervals that contain it
+    let f = r.fig18.as_ref().unwrap();
+    assert!(!f.identification.empty);
+    assert!(f.friction_in_interval && f.coil_in_interval, "{:?} {:?}", f.identification.g1, f.identification.g2);
+    assert!((f.identification.g1.estimate - 4.0).abs() < 0.5);
+    // the report folder is written
+    let dir = tempfile::tempdir().unwrap();
+    ema_phm::report::write_study(r, dir.path()).unwrap();
+    for name in ["report.md", "study.json", "single_fault.csv", "trends.csv", "fault_maps.csv", "findings.csv", "figures/map_1.svg", "figures/identified_region.svg"] {
+        assert!(dir.path().join(name).is_file(), "{name} missing");
+    }
+    let md = std::fs::read_to_string(dir.path().join("report.md")).unwrap();
+    assert!(md.contains("| F15 |") && md.contains("findings agree"));
+}
+
+#[test]
+fn identify_json_from_fmu_run_and_from_csv() {
+    let (e, m) = fmus();
+    let dir = tempfile::tempdir().unwrap();
+    let maps = dir.path().join("maps.json");
+    let out = bin().args(["maps", "--out"]).arg(&maps).arg("--ema").arg(&e).arg("--monitor").arg(&m).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+
+    let out = bin()
+        .args(["identify", "--friction-factor", "4", "--coil-short", "0.04", "--eccentricity", "0.05", "--json", "--maps"])
+        .arg(&maps)
+        .arg("--ema")
+        .arg(&e)
+        .arg("--monitor")
+        .arg(&m)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("one JSON object on stdout");
+    for (key, truth) in [("friction_factor", 4.0), ("coil_short", 0.04)] {
+        let o = &v[key];
+        let (lo, hi, est) = (o["low"].as_f64().unwrap(), o["high"].as_f64().unwrap(), o["estimate"].as_f64().unwrap());
+        assert!(lo <= est && est <= hi, "{key}: {o}");
+        assert!(lo <= truth && truth <= hi, "{key}: {o} does not contain {truth}");
+    }
+
+    // the same case recorded as CSV gives the same identification
+    let p = pair();
+    let nominal = study::nominal_faults(&p).unwrap();
+    let faults = study::fault_set(&nominal, &[(FaultKind::Friction, 4.0), (FaultKind::CoilShort, 0.04), (FaultKind::Eccentricity, 0.05)]);
+    let mut ema = FmuInstance::new(p.ema.clone()).unwrap();
+    let mut paths = Vec::new();
+    for c in [StdCommand::Sine, StdCommand::OlStep, StdCommand::Ramp] {
+        let tr = ema.simulate(&c.scenario(), &faults, &p.ema_outputs()).unwrap();
+        let path = dir.path().join(format!("{}.csv", c.name()));
+        tr.write_csv(&path).unwrap();
+        paths.push(path);
+    }
+    let out = bin()
+        .args(["identify", "--json", "--maps"])
+        .arg(&maps)
+        .arg("--measured-sine")
+        .arg(&paths[0])
+        .arg("--measured-ol-step")
+        .arg(&paths[1])
+        .arg("--measured-ramp")
+        .arg(&paths[2])
+        .arg("--ema")
+        .arg(&e)
+        .arg("--monitor")
+        .arg(&m)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let w: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    for key in ["friction_factor", "coil_short"] {
+        for f in ["low", "high", "estimate"] {
+            let (a, b) = (v[key][f].as_f64().unwrap(), w[key][f].as_f64().unwrap());
+            assert!((a - b).abs() <= 1e-3 * a.abs().max(1e-2), "{key}.{f}: FMU run {a}, CSV {b}");
+        }
+    }
+}
+
+#[test]
+fn standard_writes_csv_and_figures() {
+    let (e, m) = fmus();
+    let dir = tempfile::tempdir().unwrap();
+    let out = bin().args(["standard", "--out"]).arg(dir.path()).arg("--ema").arg(&e).arg("--monitor").arg(&m).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let table = String::from_utf8_lossy(&out.stdout);
+    for c in ["sine", "ramp", "ol_step", "cl_step"] {
+        assert!(table.contains(c), "{table}");
+        assert!(dir.path().join(format!("ema_{c}.csv")).is_file());
+        assert!(dir.path().join(format!("monitor_{c}.csv")).is_file());
+        assert!(dir.path().join(format!("{c}_user_position.svg")).is_file());
+    }
+}
