@@ -1,7 +1,8 @@
 /* Checks the exported fmi2 functions against the official FMI 2.0 headers, then runs a
    short session through a real variadic logger.
 
-   Compiled by ccheck/tests/c_check.rs with -std=c99 -Wall -Wextra -Werror -pedantic:
+   Compiled by ccheck/tests/c_check.rs with -std=c99 -Wall -Wextra -Werror -pedantic
+   -Wconversion -Wstrict-prototypes -Wmissing-prototypes:
    - fmi2Functions.h (official) and fmi2_exports.h (cbindgen, from fmi2-cs/src/shims.rs)
      both declare every function: a differing signature is a "conflicting types" error;
    - every function is assigned to a variable of the standard fmi2XxxTYPE pointer type.

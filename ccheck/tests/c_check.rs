@@ -32,7 +32,7 @@ fn header_is_fresh_and_matches_the_standard() {
     for spec in fmu_pack::FMUS {
         let exe = out_dir.join(format!("check_{}", spec.model_identifier));
         let status = Command::new("cc")
-            .args(["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-Wno-unused-parameter"])
+            .args(["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-Wconversion", "-Wstrict-prototypes", "-Wmissing-prototypes"])
             .arg("-I")
             .arg(&official)
             .arg("-I")
