@@ -75,6 +75,10 @@ struct MonitorCoeffs {
     /// and from (applied voltage, load torque).
     sup_phi: [[f64; 3]; 3],
     sup_gamma: [[f64; 2]; 3],
+    /// Exact discretisation of the mechanics under a constant (saturated) torque:
+    /// (theta_M, omega_M) from itself and from (torque, load torque).
+    sat_phi: [[f64; 2]; 2],
+    sat_gamma: [[f64; 2]; 2],
 }
 
 impl MonitorCoeffs {
@@ -112,6 +116,11 @@ impl MonitorCoeffs {
         let e = expm(a_sup.map(|r| r.map(|v| v * h)));
         let sup_phi: [[f64; 3]; 3] = std::array::from_fn(|r| [e[r][0], e[r][1], e[r][2]]);
         let sup_gamma: [[f64; 2]; 3] = std::array::from_fn(|r| [e[r][3], e[r][4]]);
+        // Constant torque T: J w' = T - C w - (load + K_h x / tau) / tau; x' = w.
+        let a_sat = [[0.0, 1.0, 0.0, 0.0], [-kh / j, -c_eq / j, 1.0 / j, -1.0 / (tau * j)], [0.0; 4], [0.0; 4]];
+        let e = expm(a_sat.map(|r| r.map(|v| v * h)));
+        let sat_phi = [[e[0][0], e[0][1]], [e[1][0], e[1][1]]];
+        let sat_gamma = [[e[0][2], e[0][3]], [e[1][2], e[1][3]]];
         MonitorCoeffs {
             h,
             v_acm: p.supply_voltage,
@@ -135,6 +144,8 @@ impl MonitorCoeffs {
             lin_gamma,
             sup_phi,
             sup_gamma,
+            sat_phi,
+            sat_gamma,
         }
     }
 }
@@ -282,6 +293,9 @@ struct Held {
     /// Gamma u of the supply-limited regime at +V_acm and at -V_acm.
     sup_pos: [f64; 3],
     sup_neg: [f64; 3],
+    /// Gamma u of the saturated-torque regime at +T_max and at -T_max.
+    sat_pos: [f64; 2],
+    sat_neg: [f64; 2],
     load: f64,
 }
 
@@ -294,6 +308,8 @@ impl Held {
             lin_u: [g[0][0] * cmd + g[0][1] * load, g[1][0] * cmd + g[1][1] * load],
             sup_pos: std::array::from_fn(|r| q[r][0] * c.v_acm + q[r][1] * load),
             sup_neg: std::array::from_fn(|r| -q[r][0] * c.v_acm + q[r][1] * load),
+            sat_pos: std::array::from_fn(|r| c.sat_gamma[r][0] * c.torque_max + c.sat_gamma[r][1] * load),
+            sat_neg: std::array::from_fn(|r| -c.sat_gamma[r][0] * c.torque_max + c.sat_gamma[r][1] * load),
             load,
         }
     }
@@ -352,13 +368,24 @@ fn monitor_step(c: &MonitorCoeffs, hd: &Held, s: &mut MonitorState) {
     let (i0, i, mut wn, mut xn) = match r {
         Some(v) => v,
         None => {
-            // Torque or current saturation transients: Filippov current, semi-implicit Euler.
+            // Saturation transients: Filippov current (exact for the held speed). With the
+            // torque saturated the mechanics see a constant torque, a linear system advanced
+            // exactly; otherwise (current limit below the torque limit) semi-implicit Euler.
             let v = v_req.clamp(-c.v_acm, c.v_acm);
             let i = c.decay * s.current + c.gain * (v - emf);
-            let tm = (c.g_m * i).clamp(-c.torque_max, c.torque_max);
-            let ld = (hd.load + c.hinge_stiffness * x * c.inv_ratio) * c.inv_ratio;
-            let wn = w + c.h_over_j * (tm - c.damping * w - ld);
-            (s.current, i, wn, x + wn * c.h)
+            let t = c.g_m * i;
+            let p = &c.sat_phi;
+            if t >= c.torque_max {
+                let u = &hd.sat_pos;
+                (s.current, i, (p[1][0] * x + p[1][1] * w) + u[1], (p[0][0] * x + p[0][1] * w) + u[0])
+            } else if t <= -c.torque_max {
+                let u = &hd.sat_neg;
+                (s.current, i, (p[1][0] * x + p[1][1] * w) + u[1], (p[0][0] * x + p[0][1] * w) + u[0])
+            } else {
+                let ld = (hd.load + c.hinge_stiffness * x * c.inv_ratio) * c.inv_ratio;
+                let wn = w + c.h_over_j * (t - c.damping * w - ld);
+                (s.current, i, wn, x + wn * c.h)
+            }
         }
     };
     if xn >= c.stop_max_motor {
