@@ -47,9 +47,10 @@ unsafe fn resolve<'a, M: Model>(c: fmi2Component) -> Option<&'a mut Instance<M>>
         return None;
     }
     let inst = c as *mut Instance<M>;
-    // SAFETY: `magic` is the first field of a repr(C) struct; the importer passes a pointer
-    // it got from fmi2Instantiate, and a freed instance has its magic cleared.
-    if (*inst).magic != INSTANCE_MAGIC {
+    // SAFETY: `magic` and `model_tag` are the first fields of a repr(C) struct, the same for
+    // every model; the importer passes a pointer it got from fmi2Instantiate, and a freed
+    // instance has its magic cleared.
+    if (*inst).magic != INSTANCE_MAGIC || (*inst).model_tag != M::description().guid.as_ptr() {
         return None;
     }
     Some(&mut *inst)

@@ -50,6 +50,11 @@ impl Default for Clock {
 pub struct Instance<M: Model> {
     /// First field, so the magic can be read before anything else.
     pub(crate) magic: u64,
+    /// Second field, also before anything model-specific: the address of the model's GUID
+    /// string. An instance of another model built on this layer (say, an `ema` instance
+    /// passed to `ema_monitor`'s functions in the same process) has the same magic but a
+    /// different tag, and is refused.
+    pub(crate) model_tag: *const u8,
     pub(crate) name: CString,
     pub(crate) callbacks: fmi2CallbackFunctions,
     pub(crate) logging_on: bool,
@@ -94,6 +99,7 @@ impl<M: Model> Instance<M> {
     pub(crate) fn new(name: CString, callbacks: fmi2CallbackFunctions, logging_on: bool) -> Self {
         Instance {
             magic: INSTANCE_MAGIC,
+            model_tag: M::description().guid.as_ptr(),
             name,
             callbacks,
             logging_on,

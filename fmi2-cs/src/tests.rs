@@ -574,3 +574,65 @@ fn time_stays_exact_over_long_runs() {
     assert_eq!(steps(&f), 100_000);
     assert_eq!(steps(&g), 100_000);
 }
+
+/// Another model on the same layer, to check that an instance of one model is refused by
+/// the functions of another (as with two FMUs loaded in one process).
+#[derive(Clone, serde::Serialize, serde::Deserialize)]
+struct Other(Integrator);
+
+impl Model for Other {
+    fn description() -> &'static Description {
+        static D: OnceLock<Description> = OnceLock::new();
+        D.get_or_init(|| {
+            let mut md = Integrator::description().model.clone();
+            md.model_name = "other".into();
+            Description::new(md)
+        })
+    }
+    fn new() -> Self {
+        Other(Integrator::new())
+    }
+    fn get_real(&self, vr: u32) -> Result<f64, ModelError> {
+        self.0.get_real(vr)
+    }
+    fn set_real(&mut self, vr: u32, v: f64) -> Result<(), ModelError> {
+        self.0.set_real(vr, v)
+    }
+    fn exit_initialization(&mut self) -> Result<(), ModelError> {
+        self.0.exit_initialization()
+    }
+    fn do_step(&mut self, t: f64) -> Result<(), ModelError> {
+        self.0.do_step(t)
+    }
+}
+
+#[test]
+fn an_instance_or_state_of_another_model_is_refused() {
+    let f = Fmu::new();
+    f.init();
+    unsafe {
+        assert_ne!(Other::description().guid, Integrator::description().guid);
+        assert_eq!(crate::api::do_step::<Other>(f.c, 0.0, 0.1, 0), FMI2_ERROR);
+        assert_eq!(crate::api::reset::<Other>(f.c), FMI2_ERROR);
+        let mut s: fmi2FMUstate = null_mut();
+        assert_eq!(fmi2GetFMUstate(f.c, &mut s), FMI2_OK);
+        let mut size = 0usize;
+        assert_eq!(fmi2SerializedFMUstateSize(f.c, s, &mut size), FMI2_OK);
+        let mut bytes = vec![0 as c_char; size];
+        assert_eq!(fmi2SerializeFMUstate(f.c, s, bytes.as_mut_ptr(), size), FMI2_OK);
+        // The other model's instance refuses this model's state and its bytes.
+        let log = Log::default();
+        let cb = callbacks(&log);
+        let g = CString::new(Other::description().guid.clone()).unwrap();
+        let o = crate::api::instantiate::<Other>(c"o".as_ptr(), FMI2_CO_SIMULATION, g.as_ptr(), null(), &cb, 0, 0);
+        assert!(!o.is_null());
+        assert_eq!(crate::api::set_fmu_state::<Other>(o, s), FMI2_ERROR);
+        let mut s2: fmi2FMUstate = null_mut();
+        assert_eq!(crate::api::deserialize_fmu_state::<Other>(o, bytes.as_ptr(), size, &mut s2), FMI2_ERROR);
+        assert!(log.last().contains("belongs to model"), "{}", log.last());
+        crate::api::free_instance::<Other>(o);
+        assert_eq!(fmi2FreeFMUstate(f.c, &mut s), FMI2_OK);
+    }
+    // The instance itself is untouched.
+    assert_eq!(f.step(0.0, 0.1), FMI2_OK);
+}
