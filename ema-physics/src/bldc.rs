@@ -397,8 +397,7 @@ mod tests {
 
     #[test]
     fn table1_sectors_conduct_on_flat_tops() {
-        for k in 0..12 {
-            let s = REFERENCE_SIGNS[k];
+        for (k, &s) in REFERENCE_SIGNS.iter().enumerate() {
             assert_eq!(s.iter().sum::<f64>(), 0.0, "sector {k}: currents balance");
             assert_eq!(s.iter().filter(|v| **v == 0.0).count(), 1, "sector {k}: one phase off");
             for x in [k as f64 + 0.01, k as f64 + 0.5, k as f64 + 0.99] {

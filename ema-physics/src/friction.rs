@@ -34,6 +34,7 @@ pub fn borello_step(v: f64, stuck: bool, active: f64, fs: f64, fd: f64, h_over_j
 /// break-away instant does not depend on how the step averages the ripple; the motion itself
 /// is driven by the mean. A moving body is as in `borello_step`.
 #[inline(always)]
+#[allow(clippy::too_many_arguments)]
 pub fn borello_step_range(v: f64, stuck: bool, active: f64, lo: f64, hi: f64, fs: f64, fd: f64, h_over_j: f64) -> (f64, bool) {
     if stuck {
         let up = hi - fs;

@@ -104,7 +104,7 @@ param_table! {
         "primary flight-control surface of a light aircraft or a small surface of a transport aircraft"
     user_damping: "user.damping" ["N.m.s/rad"] (0.0, 1e5) = 10.0;
         "Viscous damping C_U of the surface (hinge bearings, aerodynamic damping)";
-        "about 0.6 % of T_max (referred to the motor) at the speed limit"
+        "about 1.3 % of T_max (referred to the motor) at the speed limit: the surface adds a load comparable to the nominal friction"
     user_friction_dynamic: "user.friction_dynamic" ["1"] (0.0, 0.5) = 0.008;
         "Nominal dynamic friction of hinge and screw, as a fraction of the maximum torque at the user (T_max times gear.ratio); scaled by fault.friction_factor";
         "0.8 % of tau T_max (6.8 N.m): the user side carries part of the total nominal friction"
@@ -134,7 +134,7 @@ param_table! {
         "a 1 A band: current ripple of a few % of I_max at switching rates of tens of kHz"
     position_quantum: "sensor.position_quantum" ["rad"] (0.0, 1e-2) = 1e-9;
         "ADC quantisation step of the user position transducer (0 disables quantisation)";
-        "fine enough (22-bit class over the travel) not to dominate the friction position error of some micro-radians"
+        "30-bit class over the travel: neither dominates the friction position error (micro-radians) nor makes the stick-slip timing jump (one level over the slow-ramp slope is 5 us)"
     speed_quantum: "sensor.speed_quantum" ["rad/s"] (0.0, 10.0) = 1e-3;
         "ADC quantisation step of the motor speed sensor (0 disables quantisation)";
         "far below the speed-loop error at any relevant current"

@@ -186,21 +186,22 @@ fn incipient_motion_resolution() {
 fn friction_lowers_speed_and_raises_torque_under_the_ramp() {
     let mon = run_standard(&mut Monitor::new(Params::reference()).unwrap(), StandardCommand::Ramp);
     let tm = window(&mon.signal(4), 0.05, 0.4).to_vec();
-    let mut prev: Option<(f64, f64, f64)> = None;
+    let mut prev: Option<(f64, f64, f64, f64)> = None;
     for ff in [1.0, 4.0, 10.0] {
         let tr = run_standard(&mut ema_with(&[(Fault::FrictionFactor, ff)]), StandardCommand::Ramp);
         let w = mean(window(&tr.signal(3), 0.1, 0.4));
         let ts = tr.signal(4);
         let t = window(&ts, 0.05, 0.4);
         let c = correlation(t, &tm);
-        let (f, _) = ramp_fundamental(&tr);
-        println!("friction x{ff}: speed {w:.2} rad/s, fundamental {f:.1} Hz, mean torque {:.4} N.m, C(torque) {c:.4}", mean(t));
-        if let Some((w0, t0, c0)) = prev {
-            assert!(w < w0, "speed falls with friction");
+        let (f, a) = ramp_fundamental(&tr);
+        println!("friction x{ff}: speed {w:.2} rad/s, fundamental {f:.1} Hz amplitude {a:.4} rad/s, mean torque {:.4} N.m, C(torque) {c:.4}", mean(t));
+        if let Some((w0, t0, c0, a0)) = prev {
+            assert!(w < w0, "speed (and the fundamental) falls with friction");
             assert!(mean(t) > t0, "torque rises with friction");
             assert!(c < c0, "C of motor torque falls monotonically");
+            assert!(a > a0, "the fundamental's amplitude rises with friction");
         }
-        prev = Some((w, mean(t), c));
+        prev = Some((w, mean(t), c, a));
     }
 }
 
@@ -224,26 +225,31 @@ fn coil_short_raises_current_for_the_same_torque() {
 }
 
 fn line_ratio(fault: Fault, level: f64, divisor: f64) -> f64 {
+    // f_M from the run's own mean speed (eq. 7): a fault shifts the speed limit a little,
+    // and the line must be read at its own frequency.
     let amp = |e: &mut Ema| {
         let tr = run_standard(e, StandardCommand::Ramp);
-        let (f, _) = ramp_fundamental(&tr);
         let w = tr.signal(3);
-        dft_amplitude(window(&w, 0.1, 0.4), DT, f / divisor)
+        let w = window(&w, 0.1, 0.4);
+        let f = 24.0 * mean(w) / (2.0 * std::f64::consts::PI);
+        (dft_amplitude(w, DT, f / divisor), dft_amplitude(w, DT, f))
     };
-    let a0 = amp(&mut ema());
-    let a1 = amp(&mut ema_with(&[(fault, level)]));
-    println!("{}: line at f_M/{divisor} from {a0:.2e} to {a1:.2e} rad/s", fault.name());
+    let (a0, _) = amp(&mut ema());
+    let (a1, f1) = amp(&mut ema_with(&[(fault, level)]));
+    println!("{} = {level}: line at f_M/{divisor} from {a0:.2e} to {a1:.2e} rad/s (fundamental {f1:.2e})", fault.name());
     a1 / a0
 }
 
 #[test]
 fn coil_short_brings_the_f_m_over_3_line() {
-    assert!(line_ratio(Fault::CoilShortA, 0.1, 3.0) > 5.0);
+    assert!(line_ratio(Fault::CoilShortA, 0.05, 3.0) > 100.0);
+    assert!(line_ratio(Fault::CoilShortA, 0.05, 1.5) > 100.0, "and the 2 f_M / 3 line");
 }
 
 #[test]
 fn eccentricity_brings_the_f_m_over_6_line() {
-    assert!(line_ratio(Fault::Eccentricity, 0.1, 6.0) > 5.0);
+    assert!(line_ratio(Fault::Eccentricity, 0.05, 6.0) > 100.0);
+    assert!(line_ratio(Fault::Eccentricity, 0.05, 2.0) > 10.0, "and the f_M / 2 line");
 }
 
 #[test]
