@@ -175,3 +175,19 @@ fn instances_in_threads_are_independent() {
     assert_eq!(res[2], solo[0]);
     assert_eq!(res[3], solo[1]);
 }
+
+#[test]
+fn steps_shorter_than_the_internal_step_are_accepted() {
+    let mut s = Slave::new(&guid());
+    s.init();
+    s.set(VR_COMMAND_POSITION, 0.003);
+    assert_eq!(s.step(1e-4), FMI2_OK);
+    // Communication steps far below the internal step: the model advances only when the
+    // next whole internal step is reached, and the outputs stay finite.
+    for _ in 0..50 {
+        assert_eq!(s.step(1e-8), FMI2_OK, "{}", s.last_log());
+        for vr in [VR_USER_POSITION, VR_MOTOR_TORQUE, VR_CURRENT_REFERENCE, VR_CURRENT_A] {
+            assert!(s.get(vr).is_finite());
+        }
+    }
+}

@@ -53,3 +53,17 @@ fn the_monitor_has_no_fault_parameters() {
     assert!(s.last_log().contains("unknown value reference"), "{}", s.last_log());
     assert_eq!(unsafe { exports::fmi2SetupExperiment(s.c, 0, 0.0, 0.0, 0, 0.0) }, FMI2_OK);
 }
+
+#[test]
+fn steps_shorter_than_the_internal_step_are_accepted() {
+    let mut s = Slave::new(&guid());
+    s.init();
+    s.set(VR_COMMAND_POSITION, 0.003);
+    assert_eq!(s.step(1e-4), FMI2_OK);
+    for _ in 0..50 {
+        assert_eq!(s.step(1e-9), FMI2_OK, "{}", s.last_log());
+        for vr in [VR_USER_POSITION, VR_MOTOR_TORQUE, VR_CURRENT_REFERENCE] {
+            assert!(s.get(vr).is_finite());
+        }
+    }
+}
