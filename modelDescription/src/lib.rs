@@ -316,8 +316,7 @@ fn fmt_real(v: f64) -> String {
     if v.is_infinite() {
         if v > 0.0 { "INF".into() } else { "-INF".into() }
     } else {
-        let s = format!("{v:?}");
-        s
+        format!("{v:?}")
     }
 }
 
