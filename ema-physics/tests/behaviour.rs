@@ -304,3 +304,31 @@ fn monitor_step_is_accurate() {
         }
     }
 }
+
+#[test]
+fn readme_lists_every_parameter_with_its_reference_value() {
+    let readme = include_str!("../README.md");
+    for p in PARAMS {
+        let row = format!("| `{}` | {} | {} |", p.name, p.unit, p.reference);
+        assert!(readme.contains(&row), "README row for {}: {row}", p.name);
+    }
+}
+
+#[test]
+fn sensor_offset_and_hinge_stiffness_act_as_expected() {
+    // A transducer offset shifts the closed-loop equilibrium by minus the offset.
+    let mut p = Params::reference();
+    p.position_offset = 2e-3;
+    let mut e = Ema::new(p).unwrap();
+    run(&mut e, &Command::Constant { value: 0.0 }, 0.0, 0.1, 1e-4);
+    assert!((e.outputs().user_position + 2e-3).abs() < 5e-5, "{}", e.outputs().user_position);
+    // A hinge-moment stiffness must be held by the motor: T ~ K_h theta / tau.
+    let mut p = Params::reference();
+    p.hinge_stiffness = 2000.0;
+    let mut e = Ema::new(p.clone()).unwrap();
+    e.set_fault(Fault::FrictionFactor, 0.0).unwrap();
+    let tr = run(&mut e, &Command::Constant { value: 0.05 }, 0.0, 0.15, DT);
+    let t = mean(window(&tr.signal(4), 0.1, 0.15));
+    let expect = p.hinge_stiffness * tr.y.last().unwrap().user_position / p.gear_ratio;
+    assert!((t / expect - 1.0).abs() < 0.05, "{t} vs {expect}");
+}
