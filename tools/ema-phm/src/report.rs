@@ -1,6 +1,6 @@
 //! The study report: the paper's findings checked one by one against the results
 //! (`findings`), and the report folder (`write_study`): report.md with the SVG figures, the
-//! findings table, study.json with every number, and CSV tables (single-fault sweeps, trends,
+//! findings table (also as index.html), study.json with every number, and CSV tables (single-fault sweeps, trends,
 //! fault maps, findings).
 
 use std::fmt::Write as _;
@@ -168,12 +168,22 @@ pub fn findings(r: &StudyResults) -> Vec<Finding> {
     }
     // F8: sine FFT shows only the command frequency
     {
-        let rows: Vec<_> = r.single.iter().filter(|s| s.fault == Friction && s.command == Sine).collect();
+        let rows: Vec<_> = r.single.iter().filter(|s| (s.fault == Friction || s.fault == Backlash) && s.command == Sine).collect();
         if !rows.is_empty() {
-            let ok = rows.iter().all(|s| s.run.user_lines.as_ref().map(|l| (l.fundamental.freq - 20.0).abs() < 2.0 * l.resolution && l.fundamental.amp >= l.all().iter().skip(1).map(|x| x.amp).fold(0.0, f64::max)).unwrap_or(false));
+            let res = rows.iter().find_map(|s| s.run.user_lines.as_ref().map(|l| l.resolution)).unwrap_or(f64::NAN);
+            let at_cmd = |l: &Option<crate::spectrum::Line>| l.map(|l| (l.freq - 20.0).abs() <= 1.5 * res).unwrap_or(false);
+            let bad: Vec<String> = rows
+                .iter()
+                .filter(|s| !(at_cmd(&s.run.user_dominant) && at_cmd(&s.run.motor_dominant)))
+                .map(|s| {
+                    let d = |l: &Option<crate::spectrum::Line>| l.map(|l| format!("{:.0} Hz", l.freq)).unwrap_or("none".into());
+                    format!("{} {} (user {}, motor {})", s.fault.key(), f3(s.level), d(&s.run.user_dominant), d(&s.run.motor_dominant))
+                })
+                .collect();
+            let ok = bad.is_empty();
             out.push(fin("F8", "Sine: the FFT cannot detect friction or backlash, the command frequency prevails",
-                format!("user-velocity dominant line at 20 Hz for every friction level: {}", if ok { "yes" } else { "no" }), Some(ok),
-                if ok { "the 20 Hz line is the largest of the seven lines at every level".into() } else { "another line exceeds the command frequency at some level".into() }));
+                format!("dominant line of the user- and motor-velocity spectra (resolution {} Hz) at the 20 Hz command for every friction and backlash level: {}", f3(res), if ok { "yes".to_string() } else { format!("no, at {}", bad.join(", ")) }), Some(ok),
+                if ok { "the command frequency is the largest line at every level".into() } else { "in this model a line that is not a multiple of the command overtakes the 20 Hz line at the levels listed (the surface, decoupled inside the free play, moves at a frequency of its own): the fault is visible in that spectrum, unlike in the paper".into() }));
         }
     }
     // F9: coil short, f/3 and 2f/3, f/3 dominant above 0.02
@@ -196,8 +206,13 @@ pub fn findings(r: &StudyResults) -> Vec<Finding> {
         let dom_ok = !dom.is_empty() && dom.iter().all(|d| *d);
         out.push(fin("F10a", "Eccentricity brings the f_M/6 and f_M/2 sub-harmonics (monotonic)",
             format!("f_M/6: {} ({}); f_M/2: {} ({}) over eccentricity {}", seq(s6), s6.trend.label(), seq(s2), s2.trend.label(), seq_levels(s6)),
-            Some(rise && s6.trend == Trend::Increasing),
-            if rise { "k_e modulated by (1 + zeta cos theta_r) beats with the commutation".into() } else { "the sub-harmonics do not rise".into() }));
+            Some(rise && s6.trend == Trend::Increasing && s2.trend == Trend::Increasing),
+            if rise && s6.trend == Trend::Increasing && s2.trend == Trend::Increasing { "k_e modulated by (1 + zeta cos theta_r) puts lines at f_M/6 and f_M/2, both growing with zeta".into() }
+            else if rise && s6.trend == Trend::Increasing {
+                let ratio = s6.values.last().unwrap() / s2.values.last().unwrap().max(1e-300);
+                format!("f_M/6 grows monotonically, but f_M/2 only grows overall ({}): in this model it stays about {:.0} times smaller than f_M/6, a weak line whose amplitude does not follow the fault level step by step", s2.trend.label(), ratio)
+            }
+            else { "the sub-harmonics do not rise".into() }));
         out.push(fin("F10b", "Eccentricity: f_M/6 is the dominant sub-harmonic above 1 %",
             format!("f_M/6 largest of the sub-harmonics at levels {}: {}", lv.iter().map(|v| f3(*v)).collect::<Vec<_>>().join(", "), dom.iter().map(|d| if *d { "yes" } else { "no" }).collect::<Vec<_>>().join(", ")),
             Some(dom_ok), if dom_ok { "as in the paper's Fig. 14".into() } else { "f_M/6 is not the largest sub-harmonic at every level above 1 %".into() }));
@@ -284,6 +299,8 @@ pub fn findings(r: &StudyResults) -> Vec<Finding> {
         let ok = f.friction_in_interval && f.coil_in_interval;
         let alt = &f.alternative;
         let alt_txt = format!("; with the dispersion read as 5 % of the curve separation: friction {}, coil {}", iv(&alt.g1), iv(&alt.g2));
+        let ctl = &f.control;
+        let alt_txt = format!("{alt_txt}; control case without eccentricity (friction 4, coil 0.04, eccentricity 0): friction {}, coil {}", iv(&ctl.g1), iv(&ctl.g2));
         out.push(fin("F15", "Fig. 18: friction 4 x nominal, coil short 4 %, eccentricity 0.05 identified within intervals that contain it",
             format!("friction factor {}; coil short {}{}", iv(&id.g1), iv(&id.g2), alt_txt), Some(ok),
             if ok { "the three maps intersect in a region containing the true levels; the eccentricity the maps do not model shifts P by less than the 5 % dispersion".into() }
@@ -472,6 +489,7 @@ pub fn write_study(r: &StudyResults, out: &Path) -> Result<()> {
     for p in &r.pairs {
         writeln!(md, "| {} | {} | {} | {} | {} |", p.g1.key(), p.g2.key(), if p.usable.is_empty() { "none".into() } else { p.usable.join(", ") }, p.independent, p.three_independent)?;
     }
+    std::fs::write(out.join("index.html"), markdown_to_html(&md, "EMA prognostics study"))?;
     std::fs::write(out.join("report.md"), md)?;
 
     // JSON
@@ -522,4 +540,150 @@ pub fn findings_text(r: &StudyResults) -> String {
         let _ = writeln!(s, "{:<5} {:<10} {}\n      -> {}", f.id, a, f.paper, f.this_implementation);
     }
     s
+}
+
+fn html_escape(s: &str) -> String {
+    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
+}
+
+/// Inline markdown of our own reports: `code`, **bold**, images.
+fn html_inline(s: &str) -> String {
+    let mut out = String::new();
+    let e = html_escape(s);
+    let mut code = false;
+    let mut bold = false;
+    let mut rest = e.as_str();
+    while !rest.is_empty() {
+        if let Some(r) = rest.strip_prefix('`') {
+            out.push_str(if code { "</code>" } else { "<code>" });
+            code = !code;
+            rest = r;
+        } else if let Some(r) = rest.strip_prefix("**") {
+            out.push_str(if bold { "</b>" } else { "<b>" });
+            bold = !bold;
+            rest = r;
+        } else if let Some(r) = rest.strip_prefix("\\|") {
+            out.push('|');
+            rest = r;
+        } else {
+            let c = rest.chars().next().unwrap();
+            out.push(c);
+            rest = &rest[c.len_utf8()..];
+        }
+    }
+    out
+}
+
+/// Split a markdown table row on unescaped pipes.
+fn table_cells(line: &str) -> Vec<String> {
+    let inner = line.trim().trim_start_matches('|').trim_end_matches('|');
+    let mut cells = Vec::new();
+    let mut cur = String::new();
+    let mut prev = ' ';
+    for c in inner.chars() {
+        if c == '|' && prev != '\\' {
+            cells.push(cur.trim().to_string());
+            cur.clear();
+        } else {
+            cur.push(c);
+        }
+        prev = c;
+    }
+    cells.push(cur.trim().to_string());
+    cells
+}
+
+/// Render the markdown this module writes (headings, lists, tables, images, code blocks,
+/// paragraphs) as a standalone HTML page.
+pub fn markdown_to_html(md: &str, title: &str) -> String {
+    let mut h = format!(
+        "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>{}</title><style>body{{font-family:sans-serif;max-width:1200px;margin:auto;padding:1em}}table{{border-collapse:collapse;font-size:0.85em}}td,th{{border:1px solid #bbb;padding:3px 6px;vertical-align:top}}img{{max-width:100%}}code{{background:#f3f3f3}}pre{{background:#f3f3f3;padding:0.5em;overflow-x:auto}}</style></head><body>\n",
+        html_escape(title)
+    );
+    let mut in_table = false;
+    let mut in_list = false;
+    let mut in_code = false;
+    let mut header_row = false;
+    for line in md.lines() {
+        if line.starts_with("```") {
+            h.push_str(if in_code { "</pre>\n" } else { "<pre>" });
+            in_code = !in_code;
+            continue;
+        }
+        if in_code {
+            h.push_str(&html_escape(line));
+            h.push('\n');
+            continue;
+        }
+        let is_table = line.starts_with('|');
+        if in_table && !is_table {
+            h.push_str("</table>\n");
+            in_table = false;
+        }
+        let is_list = line.starts_with("- ");
+        if in_list && !is_list {
+            h.push_str("</ul>\n");
+            in_list = false;
+        }
+        if is_table {
+            let cells = table_cells(line);
+            if cells.iter().all(|c| c.chars().all(|ch| ch == '-' || ch == ':') && !c.is_empty()) {
+                continue;
+            }
+            if !in_table {
+                h.push_str("<table>\n");
+                in_table = true;
+                header_row = true;
+            }
+            let tag = if header_row { "th" } else { "td" };
+            header_row = false;
+            h.push_str("<tr>");
+            for c in cells {
+                h.push_str(&format!("<{tag}>{}</{tag}>", html_inline(&c)));
+            }
+            h.push_str("</tr>\n");
+        } else if let Some(t) = line.strip_prefix("### ") {
+            h.push_str(&format!("<h3>{}</h3>\n", html_inline(t)));
+        } else if let Some(t) = line.strip_prefix("## ") {
+            h.push_str(&format!("<h2>{}</h2>\n", html_inline(t)));
+        } else if let Some(t) = line.strip_prefix("# ") {
+            h.push_str(&format!("<h1>{}</h1>\n", html_inline(t)));
+        } else if let Some(t) = line.strip_prefix("- ") {
+            if !in_list {
+                h.push_str("<ul>\n");
+                in_list = true;
+            }
+            h.push_str(&format!("<li>{}</li>\n", html_inline(t)));
+        } else if line.starts_with("![") {
+            if let (Some(a), Some(b)) = (line.find("]("), line.rfind(')')) {
+                let alt = &line[2..a];
+                let src = &line[a + 2..b];
+                h.push_str(&format!("<img src=\"{}\" alt=\"{}\">\n", html_escape(src), html_escape(alt)));
+            }
+        } else if !line.trim().is_empty() {
+            h.push_str(&format!("<p>{}</p>\n", html_inline(line)));
+        }
+    }
+    if in_table {
+        h.push_str("</table>\n");
+    }
+    if in_list {
+        h.push_str("</ul>\n");
+    }
+    h.push_str("</body></html>\n");
+    h
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn html_of_our_markdown() {
+        let md = "# T\n\n- a `x`\n\n| a | b \\| c |\n|---|---|\n| 1 | **2** |\n\n![f](figures/f.svg)\n```\nA < B\n```\n";
+        let h = markdown_to_html(md, "t");
+        assert!(h.contains("<h1>T</h1>") && h.contains("<li>a <code>x</code></li>"));
+        assert!(h.contains("<th>b | c</th>") && h.contains("<td><b>2</b></td>"));
+        assert!(h.contains("<img src=\"figures/f.svg\"") && h.contains("A &lt; B"));
+    }
 }

@@ -122,19 +122,40 @@ impl Spectrum {
         self.line_near(k as f64 * self.resolution, 0.0)
     }
 
+    /// Largest peak within +-half [Hz] of f (no widening); None if the band is empty.
+    pub fn line_within(&self, f: f64, half: f64) -> Option<Line> {
+        if self.amp.len() < 3 {
+            return None;
+        }
+        let lo = (((f - half) / self.resolution).ceil().max(1.0)) as usize;
+        let hi = (((f + half) / self.resolution).floor() as usize).min(self.amp.len() - 2);
+        if lo > hi {
+            return None;
+        }
+        let k = (lo..=hi).max_by(|&a, &b| self.amp[a].total_cmp(&self.amp[b]))?;
+        let (a, b, c) = (self.amp[k - 1], self.amp[k], self.amp[k + 1]);
+        let den = a - 2.0 * b + c;
+        let delta = if den.abs() > 0.0 { (0.5 * (a - c) / den).clamp(-0.5, 0.5) } else { 0.0 };
+        Some(Line { expected: f, freq: (k as f64 + delta) * self.resolution, amp: b })
+    }
+
     /// The seven lines, given a first guess of the fundamental (searched within +-8 %);
     /// the multiples and sub-harmonics are searched near ratios of the located fundamental,
-    /// within +-3 % (at least +-2 bins).
+    /// within +-3 % widened to at least 1 bin but never past half the distance to the nearest
+    /// other line. A line whose neighbours are closer than 2 bins, or which lies within 2 bins
+    /// of DC, is not resolved: its frequency and amplitude are NaN.
     pub fn lines(&self, f_guess: f64) -> Option<Lines> {
         let fundamental = self.line_near(f_guess, 0.08)?;
         let f = fundamental.freq;
-        // a line closer to DC than 2 bins is not resolved: NaN
+        let ratios: Vec<f64> = LINE_NAMES.iter().map(|p| p.1).collect();
         let get = |r: f64| {
             let unresolved = Line { expected: f * r, freq: f64::NAN, amp: f64::NAN };
-            if f * r < 2.0 * self.resolution {
+            let spacing = ratios.iter().filter(|&&q| q != r).map(|q| (q - r).abs() * f).fold(f64::INFINITY, f64::min);
+            let half = (0.03 * f * r).max(self.resolution).min(0.5 * spacing);
+            if f * r < 2.0 * self.resolution || half < self.resolution {
                 return unresolved;
             }
-            self.line_near(f * r, 0.03).unwrap_or(unresolved)
+            self.line_within(f * r, half).unwrap_or(unresolved)
         };
         Some(Lines {
             fundamental,
@@ -184,7 +205,9 @@ mod tests {
         // a 20 Hz fundamental at 5 Hz resolution: f/6 and f/3 are not resolved
         let y: Vec<f64> = (0..n).map(|k| (2.0 * PI * 20.0 * k as f64 * dt).sin()).collect();
         let l = amplitude_spectrum(&y, dt).lines(20.0).unwrap();
-        assert!(l.sub6.amp.is_nan() && l.sub3.amp.is_nan() && l.sub2.amp.is_finite());
+        assert!(l.sub6.amp.is_nan() && l.sub3.amp.is_nan() && l.sub2.amp.is_nan());
+        // the multiples are resolved and do not pick up the fundamental
+        assert!((l.h2.freq - 40.0).abs() <= 10.0 && l.h2.amp < 0.01, "{:?}", l.h2);
     }
 
     #[test]

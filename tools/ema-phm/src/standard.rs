@@ -99,6 +99,7 @@ pub fn run_standard(pair: &Pair, faults: &[(String, f64)], out: &Path) -> Result
         writeln!(table, " {:>10.1} {:>12.6} {:>12.6}", f, r.final_user_position_ema, r.final_user_position_monitor)?;
     }
     writeln!(md, "## Summary\n\n```\n{table}```")?;
+    std::fs::write(out.join("index.html"), crate::report::markdown_to_html(&md, "EMA standard commands"))?;
     std::fs::write(out.join("report.md"), md)?;
     std::fs::write(out.join("summary.json"), serde_json::to_string_pretty(&rows)?)?;
     Ok(table)

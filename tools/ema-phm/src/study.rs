@@ -294,6 +294,9 @@ pub struct Fig18 {
     pub coil_in_interval: bool,
     /// the same case with the other reading of the dispersion (5 % of the curve separation)
     pub alternative: Identification,
+    /// control: the same friction and coil short without the eccentricity the maps ignore
+    pub control: Identification,
+    pub control_measured: Vec<(String, f64)>,
 }
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -557,8 +560,14 @@ pub fn run_study(pair: &Pair, cfg: &StudyConfig) -> Result<StudyResults> {
     let maps: Vec<FaultMap> = camp.default_maps.iter().map(|m| m.map.clone()).collect();
     let id = identify(&maps, &measured, cfg.identify_resolution).map_err(|e| anyhow!("identification: {e}"))?;
     let alternative = identify_with(&maps, &measured, cfg.identify_resolution, DispersionRule::CurveSeparation).map_err(|e| anyhow!("identification: {e}"))?;
+    let control_faults = fault_set(&nominal, &truth[..2]);
+    let (control_measured, _) = measure_case(pair, &monitors, &control_faults, &MapParam::paper_default())?;
+    runs_count += 3;
+    let control = identify(&maps, &control_measured, cfg.identify_resolution).map_err(|e| anyhow!("identification: {e}"))?;
     let fig18 = Fig18 {
         alternative,
+        control,
+        control_measured: MapParam::paper_default().iter().map(|p| p.label()).zip(control_measured.iter().copied()).collect(),
         truth: truth.iter().map(|(f, v)| (f.key().to_string(), *v)).collect(),
         measured: MapParam::paper_default().iter().map(|p| p.label()).zip(measured.iter().copied()).collect(),
         friction_in_interval: id.g1.contains(cfg.fig18_friction),

@@ -14,7 +14,7 @@ use serde::{Deserialize, Serialize};
 use crate::correlation::correlation;
 use crate::fmu_runner::{FmuInstance, FmuSpec};
 use crate::signals::{Scenario, Trace, COMMON_OUTPUTS, CURRENTS, MOTOR_VELOCITY, USER_VELOCITY};
-use crate::spectrum::{amplitude_spectrum, expected_fundamental, Lines, Spectrum};
+use crate::spectrum::{amplitude_spectrum, expected_fundamental, Line, Lines, Spectrum};
 
 /// Motor data used to place the fundamental (eq. 7).
 #[derive(Debug, Clone, Copy, Serialize, Deserialize)]
@@ -74,6 +74,9 @@ pub struct RunAnalysis {
     pub mean_motor_speed: f64,
     pub motor_lines: Option<Lines>,
     pub user_lines: Option<Lines>,
+    /// largest line of the whole steady spectrum (above 2 bins)
+    pub motor_dominant: Option<Line>,
+    pub user_dominant: Option<Line>,
 }
 
 impl RunAnalysis {
@@ -143,6 +146,8 @@ pub fn analyse(sc: &Scenario, faults: &[(String, f64)], ema: &Trace, mon: &Trace
         mean_motor_speed: mean,
         motor_lines: lines(MOTOR_VELOCITY),
         user_lines: lines(USER_VELOCITY),
+        motor_dominant: steady_spectrum(sc, ema, MOTOR_VELOCITY).and_then(|s| s.dominant(2.0 * s.resolution)),
+        user_dominant: steady_spectrum(sc, ema, USER_VELOCITY).and_then(|s| s.dominant(2.0 * s.resolution)),
     })
 }
 
