@@ -34,6 +34,60 @@ impl Controller {
     #[inline(always)]
     pub fn reference_current(&self, command: f64, user_position: f64, motor_speed: f64, feedback: f64) -> f64 {
         let speed_ref = self.position_gain_motor * (command - feedback * user_position);
-        (self.speed_gain * (speed_ref - motor_speed)).clamp(-self.current_max, self.current_max)
+        self.saturate(self.speed_gain * (speed_ref - motor_speed))
+    }
+
+    /// The I_max saturation of the reference current.
+    #[inline(always)]
+    pub fn saturate(&self, raw: f64) -> f64 {
+        raw.clamp(-self.current_max, self.current_max)
+    }
+
+    /// The same control law before saturation, as coefficients of (command, user position,
+    /// motor speed): raw I_ref = a_c theta_c - a_x theta_U - a_w omega_M. The monitor uses this
+    /// form to discretise its linear regime exactly; a test checks it against
+    /// `reference_current`.
+    pub fn linear_law(&self, feedback: f64) -> LinearLaw {
+        LinearLaw {
+            per_command: self.speed_gain * self.position_gain_motor,
+            per_user_position: self.speed_gain * self.position_gain_motor * feedback,
+            per_motor_speed: self.speed_gain,
+        }
+    }
+}
+
+/// Coefficients of the unsaturated control law (see `Controller::linear_law`).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct LinearLaw {
+    pub per_command: f64,
+    pub per_user_position: f64,
+    pub per_motor_speed: f64,
+}
+
+impl LinearLaw {
+    #[inline(always)]
+    pub fn raw(&self, command: f64, user_position: f64, motor_speed: f64) -> f64 {
+        self.per_command * command - self.per_user_position * user_position - self.per_motor_speed * motor_speed
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn linear_law_is_the_controller_before_saturation() {
+        let c = Controller::new(&Params::reference());
+        for fb in [0.0, 1.0] {
+            let l = c.linear_law(fb);
+            for (cmd, x, w) in [(1e-4, 0.0, 0.0), (0.01, 0.004, 30.0), (-0.002, 0.001, -5.0), (0.5, 0.0, 0.0)] {
+                let a = c.reference_current(cmd, x, w, fb);
+                let b = c.saturate(l.raw(cmd, x, w));
+                assert!((a - b).abs() < 1e-9 * (1.0 + a.abs()), "{a} vs {b}");
+            }
+        }
+        // Saturation at I_max, and the open-loop law ignores the position.
+        assert_eq!(c.reference_current(1.0, 0.0, 0.0, 1.0), c.current_max);
+        assert_eq!(c.reference_current(1e-5, 0.3, 0.0, 0.0), c.reference_current(1e-5, 0.0, 0.0, 0.0));
     }
 }

@@ -238,8 +238,9 @@ impl Ema {
         // Integrate-and-dump over the communication interval: the relay chatter of the
         // electrical signals is averaged the way a sampled torque/current channel with
         // anti-aliasing would see it; positions and speeds stay instantaneous.
-        s.mean_motor_torque = tq / n as f64;
-        s.mean_current_reference = ir / n as f64;
+        let inv_n = 1.0 / n as f64;
+        s.mean_motor_torque = tq * inv_n;
+        s.mean_current_reference = ir * inv_n;
         self.state = s;
     }
 

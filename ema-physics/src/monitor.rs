@@ -15,10 +15,17 @@
 //! Numerics: the sign block without hysteresis chatters at the step rate. Its exact limit is
 //! the Filippov sliding mode: the current follows I_ref whenever the supply can hold it, and
 //! otherwise the full +-V_acm acts. Over one step with I_ref and omega held, the voltage that
-//! lands the exact R-L solution on I_ref at the end of the step is computed and clamped to
-//! +-V_acm: unclamped, the true system reaches I_ref within the step and slides; clamped, it
-//! never reaches it and the full supply acts the whole step. Both cases are exact, the scheme is
-//! branch-free, and the monitor becomes a smooth system that runs at a 10 us step.
+//! lands the exact R-L solution on I_ref at the end of the step is computed: within +-V_acm the
+//! true system reaches I_ref within the step and slides; beyond, it never reaches it and the
+//! full supply acts the whole step. The monitor is then piecewise linear, and each regime is
+//! advanced by its exact discretisation (matrix exponentials computed once at construction):
+//! - sliding with unsaturated loops: (theta_M, omega_M) with I = I_ref(theta_M, omega_M);
+//! - supply-limited (the speed limit): (I, omega_M, theta_M) under +V_acm or -V_acm;
+//! - torque-saturated: (theta_M, omega_M) under +-T_max.
+//! The regime is chosen at the start of each step; the rare remaining case (current limited
+//! below the torque limit) uses the Filippov current with semi-implicit Euler. Step means of
+//! torque and reference current use the trapezoid rule. All of this makes the monitor accurate
+//! at a 10 us step (test `monitor_step_is_accurate`) and fast.
 
 use crate::controller::Controller;
 use crate::ema::{Inputs, Outputs};
@@ -65,8 +72,8 @@ struct MonitorCoeffs {
     hinge_stiffness: f64,
     ctrl: Controller,
     feedback: f64,
-    /// K_v K_p tau fb / tau: the position part of the raw reference current per rad of motor.
-    raw_x: f64,
+    /// The controller's unsaturated law, position term per rad of *motor* angle.
+    law: crate::controller::LinearLaw,
     /// Exact discretisation of the sliding, unsaturated closed loop: (theta_M, omega_M) from
     /// (theta_M, omega_M) and from (command, load torque).
     lin_phi: [[f64; 2]; 2],
@@ -95,10 +102,15 @@ impl MonitorCoeffs {
         let g_m = 2.0 * p.back_emf_constant;
         let kh = p.hinge_stiffness / (tau * tau);
         // Sliding closed loop: J w' = G K_v (K_p tau (cmd - fb x / tau) - w) - C w - (load + K_h x / tau) / tau.
-        let gk = g_m * ctrl.speed_gain;
+        let law = ctrl.linear_law(fb);
         let a_lin = [
             [0.0, 1.0, 0.0, 0.0],
-            [-(gk * ctrl.position_gain_motor * fb / tau + kh) / j, -(gk + c_eq) / j, gk * ctrl.position_gain_motor / j, -1.0 / (tau * j)],
+            [
+                -(g_m * law.per_user_position / tau + kh) / j,
+                -(g_m * law.per_motor_speed + c_eq) / j,
+                g_m * law.per_command / j,
+                -1.0 / (tau * j),
+            ],
             [0.0; 4],
             [0.0; 4],
         ];
@@ -137,7 +149,11 @@ impl MonitorCoeffs {
             stop_min_motor: p.stop_min * tau,
             stop_max_motor: p.stop_max * tau,
             hinge_stiffness: p.hinge_stiffness,
-            raw_x: ctrl.speed_gain * ctrl.position_gain_motor * fb / tau,
+            law: {
+                let mut l = ctrl.linear_law(fb);
+                l.per_user_position /= tau;
+                l
+            },
             ctrl,
             feedback: fb,
             lin_phi,
@@ -216,8 +232,9 @@ impl Monitor {
         // Integrate-and-dump over the communication interval: the relay chatter of the
         // electrical signals is averaged the way a sampled torque/current channel with
         // anti-aliasing would see it; positions and speeds stay instantaneous.
-        s.mean_motor_torque = tq / n as f64;
-        s.mean_current_reference = ir / n as f64;
+        let inv_n = 1.0 / n as f64;
+        s.mean_motor_torque = tq * inv_n;
+        s.mean_current_reference = ir * inv_n;
         self.state = s;
     }
 
@@ -304,7 +321,7 @@ impl Held {
         let (cmd, load) = (inp.command_position, inp.load_torque);
         let (g, q) = (&c.lin_gamma, &c.sup_gamma);
         Held {
-            raw_cmd: c.ctrl.speed_gain * c.ctrl.position_gain_motor * cmd,
+            raw_cmd: c.law.per_command * cmd,
             lin_u: [g[0][0] * cmd + g[0][1] * load, g[1][0] * cmd + g[1][1] * load],
             sup_pos: std::array::from_fn(|r| q[r][0] * c.v_acm + q[r][1] * load),
             sup_neg: std::array::from_fn(|r| -q[r][0] * c.v_acm + q[r][1] * load),
@@ -342,8 +359,8 @@ fn monitor_step(c: &MonitorCoeffs, hd: &Held, s: &mut MonitorState) {
     let w = s.motor_velocity;
     let x = s.motor_position;
     let ctrl = &c.ctrl;
-    let raw = hd.raw_cmd - c.raw_x * x - ctrl.speed_gain * w;
-    let iref = raw.clamp(-ctrl.current_max, ctrl.current_max);
+    let raw = hd.raw_cmd - c.law.per_user_position * x - c.law.per_motor_speed * w;
+    let iref = ctrl.saturate(raw);
     let emf = c.ke_eq * w;
     // Voltage that lands the exact R-L solution on I_ref at the end of the step (Filippov).
     let v_req = (iref - c.decay * s.current) * c.inv_gain + emf;
@@ -360,8 +377,8 @@ fn monitor_step(c: &MonitorCoeffs, hd: &Held, s: &mut MonitorState) {
         let p = &c.lin_phi;
         let xn = (p[0][0] * x + p[0][1] * w) + hd.lin_u[0];
         let wn = (p[1][0] * x + p[1][1] * w) + hd.lin_u[1];
-        let r = hd.raw_cmd - c.raw_x * xn - ctrl.speed_gain * wn;
-        Some((iref, r.clamp(-ctrl.current_max, ctrl.current_max), wn, xn))
+        let r = hd.raw_cmd - c.law.per_user_position * xn - c.law.per_motor_speed * wn;
+        Some((iref, ctrl.saturate(r), wn, xn))
     } else {
         None
     };
@@ -397,7 +414,7 @@ fn monitor_step(c: &MonitorCoeffs, hd: &Held, s: &mut MonitorState) {
     }
     // Step means by the trapezoid rule (second order on the smooth monitor), so the interval
     // means do not lag by half a step.
-    let iref_end = (hd.raw_cmd - c.raw_x * xn - ctrl.speed_gain * wn).clamp(-ctrl.current_max, ctrl.current_max);
+    let iref_end = ctrl.saturate(hd.raw_cmd - c.law.per_user_position * xn - c.law.per_motor_speed * wn);
     s.motor_torque = (c.g_m * 0.5 * (i0 + i)).clamp(-c.torque_max, c.torque_max);
     s.current_reference = 0.5 * (iref + iref_end);
     s.current = i;
