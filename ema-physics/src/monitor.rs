@@ -22,6 +22,7 @@
 //! - sliding with unsaturated loops: (theta_M, omega_M) with I = I_ref(theta_M, omega_M);
 //! - supply-limited (the speed limit): (I, omega_M, theta_M) under +V_acm or -V_acm;
 //! - torque-saturated: (theta_M, omega_M) under +-T_max.
+//!
 //! The regime is chosen at the start of each step; the rare remaining case (current limited
 //! below the torque limit) uses the Filippov current with semi-implicit Euler. Step means of
 //! torque and reference current use the trapezoid rule. All of this makes the monitor accurate
