@@ -1,10 +1,12 @@
 //! Speed benchmark: simulated seconds per wall second for the detailed model (`Ema`) and the
 //! monitor on each standard command, at their default internal steps, on one thread.
 //!
-//! Two figures per model:
-//! - "model": the model alone, inputs refreshed every 1 ms (what the inner loop costs);
-//! - "10us master": driven as the study does, inputs set and outputs recorded every 10 us
-//!   (adds the per-call cost of `set_inputs` / `advance_to` / `outputs`).
+//! Three figures per model:
+//! - "1ms": the model alone, inputs refreshed every 1 ms (what the inner loop costs);
+//! - "10us": the model alone, inputs refreshed every 10 us (adds the per-call cost of
+//!   `set_inputs` / `advance_to`);
+//! - "trace": driven as the study does by `sim::run`, inputs set and all outputs recorded
+//!   every 10 us (adds the master's own work: command evaluation, recording).
 //!
 //! Each figure is the best of several repetitions, so a busy shared machine disturbs it less.
 //! Run with `cargo bench -p ema-physics`.
@@ -13,9 +15,8 @@ use ema_physics::sim::{run, Model};
 use ema_physics::{Ema, Inputs, Monitor, Params, StandardCommand};
 use std::time::Instant;
 
-fn model_only<M: Model>(mut make: impl FnMut() -> M, c: StandardCommand, reps: usize) -> f64 {
+fn model_only<M: Model>(mut make: impl FnMut() -> M, c: StandardCommand, dt: f64, reps: usize) -> f64 {
     let cmd = c.command();
-    let dt = 1e-3;
     let n = (c.duration() / dt).round() as usize;
     best_of(reps, || {
         let mut m = make();
@@ -49,15 +50,27 @@ fn main() {
     let p = Params::reference();
     println!("ema-physics speed, simulated seconds per wall second (x real time), one thread");
     println!("Ema step {} s, Monitor step {} s; best of 5 (Ema) / 9 (Monitor) runs", p.step, p.monitor_step);
-    println!("{:<10} {:>8} | {:>10} {:>12} | {:>10} {:>12}", "command", "sim [s]", "Ema model", "Ema 10us", "Mon model", "Mon 10us");
+    println!("{:<10} {:>8} | {:>9} {:>9} {:>9} | {:>9} {:>9} {:>9}", "command", "sim [s]", "Ema 1ms", "Ema 10us", "Ema trace", "Mon 1ms", "Mon 10us", "Mon trace");
     let mk_e = || Ema::new(p.clone()).unwrap();
     let mk_m = || Monitor::new(p.clone()).unwrap();
     for c in StandardCommand::ALL {
         let d = c.duration();
-        let e1 = model_only(mk_e, c, 5);
-        let e2 = with_master(mk_e, c, 5);
-        let m1 = model_only(mk_m, c, 9);
-        let m2 = with_master(mk_m, c, 9);
-        println!("{:<10} {:>8.3} | {:>10.1} {:>12.1} | {:>10.1} {:>12.1}", c.name(), d, d / e1, d / e2, d / m1, d / m2);
+        let e1 = model_only(mk_e, c, 1e-3, 5);
+        let e2 = model_only(mk_e, c, 1e-5, 5);
+        let e3 = with_master(mk_e, c, 5);
+        let m1 = model_only(mk_m, c, 1e-3, 9);
+        let m2 = model_only(mk_m, c, 1e-5, 9);
+        let m3 = with_master(mk_m, c, 9);
+        println!(
+            "{:<10} {:>8.3} | {:>9.1} {:>9.1} {:>9.1} | {:>9.1} {:>9.1} {:>9.1}",
+            c.name(),
+            d,
+            d / e1,
+            d / e2,
+            d / e3,
+            d / m1,
+            d / m2,
+            d / m3
+        );
     }
 }

@@ -217,12 +217,12 @@ impl Monitor {
             return;
         }
         let target = crate::ema::step_target(t_end, self.params.monitor_step);
+        if self.state.steps >= target {
+            return;
+        }
         let c = &self.coeffs;
         let hd = Held::new(c, &self.inputs);
         let mut s = self.state;
-        if s.steps >= target {
-            return;
-        }
         let n = target - s.steps;
         let (mut tq, mut ir) = (0.0, 0.0);
         while s.steps < target {
