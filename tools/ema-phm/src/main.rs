@@ -182,8 +182,12 @@ fn print_identification(id: &Identification, measured: &[(String, f64)], truth: 
         for (k, v) in measured {
             println!("measured {k} = {v:.6}");
         }
+        let iv = |b: Option<(f64, f64)>| b.map(|(a, b)| format!("[{a:.4}, {b:.4}]")).unwrap_or_else(|| "empty".into());
         for s in &id.stages {
-            println!("after {:<40} friction {:?} coil {:?} ({:.1} % of the plane left)", s.parameter, s.g1, s.g2, 100.0 * s.area_fraction);
+            println!(
+                "after {:<30} (P {:.6} +- {:.2e}): friction {:<18} coil {:<18} {:.1} % of the plane left",
+                s.parameter, s.measured, s.dispersion, iv(s.g1), iv(s.g2), 100.0 * s.area_fraction
+            );
         }
         let show = |n: &str, i: &Interval| match (i.low, i.high) {
             (Some(a), Some(b)) => println!("{n:<16} [{a:.4}, {b:.4}]  estimate {:.4}", i.estimate),
