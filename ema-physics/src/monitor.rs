@@ -222,17 +222,24 @@ impl Monitor {
         }
         let c = &self.coeffs;
         let hd = Held::new(c, &self.inputs);
+        let n = target - self.state.steps;
+        if n == 1 {
+            // One step per call (a 10 us master): skip the loop set-up.
+            let s = &mut self.state;
+            monitor_step(c, &hd, s);
+            s.mean_motor_torque = s.motor_torque;
+            s.mean_current_reference = s.current_reference;
+            return;
+        }
         let mut s = self.state;
-        let n = target - s.steps;
         let (mut tq, mut ir) = (0.0, 0.0);
         while s.steps < target {
             monitor_step(c, &hd, &mut s);
             tq += s.motor_torque;
             ir += s.current_reference;
         }
-        // Integrate-and-dump over the communication interval: the relay chatter of the
-        // electrical signals is averaged the way a sampled torque/current channel with
-        // anti-aliasing would see it; positions and speeds stay instantaneous.
+        // Means over the communication interval, with the same meaning as the detailed
+        // model's outputs.
         let inv_n = 1.0 / n as f64;
         s.mean_motor_torque = tq * inv_n;
         s.mean_current_reference = ir * inv_n;
