@@ -243,14 +243,7 @@ impl ElecCoeffs {
         if m >= -self.band {
             s.line_current = end;
             let t0 = kf[0] * p0[0] + kf[1] * p0[1] + kf[2] * p0[2];
-            // End torque as T_base + w T_w, so the speed enters by one multiply-add (the loop
-            // is latency-bound). With phase(ku)_i = 3 kf_i - sum(kf):
-            // sum_i kf_i phase(ku)_i = 3 sum(kf^2) - sum(kf)^2.
-            let pb = phase_currents(&base);
-            let t_base = kf[0] * pb[0] + kf[1] * pb[1] + kf[2] * pb[2];
-            let sk = kf[0] + kf[1] + kf[2];
-            let t_w = -self.gain * (3.0 * (kf[0] * kf[0] + kf[1] * kf[1] + kf[2] * kf[2]) - sk * sk);
-            let t1 = t_base + t_w * w;
+            let t1 = kf[0] * p1[0] + kf[1] * p1[1] + kf[2] * p1[2];
             return self.saturate(0.5 * (t0 + t1), fmin(t0, t1), fmax(t0, t1));
         }
         self.step_with_events(s, &kf, &ir, &end)
@@ -333,7 +326,12 @@ impl ElecCoeffs {
     #[inline(always)]
     fn saturate(&self, mean: f64, lo: f64, hi: f64) -> StepTorque {
         let t = self.torque_max;
-        StepTorque { mean: fmin(fmax(mean, -t), t), lo: fmin(fmax(lo, -t), t), hi: fmin(fmax(hi, -t), t) }
+        // The mean lies between the extremes, so one test on them covers all three.
+        if lo >= -t && hi <= t {
+            StepTorque { mean, lo, hi }
+        } else {
+            StepTorque { mean: fmin(fmax(mean, -t), t), lo: fmin(fmax(lo, -t), t), hi: fmin(fmax(hi, -t), t) }
+        }
     }
 }
 

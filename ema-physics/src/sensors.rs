@@ -43,13 +43,17 @@ impl Rng {
     }
 }
 
-/// Rounds `x` to the nearest multiple of `q` (half away from zero); `q = 0` passes `x`
-/// through. The integer conversion avoids a libm call on baseline x86-64.
+/// Rounds `x` to the nearest multiple of `q` (ties to even); `q = 0` passes `x` through.
+/// Adding and subtracting 1.5 * 2^52 rounds to an integer in the default rounding mode with two
+/// additions, where `f64::round` would be a libm call on baseline x86-64; beyond 2^51 levels
+/// the value is already an integer number of levels.
 #[inline(always)]
 pub fn quantise(x: f64, q: f64, inv_q: f64) -> f64 {
+    const MAGIC: f64 = 6_755_399_441_055_744.0; // 1.5 * 2^52
     if q > 0.0 {
         let y = x * inv_q;
-        ((y + 0.5f64.copysign(y)) as i64) as f64 * q
+        let r = if y.abs() < 2_251_799_813_685_248.0 { (y + MAGIC) - MAGIC } else { y };
+        r * q
     } else {
         x
     }
@@ -116,7 +120,11 @@ mod tests {
     #[test]
     fn quantisation_rounds_to_the_nearest_level() {
         assert!((quantise(0.26, 0.1, 10.0) - 0.3).abs() < 1e-15);
-        assert!((quantise(0.25, 0.1, 10.0) - 0.3).abs() < 1e-15, "half away from zero");
+        assert_eq!(quantise(2.5, 1.0, 1.0), 2.0, "ties to even");
+        assert_eq!(quantise(3.5, 1.0, 1.0), 4.0, "ties to even");
+        assert_eq!(quantise(-2.5, 1.0, 1.0), -2.0, "ties to even");
+        assert_eq!(quantise(2.4999, 1.0, 1.0), 2.0);
+        assert_eq!(quantise(1e20, 1.0, 1.0), 1e20, "beyond 2^51 levels already an integer");
         assert!((quantise(0.24, 0.1, 10.0) - 0.2).abs() < 1e-15);
         assert!((quantise(-0.26, 0.1, 10.0) + 0.3).abs() < 1e-15);
         assert_eq!(quantise(0.123456, 0.0, 0.0), 0.123456);
