@@ -10,7 +10,11 @@
 //! R-L lines are advanced by their exact exponential solution. A relay threshold crossing inside
 //! the step is located (linear interpolation of the current error, accurate to the square of
 //! h R/L) and the step split there, so the switching instants do not snap to the step grid:
-//! that is what keeps the outputs nearly independent of the step size.
+//! positions and speeds then agree within 0.6 % with a 10 times finer step. The chatter
+//! itself is sensitive to the smallest perturbation and only statistically reproducible (see
+//! the README, "Accuracy"). Commutations take effect at step boundaries (the sector of the
+//! step's start): locating them inside the step as well was tried and changed neither the
+//! spread of the torque between step sizes nor anything else measurable, at a cost in speed.
 
 use serde::{Deserialize, Serialize};
 
