@@ -102,17 +102,40 @@ pub fn findings(r: &StudyResults) -> Vec<Finding> {
             if ok { "both multiples are larger at the highest friction than at nominal".into() } else { "the multiples do not grow with friction here".into() },
         ));
     }
-    // F3: backlash invisible to the FFT
-    if let (Some(tf), Some(ta)) = (tr(Backlash, Ramp, "motor f_M freq"), tr(Backlash, Ramp, "motor f_M amp")) {
+    // F3: backlash invisible to the FFT (ramp, motor and user velocity)
+    if let Some(tf) = tr(Backlash, Ramp, "motor f_M freq") {
         let df = crate::trend::relative_span(&tf.values);
-        let da = crate::trend::relative_span(&ta.values);
-        let ok = df < 0.01 && da < 0.10;
+        // largest change of any of the seven lines, relative to the nominal f_M line of the
+        // same spectrum
+        let change = |sig: &str| -> (f64, String) {
+            let Some(reference) = tr(Backlash, Ramp, &format!("{sig} f_M amp")).map(|t| t.values[0]) else { return (f64::NAN, String::new()) };
+            let mut worst = (0.0, String::new());
+            for (n, _) in LINE_NAMES {
+                if let Some(t) = tr(Backlash, Ramp, &format!("{sig} {n} amp")) {
+                    for (k, v) in t.values.iter().enumerate() {
+                        let c = (v - t.values[0]).abs() / reference;
+                        if c > worst.0 {
+                            worst = (c, format!("{n} at backlash {} ({} vs {} nominal)", f3(t.levels[k]), f3(*v), f3(t.values[0])));
+                        }
+                    }
+                }
+            }
+            worst
+        };
+        let (cm, wm) = change("motor");
+        let (cu, wu) = change("user");
+        let ok = df < 0.01 && cm < 0.1 && cu < 0.1;
         out.push(fin(
             "F3",
             "Backlash is not detected by the FFT",
-            format!("over backlash {}: f_M changes by {:.2} %, its amplitude by {:.1} %", seq_levels(tf), 100.0 * df, 100.0 * da),
+            format!(
+                "over backlash {}: f_M changes by {:.2} %; largest line change relative to the nominal f_M line: motor velocity {:.1} %{}, user velocity {:.1} %{}",
+                seq_levels(tf), 100.0 * df, 100.0 * cm, if wm.is_empty() { String::new() } else { format!(" ({wm})") }, 100.0 * cu, if wu.is_empty() { String::new() } else { format!(" ({wu})") }
+            ),
             Some(ok),
-            if ok { "the free play, downstream of the reducer, is crossed once at the start of the ramp and leaves the steady spectrum unchanged".into() } else { "backlash changes the steady spectrum noticeably in this model".into() },
+            if ok { "the free play, downstream of the reducer, is taken up once at the start of the ramp and leaves the steady spectra unchanged".into() }
+            else if cm < 0.1 && df < 0.01 { format!("the motor-velocity spectrum is blind to backlash as in the paper, but in the user-velocity spectrum a sub-harmonic line grows past the f_M line at large backlash: {wu}; these user-side lines are tiny in absolute terms (the user f_M line is {} rad/s)", f3(tr(Backlash, Ramp, "user f_M amp").map(|t| t.values[0]).unwrap_or(f64::NAN))) }
+            else { "backlash changes the steady motor-velocity spectrum noticeably in this model".into() },
         ));
     }
     // F4: ramp, C motor torque decreasing with friction; F5: C current ref = 1
@@ -165,6 +188,17 @@ pub fn findings(r: &StudyResults) -> Vec<Finding> {
                     }
                 }));
         }
+    }
+    // F7b: sine, backlash acts like friction on motor torque and reference current
+    if let (Some(mt), Some(cr), Some(fmt)) = (tr(Backlash, Sine, &format!("C {MOTOR_TORQUE}")), tr(Backlash, Sine, &format!("C {CURRENT_REFERENCE}")), tr(Friction, Sine, &format!("C {MOTOR_TORQUE}"))) {
+        let ok = mt.trend == Trend::Decreasing && cr.trend == Trend::Decreasing;
+        let weaker = mt.relative_span < fmt.relative_span;
+        out.push(fin("F7b", "Sine: backlash gives the same monotonic decrease of motor torque and reference current C as friction, less marked",
+            format!("backlash {}: motor torque {} ({}), reference current {} ({}); span {:.1} % against {:.1} % for friction", seq_levels(mt), seq(mt), mt.trend.label(), seq(cr), cr.trend.label(), 100.0 * mt.relative_span, 100.0 * fmt.relative_span),
+            Some(ok && weaker),
+            if ok && weaker { "same direction as friction, smaller effect over the FMU's ranges".into() }
+            else if ok { format!("the trends are monotonic decreasing as in the paper, but over this FMU's backlash range (up to {} rad, as large as the 0.001 rad sine amplitude) the effect is stronger than friction's, not weaker", f3(*mt.levels.last().unwrap())) }
+            else { "motor torque or reference current C is not monotonic decreasing with backlash".into() }));
     }
     // F8: sine FFT shows only the command frequency
     {
@@ -356,7 +390,7 @@ pub fn write_study(r: &StudyResults, out: &Path) -> Result<()> {
     writeln!(md, "- Spectra: mean removed, Hann window, over the steady part; frequency resolution 1/T = {} Hz for the ramp. f_M is located within +-8 % of 2 p n f_wM (eq. 7, p = 4, n = 3, f_wM from the mean motor speed) or at the command frequency for the sine; the multiples and sub-harmonics within +-3 % of their ratio to the located f_M.",
         f3(1.0 / (scen[2].duration - scen[2].steady_from)))?;
     writeln!(md, "- Fault levels from the FMU's modelDescription: nominal = start value, range = min/max. {}.", r.ranges.iter().zip(&r.nominal).map(|((k, a, b), (_, n))| format!("{k}: nominal {}, range [{}, {}]", f3(*n), f3(*a), f3(*b))).collect::<Vec<_>>().join("; "))?;
-    writeln!(md, "- A trend is monotonic if every step between successive levels has the same sign (steps below 2e-5 for C, below 0.5 % of the largest value for spectral amplitudes, count as no change). A usable precursor is monotonic with a relative span of at least 1 %.")?;
+    writeln!(md, "- A trend is monotonic if every step between successive levels has the same sign (steps below 2e-5 for C, below 0.5 % of the largest value for spectral amplitudes, count as no change). A usable precursor is monotonic with a relative span of at least 1 %; a spectral line must also reach 1 % of the nominal fundamental of its spectrum (lines below that are noise-floor).")?;
     writeln!(md, "- Fault maps: curves P = f(G1), one per G2 level; usable if the curves do not cross, every curve is monotonic in G1 and each fault moves P by at least {} over the map (the smallest change of C we count as measurable). Dispersion = 5 % of the map's largest variation (max - min of P over the map, our reading of the paper's \"maximum variation between the curves\"). Identification intersects the bands on a {}x{} grid with bilinear interpolation; the interval of each fault is the region's extent (widened by half a fine-grid cell); the point estimate minimises the sum of squared band-normalised residuals over the region.\n",
         r.config.min_map_sensitivity, r.config.identify_resolution, r.config.identify_resolution)?;
 
@@ -426,7 +460,7 @@ pub fn write_study(r: &StudyResults, out: &Path) -> Result<()> {
         for t in r.trends.iter().filter(|t| t.fault == f) {
             writeln!(md, "| {} | {} | {} | {} | {:.2} % |", t.command.name(), t.quantity, seq(t), t.trend.label(), 100.0 * t.relative_span)?;
         }
-        writeln!(md, "\nUsable precursors of {} (monotonic, span >= 1 %), best first: {}\n", f.key(),
+        writeln!(md, "\nUsable precursors of {} (monotonic, span >= 1 %, spectral lines above 1 % of the nominal fundamental), best first: {}\n", f.key(),
             r.rankings.get(f.key()).map(|v| if v.is_empty() { "none".to_string() } else { v.iter().take(8).map(|t| format!("{} / {} ({:.1} %, {})", t.quantity, t.command.name(), 100.0 * t.relative_span, t.trend.label())).collect::<Vec<_>>().join("; ") }).unwrap_or_default())?;
     }
     // fault maps

@@ -263,7 +263,10 @@ pub struct TrendRow {
     pub values: Vec<f64>,
     pub trend: Trend,
     pub relative_span: f64,
-    /// monotonic and relative span >= 1 %
+    /// a spectral line that reaches at least 1 % of the nominal fundamental of its spectrum
+    /// (always true for C and frequencies)
+    pub significant: bool,
+    /// monotonic, relative span >= 1 % and significant
     pub usable_precursor: bool,
 }
 
@@ -445,6 +448,14 @@ fn group_trends(single: &[SingleRow]) -> Vec<TrendRow> {
                 let tol = trend_tolerance(&q, &values);
                 let trend = classify(&values, tol);
                 let rs = relative_span(&values);
+                let significant = match q.split(' ').collect::<Vec<_>>().as_slice() {
+                    [sig, _, "amp"] => {
+                        let reference = quantity(&rows[0].run, &format!("{sig} f_M amp"));
+                        let top = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+                        top >= 0.01 * reference
+                    }
+                    _ => true,
+                };
                 out.push(TrendRow {
                     fault: f,
                     command: c,
@@ -453,7 +464,8 @@ fn group_trends(single: &[SingleRow]) -> Vec<TrendRow> {
                     values,
                     trend,
                     relative_span: rs,
-                    usable_precursor: trend.is_monotonic() && rs >= 0.01,
+                    significant,
+                    usable_precursor: trend.is_monotonic() && rs >= 0.01 && significant,
                 });
             }
         }

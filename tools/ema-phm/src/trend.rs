@@ -10,6 +10,8 @@ pub enum Trend {
     Increasing,
     Decreasing,
     NonMonotonic,
+    /// some values are undefined (e.g. a spectral line that is not resolved)
+    Undefined,
 }
 
 impl Trend {
@@ -22,6 +24,7 @@ impl Trend {
             Trend::Increasing => "increasing",
             Trend::Decreasing => "decreasing",
             Trend::NonMonotonic => "non-monotonic",
+            Trend::Undefined => "undefined",
         }
     }
 }
@@ -30,7 +33,10 @@ impl Trend {
 /// are ignored; a sequence whose max - min is below `tol` is constant.
 pub fn classify(values: &[f64], tol: f64) -> Trend {
     let finite: Vec<f64> = values.iter().copied().filter(|v| v.is_finite()).collect();
-    if finite.len() < 2 || finite.len() != values.len() {
+    if finite.len() != values.len() {
+        return Trend::Undefined;
+    }
+    if finite.len() < 2 {
         return Trend::NonMonotonic;
     }
     let (mn, mx) = finite.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
@@ -80,7 +86,7 @@ mod tests {
         assert_eq!(classify(&[1.0, 0.9, 0.8], 1e-6), Trend::Decreasing);
         assert_eq!(classify(&[1.0, 1.1, 1.1, 1.3], 1e-6), Trend::Increasing);
         assert_eq!(classify(&[1.0, 1.1, 1.0], 1e-6), Trend::NonMonotonic);
-        assert_eq!(classify(&[1.0, f64::NAN], 1e-6), Trend::NonMonotonic);
+        assert_eq!(classify(&[1.0, f64::NAN], 1e-6), Trend::Undefined);
         assert!((relative_span(&[1.0, 0.5]) - 0.5).abs() < 1e-12);
     }
 }
