@@ -117,3 +117,23 @@ fn errors_are_reported_and_leave_the_instance_usable() {
     inst.exit_initialization_mode().unwrap();
     inst.do_step(0.0, 1e-4, true).unwrap();
 }
+
+#[test]
+fn both_fmus_in_several_threads_give_the_sequential_results() {
+    let sequential: Vec<Vec<u64>> = ["ema", "ema_monitor"]
+        .iter()
+        .map(|id| run(&open(id), 0.002, 100, 1e-4).iter().map(|v| v.to_bits()).collect())
+        .collect();
+    let handles: Vec<_> = (0..4)
+        .map(|k| {
+            std::thread::spawn(move || {
+                let id = if k % 2 == 0 { "ema" } else { "ema_monitor" };
+                let import = open(id);
+                run(&import, 0.002, 100, 1e-4).iter().map(|v| v.to_bits()).collect::<Vec<u64>>()
+            })
+        })
+        .collect();
+    for (k, h) in handles.into_iter().enumerate() {
+        assert_eq!(h.join().unwrap(), sequential[k % 2], "thread {k}");
+    }
+}
