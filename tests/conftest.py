@@ -62,7 +62,7 @@ F_M_TARGET = 2040.0  # Hz, motor-velocity fundamental under the high-slope ramp,
 
 
 # --------------------------------------------------------------------------------------
-# The standard commands (paper section 6; durations are the tests' own, kept short)
+# The standard commands (paper sections 5a and 6)
 # --------------------------------------------------------------------------------------
 
 
