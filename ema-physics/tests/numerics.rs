@@ -275,3 +275,23 @@ fn rejected_values_leave_the_model_as_it_was() {
     e.set_closed_loop(false);
     assert!(!e.closed_loop());
 }
+
+#[test]
+fn pushing_into_the_hard_stop_with_every_fault_at_its_maximum() {
+    // The high-slope ramp carried on until the surface has sat on its stop for half a second,
+    // with every fault at the top of its range, and the same nominal for the monitor.
+    let p = Params::reference();
+    let mut e = Ema::new(p.clone()).unwrap();
+    for f in Fault::ALL {
+        e.set_fault(f, f.range().1).unwrap();
+    }
+    let tr = run(&mut e, &StandardCommand::Ramp.command(), 0.0, 1.2, 1e-4);
+    assert!(tr.y.iter().all(finite));
+    let last = tr.y.last().unwrap();
+    assert_eq!(last.user_position, p.stop_max, "held at the stop");
+    assert!(last.user_velocity <= 0.0 + 1e-12);
+    let mut m = Monitor::new(p.clone()).unwrap();
+    let tm = run(&mut m, &StandardCommand::Ramp.command(), 0.0, 1.2, 1e-4);
+    assert!(tm.y.iter().all(finite));
+    assert!((tm.y.last().unwrap().user_position - p.stop_max).abs() < 1e-12);
+}
