@@ -90,6 +90,15 @@ enum Cmd {
         /// reduced sweeps (for a quick look)
         #[arg(long)]
         quick: bool,
+        /// levels per fault in the single-fault sweeps
+        #[arg(long)]
+        single_levels: Option<usize>,
+        /// friction levels of the fault-map campaign
+        #[arg(long)]
+        friction_levels: Option<usize>,
+        /// coil-short levels of the fault-map campaign
+        #[arg(long)]
+        coil_levels: Option<usize>,
     },
     /// Identify friction and coil short of a measured case with the three fault maps
     Identify {
@@ -210,9 +219,17 @@ fn run(cli: Cli) -> Result<()> {
             print!("{table}");
             println!("wrote {}", out.display());
         }
-        Cmd::Study { fmus, out, quick } => {
+        Cmd::Study { fmus, out, quick, single_levels, friction_levels, coil_levels } => {
             let pair = Pair::open(&fmus.ema, &fmus.monitor)?;
-            let cfg = if quick { StudyConfig::quick() } else { StudyConfig::default() };
+            let mut cfg = if quick { StudyConfig::quick() } else { StudyConfig::default() };
+            for (v, slot) in [(single_levels, &mut cfg.single_levels), (friction_levels, &mut cfg.map_g1_levels), (coil_levels, &mut cfg.map_g2_levels)] {
+                if let Some(v) = v {
+                    if v < 2 {
+                        bail!("a sweep needs at least 2 levels (got {v})");
+                    }
+                    *slot = v;
+                }
+            }
             let r = study::run_study(&pair, &cfg)?;
             ema_phm::report::write_study(&r, &out)?;
             print!("{}", ema_phm::report::findings_text(&r));

@@ -213,9 +213,24 @@ impl Figure {
                     chart.draw_series(std::iter::once(Cross::new((*x, *y), 8, BLACK.stroke_width(3))))?;
                     chart.draw_series(std::iter::once(Text::new(label.clone(), (*x, *y), ("sans-serif", 14).into_font())))?;
                 }
+                // legend in the right-hand corner the data leave free
+                let (mut above, mut total) = (0usize, 0usize);
+                let ymid = 0.5 * (y0 + y1);
+                let ymid = if self.log_y { (y0.ln() * 0.5 + y1.ln() * 0.5).exp() } else { ymid };
+                for s in &self.series {
+                    for (x, y) in s.x.iter().zip(&s.y) {
+                        if *x >= x0 + 0.6 * (x1 - x0) && *x <= x1 && y.is_finite() {
+                            total += 1;
+                            if *y > ymid {
+                                above += 1;
+                            }
+                        }
+                    }
+                }
+                let pos = if total > 0 && 2 * above > total { SeriesLabelPosition::LowerRight } else { SeriesLabelPosition::UpperRight };
                 chart
                     .configure_series_labels()
-                    .position(SeriesLabelPosition::UpperRight)
+                    .position(pos)
                     .background_style(WHITE.mix(0.85))
                     .border_style(BLACK.mix(0.4))
                     .label_font(("sans-serif", 13))
