@@ -307,7 +307,7 @@ pub fn findings(r: &StudyResults) -> Vec<Finding> {
         let ok = r.default_maps.iter().all(|m| m.quality.non_intersecting);
         let usable = r.default_maps.iter().all(|m| m.quality.usable);
         out.push(fin("F13", "Friction x coil short: the three maps (Figs. 15-17) have non-intersecting curves",
-            r.default_maps.iter().map(|m| format!("{}: {}{}", m.param.label(), if m.quality.non_intersecting { "non-intersecting" } else { "curves intersect" }, if m.quality.usable { ", usable" } else { &"" }.to_string() + &if m.quality.usable { String::new() } else { format!(", not usable ({})", m.quality.reason) })).collect::<Vec<_>>().join("; "),
+            r.default_maps.iter().map(|m| format!("{}: {}{}", m.param.label(), if m.quality.non_intersecting { "non-intersecting" } else { "curves intersect" }, if m.quality.usable { ", usable" } else { "" }.to_string() + &if m.quality.usable { String::new() } else { format!(", not usable ({})", m.quality.reason) })).collect::<Vec<_>>().join("; "),
             Some(ok), if usable { "all three maps pass every check".into() } else if ok { "the curves do not cross but a map fails a sensitivity check".into() } else { "at least one map has crossing curves in this model".into() }));
     }
     // F14: pair search

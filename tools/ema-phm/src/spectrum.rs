@@ -82,7 +82,7 @@ pub fn amplitude_spectrum(x: &[f64], dt: f64) -> Spectrum {
     let amp: Vec<f64> = (0..=half)
         .map(|k| {
             let a = buf[k].norm() / (n as f64 * gain);
-            if k == 0 || (n % 2 == 0 && k == half) {
+            if k == 0 || (n.is_multiple_of(2) && k == half) {
                 a
             } else {
                 2.0 * a
