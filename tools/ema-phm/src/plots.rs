@@ -81,10 +81,10 @@ pub fn decimate(x: &[f64], y: &[f64], buckets: usize) -> (Vec<f64>, Vec<f64>) {
 /// Compact tick label: scientific notation for very small or large magnitudes, otherwise
 /// up to 6 decimals with trailing zeros trimmed.
 pub fn tick(v: f64) -> String {
-    if v == 0.0 {
+    let a = v.abs();
+    if a < 1e-12 {
         return "0".into();
     }
-    let a = v.abs();
     if !(1e-4..1e5).contains(&a) {
         return format!("{v:.1e}");
     }

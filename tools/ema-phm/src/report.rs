@@ -217,7 +217,7 @@ pub fn findings(r: &StudyResults) -> Vec<Finding> {
             let ok = bad.is_empty();
             out.push(fin("F8", "Sine: the FFT cannot detect friction or backlash, the command frequency prevails",
                 format!("dominant line of the user- and motor-velocity spectra (resolution {} Hz) at the 20 Hz command for every friction and backlash level: {}", f3(res), if ok { "yes".to_string() } else { format!("no, at {}", bad.join(", ")) }), Some(ok),
-                if ok { "the command frequency is the largest line at every level".into() } else { "in this model a line that is not a multiple of the command overtakes the 20 Hz line at the levels listed (the surface, decoupled inside the free play, moves at a frequency of its own): the fault is visible in that spectrum, unlike in the paper".into() }));
+                if ok { "the command frequency is the largest line at every level".into() } else { "in this model the position loop with that much free play falls into a limit cycle (user velocity oscillating at about 100-120 Hz, growing through the run, see the time responses of `ema-phm run --command sine --backlash 4e-4`), a line that is not a multiple of the command overtakes the 20 Hz line: backlash is visible in the user-velocity spectrum, unlike in the paper; the motor-velocity spectrum keeps its 20 Hz line".into() }));
         }
     }
     // F9: coil short, f/3 and 2f/3, f/3 dominant above 0.02
@@ -228,7 +228,7 @@ pub fn findings(r: &StudyResults) -> Vec<Finding> {
         out.push(fin("F9a", "Coil short brings the f_M/3 and 2 f_M/3 sub-harmonics (monotonic)",
             format!("f_M/3: {} ({}); 2f_M/3: {} ({}) over coil short {}", seq(s3), s3.trend.label(), seq(s23), s23.trend.label(), seq_levels(s3)),
             Some(rise && s3.trend == Trend::Increasing),
-            if rise { "an unbalanced phase modulates the torque once per electrical period in that phase: lines at f_M/3 and 2f_M/3".into() } else { "the sub-harmonics do not rise".into() }));
+            if rise { "the weaker phase lowers the torque in the two of six commutation sectors per electrical period where it conducts: ripple at 2 f_e = f_M/3 and its multiple 2 f_M/3".into() } else { "the sub-harmonics do not rise".into() }));
         out.push(fin("F9b", "Coil short: f_M/3 is the dominant sub-harmonic above a 0.02 fault ratio",
             format!("f_M/3 largest of the sub-harmonics at levels {}: {}", lv.iter().map(|v| f3(*v)).collect::<Vec<_>>().join(", "), dom.iter().map(|d| if *d { "yes" } else { "no" }).collect::<Vec<_>>().join(", ")),
             Some(dom_ok), if dom_ok { "as in the paper's Fig. 13".into() } else { "f_M/3 is not the largest sub-harmonic at every level above 0.02".into() }));
@@ -298,7 +298,7 @@ pub fn findings(r: &StudyResults) -> Vec<Finding> {
         out.push(fin("F16", "Open-loop step, BLDC faults: all C show monotonic trends, but the variations are too small for prognostics",
             format!("largest relative span {:.2} %; not monotonic: {}", 100.0 * max_span, if desc.is_empty() { "none".into() } else { desc.join(", ") }),
             Some(all_mono && small),
-            if all_mono && small { "the open-loop speed is set by the current limit, which a BLDC fault changes only slightly".into() }
+            if all_mono && small { "the open-loop response changes only slightly with the BLDC faults".into() }
             else if !all_mono { "some C are not monotonic with the BLDC fault under the open-loop step".into() }
             else { "some C vary by 10 % or more".into() }));
     }
