@@ -39,10 +39,11 @@ pub struct Identification {
     pub g2: Interval,
     pub empty: bool,
     pub stages: Vec<Stage>,
-    /// feasible mask on the fine grid, row-major [j][i] (g2 rows), for plotting
+    /// feasible region on the fine grid: one string per G2 level (row j), '1' where the
+    /// point (grid_g1[i], grid_g2[j]) is feasible, '0' elsewhere
     pub grid_g1: Vec<f64>,
     pub grid_g2: Vec<f64>,
-    pub mask: Vec<Vec<bool>>,
+    pub mask: Vec<String>,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -130,7 +131,7 @@ pub fn identify_with(maps: &[FaultMap], measured: &[f64], resolution: usize, rul
         stages,
         grid_g1: gx,
         grid_g2: gy,
-        mask,
+        mask: mask.iter().map(|row| row.iter().map(|&m| if m { '1' } else { '0' }).collect()).collect(),
     })
 }
 

@@ -491,7 +491,7 @@ pub fn write_study(r: &StudyResults, out: &Path) -> Result<()> {
         let mut xs = Vec::new();
         let mut ys = Vec::new();
         for (j, row) in id.mask.iter().enumerate() {
-            for (i, &ok) in row.iter().enumerate() {
+            for (i, ok) in row.chars().map(|c| c == '1').enumerate() {
                 if ok && (i % 4 == 0) && (j % 4 == 0) {
                     xs.push(id.grid_g1[i]);
                     ys.push(id.grid_g2[j]);
