@@ -373,6 +373,29 @@ fn figure_lines(r: &StudyResults, f: FaultKind, path: &Path) -> Result<()> {
     fig.render_svg(path)
 }
 
+/// Spectrum of `signal` over the steady part, EMA against monitor, with the seven lines marked;
+/// false if the run has no steady part or no fundamental to mark.
+pub fn spectrum_figure(sc: &crate::signals::Scenario, ema: &crate::signals::Trace, mon: &crate::signals::Trace, signal: &str, label: &str, path: &Path) -> Result<bool> {
+    let Some(spec) = steady_spectrum(sc, ema, signal) else { return Ok(false) };
+    let (guess, _) = crate::sweep::fundamental_guess(sc, ema, Default::default());
+    let Some(lines) = spec.lines(guess) else { return Ok(false) };
+    let f = lines.fundamental.freq;
+    let mut fig = Figure::new(&format!("{} spectrum - {label} (resolution {} Hz)", short_label(signal), f3(spec.resolution)), "frequency [Hz]", "amplitude");
+    fig = fig.line("EMA", &spec.freq, &spec.amp, 1);
+    if let Some(ms) = steady_spectrum(sc, mon, signal) {
+        fig = fig.line("monitor", &ms.freq, &ms.amp, 0);
+    }
+    fig.log_y = true;
+    fig.x_range = Some((0.0, 3.4 * f));
+    for (n, ratio) in LINE_NAMES {
+        if f * ratio >= 2.0 * spec.resolution {
+            fig.vlines.push((f * ratio, n.to_string()));
+        }
+    }
+    fig.render_svg(path)?;
+    Ok(true)
+}
+
 /// Write the study report folder.
 pub fn write_study(r: &StudyResults, out: &Path) -> Result<()> {
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
@@ -422,26 +445,11 @@ pub fn write_study(r: &StudyResults, out: &Path) -> Result<()> {
     // spectra
     writeln!(md, "\n## Spectra (ramp, motor velocity, harmonics marked)\n")?;
     let ri = 2usize;
-    for (label, ci, tr) in r.traces.iter().filter(|(_, s, _)| *s == ri) {
-        let _ = ci;
-        let sc = &scen[ri];
-        let Some(spec) = steady_spectrum(sc, tr, MOTOR_VELOCITY) else { continue };
-        let (guess, _) = crate::sweep::fundamental_guess(sc, tr, Default::default());
-        let Some(lines) = spec.lines(guess) else { continue };
-        let f = lines.fundamental.freq;
-        let mut fig = Figure::new(&format!("motor velocity spectrum - {label} (resolution {} Hz)", f3(spec.resolution)), "frequency [Hz]", "amplitude [rad/s]");
-        fig = fig.line("EMA", &spec.freq, &spec.amp, 1);
-        if let Some(ms) = steady_spectrum(sc, &r.monitors[ri], MOTOR_VELOCITY) {
-            fig = fig.line("monitor", &ms.freq, &ms.amp, 0);
-        }
-        fig.log_y = true;
-        fig.x_range = Some((0.0, 3.4 * f));
-        for (n, ratio) in LINE_NAMES {
-            fig.vlines.push((f * ratio, n.to_string()));
-        }
+    for (label, _, tr) in r.traces.iter().filter(|(_, s, _)| *s == ri) {
         let name = format!("spectrum_{}.svg", label.replace(' ', "_"));
-        fig.render_svg(&figs.join(&name))?;
-        writeln!(md, "![{label}](figures/{name})")?;
+        if spectrum_figure(&scen[ri], tr, &r.monitors[ri], MOTOR_VELOCITY, label, &figs.join(&name))? {
+            writeln!(md, "![{label}](figures/{name})")?;
+        }
     }
     // single-fault trends
     writeln!(md, "\n## Single-fault study\n")?;
