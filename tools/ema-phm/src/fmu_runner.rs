@@ -344,3 +344,42 @@ impl FmuInstance {
         Ok(trace)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const XML: &str = r#"<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="2.0" modelName="vendor_ema" guid="{x}">
+  <CoSimulation modelIdentifier="vendor_ema"/>
+  <TypeDefinitions>
+    <SimpleType name="Ratio"><Real unit="1" min="0" max="0.25"/></SimpleType>
+  </TypeDefinitions>
+  <ModelVariables>
+    <ScalarVariable name="command.position" valueReference="1" causality="input"><Real start="0"/></ScalarVariable>
+    <ScalarVariable name="fault.coil_short_a" valueReference="7" causality="parameter" variability="tunable"><Real declaredType="Ratio" start="0"/></ScalarVariable>
+    <ScalarVariable name="fault.friction_factor" valueReference="5" causality="parameter" variability="tunable"><Real min="0" max="10" start="1"/></ScalarVariable>
+    <ScalarVariable name="control.closed_loop" valueReference="9" causality="parameter" variability="fixed"><Boolean start="true"/></ScalarVariable>
+    <ScalarVariable name="user.position" valueReference="20" causality="output"><Real/></ScalarVariable>
+  </ModelVariables>
+  <ModelStructure/>
+</fmiModelDescription>"#;
+
+    #[test]
+    fn variables_and_ranges_from_model_description() {
+        let (name, ident, vars) = parse_model_description(XML).unwrap();
+        assert_eq!((name.as_str(), ident.as_str()), ("vendor_ema", "vendor_ema"));
+        let spec = FmuSpec { path: "vendor.fmu".into(), model_name: name, model_identifier: ident, vars };
+        // range from the variable, and from its declared type
+        assert_eq!(spec.range("fault.friction_factor").unwrap(), (0.0, 10.0));
+        assert_eq!(spec.range("fault.coil_short_a").unwrap(), (0.0, 0.25));
+        assert_eq!(spec.start("fault.friction_factor").unwrap(), 1.0);
+        assert_eq!(spec.var("control.closed_loop").unwrap().kind, VarType::Boolean);
+        assert_eq!(spec.var("control.closed_loop").unwrap().start, Some(1.0));
+        let e = spec.check_value("fault.coil_short_a", 0.3).unwrap_err().to_string();
+        assert!(e.contains("[0, 0.25]") && e.contains("vendor.fmu"), "{e}");
+        assert!(spec.check_value("user.position", 0.0).unwrap_err().to_string().contains("not a parameter"));
+        assert!(spec.var("fault.backlash").unwrap_err().to_string().contains("no variable `fault.backlash`"));
+        assert!(parse_model_description("<fmiModelDescription/>").is_err());
+    }
+}
