@@ -99,7 +99,10 @@ pub fn findings(r: &StudyResults) -> Vec<Finding> {
             "Ramp: increasing, non-monotonic 2nd and 3rd multiples arise with friction",
             format!("2f_M: {} ({}); 3f_M: {} ({})", seq(h2), h2.trend.label(), seq(h3), h3.trend.label()),
             Some(ok),
-            if ok { "both multiples are larger at the highest friction than at nominal".into() } else { "the multiples do not grow with friction here".into() },
+            if ok {
+                if h2.trend == Trend::Increasing && h3.trend == Trend::Increasing { "both multiples grow with friction; here they grow monotonically, where the paper calls them non-monotonic".into() }
+                else { "both multiples are larger at the highest friction than at nominal".into() }
+            } else { "the multiples do not grow with friction here".into() },
         ));
     }
     // F3: backlash invisible to the FFT (ramp, motor and user velocity)
