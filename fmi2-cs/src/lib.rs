@@ -56,6 +56,12 @@ impl Description {
         Description { model, guid }
     }
 
+    /// With a GUID computed at build time (the FMU crates' `build.rs` derives it from the
+    /// same table, so it is a constant of the binary).
+    pub fn with_guid(model: ModelDescription, guid: &str) -> Self {
+        Description { model, guid: guid.to_string() }
+    }
+
     pub fn variables(&self) -> &[Variable] {
         &self.model.variables
     }

@@ -8,46 +8,17 @@
 
 #[path = "../../fmu-ema/src/common.rs"]
 pub mod common;
+pub mod table;
 
 use std::sync::OnceLock;
 
 use common::*;
 use ema_physics::{Inputs, Monitor};
 use fmi2_cs::{Description, Model, ModelError};
-use model_description::html::DocSection;
-use model_description::{ModelDescription, Variable};
+pub use table::*;
 
-pub const MODEL_IDENTIFIER: &str = "ema_monitor";
-pub const VR_CURRENT: u32 = 19;
-
-/// The monitor's model description: the single source of the XML, the GUID and the docs.
-pub fn model_description() -> ModelDescription {
-    let mut vars = inputs();
-    vars.extend(common_outputs());
-    vars.push(Variable::real_output(
-        "motor.current",
-        VR_CURRENT,
-        Some("A"),
-        "Equivalent single-phase motor current of the monitor model",
-    ));
-    vars.push(closed_loop());
-    vars.extend(parameters());
-    description(
-        MODEL_IDENTIFIER,
-        "Ideal monitoring model of the electromechanical actuator: simplified single-phase motor, ideal \
-         transmission, no faults; the reference against which the detailed EMA is compared",
-        vars,
-    )
-}
-
-pub fn doc_sections() -> Vec<DocSection> {
-    vec![standard_commands_section(), usage_section()]
-}
-
-/// The `documentation/index.html` text.
-pub fn documentation_html() -> String {
-    model_description::html::render(&model_description(), &doc_sections())
-}
+/// The GUID of this build, derived by `build.rs` from the variable table (`table.rs`).
+pub const GUID: &str = include_str!(concat!(env!("OUT_DIR"), "/guid.txt"));
 
 /// The binding: what the importer set, and the monitor model once initialized.
 #[derive(Clone, serde::Serialize, serde::Deserialize)]
@@ -65,7 +36,7 @@ fn phys(e: ema_physics::ModelError) -> ModelError {
 impl Model for MonitorFmu {
     fn description() -> &'static Description {
         static D: OnceLock<Description> = OnceLock::new();
-        D.get_or_init(|| Description::new(model_description()))
+        D.get_or_init(|| Description::with_guid(model_description(), GUID))
     }
 
     fn new() -> Self {
@@ -157,6 +128,11 @@ mod tests {
 
     fn generated(name: &str) -> std::path::PathBuf {
         Path::new(env!("CARGO_MANIFEST_DIR")).join("../modelDescription/generated").join(name)
+    }
+
+    #[test]
+    fn compiled_guid_is_the_tables() {
+        assert_eq!(GUID, model_description().guid());
     }
 
     #[test]
