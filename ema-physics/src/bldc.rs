@@ -37,6 +37,22 @@ pub(crate) fn fmax(a: f64, b: f64) -> f64 {
     }
 }
 
+/// `f64::clamp` without its `min <= max` assertion (a compare and branch per call in the
+/// inner loops; every caller passes bounds from validated parameters, -b <= b with b >= 0).
+/// Same statements as the standard library's body, so the same value bit for bit,
+/// NaN and signed zeros included.
+#[inline(always)]
+pub(crate) fn clamp(x: f64, min: f64, max: f64) -> f64 {
+    let mut x = x;
+    if x < min {
+        x = min;
+    }
+    if x > max {
+        x = max;
+    }
+    x
+}
+
 /// Unit trapezoid f_a of eq. 3 (E = 1) as a function of the angle in 30-degree sectors, x in
 /// [0, 12): rises on [0,1), +1 on [1,5), falls on [5,7), -1 on [7,11), rises on [11,12).
 pub const fn trapezoid(x: f64) -> f64 {
@@ -269,13 +285,15 @@ impl ElecCoeffs {
         let mut end = *end;
         let mut relay = s.relay;
         let mut p_start = phase_currents(&start);
+        // End-of-step phase currents, recomputed after each flip; the last ones give the end
+        // torque.
+        let mut p_end = phase_currents(&end);
         let mut t_start = inst(&p_start);
         let (mut lo, mut hi) = (t_start, t_start);
         let mut tau0 = 0.0f64;
         let mut tq = 0.0;
         const MAX_EVENTS: usize = 6;
         for _ in 0..MAX_EVENTS {
-            let p_end = phase_currents(&end);
             let mut first = f64::INFINITY;
             let mut who = 3usize;
             for i in 0..3 {
@@ -317,8 +335,9 @@ impl ElecCoeffs {
             p_start = p_mid;
             t_start = t_mid;
             tau0 = tau_c;
+            p_end = phase_currents(&end);
         }
-        let t_end = inst(&phase_currents(&end));
+        let t_end = inst(&p_end);
         tq += (1.0 - tau0) * 0.5 * (t_start + t_end);
         lo = fmin(lo, t_end);
         hi = fmax(hi, t_end);

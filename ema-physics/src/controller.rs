@@ -40,7 +40,7 @@ impl Controller {
     /// The I_max saturation of the reference current.
     #[inline(always)]
     pub fn saturate(&self, raw: f64) -> f64 {
-        raw.clamp(-self.current_max, self.current_max)
+        crate::bldc::clamp(raw, -self.current_max, self.current_max)
     }
 
     /// The same control law before saturation, as coefficients of (command, user position,

@@ -25,7 +25,12 @@ pub struct Inputs {
 }
 
 impl Inputs {
+    #[inline]
     pub(crate) fn validate(&self) -> Result<(), ModelError> {
+        // Fast path for the per-call case: both finite (the range is every finite value).
+        if self.command_position.is_finite() && self.load_torque.is_finite() {
+            return Ok(());
+        }
         check("command.position", self.command_position, -f64::MAX, f64::MAX)?;
         check("load.torque", self.load_torque, -f64::MAX, f64::MAX)
     }
@@ -222,26 +227,10 @@ impl Ema {
             return;
         }
         let target = step_target(t_end, self.params.step);
-        let c = &self.coeffs;
-        let inp = self.inputs;
-        let mut s = self.state;
-        if s.steps >= target {
+        if self.state.steps >= target {
             return;
         }
-        let n = target - s.steps;
-        let (mut tq, mut ir) = (0.0, 0.0);
-        while s.steps < target {
-            step(c, &inp, &mut s);
-            tq += s.motor_torque;
-            ir += s.current_reference;
-        }
-        // Integrate-and-dump over the communication interval: the relay chatter of the
-        // electrical signals is averaged the way a sampled torque/current channel with
-        // anti-aliasing would see it; positions and speeds stay instantaneous.
-        let inv_n = 1.0 / n as f64;
-        s.mean_motor_torque = tq * inv_n;
-        s.mean_current_reference = ir * inv_n;
-        self.state = s;
+        run_steps(&self.coeffs, &self.inputs, &mut self.state, target);
     }
 
     /// Simulated time = steps * h [s].
@@ -282,9 +271,35 @@ impl Ema {
     }
 }
 
-/// One internal step: sensors, ACE, BLDC, mechanics, angle.
+/// Whole steps until `s.steps == target` (> `s.steps`), then the interval means. The state is
+/// updated in place through a reference that aliases nothing else (no copy of the state in and
+/// out per call, which cost two `memcpy` calls per `advance_to`).
+#[inline(never)]
+fn run_steps(c: &Coeffs, inp: &Inputs, s: &mut EmaState, target: u64) {
+    let n = target - s.steps;
+    let (mut tq, mut ir) = (0.0, 0.0);
+    let (mut last_tq, mut last_ir) = (0.0, 0.0);
+    // The step counter and the last step's values are written once per call, not per step.
+    for _ in 0..n {
+        (last_tq, last_ir) = step(c, inp, s);
+        tq += last_tq;
+        ir += last_ir;
+    }
+    s.steps = target;
+    s.motor_torque = last_tq;
+    s.current_reference = last_ir;
+    // Integrate-and-dump over the communication interval: the relay chatter of the
+    // electrical signals is averaged the way a sampled torque/current channel with
+    // anti-aliasing would see it; positions and speeds stay instantaneous.
+    let inv_n = 1.0 / n as f64;
+    s.mean_motor_torque = tq * inv_n;
+    s.mean_current_reference = ir * inv_n;
+}
+
+/// One internal step: sensors, ACE, BLDC, mechanics, angle. Returns the step's mean motor
+/// torque and its reference current; the caller advances the step counter.
 #[inline(always)]
-fn step(c: &Coeffs, inp: &Inputs, s: &mut EmaState) {
+fn step(c: &Coeffs, inp: &Inputs, s: &mut EmaState) -> (f64, f64) {
     let pos = c.sens.position(s.mech.user_position, &mut s.rng);
     let spd = c.sens.speed(s.mech.motor_velocity, &mut s.rng);
     let iref = c.ctrl.reference_current(inp.command_position, pos, spd, c.feedback);
@@ -296,9 +311,7 @@ fn step(c: &Coeffs, inp: &Inputs, s: &mut EmaState) {
     // step's mechanics are still being computed. The two never drift apart: the difference
     // of the sums is (w_end - w_start) h.
     ElecCoeffs::advance_angle(&mut s.elec, c.angle_gain * w0 * c.mech.h);
-    s.motor_torque = tm.mean;
-    s.current_reference = iref;
-    s.steps += 1;
+    (tm.mean, iref)
 }
 
 /// round(t_end / h) as a step count (negative times give 0). The cast form avoids a libm

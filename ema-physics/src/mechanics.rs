@@ -13,7 +13,7 @@ use serde::{Deserialize, Serialize};
 /// Dead band of total width `backlash` (free play +-backlash/2 around zero).
 #[inline(always)]
 pub fn dead_band(delta: f64, half_backlash: f64) -> f64 {
-    delta - delta.clamp(-half_backlash, half_backlash)
+    delta - crate::bldc::clamp(delta, -half_backlash, half_backlash)
 }
 
 /// Mechanical state of the two bodies.

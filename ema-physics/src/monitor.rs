@@ -221,16 +221,17 @@ impl Monitor {
             return;
         }
         let c = &self.coeffs;
-        let hd = Held::new(c, &self.inputs);
         let n = target - self.state.steps;
         if n == 1 {
-            // One step per call (a 10 us master): skip the loop set-up.
+            // One step per call (a 10 us master): skip the loop set-up, and compute only the
+            // input term of the regime the step takes.
             let s = &mut self.state;
-            monitor_step(c, &hd, s);
+            monitor_step(c, &Lazy::new(c, &self.inputs), s);
             s.mean_motor_torque = s.motor_torque;
             s.mean_current_reference = s.current_reference;
             return;
         }
+        let hd = Held::new(c, &self.inputs);
         let mut s = self.state;
         let (mut tq, mut ir) = (0.0, 0.0);
         while s.steps < target {
@@ -326,17 +327,112 @@ struct Held {
 
 impl Held {
     fn new(c: &MonitorCoeffs, inp: &Inputs) -> Held {
-        let (cmd, load) = (inp.command_position, inp.load_torque);
-        let (g, q) = (&c.lin_gamma, &c.sup_gamma);
+        let lz = Lazy::new(c, inp);
         Held {
-            raw_cmd: c.law.per_command * cmd,
-            lin_u: [g[0][0] * cmd + g[0][1] * load, g[1][0] * cmd + g[1][1] * load],
-            sup_pos: std::array::from_fn(|r| q[r][0] * c.v_acm + q[r][1] * load),
-            sup_neg: std::array::from_fn(|r| -q[r][0] * c.v_acm + q[r][1] * load),
-            sat_pos: std::array::from_fn(|r| c.sat_gamma[r][0] * c.torque_max + c.sat_gamma[r][1] * load),
-            sat_neg: std::array::from_fn(|r| -c.sat_gamma[r][0] * c.torque_max + c.sat_gamma[r][1] * load),
-            load,
+            raw_cmd: lz.raw_cmd,
+            lin_u: lz.lin_u(),
+            sup_pos: lz.sup_pos(),
+            sup_neg: lz.sup_neg(),
+            sat_pos: lz.sat_pos(),
+            sat_neg: lz.sat_neg(),
+            load: lz.load,
         }
+    }
+}
+
+/// The input terms of one step, as `monitor_step` asks for them.
+trait Terms {
+    fn raw_cmd(&self) -> f64;
+    fn load(&self) -> f64;
+    fn lin_u(&self) -> [f64; 2];
+    fn sup_pos(&self) -> [f64; 3];
+    fn sup_neg(&self) -> [f64; 3];
+    fn sat_pos(&self) -> [f64; 2];
+    fn sat_neg(&self) -> [f64; 2];
+}
+
+impl Terms for Held {
+    #[inline(always)]
+    fn raw_cmd(&self) -> f64 {
+        self.raw_cmd
+    }
+    #[inline(always)]
+    fn load(&self) -> f64 {
+        self.load
+    }
+    #[inline(always)]
+    fn lin_u(&self) -> [f64; 2] {
+        self.lin_u
+    }
+    #[inline(always)]
+    fn sup_pos(&self) -> [f64; 3] {
+        self.sup_pos
+    }
+    #[inline(always)]
+    fn sup_neg(&self) -> [f64; 3] {
+        self.sup_neg
+    }
+    #[inline(always)]
+    fn sat_pos(&self) -> [f64; 2] {
+        self.sat_pos
+    }
+    #[inline(always)]
+    fn sat_neg(&self) -> [f64; 2] {
+        self.sat_neg
+    }
+}
+
+/// The same terms computed on demand (same expressions, so the same values bit for bit):
+/// with one step per `advance_to` (a 10 us master) only the regime the step takes pays for
+/// its input term.
+struct Lazy<'a> {
+    c: &'a MonitorCoeffs,
+    cmd: f64,
+    load: f64,
+    raw_cmd: f64,
+}
+
+impl<'a> Lazy<'a> {
+    #[inline(always)]
+    fn new(c: &'a MonitorCoeffs, inp: &Inputs) -> Lazy<'a> {
+        let (cmd, load) = (inp.command_position, inp.load_torque);
+        Lazy { c, cmd, load, raw_cmd: c.law.per_command * cmd }
+    }
+}
+
+impl Terms for Lazy<'_> {
+    #[inline(always)]
+    fn raw_cmd(&self) -> f64 {
+        self.raw_cmd
+    }
+    #[inline(always)]
+    fn load(&self) -> f64 {
+        self.load
+    }
+    #[inline(always)]
+    fn lin_u(&self) -> [f64; 2] {
+        let (g, cmd, load) = (&self.c.lin_gamma, self.cmd, self.load);
+        [g[0][0] * cmd + g[0][1] * load, g[1][0] * cmd + g[1][1] * load]
+    }
+    #[inline(always)]
+    fn sup_pos(&self) -> [f64; 3] {
+        let (c, q) = (self.c, &self.c.sup_gamma);
+        std::array::from_fn(|r| q[r][0] * c.v_acm + q[r][1] * self.load)
+    }
+    #[inline(always)]
+    fn sup_neg(&self) -> [f64; 3] {
+        let (c, q) = (self.c, &self.c.sup_gamma);
+        std::array::from_fn(|r| -q[r][0] * c.v_acm + q[r][1] * self.load)
+    }
+    #[inline(always)]
+    fn sat_pos(&self) -> [f64; 2] {
+        let c = self.c;
+        std::array::from_fn(|r| c.sat_gamma[r][0] * c.torque_max + c.sat_gamma[r][1] * self.load)
+    }
+    #[inline(always)]
+    fn sat_neg(&self) -> [f64; 2] {
+        let c = self.c;
+        std::array::from_fn(|r| -c.sat_gamma[r][0] * c.torque_max + c.sat_gamma[r][1] * self.load)
     }
 }
 
@@ -363,11 +459,11 @@ fn supply_limited_negative(c: &MonitorCoeffs, z: f64, w: f64, x: f64, u: &[f64; 
 }
 
 #[inline(always)]
-fn monitor_step(c: &MonitorCoeffs, hd: &Held, s: &mut MonitorState) {
+fn monitor_step<H: Terms>(c: &MonitorCoeffs, hd: &H, s: &mut MonitorState) {
     let w = s.motor_velocity;
     let x = s.motor_position;
     let ctrl = &c.ctrl;
-    let raw = hd.raw_cmd - c.law.per_user_position * x - c.law.per_motor_speed * w;
+    let raw = hd.raw_cmd() - c.law.per_user_position * x - c.law.per_motor_speed * w;
     let iref = ctrl.saturate(raw);
     let emf = c.ke_eq * w;
     // Voltage that lands the exact R-L solution on I_ref at the end of the step (Filippov).
@@ -376,16 +472,17 @@ fn monitor_step(c: &MonitorCoeffs, hd: &Held, s: &mut MonitorState) {
     // The applied voltage is a constant on each supply-limited path (two branches rather
     // than a sign select), so the state update does not wait for the sign test.
     let r = if v_req > sat {
-        supply_limited(c, s.current, w, x, &hd.sup_pos)
+        supply_limited(c, s.current, w, x, &hd.sup_pos())
     } else if v_req < -sat {
-        supply_limited_negative(c, s.current, w, x, &hd.sup_neg)
+        supply_limited_negative(c, s.current, w, x, &hd.sup_neg())
     } else if raw.abs() < ctrl.current_max && (c.g_m * iref).abs() < c.torque_max {
         // Sliding with the loops unsaturated: a linear system in (theta_M, omega_M), advanced
         // by its exact discretisation; the current is the reference at the end of the step.
         let p = &c.lin_phi;
-        let xn = (p[0][0] * x + p[0][1] * w) + hd.lin_u[0];
-        let wn = (p[1][0] * x + p[1][1] * w) + hd.lin_u[1];
-        let r = hd.raw_cmd - c.law.per_user_position * xn - c.law.per_motor_speed * wn;
+        let u = hd.lin_u();
+        let xn = (p[0][0] * x + p[0][1] * w) + u[0];
+        let wn = (p[1][0] * x + p[1][1] * w) + u[1];
+        let r = hd.raw_cmd() - c.law.per_user_position * xn - c.law.per_motor_speed * wn;
         Some((iref, ctrl.saturate(r), wn, xn))
     } else {
         None
@@ -396,18 +493,18 @@ fn monitor_step(c: &MonitorCoeffs, hd: &Held, s: &mut MonitorState) {
             // Saturation transients: Filippov current (exact for the held speed). With the
             // torque saturated the mechanics see a constant torque, a linear system advanced
             // exactly; otherwise (current limit below the torque limit) semi-implicit Euler.
-            let v = v_req.clamp(-c.v_acm, c.v_acm);
+            let v = crate::bldc::clamp(v_req, -c.v_acm, c.v_acm);
             let i = c.decay * s.current + c.gain * (v - emf);
             let t = c.g_m * i;
             let p = &c.sat_phi;
             if t >= c.torque_max {
-                let u = &hd.sat_pos;
+                let u = &hd.sat_pos();
                 (s.current, i, (p[1][0] * x + p[1][1] * w) + u[1], (p[0][0] * x + p[0][1] * w) + u[0])
             } else if t <= -c.torque_max {
-                let u = &hd.sat_neg;
+                let u = &hd.sat_neg();
                 (s.current, i, (p[1][0] * x + p[1][1] * w) + u[1], (p[0][0] * x + p[0][1] * w) + u[0])
             } else {
-                let ld = (hd.load + c.hinge_stiffness * x * c.inv_ratio) * c.inv_ratio;
+                let ld = (hd.load() + c.hinge_stiffness * x * c.inv_ratio) * c.inv_ratio;
                 let wn = w + c.h_over_j * (t - c.damping * w - ld);
                 (s.current, i, wn, x + wn * c.h)
             }
@@ -422,8 +519,8 @@ fn monitor_step(c: &MonitorCoeffs, hd: &Held, s: &mut MonitorState) {
     }
     // Step means by the trapezoid rule (second order on the smooth monitor), so the interval
     // means do not lag by half a step.
-    let iref_end = ctrl.saturate(hd.raw_cmd - c.law.per_user_position * xn - c.law.per_motor_speed * wn);
-    s.motor_torque = (c.g_m * 0.5 * (i0 + i)).clamp(-c.torque_max, c.torque_max);
+    let iref_end = ctrl.saturate(hd.raw_cmd() - c.law.per_user_position * xn - c.law.per_motor_speed * wn);
+    s.motor_torque = crate::bldc::clamp(c.g_m * 0.5 * (i0 + i), -c.torque_max, c.torque_max);
     s.current_reference = 0.5 * (iref + iref_end);
     s.current = i;
     s.motor_velocity = wn;

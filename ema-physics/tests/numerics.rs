@@ -47,12 +47,11 @@ fn outputs_within_one_percent_of_a_ten_times_finer_step() {
 
 #[test]
 fn sine_electrical_spread_is_intrinsic_not_a_step_error() {
-    // Under the 20 Hz sine the relays chatter through every velocity reversal, where dry
-    // friction sticks and releases the bodies: the exact switching pattern is sensitive to the
-    // smallest perturbation, so torque and current differ by a floor of one or two percent
-    // between *any* two step sizes. The floor does not shrink with the step: the spread
-    // between h/10 and h/100 is as large as between h and h/10. Positions and speeds are
-    // unaffected (see the test above).
+    // Under the 20 Hz sine the relays chatter at low current through every velocity
+    // reversal: the exact switching pattern is sensitive to the smallest perturbation (see
+    // the next test), so torque and current differ by a floor between *any* two step sizes.
+    // The floor does not shrink with the step: the spread between h/10 and h/100 is as large
+    // as between h and h/10. Positions and speeds are unaffected (see the test above).
     let h = Params::reference().step;
     let c = StandardCommand::Sine;
     let a = run_standard(&mut ema_at(h), c);
@@ -69,6 +68,45 @@ fn sine_electrical_spread_is_intrinsic_not_a_step_error() {
     println!("      torque in 1 ms means: {t_ab:.4} / {t_bd:.4}");
     assert!(t_ab < 0.03 && t_ab < 2.0 * t_bd, "torque in 1 ms means {t_ab} vs floor {t_bd}");
     assert!(ab[5] < 0.03, "current_reference {}", ab[5]);
+}
+
+/// A standard run with a constant load torque on the surface (a perturbation when tiny).
+fn run_loaded(p: &Params, c: StandardCommand, load: f64) -> Trace {
+    let mut e = Ema::new(p.clone()).unwrap();
+    e.set_closed_loop(c.closed_loop());
+    run(&mut e, &c.command(), load, c.duration(), c.sample_interval())
+}
+
+#[test]
+fn electrical_spread_is_sensitivity_to_perturbations_not_step_or_adc() {
+    // The floor of the pointwise torque and current errors is the relay chatter's sensitive
+    // dependence on the state, not a discretisation error: at the *same* step, a load of
+    // 1e-9 N.m on the surface (1e-10 of its friction) moves torque and current as far as a
+    // ten times finer step does, while the positions stay put. A model whose spread came from
+    // the step would differ here by about 1e-9. It is not the sensor ADC either: with both
+    // quantisers off the same holds (the quantisers are not what amplifies the perturbation).
+    let p = Params::reference();
+    let mut fine = p.clone();
+    fine.step /= 10.0;
+    let mut no_adc = p.clone();
+    no_adc.position_quantum = 0.0;
+    no_adc.speed_quantum = 0.0;
+    for c in [StandardCommand::Sine, StandardCommand::OlStep, StandardCommand::ClStep] {
+        let a = run_standard(&mut Ema::new(p.clone()).unwrap(), c);
+        let step_spread = errors(&a, &run_standard(&mut Ema::new(fine.clone()).unwrap(), c));
+        let pert_spread = errors(&a, &run_loaded(&p, c, 1e-9));
+        let q = run_standard(&mut Ema::new(no_adc.clone()).unwrap(), c);
+        let no_adc_spread = errors(&q, &run_loaded(&no_adc, c, 1e-9));
+        let r = |e: [f64; 6]| e.map(|v| (v * 1e4).round() / 1e4);
+        println!("{:<8} h vs h/10 {:?}\n         1e-9 N.m  {:?}\n         no ADC    {:?}", c.name(), r(step_spread), r(pert_spread), r(no_adc_spread));
+        for s in [4, 5] {
+            assert!(pert_spread[s] > 0.5 * step_spread[s], "{} {}: perturbation {} vs step {}", c.name(), SIGNALS[s], pert_spread[s], step_spread[s]);
+            assert!(no_adc_spread[s] > 0.5 * step_spread[s], "{} {} without ADC: {} vs step {}", c.name(), SIGNALS[s], no_adc_spread[s], step_spread[s]);
+        }
+        for s in 0..4 {
+            assert!(pert_spread[s] < 0.01, "{} {}: {}", c.name(), SIGNALS[s], pert_spread[s]);
+        }
+    }
 }
 
 /// Start time and duration of each slip of the surface.
