@@ -3,15 +3,13 @@
 //! out and hashed exactly as at run time, and the GUID goes to `$OUT_DIR/guid.txt`, which
 //! `src/lib.rs` includes as the constant `GUID`.
 
-#[path = "src/common.rs"]
-#[allow(dead_code)]
-mod common;
+use fmu_common as common;
 #[path = "src/table.rs"]
 #[allow(dead_code)]
 mod table;
 
 fn main() {
-    for f in ["build.rs", "src/common.rs", "src/table.rs"] {
+    for f in ["build.rs", "src/table.rs"] {
         println!("cargo:rerun-if-changed={f}");
     }
     let guid = table::model_description().guid();

@@ -6,7 +6,7 @@
 //! references to the physics. Everything else — checks, state machine, logging, FMU
 //! state — is the layer's.
 
-pub mod common;
+pub use fmu_common as common;
 pub mod table;
 
 use std::sync::OnceLock;
@@ -146,11 +146,7 @@ impl Model for EmaFmu {
         m.advance_to(t_end);
         let o = m.outputs();
         let i = m.phase_currents();
-        let all = [o.user_position, o.user_velocity, o.motor_position, o.motor_velocity, o.motor_torque, o.current_reference, i[0], i[1], i[2]];
-        if all.iter().any(|x| !x.is_finite()) {
-            return Err(ModelError("the model diverged (non-finite output)".into()));
-        }
-        Ok(())
+        check_finite_outputs(&[o.user_position, o.user_velocity, o.motor_position, o.motor_velocity, o.motor_torque, o.current_reference, i[0], i[1], i[2]])
     }
 }
 
@@ -159,11 +155,6 @@ fmi2_cs::export_fmi2!(EmaFmu);
 #[cfg(test)]
 mod tests {
     use super::*;
-    use std::path::Path;
-
-    fn generated(name: &str) -> std::path::PathBuf {
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("../modelDescription/generated").join(name)
-    }
 
     #[test]
     fn compiled_guid_is_the_tables() {
@@ -178,13 +169,8 @@ mod tests {
     }
 
     #[test]
-    fn generated_model_description_is_fresh() {
-        model_description::check_generated(&generated("ema.xml"), &model_description().to_xml()).unwrap();
-    }
-
-    #[test]
-    fn generated_documentation_is_fresh() {
-        model_description::check_generated(&generated("ema.html"), &documentation_html()).unwrap();
+    fn generated_files_are_fresh() {
+        check_generated_files(&model_description(), &documentation_html()).unwrap();
     }
 
     #[test]

@@ -6,8 +6,7 @@
 //! no faults and no phase currents. The monitor's equivalent single-phase current is an
 //! extra output, `motor.current`.
 
-#[path = "../../fmu-ema/src/common.rs"]
-pub mod common;
+pub use fmu_common as common;
 pub mod table;
 
 use std::sync::OnceLock;
@@ -111,11 +110,7 @@ impl Model for MonitorFmu {
         let m = self.model.as_mut().ok_or_else(|| ModelError("model not initialized".into()))?;
         m.advance_to(t_end);
         let o = m.outputs();
-        let all = [o.user_position, o.user_velocity, o.motor_position, o.motor_velocity, o.motor_torque, o.current_reference, m.current()];
-        if all.iter().any(|x| !x.is_finite()) {
-            return Err(ModelError("the model diverged (non-finite output)".into()));
-        }
-        Ok(())
+        check_finite_outputs(&[o.user_position, o.user_velocity, o.motor_position, o.motor_velocity, o.motor_torque, o.current_reference, m.current()])
     }
 }
 
@@ -124,11 +119,6 @@ fmi2_cs::export_fmi2!(MonitorFmu);
 #[cfg(test)]
 mod tests {
     use super::*;
-    use std::path::Path;
-
-    fn generated(name: &str) -> std::path::PathBuf {
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("../modelDescription/generated").join(name)
-    }
 
     #[test]
     fn compiled_guid_is_the_tables() {
@@ -141,12 +131,7 @@ mod tests {
     }
 
     #[test]
-    fn generated_model_description_is_fresh() {
-        model_description::check_generated(&generated("ema_monitor.xml"), &model_description().to_xml()).unwrap();
-    }
-
-    #[test]
-    fn generated_documentation_is_fresh() {
-        model_description::check_generated(&generated("ema_monitor.html"), &documentation_html()).unwrap();
+    fn generated_files_are_fresh() {
+        check_generated_files(&model_description(), &documentation_html()).unwrap();
     }
 }

@@ -2,8 +2,8 @@
 //! have (inputs, common outputs, the closed-loop switch, the physical parameters), the
 //! parameter values held until initialization, and the documentation sections.
 //!
-//! `fmu-monitor` includes this file with `#[path]` instead of depending on `fmu-ema`: a
-//! dependency on the other cdylib crate would link its exported fmi2 symbols twice.
+//! A crate of its own (not a module of `fmu-ema`) because a dependency on the other cdylib
+//! crate would link its exported fmi2 symbols twice.
 
 use ema_physics::{Outputs, Params, StandardCommand, PARAMS};
 use model_description::html::DocSection;
@@ -201,4 +201,22 @@ pub fn usage_section() -> DocSection {
             ("platform".into(), "binaries/linux64".into()),
         ],
     }
+}
+
+/// Refuses a step whose outputs are not finite, so a diverged model reports fmi2Error
+/// instead of handing NaN to the master.
+pub fn check_finite_outputs(values: &[f64]) -> Result<(), fmi2_cs::ModelError> {
+    if values.iter().any(|x| !x.is_finite()) {
+        return Err(fmi2_cs::ModelError("the model diverged (non-finite output)".into()));
+    }
+    Ok(())
+}
+
+/// Checks that the committed `modelDescription/generated/<modelIdentifier>.xml` and `.html`
+/// are what the variable table generates now (`UPDATE_GENERATED=1` rewrites them).
+pub fn check_generated_files(md: &ModelDescription, documentation_html: &str) -> Result<(), String> {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../modelDescription/generated");
+    let id = &md.co_simulation.model_identifier;
+    model_description::check_generated(&dir.join(format!("{id}.xml")), &md.to_xml())?;
+    model_description::check_generated(&dir.join(format!("{id}.html")), documentation_html)
 }
