@@ -104,7 +104,7 @@ pub const MASK_CANCEL_STEP: u32 = m(&[StepInProgress]);
 pub const MASK_GET_STATUS: u32 = m(&[StepComplete, StepInProgress, StepFailed, StepCanceled, Terminated]);
 
 /// States a variable of a causality/variability may be set in (the FMI 2.0 CS table of
-/// fmi2SetXXX conditions): fixed parameters only before initialization ends, tunable
+/// fmi2Set* conditions): fixed parameters only before initialization ends, tunable
 /// parameters and inputs also between steps.
 pub fn set_mask(causality: model_description::Causality, variability: model_description::Variability) -> u32 {
     use model_description::{Causality as C, Variability as V};
