@@ -1,11 +1,13 @@
 //! What both FMU crates share: the value references and rows of the signals both models
 //! have (inputs, common outputs, the closed-loop switch, the physical parameters), the
-//! parameter values held until initialization, and the documentation sections.
+//! parameter values held until initialization, the part of the binding that handles those
+//! signals ([`Binding`]), and the documentation sections.
 //!
 //! A crate of its own (not a module of `fmu-ema`) because a dependency on the other cdylib
 //! crate would link its exported fmi2 symbols twice.
 
-use ema_physics::{Outputs, Params, StandardCommand, PARAMS};
+use ema_physics::{Ema, Inputs, Monitor, Outputs, Params, StandardCommand, PARAMS};
+use fmi2_cs::ModelError;
 use model_description::html::DocSection;
 use model_description::units::fmi_unit;
 use model_description::{CoSimulation, DefaultExperiment, ModelDescription, Variability, Variable, LOG_CATEGORIES};
@@ -205,9 +207,9 @@ pub fn usage_section() -> DocSection {
 
 /// Refuses a step whose outputs are not finite, so a diverged model reports fmi2Error
 /// instead of handing NaN to the master.
-pub fn check_finite_outputs(values: &[f64]) -> Result<(), fmi2_cs::ModelError> {
+pub fn check_finite_outputs(values: &[f64]) -> Result<(), ModelError> {
     if values.iter().any(|x| !x.is_finite()) {
-        return Err(fmi2_cs::ModelError("the model diverged (non-finite output)".into()));
+        return Err(ModelError("the model diverged (non-finite output)".into()));
     }
     Ok(())
 }
@@ -219,4 +221,143 @@ pub fn check_generated_files(md: &ModelDescription, documentation_html: &str) ->
     let id = &md.co_simulation.model_identifier;
     model_description::check_generated(&dir.join(format!("{id}.xml")), &md.to_xml())?;
     model_description::check_generated(&dir.join(format!("{id}.html")), documentation_html)
+}
+
+/// A physics error as the layer's error; its text already names the parameter, value and range.
+pub fn phys(e: ema_physics::ModelError) -> ModelError {
+    ModelError(e.to_string())
+}
+
+/// What the binding needs of a physics model; both `Ema` and `Monitor` offer it.
+pub trait Actuator: Clone + serde::Serialize + serde::de::DeserializeOwned {
+    fn from_params(params: Params) -> Result<Self, ema_physics::ModelError>;
+    fn set_closed_loop(&mut self, on: bool);
+    fn set_inputs(&mut self, inputs: Inputs) -> Result<(), ema_physics::ModelError>;
+    fn advance_to(&mut self, t_end: f64);
+    fn outputs(&self) -> Outputs;
+}
+
+macro_rules! actuator {
+    ($t:ty) => {
+        impl Actuator for $t {
+            fn from_params(params: Params) -> Result<Self, ema_physics::ModelError> {
+                <$t>::new(params)
+            }
+            fn set_closed_loop(&mut self, on: bool) {
+                <$t>::set_closed_loop(self, on)
+            }
+            fn set_inputs(&mut self, inputs: Inputs) -> Result<(), ema_physics::ModelError> {
+                <$t>::set_inputs(self, inputs)
+            }
+            fn advance_to(&mut self, t_end: f64) {
+                <$t>::advance_to(self, t_end)
+            }
+            fn outputs(&self) -> Outputs {
+                <$t>::outputs(self)
+            }
+        }
+    };
+}
+actuator!(Ema);
+actuator!(Monitor);
+
+/// The signals both FMUs have: what the importer set (physical parameters, closed-loop
+/// switch, inputs) and the physics model, built at fmi2ExitInitializationMode. Each FMU
+/// crate wraps it with what only its model has.
+#[derive(Clone, serde::Serialize, serde::Deserialize)]
+pub struct Binding<M> {
+    params: ParamValues,
+    closed_loop: bool,
+    inputs: Inputs,
+    model: Option<M>,
+}
+
+impl<M: Actuator> Default for Binding<M> {
+    fn default() -> Self {
+        Binding { params: ParamValues::reference(), closed_loop: true, inputs: Inputs::default(), model: None }
+    }
+}
+
+impl<M: Actuator> Binding<M> {
+    /// The model once initialized.
+    pub fn model(&self) -> Option<&M> {
+        self.model.as_ref()
+    }
+
+    pub fn model_mut(&mut self) -> Option<&mut M> {
+        self.model.as_mut()
+    }
+
+    /// A common Real variable (output, input or physical parameter), or None if `vr` is
+    /// not one. Before initialization the model is at rest.
+    pub fn get_real(&self, vr: u32) -> Option<f64> {
+        let o = self.model.as_ref().map(|m| m.outputs()).unwrap_or_default();
+        if let Some(v) = common_output(&o, vr) {
+            return Some(v);
+        }
+        match vr {
+            VR_COMMAND_POSITION => Some(self.inputs.command_position),
+            VR_LOAD_TORQUE => Some(self.inputs.load_torque),
+            _ => ParamValues::index(vr).map(|k| self.params.0[k]),
+        }
+    }
+
+    /// Sets a common Real variable, or returns None if `vr` is not one. An input refused by
+    /// the model is not kept.
+    pub fn set_real(&mut self, vr: u32, v: f64) -> Option<Result<(), ModelError>> {
+        let mut inputs = self.inputs;
+        match vr {
+            VR_COMMAND_POSITION => inputs.command_position = v,
+            VR_LOAD_TORQUE => inputs.load_torque = v,
+            _ => {
+                let k = ParamValues::index(vr)?;
+                self.params.0[k] = v;
+                return Some(Ok(()));
+            }
+        }
+        if let Some(m) = &mut self.model {
+            if let Err(e) = m.set_inputs(inputs) {
+                return Some(Err(phys(e)));
+            }
+        }
+        self.inputs = inputs;
+        Some(Ok(()))
+    }
+
+    pub fn get_boolean(&self, vr: u32) -> Result<bool, ModelError> {
+        match vr {
+            VR_CLOSED_LOOP => Ok(self.closed_loop),
+            _ => Err(ModelError(format!("no Boolean variable with value reference {vr}"))),
+        }
+    }
+
+    pub fn set_boolean(&mut self, vr: u32, v: bool) -> Result<(), ModelError> {
+        match vr {
+            VR_CLOSED_LOOP => {
+                self.closed_loop = v;
+                Ok(())
+            }
+            _ => Err(ModelError(format!("no Boolean variable with value reference {vr}"))),
+        }
+    }
+
+    /// Builds the model from the parameters, lets the FMU crate apply what only its model
+    /// has (`configure`), then the closed-loop switch and the inputs. On error nothing is
+    /// kept, so the importer can correct a parameter and try again.
+    pub fn initialize(&mut self, configure: impl FnOnce(&mut M) -> Result<(), ema_physics::ModelError>) -> Result<(), ModelError> {
+        let params = self.params.build().map_err(phys)?;
+        let mut m = M::from_params(params).map_err(phys)?;
+        configure(&mut m).map_err(phys)?;
+        m.set_closed_loop(self.closed_loop);
+        m.set_inputs(self.inputs).map_err(phys)?;
+        self.model = Some(m);
+        Ok(())
+    }
+
+    /// Advances the model to `t_end` and hands it back for the FMU crate's output check.
+    pub fn advance(&mut self, t_end: f64) -> Result<&M, ModelError> {
+        let m = self.model.as_mut().ok_or_else(|| ModelError("model not initialized".into()))?;
+        m.advance_to(t_end);
+        Ok(m)
+    }
 }
