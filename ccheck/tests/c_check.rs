@@ -27,7 +27,8 @@ fn header_is_fresh_and_matches_the_standard() {
     fmu_pack::build_libraries(&fmu_pack::workspace_root()).unwrap();
     let target = fmu_pack::target_dir(&fmu_pack::workspace_root());
     let lib_dir = target.join("release");
-    let out_dir = target.join("ccheck");
+    // Per process: several people or CI jobs may run this test in one checkout at once.
+    let out_dir = target.join("ccheck").join(std::process::id().to_string());
     std::fs::create_dir_all(&out_dir).unwrap();
     for spec in fmu_pack::FMUS {
         let exe = out_dir.join(format!("check_{}", spec.model_identifier));
@@ -53,4 +54,5 @@ fn header_is_fresh_and_matches_the_standard() {
         assert!(run.status.success(), "{}: {stdout}\n{}", exe.display(), String::from_utf8_lossy(&run.stderr));
         assert!(stdout.contains("C check OK"), "{stdout}");
     }
+    let _ = std::fs::remove_dir_all(&out_dir);
 }
