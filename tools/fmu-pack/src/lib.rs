@@ -195,7 +195,7 @@ pub fn package(root: &Path, target: &Path, out: &Path, spec: &FmuSpec) -> Result
     std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
     let dest = out.join(format!("{}.fmu", spec.model_identifier));
     // Write then rename, so a reader never sees a half-written archive.
-    let tmp = out.join(format!(".{}.fmu.tmp", spec.model_identifier));
+    let tmp = out.join(format!(".{}.fmu.{}.tmp", spec.model_identifier, std::process::id()));
     std::fs::write(&tmp, &bytes).with_context(|| format!("writing {}", tmp.display()))?;
     std::fs::rename(&tmp, &dest).with_context(|| format!("renaming to {}", dest.display()))?;
     Ok(dest)
