@@ -18,8 +18,8 @@ done
 # Time limits well inside CI's 90 minutes, so that a hang fails instead of eating the budget
 # (the first release build takes a few minutes on 2 cores; pytest takes seconds).
 rc=0
-step "Rust tests: cargo test --workspace --release"
-timeout 45m cargo test --workspace --release || rc=$?
+step "Rust tests: cargo test --workspace --release --no-fail-fast"
+timeout 45m cargo test --workspace --release --no-fail-fast || rc=$?
 
 step "Python tests: .venv/bin/python -m pytest tests -q"
 timeout 20m .venv/bin/python -m pytest tests -q || rc=$?
