@@ -102,14 +102,7 @@ impl Spectrum {
         let half = (f * rel_tol).max(2.0 * self.resolution);
         let lo = (((f - half) / self.resolution).floor().max(1.0)) as usize;
         let hi = (((f + half) / self.resolution).ceil() as usize).min(self.amp.len() - 2);
-        if lo > hi {
-            return None;
-        }
-        let k = (lo..=hi).max_by(|&a, &b| self.amp[a].total_cmp(&self.amp[b]))?;
-        let (a, b, c) = (self.amp[k - 1], self.amp[k], self.amp[k + 1]);
-        let den = a - 2.0 * b + c;
-        let delta = if den.abs() > 0.0 { (0.5 * (a - c) / den).clamp(-0.5, 0.5) } else { 0.0 };
-        Some(Line { expected: f, freq: (k as f64 + delta) * self.resolution, amp: b })
+        self.peak_in_bins(f, lo, hi)
     }
 
     /// Largest peak above f_min [Hz].
@@ -129,6 +122,12 @@ impl Spectrum {
         }
         let lo = (((f - half) / self.resolution).ceil().max(1.0)) as usize;
         let hi = (((f + half) / self.resolution).floor() as usize).min(self.amp.len() - 2);
+        self.peak_in_bins(f, lo, hi)
+    }
+
+    /// Largest bin in lo..=hi (1 <= lo, hi <= len - 2), frequency refined by a parabola
+    /// through it and its neighbours; None if the range is empty.
+    fn peak_in_bins(&self, expected: f64, lo: usize, hi: usize) -> Option<Line> {
         if lo > hi {
             return None;
         }
@@ -136,7 +135,7 @@ impl Spectrum {
         let (a, b, c) = (self.amp[k - 1], self.amp[k], self.amp[k + 1]);
         let den = a - 2.0 * b + c;
         let delta = if den.abs() > 0.0 { (0.5 * (a - c) / den).clamp(-0.5, 0.5) } else { 0.0 };
-        Some(Line { expected: f, freq: (k as f64 + delta) * self.resolution, amp: b })
+        Some(Line { expected, freq: (k as f64 + delta) * self.resolution, amp: b })
     }
 
     /// The seven lines, given a first guess of the fundamental (searched within +-8 %);
