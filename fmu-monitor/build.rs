@@ -9,10 +9,5 @@ use fmu_common as common;
 mod table;
 
 fn main() {
-    for f in ["build.rs", "src/table.rs"] {
-        println!("cargo:rerun-if-changed={f}");
-    }
-    let guid = table::model_description().guid();
-    let out = std::path::PathBuf::from(std::env::var_os("OUT_DIR").expect("cargo sets OUT_DIR"));
-    std::fs::write(out.join("guid.txt"), guid).expect("writing guid.txt");
+    common::write_guid_for_build(&table::model_description());
 }

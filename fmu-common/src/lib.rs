@@ -361,3 +361,13 @@ impl<M: Actuator> Binding<M> {
         Ok(m)
     }
 }
+
+/// For an FMU crate's build script: writes the GUID of `md` to `$OUT_DIR/guid.txt`, which
+/// the crate includes as its `GUID` constant, so the binary carries the table's GUID.
+pub fn write_guid_for_build(md: &ModelDescription) {
+    for f in ["build.rs", "src/table.rs"] {
+        println!("cargo:rerun-if-changed={f}");
+    }
+    let out = std::path::PathBuf::from(std::env::var_os("OUT_DIR").expect("cargo sets OUT_DIR"));
+    std::fs::write(out.join("guid.txt"), md.guid()).expect("writing guid.txt");
+}
