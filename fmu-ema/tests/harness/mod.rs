@@ -130,3 +130,28 @@ impl Drop for Slave {
         unsafe { f::fmi2FreeInstance(self.c) }
     }
 }
+
+/// FNV-1a over the bit patterns of a trajectory: a bit-exact fingerprint of a run.
+pub fn fingerprint(values: impl IntoIterator<Item = f64>) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for v in values {
+        for b in v.to_bits().to_le_bytes() {
+            h = (h ^ b as u64).wrapping_mul(0x0100_0000_01b3);
+        }
+    }
+    h
+}
+
+/// Compares `name = fingerprint` lines with the committed file `path` (relative to the
+/// including crate); `RECORD_GOLDEN=1` writes it instead. The file was recorded before the
+/// shortened-last-step change, so it pins the on-grid trajectories to their old bits.
+pub fn check_golden(path: &str, lines: &[(String, u64)]) {
+    let text: String = lines.iter().map(|(n, h)| format!("{n} = {h:016x}\n")).collect();
+    let file = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(path);
+    if std::env::var_os("RECORD_GOLDEN").is_some() {
+        std::fs::write(&file, &text).unwrap();
+        return;
+    }
+    let want = std::fs::read_to_string(&file).unwrap_or_else(|e| panic!("{}: {e}", file.display()));
+    assert_eq!(text, want, "on-grid trajectories changed against {}", file.display());
+}

@@ -1,0 +1,43 @@
+//! On-grid trajectories (communication points that are multiples of the 2 us internal
+//! step) are bit-identical to those recorded in `tests/grid_golden.txt` before the model
+//! learned to end a step between grid points.
+
+use ema::common::*;
+use ema::fmi2_exports as exports;
+use ema::VR_CURRENT_A;
+use ema_physics::StandardCommand;
+use fmi2_cs::ffi::*;
+use fmi2_cs::Model;
+
+mod harness;
+use harness::{check_golden, fingerprint, Slave};
+
+fn run(cmd: StandardCommand, friction: f64, h: f64, duration: f64) -> u64 {
+    let mut s = Slave::new(&ema::EmaFmu::description().guid);
+    s.enter_init();
+    assert_eq!(s.set_bool(VR_CLOSED_LOOP, cmd.closed_loop()), FMI2_OK);
+    assert_eq!(s.set(VR_FAULT0, friction), FMI2_OK);
+    s.exit_init();
+    let c = cmd.command();
+    let n = (duration / h).round() as usize;
+    let mut values = Vec::new();
+    for k in 0..n {
+        assert_eq!(s.set(VR_COMMAND_POSITION, c.value(k as f64 * h)), FMI2_OK);
+        assert_eq!(s.step(h), FMI2_OK, "{}", s.last_log());
+        for vr in [VR_USER_POSITION, VR_USER_VELOCITY, VR_MOTOR_POSITION, VR_MOTOR_VELOCITY, VR_MOTOR_TORQUE, VR_CURRENT_REFERENCE, VR_CURRENT_A] {
+            values.push(s.get(vr));
+        }
+    }
+    fingerprint(values)
+}
+
+#[test]
+fn on_grid_trajectories_are_unchanged() {
+    let lines = vec![
+        ("sine_friction4_h1e-4".to_string(), run(StandardCommand::Sine, 4.0, 1e-4, 0.05)),
+        ("cl_step_h1e-5".to_string(), run(StandardCommand::ClStep, 1.0, 1e-5, 0.02)),
+        ("ol_step_h2e-6".to_string(), run(StandardCommand::OlStep, 1.0, 2e-6, 0.012)),
+        ("ramp_h1e-3".to_string(), run(StandardCommand::Ramp, 2.0, 1e-3, 0.05)),
+    ];
+    check_golden("tests/grid_golden.txt", &lines);
+}
