@@ -39,6 +39,7 @@ impl Model for Integrator {
                 description: "test model".into(),
                 author: "t".into(),
                 version: "1".into(),
+                copyright: String::new(),
                 license: "MIT".into(),
                 generation_tool: "fmi2-cs tests".into(),
                 co_simulation: CoSimulation::fmi2_cs("integrator"),

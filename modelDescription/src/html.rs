@@ -1,5 +1,5 @@
 //! The FMU's `documentation/index.html`, generated from the same description as the XML:
-//! every variable with unit, range and meaning, plus sections the FMU crate adds (faults,
+//! every variable with unit, range and meaning, the items of each Enumeration type, plus sections the FMU crate adds (faults,
 //! standard commands). Deterministic text, so the archive stays byte-identical.
 
 use crate::{Causality, Kind, ModelDescription};
@@ -36,8 +36,7 @@ pub fn render(md: &ModelDescription, sections: &[DocSection]) -> String {
     ));
     let de = &md.default_experiment;
     h.push_str(&format!(
-        "<p>Default experiment: start {:?} s, stop {:?} s, step {:?} s. Any positive communication step is accepted; \
-         the model advances with its internal step to whole steps, so time does not drift.</p>\n",
+        "<p>Default experiment: start {:?} s, stop {:?} s, step {:?} s.</p>\n",
         de.start_time, de.stop_time, de.step_size
     ));
     for (title, pick) in [
@@ -66,6 +65,18 @@ pub fn render(md: &ModelDescription, sections: &[DocSection]) -> String {
                     String::new(),
                 ),
                 Kind::String { start } => ("String", String::new(), start.clone().unwrap_or_default(), String::new(), String::new()),
+                Kind::Enumeration { declared_type, start } => (
+                    "Enumeration",
+                    String::new(),
+                    start
+                        .map(|x| match declared_type.item(x) {
+                            Some(i) => format!("{x} ({})", i.name),
+                            None => x.to_string(),
+                        })
+                        .unwrap_or_default(),
+                    String::new(),
+                    String::new(),
+                ),
             };
             h.push_str(&format!(
                 "<tr><td><code>{}</code></td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
@@ -79,6 +90,17 @@ pub fn render(md: &ModelDescription, sections: &[DocSection]) -> String {
                 esc(&max),
                 esc(&v.description)
             ));
+        }
+        h.push_str("</table>\n");
+    }
+    for t in md.declared_types() {
+        h.push_str(&format!(
+            "<h2>Type {}</h2>\n<p>{}</p>\n<table>\n<tr><th>value</th><th>item</th><th>description</th></tr>\n",
+            esc(&t.name),
+            esc(&t.description)
+        ));
+        for i in &t.items {
+            h.push_str(&format!("<tr><td>{}</td><td><code>{}</code></td><td>{}</td></tr>\n", i.value, esc(&i.name), esc(&i.description)));
         }
         h.push_str("</table>\n");
     }

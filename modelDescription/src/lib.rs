@@ -103,6 +103,91 @@ pub enum Kind {
     String {
         start: Option<String>,
     },
+    /// An FMI 2.0 Enumeration: read and written with fmi2Get/SetInteger, its values are the
+    /// items of its declared type (written once under `<TypeDefinitions>`).
+    Enumeration {
+        declared_type: EnumerationType,
+        start: Option<i32>,
+    },
+}
+
+/// A declared Enumeration type: `<SimpleType name=..><Enumeration><Item ../>..`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EnumerationType {
+    pub name: String,
+    pub description: String,
+    pub items: Vec<EnumerationItem>,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct EnumerationItem {
+    pub name: String,
+    pub value: i32,
+    pub description: String,
+}
+
+impl EnumerationType {
+    pub fn item(&self, value: i32) -> Option<&EnumerationItem> {
+        self.items.iter().find(|i| i.value == value)
+    }
+
+    /// The items as `value name` pairs, for messages and documentation: "0 none, 1 sine".
+    pub fn item_list(&self) -> String {
+        self.items.iter().map(|i| format!("{} {}", i.value, i.name)).collect::<Vec<_>>().join(", ")
+    }
+}
+
+/// How a known enters an unknown (FMI 2.0 `dependenciesKind`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum DependencyKind {
+    /// No particular structure.
+    Dependent,
+    /// Linearly, with a constant factor.
+    Constant,
+    /// Linearly, with a factor that depends only on fixed parameters.
+    Fixed,
+    /// Linearly, with a factor that depends on tunable parameters.
+    Tunable,
+    /// Linearly, with a factor that changes only at events.
+    Discrete,
+}
+
+impl DependencyKind {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            DependencyKind::Dependent => "dependent",
+            DependencyKind::Constant => "constant",
+            DependencyKind::Fixed => "fixed",
+            DependencyKind::Tunable => "tunable",
+            DependencyKind::Discrete => "discrete",
+        }
+    }
+}
+
+/// One known an unknown depends on, by variable name (the writer turns it into the index).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Dependency {
+    pub known: String,
+    pub kind: DependencyKind,
+}
+
+/// What an output depends on, as `<ModelStructure>` declares it. `None` in a list means
+/// "not declared": an importer must then assume the output depends on every known.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Dependencies {
+    /// At communication points (`<Outputs>`): the inputs with direct feedthrough.
+    pub at_communication_points: Option<Vec<Dependency>>,
+    /// In initialization mode (`<InitialUnknowns>`): the inputs and exact parameters the
+    /// initial value is computed from.
+    pub at_initialization: Option<Vec<Dependency>>,
+}
+
+impl Dependencies {
+    /// No known at all: the output is a state at the end of the last step (or a mean over
+    /// it), and its initial value is a constant.
+    pub fn none() -> Self {
+        Dependencies { at_communication_points: Some(Vec::new()), at_initialization: Some(Vec::new()) }
+    }
 }
 
 /// The base type of a variable, as the fmi2Get/Set function families see it.
@@ -136,6 +221,8 @@ pub struct Variable {
     pub variability: Variability,
     pub initial: Option<Initial>,
     pub kind: Kind,
+    /// For outputs: what `<ModelStructure>` declares it depends on.
+    pub dependencies: Dependencies,
 }
 
 impl Variable {
@@ -145,6 +232,8 @@ impl Variable {
             Kind::Integer { .. } => BaseType::Integer,
             Kind::Boolean { .. } => BaseType::Boolean,
             Kind::String { .. } => BaseType::String,
+            // FMI 2.0 reads and writes enumerations with the Integer functions.
+            Kind::Enumeration { .. } => BaseType::Integer,
         }
     }
 
@@ -158,10 +247,12 @@ impl Variable {
             variability: Variability::Continuous,
             initial: None,
             kind: Kind::Real { unit, display_unit: units::display_unit_for(unit), min: None, max: None, start: Some(start) },
+            dependencies: Dependencies::default(),
         }
     }
 
-    /// A real output computed by the model (initial = calculated, so no start value).
+    /// A real output computed by the model (initial = calculated, so no start value). Its
+    /// dependencies are undeclared (on every known) until [`Variable::with_dependencies`].
     pub fn real_output(name: &str, vr: u32, unit: Option<&'static str>, desc: &str) -> Self {
         Variable {
             name: name.into(),
@@ -171,7 +262,14 @@ impl Variable {
             variability: Variability::Continuous,
             initial: Some(Initial::Calculated),
             kind: Kind::Real { unit, display_unit: units::display_unit_for(unit), min: None, max: None, start: None },
+            dependencies: Dependencies::default(),
         }
+    }
+
+    /// The same variable with what it depends on declared (for outputs).
+    pub fn with_dependencies(mut self, dependencies: Dependencies) -> Self {
+        self.dependencies = dependencies;
+        self
     }
 
     /// A real parameter with start value and range.
@@ -200,6 +298,42 @@ impl Variable {
                 max: Some(max),
                 start: Some(start),
             },
+            dependencies: Dependencies::default(),
+        }
+    }
+
+    /// An Integer parameter with start value and range.
+    pub fn integer_parameter(name: &str, vr: u32, variability: Variability, desc: &str, start: i32, min: i32, max: i32) -> Self {
+        Variable {
+            name: name.into(),
+            value_reference: vr,
+            description: desc.into(),
+            causality: Causality::Parameter,
+            variability,
+            initial: Some(Initial::Exact),
+            kind: Kind::Integer { min: Some(min), max: Some(max), start: Some(start) },
+            dependencies: Dependencies::default(),
+        }
+    }
+
+    /// An Enumeration parameter whose start value is one of the type's items.
+    pub fn enumeration_parameter(
+        name: &str,
+        vr: u32,
+        variability: Variability,
+        desc: &str,
+        declared_type: EnumerationType,
+        start: i32,
+    ) -> Self {
+        Variable {
+            name: name.into(),
+            value_reference: vr,
+            description: desc.into(),
+            causality: Causality::Parameter,
+            variability,
+            initial: Some(Initial::Exact),
+            kind: Kind::Enumeration { declared_type, start: Some(start) },
+            dependencies: Dependencies::default(),
         }
     }
 
@@ -213,6 +347,7 @@ impl Variable {
             variability,
             initial: Some(Initial::Exact),
             kind: Kind::Boolean { start: Some(start) },
+            dependencies: Dependencies::default(),
         }
     }
 
@@ -290,6 +425,8 @@ pub struct ModelDescription {
     pub description: String,
     pub author: String,
     pub version: String,
+    /// `copyright` attribute; omitted when empty.
+    pub copyright: String,
     pub license: String,
     pub generation_tool: String,
     pub co_simulation: CoSimulation,
@@ -309,6 +446,10 @@ pub enum TableError {
     UnknownUnit { name: String, unit: String },
     #[error("start value {start} of {name} is outside [{min}, {max}]")]
     StartOutOfRange { name: String, start: f64, min: f64, max: f64 },
+    #[error("start value {start} of {name} is not an item of {declared_type} ({items})")]
+    StartNotAnItem { name: String, start: i32, declared_type: String, items: String },
+    #[error("{name} declares a dependency on {known}, which is not a known there ({why})")]
+    BadDependency { name: String, known: String, why: &'static str },
 }
 
 fn fmt_real(v: f64) -> String {
@@ -357,8 +498,72 @@ impl ModelDescription {
                     }
                 }
             }
+            if let Kind::Enumeration { declared_type, start: Some(s) } = &v.kind {
+                if declared_type.item(*s).is_none() {
+                    return Err(TableError::StartNotAnItem {
+                        name: v.name.clone(),
+                        start: *s,
+                        declared_type: declared_type.name.clone(),
+                        items: declared_type.item_list(),
+                    });
+                }
+            }
+            self.check_dependencies(v)?;
         }
         Ok(())
+    }
+
+    /// The knowns of FMI 2.0 section 3.4.8: at communication points the inputs; in
+    /// initialization mode also the parameters with initial = exact.
+    fn check_dependencies(&self, v: &Variable) -> Result<(), TableError> {
+        let d = &v.dependencies;
+        let bad = |known: &str, why| TableError::BadDependency { name: v.name.clone(), known: known.to_string(), why };
+        if v.causality != Causality::Output && (d.at_communication_points.is_some() || d.at_initialization.is_some()) {
+            return Err(bad("-", "only outputs declare dependencies here"));
+        }
+        let find = |known: &str| self.variables.iter().find(|k| k.name == known);
+        for dep in d.at_communication_points.iter().flatten() {
+            match find(&dep.known) {
+                Some(k) if k.causality == Causality::Input => {}
+                Some(_) => return Err(bad(&dep.known, "at communication points only inputs are knowns")),
+                None => return Err(bad(&dep.known, "no such variable")),
+            }
+        }
+        for dep in d.at_initialization.iter().flatten() {
+            match find(&dep.known) {
+                Some(k) if k.causality == Causality::Input || k.initial == Some(Initial::Exact) => {}
+                Some(_) => return Err(bad(&dep.known, "in initialization mode only inputs and exact parameters are knowns")),
+                None => return Err(bad(&dep.known, "no such variable")),
+            }
+        }
+        Ok(())
+    }
+
+    /// The declared Enumeration types, in first-use order, without duplicates.
+    pub fn declared_types(&self) -> Vec<&EnumerationType> {
+        let mut out: Vec<&EnumerationType> = Vec::new();
+        for v in &self.variables {
+            if let Kind::Enumeration { declared_type, .. } = &v.kind {
+                if !out.iter().any(|t| t.name == declared_type.name) {
+                    out.push(declared_type);
+                }
+            }
+        }
+        out
+    }
+
+    /// The `dependencies` and `dependenciesKind` attribute values: 1-based indices of the
+    /// knowns in increasing order (as the standard asks), with their kinds in the same order.
+    /// A known missing from the table (which `check()` reports) is left out.
+    fn dependency_lists(&self, deps: &[Dependency]) -> (String, String) {
+        let mut pairs: Vec<(usize, DependencyKind)> = deps
+            .iter()
+            .filter_map(|d| self.variables.iter().position(|v| v.name == d.known).map(|i| (i + 1, d.kind)))
+            .collect();
+        pairs.sort_by_key(|p| p.0);
+        let on = pairs.iter().map(|p| p.0.to_string()).collect::<Vec<_>>().join(" ");
+        let kinds = pairs.iter().map(|p| p.1.as_str()).collect::<Vec<_>>().join(" ");
+        (on, kinds)
     }
 
     /// Units used by the variables, in first-use order, without duplicates.
@@ -398,28 +603,38 @@ impl ModelDescription {
             .collect()
     }
 
-    /// The GUID: a UUID-shaped SHA-256 digest of the XML written without the guid attribute.
-    /// Any change to the interface changes the GUID, and the same description always gives
-    /// the same GUID (no clock, no randomness), so builds are reproducible.
+    /// The GUID: a UUID-shaped SHA-256 digest of the XML written without the guid and the
+    /// generationDateAndTime attributes. Any change to the interface changes the GUID, the
+    /// same description always gives the same GUID (no clock, no randomness), and a packager
+    /// may add the date later without touching the GUID compiled into the binary.
     pub fn guid(&self) -> String {
-        let xml = self.write_xml(None);
+        let xml = self.write_xml(None, None);
         let d = Sha256::digest(xml.as_bytes());
         let h: String = d.iter().take(16).map(|b| format!("{b:02x}")).collect();
         format!("{{{}-{}-{}-{}-{}}}", &h[0..8], &h[8..12], &h[12..16], &h[16..20], &h[20..32])
     }
 
-    /// The complete modelDescription.xml text, GUID included.
+    /// The complete modelDescription.xml text, GUID included, without generationDateAndTime
+    /// (so the committed copy stays stable from build to build).
     pub fn to_xml(&self) -> String {
-        let guid = self.guid();
-        self.write_xml(Some(&guid))
+        self.to_xml_with_generation_date(None)
     }
 
-    fn write_xml(&self, guid: Option<&str>) -> String {
+    /// The same text with `generationDateAndTime` (xs:dateTime, e.g. "2026-12-14T10:00:00Z")
+    /// when given: the hook for a packager that stamps the archive with the commit date. The
+    /// result equals [`insert_generation_date_and_time`] applied to [`Self::to_xml`].
+    pub fn to_xml_with_generation_date(&self, generation_date_and_time: Option<&str>) -> String {
+        let guid = self.guid();
+        self.write_xml(Some(&guid), generation_date_and_time)
+    }
+
+    fn write_xml(&self, guid: Option<&str>, generation_date_and_time: Option<&str>) -> String {
         let mut w = Writer::new_with_indent(Vec::new(), b' ', 2);
         // Writing into a Vec cannot fail; the expect documents that.
         let io = "writing XML into memory";
         w.write_event(Event::Decl(BytesDecl::new("1.0", Some("UTF-8"), None))).expect(io);
 
+        // Attributes in the XSD's order.
         let mut root = BytesStart::new("fmiModelDescription");
         root.push_attribute(("fmiVersion", "2.0"));
         root.push_attribute(("modelName", self.model_name.as_str()));
@@ -429,8 +644,14 @@ impl ModelDescription {
         root.push_attribute(("description", self.description.as_str()));
         root.push_attribute(("author", self.author.as_str()));
         root.push_attribute(("version", self.version.as_str()));
+        if !self.copyright.is_empty() {
+            root.push_attribute(("copyright", self.copyright.as_str()));
+        }
         root.push_attribute(("license", self.license.as_str()));
         root.push_attribute(("generationTool", self.generation_tool.as_str()));
+        if let Some(d) = generation_date_and_time {
+            root.push_attribute((GENERATION_DATE_AND_TIME, d));
+        }
         root.push_attribute(("variableNamingConvention", "structured"));
         root.push_attribute(("numberOfEventIndicators", "0"));
         w.write_event(Event::Start(root)).expect(io);
@@ -478,6 +699,32 @@ impl ModelDescription {
                 w.write_event(Event::End(BytesEnd::new("Unit"))).expect(io);
             }
             w.write_event(Event::End(BytesEnd::new("UnitDefinitions"))).expect(io);
+        }
+
+        let types = self.declared_types();
+        if !types.is_empty() {
+            w.write_event(Event::Start(BytesStart::new("TypeDefinitions"))).expect(io);
+            for t in types {
+                let mut st = BytesStart::new("SimpleType");
+                st.push_attribute(("name", t.name.as_str()));
+                if !t.description.is_empty() {
+                    st.push_attribute(("description", t.description.as_str()));
+                }
+                w.write_event(Event::Start(st)).expect(io);
+                w.write_event(Event::Start(BytesStart::new("Enumeration"))).expect(io);
+                for i in &t.items {
+                    let mut it = BytesStart::new("Item");
+                    it.push_attribute(("name", i.name.as_str()));
+                    it.push_attribute(("value", i.value.to_string().as_str()));
+                    if !i.description.is_empty() {
+                        it.push_attribute(("description", i.description.as_str()));
+                    }
+                    w.write_event(Event::Empty(it)).expect(io);
+                }
+                w.write_event(Event::End(BytesEnd::new("Enumeration"))).expect(io);
+                w.write_event(Event::End(BytesEnd::new("SimpleType"))).expect(io);
+            }
+            w.write_event(Event::End(BytesEnd::new("TypeDefinitions"))).expect(io);
         }
 
         if !self.log_categories.is_empty() {
@@ -551,6 +798,14 @@ impl ModelDescription {
                     }
                     t
                 }
+                Kind::Enumeration { declared_type, start } => {
+                    let mut t = BytesStart::new("Enumeration");
+                    t.push_attribute(("declaredType", declared_type.name.as_str()));
+                    if let Some(s) = start {
+                        t.push_attribute(("start", s.to_string().as_str()));
+                    }
+                    t
+                }
                 Kind::String { start } => {
                     let mut t = BytesStart::new("String");
                     if let Some(s) = start {
@@ -566,14 +821,23 @@ impl ModelDescription {
 
         // ModelStructure order: Outputs?, Derivatives?, InitialUnknowns?
         w.write_event(Event::Start(BytesStart::new("ModelStructure"))).expect(io);
-        for (tag, idx) in [("Outputs", self.output_indices()), ("InitialUnknowns", self.initial_unknown_indices())] {
-            if idx.is_empty() {
+        let lists: [(&str, Vec<usize>, fn(&Dependencies) -> &Option<Vec<Dependency>>); 2] = [
+            ("Outputs", self.output_indices(), |d| &d.at_communication_points),
+            ("InitialUnknowns", self.initial_unknown_indices(), |d| &d.at_initialization),
+        ];
+        for (tag, indices, pick) in lists {
+            if indices.is_empty() {
                 continue;
             }
             w.write_event(Event::Start(BytesStart::new(tag))).expect(io);
-            for i in idx {
+            for i in indices {
                 let mut u = BytesStart::new("Unknown");
                 u.push_attribute(("index", i.to_string().as_str()));
+                if let Some(deps) = pick(&self.variables[i - 1].dependencies) {
+                    let (on, kinds) = self.dependency_lists(deps);
+                    u.push_attribute(("dependencies", on.as_str()));
+                    u.push_attribute(("dependenciesKind", kinds.as_str()));
+                }
                 w.write_event(Event::Empty(u)).expect(io);
             }
             w.write_event(Event::End(BytesEnd::new(tag))).expect(io);
@@ -595,6 +859,34 @@ pub const LOG_CATEGORIES: &[LogCategory] = &[
     LogCategory { name: "logCalls", description: "Trace of the fmi2 calls (debug)" },
     LogCategory { name: "logModel", description: "Model events: initialization, reset, state restore (debug)" },
 ];
+
+/// The attribute a packager adds at packaging time (see [`insert_generation_date_and_time`]).
+pub const GENERATION_DATE_AND_TIME: &str = "generationDateAndTime";
+
+/// Adds `generationDateAndTime="<date>"` to a modelDescription.xml text written by this crate
+/// (after `generationTool`, where the writer puts it), e.g. the commit date at packaging time,
+/// so that the committed XML stays free of dates. The GUID does not cover the date, so the
+/// binary's GUID still matches. `date` must be an xs:dateTime in UTC, "YYYY-MM-DDThh:mm:ssZ".
+pub fn insert_generation_date_and_time(xml: &str, date: &str) -> Result<String, String> {
+    let shape_ok = date.len() == 20
+        && date.bytes().enumerate().all(|(i, c)| match i {
+            4 | 7 => c == b'-',
+            10 => c == b'T',
+            13 | 16 => c == b':',
+            19 => c == b'Z',
+            _ => c.is_ascii_digit(),
+        });
+    if !shape_ok {
+        return Err(format!("generationDateAndTime {date:?} is not of the form YYYY-MM-DDThh:mm:ssZ"));
+    }
+    if xml.contains(&format!(" {GENERATION_DATE_AND_TIME}=")) {
+        return Err(format!("the modelDescription already has a {GENERATION_DATE_AND_TIME} attribute"));
+    }
+    let tool = xml.find(" generationTool=\"").ok_or("the modelDescription has no generationTool attribute")?;
+    let value_start = tool + " generationTool=\"".len();
+    let end = value_start + xml[value_start..].find('"').ok_or("unterminated generationTool attribute")? + 1;
+    Ok(format!("{} {GENERATION_DATE_AND_TIME}=\"{date}\"{}", &xml[..end], &xml[end..]))
+}
 
 /// Compares a generated text with its committed copy. With the environment variable
 /// `UPDATE_GENERATED=1` the committed file is rewritten instead; otherwise a difference is
@@ -629,6 +921,7 @@ mod tests {
             description: "d".into(),
             author: "a".into(),
             version: "1".into(),
+            copyright: "c".into(),
             license: "MIT".into(),
             generation_tool: "t".into(),
             co_simulation: CoSimulation::fmi2_cs("m"),
@@ -639,8 +932,94 @@ mod tests {
                 Variable::real_output("y", 2, Some("N.m"), "out"),
                 Variable::real_parameter("p", 3, Variability::Fixed, None, "gain", 2.0, 0.0, 10.0),
                 Variable::boolean_parameter("b", 1, Variability::Fixed, "flag", true),
+                Variable::integer_parameter("n", 4, Variability::Fixed, "count", 4, 1, 16),
+                Variable::enumeration_parameter("e", 5, Variability::Fixed, "choice", mode_type(), 0),
+                Variable::real_output("z", 6, None, "state").with_dependencies(Dependencies::none()),
             ],
         }
+    }
+
+    fn mode_type() -> EnumerationType {
+        let item = |name: &str, value| EnumerationItem { name: name.into(), value, description: format!("mode {name}") };
+        EnumerationType { name: "Mode".into(), description: "modes".into(), items: vec![item("off", 0), item("on", 3)] }
+    }
+
+    #[test]
+    fn model_structure_writes_declared_dependencies_only() {
+        let mut m = sample();
+        // y: undeclared (depends on every known); z: depends on nothing.
+        let x = m.to_xml();
+        assert!(x.contains(r#"<Unknown index="2"/>"#), "{x}");
+        assert!(x.contains(r#"<Unknown index="7" dependencies="" dependenciesKind=""/>"#), "{x}");
+        // Knowns are written as increasing indices, kinds in the same order.
+        m.variables[1].dependencies = Dependencies {
+            at_communication_points: Some(vec![Dependency { known: "u.x".into(), kind: DependencyKind::Constant }]),
+            at_initialization: Some(vec![
+                Dependency { known: "p".into(), kind: DependencyKind::Dependent },
+                Dependency { known: "u.x".into(), kind: DependencyKind::Fixed },
+            ]),
+        };
+        m.check().unwrap();
+        let x = m.to_xml();
+        let outputs = &x[x.find("<Outputs>").unwrap()..x.find("</Outputs>").unwrap()];
+        assert!(outputs.contains(r#"<Unknown index="2" dependencies="1" dependenciesKind="constant"/>"#), "{outputs}");
+        let initial = &x[x.find("<InitialUnknowns>").unwrap()..];
+        assert!(initial.contains(r#"<Unknown index="2" dependencies="1 3" dependenciesKind="fixed dependent"/>"#), "{initial}");
+    }
+
+    #[test]
+    fn check_refuses_dependencies_on_what_is_not_a_known() {
+        let with = |on: &str, initial: bool| {
+            let mut m = sample();
+            let deps = Some(vec![Dependency { known: on.into(), kind: DependencyKind::Dependent }]);
+            m.variables[1].dependencies =
+                if initial { Dependencies { at_initialization: deps, ..Default::default() } } else { Dependencies { at_communication_points: deps, ..Default::default() } };
+            m.check()
+        };
+        assert_eq!(with("u.x", false), Ok(()));
+        // A parameter is a known only in initialization mode, an output never.
+        assert!(matches!(with("p", false), Err(TableError::BadDependency { .. })));
+        assert_eq!(with("p", true), Ok(()));
+        assert!(matches!(with("z", true), Err(TableError::BadDependency { .. })));
+        assert!(matches!(with("nothing", false), Err(TableError::BadDependency { .. })));
+        let mut m = sample();
+        m.variables[2].dependencies = Dependencies::none();
+        assert!(matches!(m.check(), Err(TableError::BadDependency { .. })), "only outputs declare dependencies");
+    }
+
+    #[test]
+    fn integers_and_enumerations() {
+        let x = sample().to_xml();
+        assert!(x.contains(r#"<Integer min="1" max="16" start="4"/>"#), "{x}");
+        assert!(x.contains(r#"<Enumeration declaredType="Mode" start="0"/>"#), "{x}");
+        let pos = |s: &str| x.find(s).unwrap_or_else(|| panic!("{s} missing"));
+        assert!(pos("<UnitDefinitions") < pos("<TypeDefinitions") && pos("<TypeDefinitions") < pos("<LogCategories"));
+        assert!(x.contains(r#"<SimpleType name="Mode" description="modes">"#), "{x}");
+        assert!(x.contains(r#"<Item name="on" value="3" description="mode on"/>"#), "{x}");
+        assert_eq!(x.matches("<SimpleType").count(), 1);
+        let e = &sample().variables[4];
+        assert_eq!(e.base_type(), BaseType::Integer, "enumerations use the Integer functions");
+        let mut m = sample();
+        m.variables[4] = Variable::enumeration_parameter("e", 5, Variability::Fixed, "choice", mode_type(), 2);
+        let err = m.check().unwrap_err();
+        assert!(matches!(err, TableError::StartNotAnItem { .. }), "{err}");
+        assert!(err.to_string().contains("0 off, 3 on"), "{err}");
+        let html = crate::html::render(&sample(), &[]);
+        assert!(html.contains("<h2>Type Mode</h2>") && html.contains("<td>0 (off)</td>"), "{html}");
+    }
+
+    #[test]
+    fn generation_date_is_a_hook_outside_the_guid() {
+        let m = sample();
+        let date = "2026-12-14T10:20:30Z";
+        let dated = m.to_xml_with_generation_date(Some(date));
+        assert_eq!(insert_generation_date_and_time(&m.to_xml(), date).unwrap(), dated);
+        assert!(dated.contains(r#"generationTool="t" generationDateAndTime="2026-12-14T10:20:30Z" variableNamingConvention"#), "{dated}");
+        assert!(dated.contains(&m.guid()), "the date does not change the GUID");
+        assert!(!m.to_xml().contains("generationDateAndTime"));
+        assert!(insert_generation_date_and_time(&m.to_xml(), "2026-12-14").is_err());
+        assert!(insert_generation_date_and_time(&dated, date).is_err(), "a second date is refused");
+        assert!(m.to_xml().contains(r#"version="1" copyright="c" license="MIT""#));
     }
 
     #[test]
