@@ -36,4 +36,4 @@ pub use ema::{Ema, EmaState, Inputs, Outputs};
 pub use error::{ErrorKind, ModelError};
 pub use faults::{Fault, Faults};
 pub use monitor::{Monitor, MonitorState};
-pub use params::{ParamInfo, Params, PARAMS};
+pub use params::{ParamInfo, Params, UsedBy, PARAMS};

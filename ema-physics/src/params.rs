@@ -23,11 +23,44 @@ pub struct ParamInfo {
     pub reference: f64,
     /// Why the reference value was chosen.
     pub reason: &'static str,
+    /// Whether only whole numbers are valid (the FMUs export these as Integer).
+    pub integer: bool,
+    /// Which model reads the parameter; the FMU of the other model does not export it.
+    pub used_by: UsedBy,
+}
+
+/// Which model reads a parameter.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum UsedBy {
+    Both,
+    /// The detailed model only (`Ema`).
+    Ema,
+    /// The monitor model only (`Monitor`).
+    Monitor,
+}
+
+impl UsedBy {
+    pub fn ema(self) -> bool {
+        self != UsedBy::Monitor
+    }
+    pub fn monitor(self) -> bool {
+        self != UsedBy::Ema
+    }
+}
+
+/// The tags a table row may carry after its reason: `integer`, `ema_only`, `monitor_only`.
+macro_rules! tagged {
+    (integer;) => { false };
+    (integer; integer $($rest:ident)*) => { true };
+    (used_by;) => { UsedBy::Both };
+    (used_by; ema_only $($rest:ident)*) => { UsedBy::Ema };
+    (used_by; monitor_only $($rest:ident)*) => { UsedBy::Monitor };
+    ($what:ident; $other:ident $($rest:ident)*) => { tagged!($what; $($rest)*) };
 }
 
 macro_rules! param_table {
     ($( $field:ident : $name:literal [$unit:literal] ($min:expr, $max:expr) = $ref:expr ;
-        $desc:literal ; $reason:literal )*) => {
+        $desc:literal ; $reason:literal $(; $tag:ident)* )*) => {
         /// Every physical, control, sensor and solver parameter, SI units.
         #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
         pub struct Params {
@@ -37,7 +70,8 @@ macro_rules! param_table {
         /// The single parameter table: one entry per `Params` field, same order.
         pub const PARAMS: &[ParamInfo] = &[
             $( ParamInfo { name: $name, unit: $unit, description: $desc, min: $min, max: $max,
-                           reference: $ref, reason: $reason }, )*
+                           reference: $ref, reason: $reason,
+                           integer: tagged!(integer; $($tag)*), used_by: tagged!(used_by; $($tag)*) }, )*
         ];
 
         impl Params {
@@ -73,8 +107,8 @@ param_table! {
         "Per-phase back-EMF constant K_e (flat top of the trapezoid per rad/s of shaft speed); torque constant 2 K_e";
         "calibrated so that the nominal high-slope-ramp speed limit gives a motor-velocity fundamental f_M = 24 f_wM of 2040 Hz (paper section 5b)"
     pole_pairs: "motor.pole_pairs" ["1"] (1.0, 16.0) = 4.0;
-        "Number of pole pairs p (integer); electrical angle theta_r = p theta_M";
-        "p = 4 as stated in the paper (eq. 7)"
+        "Number of pole pairs p; electrical angle theta_r = p theta_M";
+        "p = 4 as stated in the paper (eq. 7)"; integer
     torque_max: "motor.torque_max" ["N.m"] (1e-3, 1000.0) = 1.7;
         "Saturation of the electromagnetic motor torque T_max; friction levels are fractions of it";
         "slightly below 2 K_e I_max so that torque saturation is reached at full current, as in the paper's saturation block"
@@ -147,15 +181,15 @@ param_table! {
     position_offset: "sensor.position_offset" ["rad"] (-0.1, 0.1) = 0.0;
         "Electrical offset of the position transducer";
         "0 by default: a calibrated transducer"
-    noise_seed: "sensor.noise_seed" ["1"] (0.0, 4294967295.0) = 1.0;
-        "Seed of the noise generator (integer); the same seed gives the same run";
-        "any fixed value; 1 is the documented default"
+    noise_seed: "sensor.noise_seed" ["1"] (0.0, 2147483647.0) = 1.0;
+        "Seed of the noise generator; the same seed gives the same run";
+        "any fixed value; 1 is the documented default; the range is that of an FMI 2 Integer (32-bit signed), so every seed can be set through fmi2SetInteger"; integer
     step: "solver.step" ["s"] (1e-8, 5e-6) = 2e-6;
-        "Fixed internal step h of the detailed model (should divide the communication interval)";
-        "relay switchings are located inside the step, so 2 us (a tenth of the 20 us it takes the current to cross the 1 A band) keeps the positions and speeds within 1 % of a 10 times finer step while running about 50 times faster than real time"
+        "Internal step h of the detailed model: each communication step is integrated with steps of h; a communication step that is not a multiple of h ends with a shortened last internal step, so the model integrates to exactly tc + hc";
+        "relay switchings are located inside the step, so 2 us (a tenth of the 20 us it takes the current to cross the 1 A band) keeps the positions and speeds within 1 % of a 10 times finer step while running about 50 times faster than real time"; ema_only
     monitor_step: "solver.monitor_step" ["s"] (1e-7, 1e-4) = 1e-5;
-        "Fixed internal step of the monitor model (should divide the communication interval)";
-        "the monitor's current loop is treated exactly (Filippov sliding mode), so only the mechanics and the controller limit the step"
+        "Internal step of the monitor model: each communication step is integrated with steps of this size; a communication step that is not a multiple of it ends with a shortened last internal step, so the model integrates to exactly tc + hc";
+        "the monitor's current loop is treated exactly (Filippov sliding mode), so only the mechanics and the controller limit the step"; monitor_only
 }
 
 impl Default for Params {
@@ -175,13 +209,10 @@ impl Params {
 
     fn validate_relations(&self) -> Result<(), ModelError> {
         let lim = |name: &str| PARAMS.iter().find(|p| p.name == name).copied().expect("known name");
-        let p = lim("motor.pole_pairs");
-        if self.pole_pairs.fract() != 0.0 {
-            return Err(ModelError::out_of_range(p.name, self.pole_pairs, p.min, p.max));
-        }
-        let s = lim("sensor.noise_seed");
-        if self.noise_seed.fract() != 0.0 {
-            return Err(ModelError::out_of_range(s.name, self.noise_seed, s.min, s.max));
+        for (info, v) in PARAMS.iter().zip(self.values()).filter(|(info, _)| info.integer) {
+            if v.fract() != 0.0 {
+                return Err(ModelError::out_of_range(info.name, v, info.min, info.max));
+            }
         }
         // Static friction below dynamic would make a sliding body accelerate through a stop.
         check("motor.friction_static", self.motor_friction_static, self.motor_friction_dynamic, 0.5)?;
@@ -253,7 +284,22 @@ mod tests {
         assert!(p.set("motor.friction_static", 0.001).is_err());
         assert!(p.set("user.stop_min", 0.6).is_err());
         assert!(p.set("motor.pole_pairs", 3.5).is_err());
+        assert!(p.set("sensor.noise_seed", 7.25).is_err());
         assert_eq!(p, Params::reference());
         p.set("motor.pole_pairs", 2.0).unwrap();
+    }
+
+    #[test]
+    fn tags_integer_rows_and_the_one_solver_step_of_each_model() {
+        let tagged = |f: fn(&ParamInfo) -> bool| PARAMS.iter().filter(|p| f(p)).map(|p| p.name).collect::<Vec<_>>();
+        assert_eq!(tagged(|p| p.integer), ["motor.pole_pairs", "sensor.noise_seed"]);
+        assert_eq!(tagged(|p| p.name.starts_with("solver.") && p.used_by.ema()), ["solver.step"]);
+        assert_eq!(tagged(|p| p.name.starts_with("solver.") && p.used_by.monitor()), ["solver.monitor_step"]);
+        for p in PARAMS.iter().filter(|p| p.integer) {
+            // Whole-number bounds that an FMI 2 Integer (i32) holds exactly.
+            for x in [p.min, p.max, p.reference] {
+                assert!(x.fract() == 0.0 && x >= i32::MIN as f64 && x <= i32::MAX as f64, "{}: {x}", p.name);
+            }
+        }
     }
 }
