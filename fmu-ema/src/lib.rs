@@ -73,12 +73,21 @@ impl Model for EmaFmu {
         self.base.set_boolean(vr, v)
     }
 
+    fn get_integer(&self, vr: u32) -> Result<i32, ModelError> {
+        self.base.get_integer(vr)
+    }
+
+    fn set_integer(&mut self, vr: u32, v: i32) -> Result<(), ModelError> {
+        self.base.set_integer(vr, v)
+    }
+
     fn exit_initialization(&mut self) -> Result<(), ModelError> {
         let faults = &self.faults;
         self.base.initialize(|m| m.set_faults(faults))
     }
 
     fn do_step(&mut self, t_end: f64) -> Result<(), ModelError> {
+        self.base.hold_builtin_command(t_end)?;
         let m = self.base.advance(t_end)?;
         let o = m.outputs();
         let i = m.phase_currents();
@@ -102,6 +111,10 @@ mod tests {
         let md = model_description();
         md.check().unwrap();
         assert_eq!(md.variables.iter().filter(|v| v.name.starts_with("fault.")).count(), 6);
+        let solver: Vec<&str> = md.variables.iter().filter(|v| v.name.starts_with("solver.")).map(|v| v.name.as_str()).collect();
+        assert_eq!(solver, ["solver.step"]);
+        let outputs = md.variables.iter().filter(|v| v.causality == model_description::Causality::Output);
+        assert!(outputs.clone().count() == 9 && outputs.clone().all(|v| v.dependencies == model_description::Dependencies::none()));
     }
 
     #[test]

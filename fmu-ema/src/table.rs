@@ -5,7 +5,7 @@
 //! compiles the GUID into the binary as a constant (`crate::GUID`).
 
 use crate::common::*;
-use ema_physics::Fault;
+use ema_physics::{Fault, UsedBy};
 use model_description::html::DocSection;
 use model_description::units::fmi_unit;
 use model_description::{ModelDescription, Variability, Variable};
@@ -27,10 +27,11 @@ pub fn fault_of(vr: u32) -> Option<Fault> {
 pub fn model_description() -> ModelDescription {
     let mut vars = inputs();
     vars.extend(common_outputs());
-    vars.push(Variable::real_output("motor.current_a", VR_CURRENT_A, Some("A"), "Phase a current I_a"));
-    vars.push(Variable::real_output("motor.current_b", VR_CURRENT_B, Some("A"), "Phase b current I_b"));
-    vars.push(Variable::real_output("motor.current_c", VR_CURRENT_C, Some("A"), "Phase c current I_c"));
+    vars.push(output("motor.current_a", VR_CURRENT_A, "A", "Phase a current I_a"));
+    vars.push(output("motor.current_b", VR_CURRENT_B, "A", "Phase b current I_b"));
+    vars.push(output("motor.current_c", VR_CURRENT_C, "A", "Phase c current I_c"));
     vars.push(closed_loop());
+    vars.push(builtin_command());
     for f in Fault::ALL {
         let (lo, hi) = f.range();
         vars.push(Variable::real_parameter(
@@ -44,7 +45,7 @@ pub fn model_description() -> ModelDescription {
             hi,
         ));
     }
-    vars.extend(parameters());
+    vars.extend(parameters(UsedBy::ema));
     description(
         MODEL_IDENTIFIER,
         "Electromechanical actuator of a primary flight control with progressive faults (dry friction, backlash, \

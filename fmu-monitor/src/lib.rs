@@ -55,11 +55,20 @@ impl Model for MonitorFmu {
         self.base.set_boolean(vr, v)
     }
 
+    fn get_integer(&self, vr: u32) -> Result<i32, ModelError> {
+        self.base.get_integer(vr)
+    }
+
+    fn set_integer(&mut self, vr: u32, v: i32) -> Result<(), ModelError> {
+        self.base.set_integer(vr, v)
+    }
+
     fn exit_initialization(&mut self) -> Result<(), ModelError> {
         self.base.initialize(|_| Ok(()))
     }
 
     fn do_step(&mut self, t_end: f64) -> Result<(), ModelError> {
+        self.base.hold_builtin_command(t_end)?;
         let m = self.base.advance(t_end)?;
         let o = m.outputs();
         check_finite_outputs(&[o.user_position, o.user_velocity, o.motor_position, o.motor_velocity, o.motor_torque, o.current_reference, m.current()])
@@ -79,7 +88,12 @@ mod tests {
 
     #[test]
     fn table_is_consistent() {
-        model_description().check().unwrap();
+        let md = model_description();
+        md.check().unwrap();
+        let solver: Vec<&str> = md.variables.iter().filter(|v| v.name.starts_with("solver.")).map(|v| v.name.as_str()).collect();
+        assert_eq!(solver, ["solver.monitor_step"]);
+        let outputs = md.variables.iter().filter(|v| v.causality == model_description::Causality::Output);
+        assert!(outputs.clone().count() == 7 && outputs.clone().all(|v| v.dependencies == model_description::Dependencies::none()));
     }
 
     #[test]

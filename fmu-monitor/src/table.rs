@@ -6,7 +6,8 @@
 
 use crate::common::*;
 use model_description::html::DocSection;
-use model_description::{ModelDescription, Variable};
+use ema_physics::UsedBy;
+use model_description::ModelDescription;
 
 pub const MODEL_IDENTIFIER: &str = "ema_monitor";
 pub const VR_CURRENT: u32 = 19;
@@ -15,14 +16,10 @@ pub const VR_CURRENT: u32 = 19;
 pub fn model_description() -> ModelDescription {
     let mut vars = inputs();
     vars.extend(common_outputs());
-    vars.push(Variable::real_output(
-        "motor.current",
-        VR_CURRENT,
-        Some("A"),
-        "Equivalent single-phase motor current of the monitor model",
-    ));
+    vars.push(output("motor.current", VR_CURRENT, "A", "Equivalent single-phase motor current of the monitor model"));
     vars.push(closed_loop());
-    vars.extend(parameters());
+    vars.push(builtin_command());
+    vars.extend(parameters(UsedBy::monitor));
     description(
         MODEL_IDENTIFIER,
         "Ideal monitoring model of the electromechanical actuator: simplified single-phase motor, ideal \
