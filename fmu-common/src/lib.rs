@@ -488,7 +488,13 @@ impl<M: Actuator> Binding<M> {
     /// same command supplied through command.position); the step's end is the next one's start.
     pub fn hold_builtin_command(&mut self, t_end: f64) -> Result<(), ModelError> {
         if self.builtin.is_some() {
-            let inputs = self.model_inputs(self.step_start);
+            // Every standard command starts at START, the step's jump included. A master
+            // that accumulates t += h reaches 10 ms as 0.009999999999999995: a step start
+            // within a millionth of the step of START counts as START, so the jump is not
+            // put off by a whole communication step (the continuous commands are 0 there).
+            let t = self.step_start;
+            let t = if (t - ema_physics::command::START).abs() <= 1e-6 * (t_end - t) { ema_physics::command::START } else { t };
+            let inputs = self.model_inputs(t);
             let m = self.model.as_mut().ok_or_else(|| ModelError("model not initialized".into()))?;
             m.set_inputs(inputs).map_err(phys)?;
         }
@@ -557,6 +563,22 @@ mod tests {
         }
         let c = StandardCommand::ClStep;
         assert_eq!(run::<Monitor>(4, None, false, 300), run::<Monitor>(BUILTIN_NONE, Some(c), true, 300));
+    }
+
+    #[test]
+    fn builtin_step_is_not_delayed_by_an_accumulated_master_time() {
+        let mut b = Binding::<Ema>::default();
+        b.set_integer(VR_BUILTIN_COMMAND, 4).unwrap();
+        b.initialize(|_| Ok(())).unwrap();
+        let mut t = 0.0;
+        for _ in 0..100 {
+            b.hold_builtin_command(t + DT).unwrap();
+            t += DT;
+        }
+        assert!(t < ema_physics::command::START, "the accumulated time {t} falls short of 10 ms");
+        b.hold_builtin_command(t + DT).unwrap();
+        let cmd = b.model().unwrap().inputs().command_position;
+        assert_eq!(cmd, StandardCommand::ClStep.command().value(ema_physics::command::START), "the step applies from 10 ms");
     }
 
     #[test]
