@@ -14,6 +14,7 @@ Conventions used by every test:
 
 from __future__ import annotations
 
+import ctypes
 import math
 import os
 import shutil
@@ -23,9 +24,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from fmpy import extract, read_model_description, simulate_fmu
+from fmpy import calloc, extract, free, read_model_description, simulate_fmu
 from fmpy.fmi1 import FMICallException
-from fmpy.fmi2 import FMU2Slave
+from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
+                       fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, printLogMessage)
 
 REPO = Path(__file__).resolve().parents[1]
 # EMA_DIST overrides the FMU folder (for running the suite on FMUs packaged elsewhere).
@@ -54,6 +56,9 @@ FAULTS = (
     "fault.eccentricity",
 )
 CLOSED_LOOP = "control.closed_loop"
+BUILTIN_COMMAND = "command.builtin"  # Enumeration BuiltinCommand: 0 none, then the standard commands
+INTEGER_PARAMETERS = ("motor.pole_pairs", "sensor.noise_seed")
+SOLVER_STEP = {"ema": "solver.step", "ema_monitor": "solver.monitor_step"}  # one per FMU
 
 # Reference physics used by the assertions (docs: /work/shared/ema-reference.md, paper eq. 7).
 POLE_PAIRS = 4
@@ -171,6 +176,11 @@ class Fmu:
         """Real parameters (fixed or tunable) with their declared range."""
         return [v for v in self.md.modelVariables if v.causality == "parameter" and v.type == "Real"]
 
+    def builtin_value(self, name: str) -> int:
+        """The `command.builtin` value of the item `name` ("none", "sine", ...)."""
+        items = {i.name: int(i.value) for i in self.var(BUILTIN_COMMAND).declaredType.items}
+        return items[name]
+
 
 _FMUS: dict = {}
 _TMPDIRS: list = []
@@ -264,11 +274,39 @@ def window(res: np.ndarray, t_from: float, t_to: float | None = None) -> np.ndar
 # --------------------------------------------------------------------------------------
 
 
+# fmpy's logger proxy (which formats the variadic message) keeps the Python logger it calls
+# in one C global, shared by every instance of the process: a logger installed there must
+# live as long as the process, so there is one, built once, which hands the messages of the
+# instances in _LOG_CAPTURE to their lists and prints the others as fmpy's default does.
+_LOG_CAPTURE: dict = {}
+_CALLBACKS: list = []
+
+
+def _capturing_logger(env, instance, status, category, message):
+    sink = _LOG_CAPTURE.get(instance.decode() if instance else None)
+    if sink is None:
+        printLogMessage(env, instance, status, category, message)
+    else:
+        sink.append((status, category.decode(), message.decode()))
+
+
+def _capturing_callbacks():
+    if not _CALLBACKS:
+        from fmpy.logging import addLoggerProxy
+        cb = fmi2CallbackFunctions()
+        cb.logger = fmi2CallbackLoggerTYPE(_capturing_logger)
+        cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+        cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+        addLoggerProxy(ctypes.byref(cb))
+        _CALLBACKS.append(cb)
+    return _CALLBACKS[0]
+
+
 class Slave:
     """FMU2Slave with the boilerplate: instantiate, init with start values, step, read outputs.
     Use as a context manager: the instance is freed at the end whatever happened."""
 
-    def __init__(self, fmu: Fmu, name: str = "instance"):
+    def __init__(self, fmu: Fmu, name: str = "instance", capture_log: bool = False):
         self.fmu = fmu
         self.s = FMU2Slave(
             guid=fmu.md.guid,
@@ -276,7 +314,15 @@ class Slave:
             modelIdentifier=fmu.md.coSimulation.modelIdentifier,
             instanceName=name,
         )
-        self.s.instantiate()
+        # With capture_log, the FMU's log messages for this instance are collected in self.log
+        # as (status, category, message).
+        self.log: list = []
+        self.capture_name = name if capture_log else None
+        callbacks = None
+        if capture_log:
+            callbacks = _capturing_callbacks()
+            _LOG_CAPTURE[name] = self.log
+        self.s.instantiate(callbacks=callbacks)
         self.t0 = 0.0
         self.t = 0.0
         self.steps = 0
@@ -288,6 +334,7 @@ class Slave:
         self.free()
 
     def free(self):
+        _LOG_CAPTURE.pop(self.capture_name, None)
         if self.s is not None:
             try:
                 self.s.terminate()
@@ -301,6 +348,8 @@ class Slave:
         v = self.fmu.var(name)
         if v.type == "Boolean":
             self.s.setBoolean([v.valueReference], [bool(value)])
+        elif v.type in ("Integer", "Enumeration"):
+            self.s.setInteger([v.valueReference], [int(value)])
         else:
             self.s.setReal([v.valueReference], [float(value)])
 
@@ -308,6 +357,8 @@ class Slave:
         v = self.fmu.var(name)
         if v.type == "Boolean":
             return self.s.getBoolean([v.valueReference])[0]
+        if v.type in ("Integer", "Enumeration"):
+            return self.s.getInteger([v.valueReference])[0]
         return self.s.getReal([v.valueReference])[0]
 
     def get_outputs(self) -> np.ndarray:

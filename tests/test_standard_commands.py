@@ -1,15 +1,19 @@
 """The standard commands of the paper (section 6) on both FMUs, driven through the
 `command.position` input from an fmpy input signal, with assertions on the physics:
 tracking (sine), saturation speed (high-slope ramp), the open-loop response (OL step)
-and settling (closed-loop step)."""
+and settling (closed-loop step); and the same commands built in (`command.builtin`), run
+stand-alone with nothing connected."""
 
 import math
 
 import numpy as np
 import pytest
+from fmpy import simulate_fmu
 
 from conftest import (
+    BUILTIN_COMMAND,
     COMM_STEP,
+    STANDARD_COMMANDS,
     F_M_TARGET,
     PHASES,
     POLE_PAIRS,
@@ -208,3 +212,52 @@ def test_slow_ramp_monitor_moves_smoothly(monitor):
     v = window(simulate(monitor, cmd), 0.25)["user.velocity"]
     assert np.all(np.abs(v - cmd.amplitude) < 0.1 * cmd.amplitude), (
         f"monitor velocity in [{v.min():.3e}, {v.max():.3e}] rad/s, slope {cmd.amplitude:.1e}")
+
+
+# ---- the same commands built in: a stand-alone run with nothing connected --------------------
+
+
+def run_standalone(fmu, cmd, input_signal=None) -> np.ndarray:
+    """fmpy simulate_fmu with only `command.builtin` set (no input, control.closed_loop left at
+    its default), as a GUI user would run the FMU."""
+    return simulate_fmu(fmu.unzipdir, model_description=fmu.md, start_time=0.0, stop_time=cmd.t_end,
+                        output_interval=COMM_STEP, input=input_signal,
+                        start_values={BUILTIN_COMMAND: fmu.builtin_value(cmd.name)}, output=fmu.outputs)
+
+
+def test_without_a_builtin_command_a_standalone_run_stays_at_rest(model):
+    """What command.builtin fixes: with no input wired and none selected, nothing moves."""
+    res = simulate_fmu(model.unzipdir, model_description=model.md, start_time=0.0, stop_time=0.05,
+                       output_interval=COMM_STEP, output=model.outputs)
+    assert all(np.all(res[o] == 0.0) for o in model.outputs)
+
+
+@pytest.mark.parametrize("name", list(STANDARD_COMMANDS))
+def test_builtin_command_moves_the_actuator_as_the_input_command_does(model, name):
+    """A stand-alone run of each built-in command moves the surface and follows the run with
+    the same command supplied through command.position (and control.closed_loop set as the
+    command needs: the built-in ol_step brings the open loop itself).
+
+    Tolerance: user.position within 2e-5 of its peak. Measured: sine, ramp bit-identical;
+    worst the EMA's ol_step, 1.05e-6 rad of 0.138 rad (7.6e-6), where fmpy's interpolated
+    input differs from the built-in value in the last digit and the relay chatter amplifies it;
+    slow_ramp 2.4e-10 of 9.5e-5 rad (2.6e-6)."""
+    cmd = standard_command(name)
+    alone = run_standalone(model, cmd)
+    wired = simulate(model, cmd)
+    assert len(alone) == len(wired)
+    peak = np.max(np.abs(wired["user.position"]))
+    assert np.max(np.abs(alone["user.position"])) > 0.9 * peak > 0.0, "the surface moves"
+    for o in ("user.position", "motor.position"):
+        scale = np.max(np.abs(wired[o]))
+        np.testing.assert_allclose(alone[o], wired[o], rtol=0, atol=2e-5 * scale, err_msg=o)
+
+
+def test_builtin_command_ignores_the_input_command(ema):
+    """With a built-in command selected, a signal on command.position changes nothing."""
+    cmd = standard_command("ramp")
+    other = standard_command("sine").replace(t_end=cmd.t_end).signal()
+    alone = run_standalone(ema, cmd)
+    with_signal = run_standalone(ema, cmd, input_signal=other)
+    for o in ema.outputs:
+        assert np.array_equal(alone[o], with_signal[o]), o
