@@ -448,6 +448,8 @@ pub enum TableError {
     StartOutOfRange { name: String, start: f64, min: f64, max: f64 },
     #[error("start value {start} of {name} is not an item of {declared_type} ({items})")]
     StartNotAnItem { name: String, start: i32, declared_type: String, items: String },
+    #[error("{name} declares the type {declared_type} differently from an earlier variable")]
+    ConflictingType { name: String, declared_type: String },
     #[error("{name} declares a dependency on {known}, which is not a known there ({why})")]
     BadDependency { name: String, known: String, why: &'static str },
 }
@@ -496,6 +498,12 @@ impl ModelDescription {
                     if !(lo..=hi).contains(s) {
                         return Err(TableError::StartOutOfRange { name: v.name.clone(), start: *s, min: lo, max: hi });
                     }
+                }
+            }
+            if let Kind::Enumeration { declared_type, start } = &v.kind {
+                // The writer emits one SimpleType per name: all uses must agree.
+                if self.declared_types().iter().any(|t| t.name == declared_type.name && *t != declared_type) {
+                    return Err(TableError::ConflictingType { name: v.name.clone(), declared_type: declared_type.name.clone() });
                 }
             }
             if let Kind::Enumeration { declared_type, start: Some(s) } = &v.kind {
@@ -1004,6 +1012,11 @@ mod tests {
         let err = m.check().unwrap_err();
         assert!(matches!(err, TableError::StartNotAnItem { .. }), "{err}");
         assert!(err.to_string().contains("0 off, 3 on"), "{err}");
+        let mut m = sample();
+        let mut other = mode_type();
+        other.items.pop();
+        m.variables.push(Variable::enumeration_parameter("e2", 7, Variability::Fixed, "other", other, 0));
+        assert!(matches!(m.check(), Err(TableError::ConflictingType { .. })));
         let html = crate::html::render(&sample(), &[]);
         assert!(html.contains("<h2>Type Mode</h2>") && html.contains("<td>0 (off)</td>"), "{html}");
     }
