@@ -1,11 +1,14 @@
 // The exported FMI 2.0 functions: one-line shims from the C ABI to the generic bodies in
 // `fmi2_cs::api`, for the type `Model` that the including module defines.
 //
-// This file is not a module of fmi2-cs. `fmi2_cs::export_fmi2!(Type)` includes it into the
-// FMU crate, so the symbols are exported from that cdylib only; cbindgen reads this same
-// file to write the C header, so the header shows exactly these signatures.
+// This file is not a module of fmi2-cs. fmi2-cs's build script makes it the body of
+// `fmi2_cs::export_fmi2!(Type)` (with `::fmi2_cs::` turned into the macro crate path), so the symbols
+// are exported from the invoking cdylib only; cbindgen reads this same file to write the C
+// header, so the header shows exactly these signatures. No dollar sign may appear here.
 //
-// Parameter names and types follow fmi2FunctionTypes.h.
+// Parameter names and types follow fmi2FunctionTypes.h. Every `unsafe` block passes the
+// importer's pointers on under the FMI 2.0 calling conventions, which are the api
+// functions' safety contracts.
 
 #[allow(unused_imports)]
 use ::fmi2_cs::api;
@@ -28,12 +31,14 @@ pub extern "C" fn fmi2GetVersion() -> *const c_char {
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetDebugLogging(c: fmi2Component, loggingOn: fmi2Boolean, nCategories: usize, categories: *const fmi2String) -> fmi2Status {
-    api::set_debug_logging::<Model>(c, loggingOn, nCategories, categories)
+    // SAFETY: the FMI 2.0 calling conventions (see the top of this file).
+    unsafe { api::set_debug_logging::<Model>(c, loggingOn, nCategories, categories) }
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2Instantiate(instanceName: fmi2String, fmuType: fmi2Type, fmuGUID: fmi2String, fmuResourceLocation: fmi2String, functions: *const fmi2CallbackFunctions, visible: fmi2Boolean, loggingOn: fmi2Boolean) -> fmi2Component {
-    api::instantiate::<Model>(instanceName, fmuType, fmuGUID, fmuResourceLocation, functions, visible, loggingOn)
+    // SAFETY: the FMI 2.0 calling conventions (see the top of this file).
+    unsafe { api::instantiate::<Model>(instanceName, fmuType, fmuGUID, fmuResourceLocation, functions, visible, loggingOn) }
 }
 
 #[no_mangle]
@@ -68,47 +73,56 @@ pub unsafe extern "C" fn fmi2Reset(c: fmi2Component) -> fmi2Status {
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetReal(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *mut fmi2Real) -> fmi2Status {
-    api::get_real::<Model>(c, vr, nvr, value)
+    // SAFETY: the FMI 2.0 calling conventions (see the top of this file).
+    unsafe { api::get_real::<Model>(c, vr, nvr, value) }
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetInteger(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *mut fmi2Integer) -> fmi2Status {
-    api::get_integer::<Model>(c, vr, nvr, value)
+    // SAFETY: the FMI 2.0 calling conventions (see the top of this file).
+    unsafe { api::get_integer::<Model>(c, vr, nvr, value) }
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetBoolean(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *mut fmi2Boolean) -> fmi2Status {
-    api::get_boolean::<Model>(c, vr, nvr, value)
+    // SAFETY: the FMI 2.0 calling conventions (see the top of this file).
+    unsafe { api::get_boolean::<Model>(c, vr, nvr, value) }
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetString(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *mut fmi2String) -> fmi2Status {
-    api::get_string::<Model>(c, vr, nvr, value)
+    // SAFETY: the FMI 2.0 calling conventions (see the top of this file).
+    unsafe { api::get_string::<Model>(c, vr, nvr, value) }
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetReal(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *const fmi2Real) -> fmi2Status {
-    api::set_real::<Model>(c, vr, nvr, value)
+    // SAFETY: the FMI 2.0 calling conventions (see the top of this file).
+    unsafe { api::set_real::<Model>(c, vr, nvr, value) }
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetInteger(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *const fmi2Integer) -> fmi2Status {
-    api::set_integer::<Model>(c, vr, nvr, value)
+    // SAFETY: the FMI 2.0 calling conventions (see the top of this file).
+    unsafe { api::set_integer::<Model>(c, vr, nvr, value) }
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetBoolean(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *const fmi2Boolean) -> fmi2Status {
-    api::set_boolean::<Model>(c, vr, nvr, value)
+    // SAFETY: the FMI 2.0 calling conventions (see the top of this file).
+    unsafe { api::set_boolean::<Model>(c, vr, nvr, value) }
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetString(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *const fmi2String) -> fmi2Status {
-    api::set_string::<Model>(c, vr, nvr, value)
+    // SAFETY: the FMI 2.0 calling conventions (see the top of this file).
+    unsafe { api::set_string::<Model>(c, vr, nvr, value) }
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetFMUstate(c: fmi2Component, FMUstate: *mut fmi2FMUstate) -> fmi2Status {
-    api::get_fmu_state::<Model>(c, FMUstate)
+    // SAFETY: the FMI 2.0 calling conventions (see the top of this file).
+    unsafe { api::get_fmu_state::<Model>(c, FMUstate) }
 }
 
 #[no_mangle]
@@ -118,22 +132,26 @@ pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, FMUstate: fmi2FMUstat
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2FreeFMUstate(c: fmi2Component, FMUstate: *mut fmi2FMUstate) -> fmi2Status {
-    api::free_fmu_state::<Model>(c, FMUstate)
+    // SAFETY: the FMI 2.0 calling conventions (see the top of this file).
+    unsafe { api::free_fmu_state::<Model>(c, FMUstate) }
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SerializedFMUstateSize(c: fmi2Component, FMUstate: fmi2FMUstate, size: *mut usize) -> fmi2Status {
-    api::serialized_fmu_state_size::<Model>(c, FMUstate, size)
+    // SAFETY: the FMI 2.0 calling conventions (see the top of this file).
+    unsafe { api::serialized_fmu_state_size::<Model>(c, FMUstate, size) }
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SerializeFMUstate(c: fmi2Component, FMUstate: fmi2FMUstate, serializedState: *mut fmi2Byte, size: usize) -> fmi2Status {
-    api::serialize_fmu_state::<Model>(c, FMUstate, serializedState, size)
+    // SAFETY: the FMI 2.0 calling conventions (see the top of this file).
+    unsafe { api::serialize_fmu_state::<Model>(c, FMUstate, serializedState, size) }
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2DeSerializeFMUstate(c: fmi2Component, serializedState: *const fmi2Byte, size: usize, FMUstate: *mut fmi2FMUstate) -> fmi2Status {
-    api::deserialize_fmu_state::<Model>(c, serializedState, size, FMUstate)
+    // SAFETY: the FMI 2.0 calling conventions (see the top of this file).
+    unsafe { api::deserialize_fmu_state::<Model>(c, serializedState, size, FMUstate) }
 }
 
 #[no_mangle]
@@ -166,25 +184,30 @@ pub unsafe extern "C" fn fmi2CancelStep(c: fmi2Component) -> fmi2Status {
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetStatus(c: fmi2Component, s: fmi2StatusKind, value: *mut fmi2Status) -> fmi2Status {
-    api::get_status::<Model>(c, s, value)
+    // SAFETY: the FMI 2.0 calling conventions (see the top of this file).
+    unsafe { api::get_status::<Model>(c, s, value) }
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetRealStatus(c: fmi2Component, s: fmi2StatusKind, value: *mut fmi2Real) -> fmi2Status {
-    api::get_real_status::<Model>(c, s, value)
+    // SAFETY: the FMI 2.0 calling conventions (see the top of this file).
+    unsafe { api::get_real_status::<Model>(c, s, value) }
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetIntegerStatus(c: fmi2Component, s: fmi2StatusKind, value: *mut fmi2Integer) -> fmi2Status {
-    api::get_integer_status::<Model>(c, s, value)
+    let _ = value;
+    api::get_integer_status::<Model>(c, s)
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetBooleanStatus(c: fmi2Component, s: fmi2StatusKind, value: *mut fmi2Boolean) -> fmi2Status {
-    api::get_boolean_status::<Model>(c, s, value)
+    // SAFETY: the FMI 2.0 calling conventions (see the top of this file).
+    unsafe { api::get_boolean_status::<Model>(c, s, value) }
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetStringStatus(c: fmi2Component, s: fmi2StatusKind, value: *mut fmi2String) -> fmi2Status {
-    api::get_string_status::<Model>(c, s, value)
+    let _ = value;
+    api::get_string_status::<Model>(c, s)
 }
