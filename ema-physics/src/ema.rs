@@ -3,8 +3,10 @@
 //! closing the loops.
 //!
 //! The whole model (parameters, faults, inputs, derived coefficients and state) is one plain
-//! value: `Clone` and serde give an exact copy, save and restore. Time is an integer step
-//! counter times the fixed step, so it never drifts over long runs.
+//! value: `Clone` gives an exact copy, serde saves and restores it (the derived
+//! coefficients are rebuilt on restore, after every restored value is checked). Time is an
+//! integer step counter times the fixed step plus the part of a step already taken, so it
+//! never drifts over long runs and a step can end anywhere (see `advance_to`).
 
 use crate::bldc::{self, ElecCoeffs, ElecState};
 use crate::controller::Controller;
@@ -56,8 +58,11 @@ pub struct Outputs {
 /// The complete dynamic state of the detailed model.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct EmaState {
-    /// Internal steps taken; time = steps * h.
+    /// Whole internal steps taken; time = steps * h + past_grid.
     pub steps: u64,
+    /// Time already integrated past the grid point `steps * h`, in [0, h) [s]: nonzero only
+    /// after an `advance_to` that ended between grid points.
+    pub past_grid: f64,
     pub elec: ElecState,
     pub mech: MechState,
     pub rng: Rng,
@@ -136,6 +141,7 @@ impl Coeffs {
 
 /// The detailed EMA model.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(into = "SavedEma", try_from = "SavedEma")]
 pub struct Ema {
     params: Params,
     faults: Faults,
@@ -143,6 +149,41 @@ pub struct Ema {
     inputs: Inputs,
     coeffs: Coeffs,
     state: EmaState,
+}
+
+/// What is saved of an `Ema`: everything but the coefficients derived from it.
+#[derive(Clone, Serialize, Deserialize)]
+struct SavedEma {
+    params: Params,
+    faults: Faults,
+    closed_loop: bool,
+    inputs: Inputs,
+    state: EmaState,
+}
+
+impl From<Ema> for SavedEma {
+    fn from(e: Ema) -> SavedEma {
+        SavedEma { params: e.params, faults: e.faults, closed_loop: e.closed_loop, inputs: e.inputs, state: e.state }
+    }
+}
+
+impl TryFrom<SavedEma> for Ema {
+    type Error = ModelError;
+
+    /// Every restored value is checked as the setters would, then the coefficients are
+    /// rebuilt: a saved model is never trusted.
+    fn try_from(s: SavedEma) -> Result<Ema, ModelError> {
+        let mut e = Ema::new(s.params)?;
+        e.set_faults(&s.faults)?;
+        e.set_closed_loop(s.closed_loop);
+        e.set_inputs(s.inputs)?;
+        check("state.past_grid", s.state.past_grid, 0.0, e.params.step)?;
+        if s.state.past_grid == e.params.step {
+            return Err(ModelError::out_of_range("state.past_grid", s.state.past_grid, 0.0, e.params.step));
+        }
+        e.state = s.state;
+        Ok(e)
+    }
 }
 
 impl Ema {
@@ -153,6 +194,7 @@ impl Ema {
         let coeffs = Coeffs::new(&params, &faults, true);
         let state = EmaState {
             steps: 0,
+            past_grid: 0.0,
             elec: ElecState::default(),
             mech: MechState::default(),
             rng: Rng::new(params.noise_seed as u64),
@@ -221,21 +263,60 @@ impl Ema {
         self.params.step
     }
 
-    /// Runs whole internal steps until the step counter reaches round(t_end / h).
+    /// Integrates to exactly `t_end` (when it is later than `time()`): a shortened step up
+    /// to the next grid point if the last call ended between grid points, whole steps,
+    /// then a shortened last step if `t_end` is between grid points. A `t_end` within
+    /// `GRID_SNAP` steps of a grid point is that grid point, so communication points that
+    /// are multiples of h run whole steps only, as they always did.
     pub fn advance_to(&mut self, t_end: f64) {
-        if !t_end.is_finite() {
+        let h = self.params.step;
+        let Some((whole, rest)) = grid_target(t_end, h) else { return };
+        let s = &mut self.state;
+        if (whole, rest) <= (s.steps, s.past_grid) {
             return;
         }
-        let target = step_target(t_end, self.params.step);
-        if self.state.steps >= target {
+        if s.past_grid == 0.0 && rest == 0.0 {
+            run_steps(&self.coeffs, &self.inputs, s, whole);
             return;
         }
-        run_steps(&self.coeffs, &self.inputs, &mut self.state, target);
+        // Sub-steps weigh into the interval means by their length.
+        let (mut tq, mut ir, mut weight) = (0.0, 0.0, 0.0);
+        let partial = |s: &mut EmaState, dt: f64, tq: &mut f64, ir: &mut f64, weight: &mut f64| {
+            let mut p = self.params.clone();
+            p.step = dt;
+            let c = Coeffs::new(&p, &self.faults, self.closed_loop);
+            let (t, i) = step(&c, &self.inputs, s);
+            let w = dt / h;
+            (*tq, *ir, *weight) = (*tq + w * t, *ir + w * i, *weight + w);
+            s.motor_torque = t;
+            s.current_reference = i;
+        };
+        if s.steps == whole {
+            partial(s, rest - s.past_grid, &mut tq, &mut ir, &mut weight);
+            s.past_grid = rest;
+        } else {
+            if s.past_grid > 0.0 {
+                partial(s, h - s.past_grid, &mut tq, &mut ir, &mut weight);
+                s.steps += 1;
+                s.past_grid = 0.0;
+            }
+            if whole > s.steps {
+                let n = (whole - s.steps) as f64;
+                run_steps(&self.coeffs, &self.inputs, s, whole);
+                (tq, ir, weight) = (tq + n * s.mean_motor_torque, ir + n * s.mean_current_reference, weight + n);
+            }
+            if rest > 0.0 {
+                partial(s, rest, &mut tq, &mut ir, &mut weight);
+                s.past_grid = rest;
+            }
+        }
+        s.mean_motor_torque = tq / weight;
+        s.mean_current_reference = ir / weight;
     }
 
-    /// Simulated time = steps * h [s].
+    /// Simulated time = steps * h + the part of a step past the last grid point [s].
     pub fn time(&self) -> f64 {
-        self.state.steps as f64 * self.params.step
+        self.state.steps as f64 * self.params.step + self.state.past_grid
     }
 
     pub fn outputs(&self) -> Outputs {
@@ -314,14 +395,35 @@ fn step(c: &Coeffs, inp: &Inputs, s: &mut EmaState) -> (f64, f64) {
     (tm.mean, iref)
 }
 
-/// round(t_end / h) as a step count (negative times give 0). The cast form avoids a libm
-/// `round` call on every `advance_to`.
+/// How close to a grid point (in internal steps, plus a few ulps of t_end / h) a time is
+/// taken to be on it: far below anything physical (2e-12 s at the EMA's 2 us), far above
+/// the rounding of a time summed from communication steps.
+pub const GRID_SNAP: f64 = 1e-6;
+
+/// `t_end` as whole internal steps and the time past that grid point, or None for a time
+/// that is not finite. Negative times give the start.
 #[inline]
-pub(crate) fn step_target(t_end: f64, h: f64) -> u64 {
+pub(crate) fn grid_target(t_end: f64, h: f64) -> Option<(u64, f64)> {
+    if !t_end.is_finite() {
+        return None;
+    }
     let q = t_end / h;
     if q <= 0.0 {
-        0
+        return Some((0, 0.0));
+    }
+    // The cast form avoids a libm `round` call on every `advance_to`.
+    let nearest = (q + 0.5) as u64;
+    if (q - nearest as f64).abs() <= GRID_SNAP + 8.0 * f64::EPSILON * q {
+        return Some((nearest, 0.0));
+    }
+    let whole = q as u64;
+    let rest = t_end - whole as f64 * h;
+    // Rounding can put the rest a hair outside [0, h): then it is a grid point after all.
+    if rest <= 0.0 {
+        Some((whole, 0.0))
+    } else if rest >= h {
+        Some((whole + 1, 0.0))
     } else {
-        (q + 0.5) as u64
+        Some((whole, rest))
     }
 }

@@ -37,7 +37,11 @@ use serde::{Deserialize, Serialize};
 /// The complete dynamic state of the monitor.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct MonitorState {
+    /// Whole internal steps taken; time = steps * h + past_grid.
     pub steps: u64,
+    /// Time already integrated past the grid point `steps * h`, in [0, h) [s] (see
+    /// `Ema`'s field of the same name).
+    pub past_grid: f64,
     /// Equivalent phase current I [A].
     pub current: f64,
     pub motor_position: f64,
@@ -169,12 +173,47 @@ impl MonitorCoeffs {
 
 /// The monitoring model.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(into = "SavedMonitor", try_from = "SavedMonitor")]
 pub struct Monitor {
     params: Params,
     closed_loop: bool,
     inputs: Inputs,
     coeffs: MonitorCoeffs,
     state: MonitorState,
+}
+
+/// What is saved of a `Monitor`: everything but the coefficients derived from it.
+#[derive(Clone, Serialize, Deserialize)]
+struct SavedMonitor {
+    params: Params,
+    closed_loop: bool,
+    inputs: Inputs,
+    state: MonitorState,
+}
+
+impl From<Monitor> for SavedMonitor {
+    fn from(m: Monitor) -> SavedMonitor {
+        SavedMonitor { params: m.params, closed_loop: m.closed_loop, inputs: m.inputs, state: m.state }
+    }
+}
+
+impl TryFrom<SavedMonitor> for Monitor {
+    type Error = ModelError;
+
+    /// Every restored value is checked as the setters would, then the coefficients are
+    /// rebuilt: a saved model is never trusted.
+    fn try_from(s: SavedMonitor) -> Result<Monitor, ModelError> {
+        let mut m = Monitor::new(s.params)?;
+        m.set_closed_loop(s.closed_loop);
+        m.set_inputs(s.inputs)?;
+        let h = m.params.monitor_step;
+        crate::error::check("state.past_grid", s.state.past_grid, 0.0, h)?;
+        if s.state.past_grid == h {
+            return Err(ModelError::out_of_range("state.past_grid", s.state.past_grid, 0.0, h));
+        }
+        m.state = s.state;
+        Ok(m)
+    }
 }
 
 impl Monitor {
@@ -211,15 +250,65 @@ impl Monitor {
         self.params.monitor_step
     }
 
-    /// Runs whole internal steps until the step counter reaches round(t_end / h).
+    /// Integrates to exactly `t_end`, with shortened first and last steps where a call
+    /// starts or ends between grid points (as `Ema::advance_to`).
     pub fn advance_to(&mut self, t_end: f64) {
-        if !t_end.is_finite() {
+        let h = self.params.monitor_step;
+        let Some((whole, rest)) = crate::ema::grid_target(t_end, h) else { return };
+        let st = &self.state;
+        if (whole, rest) <= (st.steps, st.past_grid) {
             return;
         }
-        let target = crate::ema::step_target(t_end, self.params.monitor_step);
-        if self.state.steps >= target {
+        if st.past_grid == 0.0 && rest == 0.0 {
+            self.whole_steps(whole);
             return;
         }
+        let (mut tq, mut ir, mut weight) = (0.0, 0.0, 0.0);
+        let mut add = |s: &MonitorState, w: f64| {
+            (tq, ir, weight) = (tq + w * s.motor_torque, ir + w * s.current_reference, weight + w);
+        };
+        if self.state.steps == whole {
+            let dt = rest - self.state.past_grid;
+            self.partial_step(dt);
+            add(&self.state, dt / h);
+            self.state.past_grid = rest;
+        } else {
+            if self.state.past_grid > 0.0 {
+                let dt = h - self.state.past_grid;
+                self.partial_step(dt);
+                add(&self.state, dt / h);
+                self.state.steps += 1;
+                self.state.past_grid = 0.0;
+            }
+            if whole > self.state.steps {
+                let n = (whole - self.state.steps) as f64;
+                self.whole_steps(whole);
+                (tq, ir, weight) = (tq + n * self.state.mean_motor_torque, ir + n * self.state.mean_current_reference, weight + n);
+            }
+            if rest > 0.0 {
+                self.partial_step(rest);
+                let s = &self.state;
+                (tq, ir, weight) = (tq + rest / h * s.motor_torque, ir + rest / h * s.current_reference, weight + rest / h);
+                self.state.past_grid = rest;
+            }
+        }
+        self.state.mean_motor_torque = tq / weight;
+        self.state.mean_current_reference = ir / weight;
+    }
+
+    /// One step of length `dt` < h with coefficients for that length (the exact
+    /// discretisations depend on the step); the step counter is left as it was.
+    fn partial_step(&mut self, dt: f64) {
+        let mut p = self.params.clone();
+        p.monitor_step = dt;
+        let c = MonitorCoeffs::new(&p, self.closed_loop);
+        let steps = self.state.steps;
+        monitor_step(&c, &Lazy::new(&c, &self.inputs), &mut self.state);
+        self.state.steps = steps;
+    }
+
+    /// Whole internal steps until the step counter reaches `target` (> steps).
+    fn whole_steps(&mut self, target: u64) {
         let c = &self.coeffs;
         let n = target - self.state.steps;
         if n == 1 {
@@ -247,8 +336,9 @@ impl Monitor {
         self.state = s;
     }
 
+    /// Simulated time = steps * h + the part of a step past the last grid point [s].
     pub fn time(&self) -> f64 {
-        self.state.steps as f64 * self.params.monitor_step
+        self.state.steps as f64 * self.params.monitor_step + self.state.past_grid
     }
 
     pub fn outputs(&self) -> Outputs {

@@ -155,11 +155,16 @@ fn time_is_an_integer_step_count() {
     }
     assert_eq!(e.state().steps, 250_000);
     assert_eq!(e.time(), 250_000.0 * h);
-    // Targets off the grid round to the nearest step; going back is a no-op.
+    // Targets off the grid end with a shortened step there (the whole steps are still
+    // counted); the next grid point is reached again; going back is a no-op.
     e.advance_to(0.5 + 0.4 * h);
     assert_eq!(e.state().steps, 250_000);
+    assert!((e.time() - (0.5 + 0.4 * h)).abs() < 1e-15, "{}", e.time());
     e.advance_to(0.5 + 0.6 * h);
-    assert_eq!(e.state().steps, 250_001);
+    assert_eq!(e.state().steps, 250_000);
+    assert!((e.time() - (0.5 + 0.6 * h)).abs() < 1e-15, "{}", e.time());
+    e.advance_to(250_001.0 * h);
+    assert_eq!((e.state().steps, e.state().past_grid), (250_001, 0.0));
     e.advance_to(0.1);
     assert_eq!(e.state().steps, 250_001);
     let mut m = Monitor::new(Params::reference()).unwrap();

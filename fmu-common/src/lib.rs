@@ -305,11 +305,16 @@ pub fn phys(e: ema_physics::ModelError) -> ModelError {
 }
 
 /// What the binding needs of a physics model; both `Ema` and `Monitor` offer it.
-pub trait Actuator: Clone + serde::Serialize + serde::de::DeserializeOwned {
+pub trait Actuator: Clone + Send + serde::Serialize + serde::de::DeserializeOwned {
     fn from_params(params: Params) -> Result<Self, ema_physics::ModelError>;
+    fn params(&self) -> &Params;
     fn set_closed_loop(&mut self, on: bool);
+    fn closed_loop(&self) -> bool;
+    fn inputs(&self) -> Inputs;
     fn set_inputs(&mut self, inputs: Inputs) -> Result<(), ema_physics::ModelError>;
     fn advance_to(&mut self, t_end: f64);
+    fn time(&self) -> f64;
+    fn step_size(&self) -> f64;
     fn outputs(&self) -> Outputs;
 }
 
@@ -319,8 +324,23 @@ macro_rules! actuator {
             fn from_params(params: Params) -> Result<Self, ema_physics::ModelError> {
                 <$t>::new(params)
             }
+            fn params(&self) -> &Params {
+                <$t>::params(self)
+            }
             fn set_closed_loop(&mut self, on: bool) {
                 <$t>::set_closed_loop(self, on)
+            }
+            fn closed_loop(&self) -> bool {
+                <$t>::closed_loop(self)
+            }
+            fn inputs(&self) -> Inputs {
+                <$t>::inputs(self)
+            }
+            fn time(&self) -> f64 {
+                <$t>::time(self)
+            }
+            fn step_size(&self) -> f64 {
+                <$t>::step_size(self)
             }
             fn set_inputs(&mut self, inputs: Inputs) -> Result<(), ema_physics::ModelError> {
                 <$t>::set_inputs(self, inputs)
@@ -341,6 +361,7 @@ actuator!(Monitor);
 /// switch, built-in command, inputs) and the physics model, built at
 /// fmi2ExitInitializationMode. Each FMU crate wraps it with what only its model has.
 #[derive(Clone, serde::Serialize, serde::Deserialize)]
+#[serde(try_from = "SavedBinding<M>", bound(deserialize = "M: Actuator"))]
 pub struct Binding<M> {
     params: ParamValues,
     closed_loop: bool,
@@ -351,6 +372,41 @@ pub struct Binding<M> {
     inputs: Inputs,
     model: Option<M>,
 }
+
+/// A `Binding` as decoded from a serialised FMU state, before its checks (same fields).
+#[derive(serde::Deserialize)]
+pub struct SavedBinding<M> {
+    params: ParamValues,
+    closed_loop: bool,
+    builtin: Option<StandardCommand>,
+    step_start: f64,
+    inputs: Inputs,
+    model: Option<M>,
+}
+
+impl<M: Actuator> TryFrom<SavedBinding<M>> for Binding<M> {
+    type Error = String;
+
+    /// The parameter table has one value per parameter, and a built model is the one these
+    /// values, switch and inputs build (its own values were checked when it was decoded).
+    fn try_from(s: SavedBinding<M>) -> Result<Self, String> {
+        if s.params.0.len() != PARAMS.len() {
+            return Err(format!("{} parameter values, this FMU has {}", s.params.0.len(), PARAMS.len()));
+        }
+        if let Some(m) = &s.model {
+            let built = s.params.build().map_err(|e| e.to_string())?;
+            if built != *m.params() || m.closed_loop() != s.closed_loop {
+                return Err("the model's parameters or loop switch differ from the variables' values".into());
+            }
+        }
+        let SavedBinding { params, closed_loop, builtin, step_start, inputs, model } = s;
+        Ok(Binding { params, closed_loop, builtin, step_start, inputs, model })
+    }
+}
+
+/// The most internal steps one fmi2DoStep may take: about 0.3 s of computing for the EMA
+/// (measured: about 30 ns per 2 us step), so a host never waits unboundedly for a step.
+pub const MAX_INTERNAL_STEPS: f64 = 1e7;
 
 impl<M: Actuator> Default for Binding<M> {
     fn default() -> Self {
@@ -499,6 +555,20 @@ impl<M: Actuator> Binding<M> {
             m.set_inputs(inputs).map_err(phys)?;
         }
         self.step_start = t_end;
+        Ok(())
+    }
+
+    /// Refuses a step to `t_end` that would take more than [`MAX_INTERNAL_STEPS`].
+    pub fn check_step(&self, t_end: f64) -> Result<(), ModelError> {
+        let Some(m) = &self.model else { return Ok(()) };
+        let h = m.step_size();
+        let n = (t_end - m.time()) / h;
+        if n > MAX_INTERNAL_STEPS {
+            return Err(ModelError(format!(
+                "it needs {n:.3e} internal steps of {h:e} s; at most {MAX_INTERNAL_STEPS:e} per fmi2DoStep ({:e} s of model time)",
+                MAX_INTERNAL_STEPS * h
+            )));
+        }
         Ok(())
     }
 

@@ -86,6 +86,17 @@ impl Model for EmaFmu {
         self.base.initialize(|m| m.set_faults(faults))
     }
 
+    fn check_step(&self, t_end: f64) -> Result<(), ModelError> {
+        self.base.check_step(t_end)
+    }
+
+    fn check_restored(&mut self) -> Result<(), ModelError> {
+        match self.base.model() {
+            Some(m) if *m.faults() != self.faults => Err(ModelError("the model's fault levels differ from the fault parameters".into())),
+            _ => Ok(()),
+        }
+    }
+
     fn do_step(&mut self, t_end: f64) -> Result<(), ModelError> {
         self.base.hold_builtin_command(t_end)?;
         let m = self.base.advance(t_end)?;

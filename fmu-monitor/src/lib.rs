@@ -67,6 +67,10 @@ impl Model for MonitorFmu {
         self.base.initialize(|_| Ok(()))
     }
 
+    fn check_step(&self, t_end: f64) -> Result<(), ModelError> {
+        self.base.check_step(t_end)
+    }
+
     fn do_step(&mut self, t_end: f64) -> Result<(), ModelError> {
         self.base.hold_builtin_command(t_end)?;
         let m = self.base.advance(t_end)?;
