@@ -32,7 +32,10 @@ fn main() {
 
     // The tests' logger is C, because a logger must be variadic and stable Rust cannot
     // define one; the library itself links nothing of it (only the test module declares it).
-    if std::env::var_os("CARGO_CFG_MIRI").is_none() {
+    // Tests only run on the build machine, so a cross build (fmu-pack's win64, darwin64,
+    // aarch64-linux libraries) compiles no C: the target's C compiler may not even exist.
+    let native = std::env::var("TARGET").ok() == std::env::var("HOST").ok();
+    if native && std::env::var_os("CARGO_CFG_MIRI").is_none() {
         // No link directive for the library: only the test module's `#[link]` pulls it in.
         cc::Build::new().file("tests/c/logger.c").warnings(true).cargo_metadata(false).compile("fmi2cs_test_logger");
         println!("cargo:rustc-link-search=native={}", out.display());
