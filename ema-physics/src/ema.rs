@@ -141,7 +141,7 @@ impl Coeffs {
 
 /// The detailed EMA model.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(into = "SavedEma", try_from = "SavedEma")]
+#[serde(into = "SavedEma", from = "SavedEma")]
 pub struct Ema {
     params: Params,
     faults: Faults,
@@ -167,22 +167,11 @@ impl From<Ema> for SavedEma {
     }
 }
 
-impl TryFrom<SavedEma> for Ema {
-    type Error = ModelError;
-
-    /// Every restored value is checked as the setters would, then the coefficients are
-    /// rebuilt: a saved model is never trusted.
-    fn try_from(s: SavedEma) -> Result<Ema, ModelError> {
-        let mut e = Ema::new(s.params)?;
-        e.set_faults(&s.faults)?;
-        e.set_closed_loop(s.closed_loop);
-        e.set_inputs(s.inputs)?;
-        check("state.past_grid", s.state.past_grid, 0.0, e.params.step)?;
-        if s.state.past_grid == e.params.step {
-            return Err(ModelError::out_of_range("state.past_grid", s.state.past_grid, 0.0, e.params.step));
-        }
-        e.state = s.state;
-        Ok(e)
+impl From<SavedEma> for Ema {
+    /// The coefficients are rebuilt, never restored; `check_restored` then checks the values.
+    fn from(s: SavedEma) -> Ema {
+        let coeffs = Coeffs::new(&s.params, &s.faults, s.closed_loop);
+        Ema { params: s.params, faults: s.faults, closed_loop: s.closed_loop, inputs: s.inputs, coeffs, state: s.state }
     }
 }
 
@@ -208,6 +197,19 @@ impl Ema {
 
     pub fn params(&self) -> &Params {
         &self.params
+    }
+
+    /// Checks a model restored by serde as the setters would check each value: parameters
+    /// (ranges and relations), fault levels, inputs, the time past the grid. (Non-finite
+    /// state values are the caller's check: serde can walk them.)
+    pub fn check_restored(&self) -> Result<(), ModelError> {
+        self.params.validate()?;
+        let mut faults = Faults::nominal();
+        for f in Fault::ALL {
+            faults.set(f, self.faults.get(f))?;
+        }
+        self.inputs.validate()?;
+        check_past_grid(self.state.past_grid, self.params.step)
     }
 
     pub fn faults(&self) -> &Faults {
@@ -393,6 +395,15 @@ fn step(c: &Coeffs, inp: &Inputs, s: &mut EmaState) -> (f64, f64) {
     // of the sums is (w_end - w_start) h.
     ElecCoeffs::advance_angle(&mut s.elec, c.angle_gain * w0 * c.mech.h);
     (tm.mean, iref)
+}
+
+/// The time past the last grid point is in [0, h).
+pub(crate) fn check_past_grid(past_grid: f64, h: f64) -> Result<(), ModelError> {
+    check("state.past_grid", past_grid, 0.0, h)?;
+    if past_grid == h {
+        return Err(ModelError::out_of_range("state.past_grid", past_grid, 0.0, h));
+    }
+    Ok(())
 }
 
 /// How close to a grid point (in internal steps, plus a few ulps of t_end / h) a time is

@@ -173,7 +173,7 @@ impl MonitorCoeffs {
 
 /// The monitoring model.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(into = "SavedMonitor", try_from = "SavedMonitor")]
+#[serde(into = "SavedMonitor", from = "SavedMonitor")]
 pub struct Monitor {
     params: Params,
     closed_loop: bool,
@@ -197,22 +197,11 @@ impl From<Monitor> for SavedMonitor {
     }
 }
 
-impl TryFrom<SavedMonitor> for Monitor {
-    type Error = ModelError;
-
-    /// Every restored value is checked as the setters would, then the coefficients are
-    /// rebuilt: a saved model is never trusted.
-    fn try_from(s: SavedMonitor) -> Result<Monitor, ModelError> {
-        let mut m = Monitor::new(s.params)?;
-        m.set_closed_loop(s.closed_loop);
-        m.set_inputs(s.inputs)?;
-        let h = m.params.monitor_step;
-        crate::error::check("state.past_grid", s.state.past_grid, 0.0, h)?;
-        if s.state.past_grid == h {
-            return Err(ModelError::out_of_range("state.past_grid", s.state.past_grid, 0.0, h));
-        }
-        m.state = s.state;
-        Ok(m)
+impl From<SavedMonitor> for Monitor {
+    /// The coefficients are rebuilt, never restored; `check_restored` then checks the values.
+    fn from(s: SavedMonitor) -> Monitor {
+        let coeffs = MonitorCoeffs::new(&s.params, s.closed_loop);
+        Monitor { params: s.params, closed_loop: s.closed_loop, inputs: s.inputs, coeffs, state: s.state }
     }
 }
 
@@ -225,6 +214,13 @@ impl Monitor {
 
     pub fn params(&self) -> &Params {
         &self.params
+    }
+
+    /// Checks a model restored by serde as the setters would (see `Ema::check_restored`).
+    pub fn check_restored(&self) -> Result<(), ModelError> {
+        self.params.validate()?;
+        self.inputs.validate()?;
+        crate::ema::check_past_grid(self.state.past_grid, self.params.monitor_step)
     }
 
     pub fn set_closed_loop(&mut self, on: bool) {

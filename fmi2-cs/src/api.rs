@@ -700,6 +700,8 @@ fn decode_snapshot<M: Model>(data: &[u8]) -> Result<Snapshot<M>, Fail> {
     if !(stop_ok && k.last_step >= 0.0 && k.elapsed >= 0.0) {
         return Err(refused(format!("inconsistent clock {k:?}")));
     }
+    // The model's own checks first: they make reading every variable safe (table sizes).
+    snap.model.check_restored().map_err(|e| refused(e.0))?;
     for v in d.variables() {
         let vr = v.value_reference;
         let settable = matches!(v.causality, Causality::Parameter | Causality::Input);
@@ -719,7 +721,6 @@ fn decode_snapshot<M: Model>(data: &[u8]) -> Result<Snapshot<M>, Fail> {
         };
         checked.map_err(|f| refused(f.msg))?;
     }
-    snap.model.check_restored().map_err(|e| refused(e.0))?;
     Ok(snap)
 }
 

@@ -147,8 +147,8 @@ pub trait Model: Clone + Send + serde::Serialize + serde::de::DeserializeOwned +
     fn do_step(&mut self, t_end: f64) -> Result<(), ModelError>;
 
     /// Checks a model value decoded from a serialised FMU state beyond what the layer checks
-    /// (every f64 finite, every parameter and input within its range, outputs finite):
-    /// relations between values, sizes of tables.
+    /// (every f64 finite, then every parameter and input within its range, outputs finite):
+    /// relations between values, sizes of tables. Runs before the layer reads any variable.
     fn check_restored(&mut self) -> Result<(), ModelError> {
         Ok(())
     }

@@ -49,7 +49,8 @@ pub enum SerialError {
     Encode(String),
 }
 
-fn checksum(bytes: &[u8]) -> [u8; 8] {
+/// The checksum field of a state: first 8 bytes of SHA-256 over the bytes before it.
+pub fn checksum(bytes: &[u8]) -> [u8; 8] {
     let d = Sha256::digest(bytes);
     let mut c = [0u8; 8];
     c.copy_from_slice(&d[..8]);

@@ -657,6 +657,7 @@ fn a_panic_becomes_fatal_and_only_free_is_allowed() {
 }
 
 #[test]
+#[cfg_attr(miri, ignore = "2 x 10^6 steps")]
 fn time_stays_exact_over_long_runs() {
     // A master accumulating t += h drifts from n * h by many ulps after 10^6 steps; both
     // kinds of communication points are accepted and the model's step count stays exact.

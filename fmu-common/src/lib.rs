@@ -308,6 +308,7 @@ pub fn phys(e: ema_physics::ModelError) -> ModelError {
 pub trait Actuator: Clone + Send + serde::Serialize + serde::de::DeserializeOwned {
     fn from_params(params: Params) -> Result<Self, ema_physics::ModelError>;
     fn params(&self) -> &Params;
+    fn check_restored(&self) -> Result<(), ema_physics::ModelError>;
     fn set_closed_loop(&mut self, on: bool);
     fn closed_loop(&self) -> bool;
     fn inputs(&self) -> Inputs;
@@ -326,6 +327,9 @@ macro_rules! actuator {
             }
             fn params(&self) -> &Params {
                 <$t>::params(self)
+            }
+            fn check_restored(&self) -> Result<(), ema_physics::ModelError> {
+                <$t>::check_restored(self)
             }
             fn set_closed_loop(&mut self, on: bool) {
                 <$t>::set_closed_loop(self, on)
@@ -361,7 +365,6 @@ actuator!(Monitor);
 /// switch, built-in command, inputs) and the physics model, built at
 /// fmi2ExitInitializationMode. Each FMU crate wraps it with what only its model has.
 #[derive(Clone, serde::Serialize, serde::Deserialize)]
-#[serde(try_from = "SavedBinding<M>", bound(deserialize = "M: Actuator"))]
 pub struct Binding<M> {
     params: ParamValues,
     closed_loop: bool,
@@ -371,37 +374,6 @@ pub struct Binding<M> {
     step_start: f64,
     inputs: Inputs,
     model: Option<M>,
-}
-
-/// A `Binding` as decoded from a serialised FMU state, before its checks (same fields).
-#[derive(serde::Deserialize)]
-pub struct SavedBinding<M> {
-    params: ParamValues,
-    closed_loop: bool,
-    builtin: Option<StandardCommand>,
-    step_start: f64,
-    inputs: Inputs,
-    model: Option<M>,
-}
-
-impl<M: Actuator> TryFrom<SavedBinding<M>> for Binding<M> {
-    type Error = String;
-
-    /// The parameter table has one value per parameter, and a built model is the one these
-    /// values, switch and inputs build (its own values were checked when it was decoded).
-    fn try_from(s: SavedBinding<M>) -> Result<Self, String> {
-        if s.params.0.len() != PARAMS.len() {
-            return Err(format!("{} parameter values, this FMU has {}", s.params.0.len(), PARAMS.len()));
-        }
-        if let Some(m) = &s.model {
-            let built = s.params.build().map_err(|e| e.to_string())?;
-            if built != *m.params() || m.closed_loop() != s.closed_loop {
-                return Err("the model's parameters or loop switch differ from the variables' values".into());
-            }
-        }
-        let SavedBinding { params, closed_loop, builtin, step_start, inputs, model } = s;
-        Ok(Binding { params, closed_loop, builtin, step_start, inputs, model })
-    }
 }
 
 /// The most internal steps one fmi2DoStep may take: about 0.3 s of computing for the EMA
@@ -555,6 +527,23 @@ impl<M: Actuator> Binding<M> {
             m.set_inputs(inputs).map_err(phys)?;
         }
         self.step_start = t_end;
+        Ok(())
+    }
+
+    /// Checks a binding decoded from a serialised FMU state before any value is read from
+    /// it: one value per parameter, and a built model that is valid and is the one these
+    /// values and switch build. (The layer then checks each variable's value.)
+    pub fn check_restored(&self) -> Result<(), ModelError> {
+        if self.params.0.len() != PARAMS.len() {
+            return Err(ModelError(format!("{} parameter values, this FMU has {}", self.params.0.len(), PARAMS.len())));
+        }
+        if let Some(m) = &self.model {
+            m.check_restored().map_err(phys)?;
+            let built = self.params.build().map_err(phys)?;
+            if built != *m.params() || m.closed_loop() != self.closed_loop {
+                return Err(ModelError("the model's parameters or loop switch differ from the variables' values".into()));
+            }
+        }
         Ok(())
     }
 

@@ -91,6 +91,7 @@ impl Model for EmaFmu {
     }
 
     fn check_restored(&mut self) -> Result<(), ModelError> {
+        self.base.check_restored()?;
         match self.base.model() {
             Some(m) if *m.faults() != self.faults => Err(ModelError("the model's fault levels differ from the fault parameters".into())),
             _ => Ok(()),

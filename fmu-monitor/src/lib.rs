@@ -71,6 +71,10 @@ impl Model for MonitorFmu {
         self.base.check_step(t_end)
     }
 
+    fn check_restored(&mut self) -> Result<(), ModelError> {
+        self.base.check_restored()
+    }
+
     fn do_step(&mut self, t_end: f64) -> Result<(), ModelError> {
         self.base.hold_builtin_command(t_end)?;
         let m = self.base.advance(t_end)?;

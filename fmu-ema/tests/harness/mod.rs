@@ -15,7 +15,13 @@ use super::exports as f;
 #[derive(Default)]
 pub struct Log(pub Mutex<Vec<String>>);
 
-unsafe extern "C" fn logger(
+/// Where the C variadic logger of fmi2-cs's tests (`fmi2-cs/tests/c/logger.c`, formatting
+/// with vsnprintf like an importer's logger) hands the text.
+///
+/// # Safety
+/// `env` is a `*const Log` alive while the instance is; `text` is NUL-terminated.
+#[no_mangle]
+unsafe extern "C" fn fmi2cs_test_sink(
     env: fmi2ComponentEnvironment,
     _name: fmi2String,
     _status: fmi2Status,
@@ -23,40 +29,49 @@ unsafe extern "C" fn logger(
     _fmt: fmi2String,
     text: *const c_char,
 ) {
-    let log = &*(env as *const Log);
-    log.0.lock().unwrap().push(CStr::from_ptr(text).to_string_lossy().into_owned());
+    // SAFETY: the function's contract.
+    let log = unsafe { &*(env as *const Log) };
+    // SAFETY: NUL-terminated by the function's contract.
+    log.0.lock().unwrap().push(unsafe { CStr::from_ptr(text) }.to_string_lossy().into_owned());
 }
 
+#[link(name = "fmi2cs_test_logger", kind = "static")]
+extern "C" {
+    fn fmi2cs_test_logger(env: fmi2ComponentEnvironment, name: fmi2String, status: fmi2Status, category: fmi2String, fmt: fmi2String, ...);
+}
+
+/// An instance with its log; the log and callbacks are heap allocations that do not move
+/// while the instance may use them, freed after it.
 pub struct Slave {
     pub c: fmi2Component,
-    pub log: Box<Log>,
-    _cb: Box<fmi2CallbackFunctions>,
+    log_ptr: *mut Log,
+    cb: *mut fmi2CallbackFunctions,
     pub t: f64,
 }
 
 impl Slave {
     pub fn new(guid: &str) -> Slave {
-        type Fixed = unsafe extern "C" fn(fmi2ComponentEnvironment, fmi2String, fmi2Status, fmi2String, fmi2String, *const c_char);
-        type Variadic = unsafe extern "C" fn(fmi2ComponentEnvironment, fmi2String, fmi2Status, fmi2String, fmi2String, ...);
-        let log = Box::new(Log::default());
-        // SAFETY: the layer passes exactly one variadic argument, a char*; on the FMI
-        // platforms such a call reaches a non-variadic callee with the same arguments.
-        let lg = unsafe { std::mem::transmute::<Fixed, Variadic>(logger) };
-        let cb = Box::new(fmi2CallbackFunctions {
-            logger: Some(lg),
+        let log_ptr = Box::into_raw(Box::new(Log::default()));
+        let cb = Box::into_raw(Box::new(fmi2CallbackFunctions {
+            logger: Some(fmi2cs_test_logger),
             allocateMemory: None,
             freeMemory: None,
             stepFinished: None,
-            componentEnvironment: &*log as *const Log as *mut c_void,
-        });
+            componentEnvironment: log_ptr as *mut c_void,
+        }));
         let g = CString::new(guid).unwrap();
-        let c = unsafe { f::fmi2Instantiate(c"t".as_ptr(), FMI2_CO_SIMULATION, g.as_ptr(), null(), &*cb, 0, 0) };
+        let c = unsafe { f::fmi2Instantiate(c"t".as_ptr(), FMI2_CO_SIMULATION, g.as_ptr(), null(), cb, 0, 0) };
         assert!(!c.is_null());
-        Slave { c, log, _cb: cb, t: 0.0 }
+        Slave { c, log_ptr, cb, t: 0.0 }
+    }
+
+    pub fn log(&self) -> &Log {
+        // SAFETY: freed only in drop.
+        unsafe { &*self.log_ptr }
     }
 
     pub fn last_log(&self) -> String {
-        self.log.0.lock().unwrap().last().cloned().unwrap_or_default()
+        self.log().0.lock().unwrap().last().cloned().unwrap_or_default()
     }
 
     pub fn enter_init(&self) {
@@ -127,7 +142,11 @@ impl Slave {
 
 impl Drop for Slave {
     fn drop(&mut self) {
-        unsafe { f::fmi2FreeInstance(self.c) }
+        unsafe {
+            f::fmi2FreeInstance(self.c);
+            drop(Box::from_raw(self.cb));
+            drop(Box::from_raw(self.log_ptr));
+        }
     }
 }
 
