@@ -1,8 +1,13 @@
 #!/usr/bin/env bash
 # One-time (idempotent) set-up of a fresh Debian 12 machine with Rust and Python 3.11:
 #  - libclang-dev (needed by bindgen in the `fmi` crate used by ema-phm)
+#  - the cross toolchains of the FMU platforms: Rust standard libraries (rustup), MinGW-w64
+#    (win64), the aarch64 cross gcc and its libc (the ARM test host), wine and qemu-user (to
+#    run the win64 and ARM binaries in the tests), zig and cargo-zigbuild (PyPI, in .venv)
 #  - the Python virtual environment .venv with tests/requirements.txt
-# Re-running is cheap: each step is skipped when already done.
+# Re-running is cheap: each step is skipped when already done. A cross toolchain that cannot
+# be had is reported (which one, and why) without failing the set-up: the packager builds
+# the other platforms and the tests report the missing one as skipped with the reason.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 
@@ -31,6 +36,29 @@ apt_install() {   # apt_install PACKAGE...: apt-get update (once) and install, q
 # the `fmi` crate (used by ema-phm) runs bindgen, which needs libclang
 dpkg -s libclang-dev >/dev/null 2>&1 || apt_install libclang-dev
 
+# --- cross toolchains (optional: a failure is reported, not fatal) -----------
+MISSING=()
+warn_missing() { echo "setup.sh: WARNING: $1" >&2; MISSING+=("$1"); }
+CROSS_DEBS=(mingw-w64 gcc-aarch64-linux-gnu libc6-dev-arm64-cross wine wine64 qemu-user)
+need_debs=()
+for p in "${CROSS_DEBS[@]}"; do dpkg -s "$p" >/dev/null 2>&1 || need_debs+=("$p"); done
+if [ "${#need_debs[@]}" -gt 0 ]; then
+    ( apt_install "${need_debs[@]}" ) || warn_missing "Debian packages ${need_debs[*]} could not be installed (see $APT_LOG): the platforms and tests that need them are skipped"
+fi
+RUST_TARGETS=(x86_64-pc-windows-gnu aarch64-unknown-linux-gnu x86_64-apple-darwin aarch64-apple-darwin)
+if command -v rustup >/dev/null 2>&1; then
+    installed="$(rustup target list --installed 2>/dev/null || true)"
+    for t in "${RUST_TARGETS[@]}"; do
+        if ! grep -qx "$t" <<<"$installed"; then
+            echo "setup.sh: rustup target add $t"
+            rustup target add "$t" >/tmp/setup-rustup.log 2>&1 \
+                || warn_missing "rustup target add $t failed ($(tail -1 /tmp/setup-rustup.log)): its platform is skipped"
+        fi
+    done
+else
+    warn_missing "rustup not found: the cross targets' standard libraries cannot be added; only linux64 is built"
+fi
+
 # --- Python virtual environment ---------------------------------------------
 REQ=tests/requirements.txt
 VENV=.venv
@@ -57,4 +85,21 @@ if [ "$(cat "$STAMP" 2>/dev/null || true)" != "$want" ]; then
     "$VENV/bin/python" -c 'import fmpy, libcosimpy, numpy, pytest' \
         || fail "the installed Python packages do not import"
     echo "$want" > "$STAMP"
+fi
+
+BUILD_REQ=scripts/requirements-build.txt
+BUILD_STAMP="$VENV/.requirements-build.sha256"
+want_build="$(sha256sum "$BUILD_REQ" | cut -d' ' -f1)"
+if [ "$(cat "$BUILD_STAMP" 2>/dev/null || true)" != "$want_build" ]; then
+    echo "setup.sh: installing the build tools from $BUILD_REQ into $VENV"
+    if "$VENV/bin/python" -m pip install -q -r "$BUILD_REQ" >/tmp/setup-pip-build.log 2>&1; then
+        echo "$want_build" > "$BUILD_STAMP"
+    else
+        warn_missing "pip install -r $BUILD_REQ failed ($(tail -1 /tmp/setup-pip-build.log)): linux64 is built without the old-glibc baseline, darwin64 and aarch64-linux are skipped"
+    fi
+fi
+
+if [ "${#MISSING[@]}" -gt 0 ]; then
+    echo "setup.sh: done, with ${#MISSING[@]} toolchain(s) missing:" >&2
+    printf '  - %s\n' "${MISSING[@]}" >&2
 fi

@@ -1,49 +1,104 @@
-//! The packager: builds the FMU cdylibs (release) and writes each `.fmu` archive.
+//! The packager: builds the FMU libraries for every platform it is asked for and writes each
+//! `.fmu` archive, reproducibly.
+//!
+//! What lives where:
+//! - [`platform`]: the platform folders, their Rust targets, and which toolchains this
+//!   machine has (and why a platform cannot be built when one is missing).
+//! - [`compile`]: the cross builds (zig for Linux, MinGW-w64 for Windows, lld for macOS).
+//! - [`inspect`]: what each built library exports, imports and requires, and what of that a
+//!   host could trip over; an archive is only written when no library has a problem.
+//! - [`licenses`]: the license texts of the project and of every crate linked in.
+//! - [`icon`]: `model.png`.
 //!
 //! An archive holds, in this order: `modelDescription.xml` (the committed, test-checked
-//! `modelDescription/generated/<id>.xml`), `binaries/linux64/<id>.so` and
-//! `documentation/index.html` (`modelDescription/generated/<id>.html`), plus their folder
-//! entries. Entries have fixed timestamps (1980-01-01), fixed permissions, a fixed order
-//! and a fixed compression level, and names use '/' with no leading "./", so the same
-//! inputs always give a byte-identical archive.
+//! `modelDescription/generated/<id>.xml` with `generationDateAndTime` set to the commit
+//! date), `model.png`, `binaries/<platform>/<id>.<ext>` for each platform built,
+//! `documentation/index.html` and `documentation/licenses/`, plus their folder entries.
+//! Entries have fixed timestamps (1980-01-01), permissions, order and compression level,
+//! and names use '/' with no leading "./", so the same inputs give a byte-identical archive.
+//!
+//! Beside the archives the packager writes `platforms.json`: which platforms each archive
+//! holds, and for each one left out, why (its toolchain is missing on this machine), so
+//! that tests report those platforms as skipped with the reason instead of passing.
 //!
 //! The packager does not link the FMU crates: both export the same fmi2 symbols, so it
 //! works from the files they produce.
 
+pub mod compile;
+pub mod icon;
+pub mod inspect;
+pub mod licenses;
+pub mod platform;
+
+use std::collections::BTreeMap;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use anyhow::{bail, ensure, Context, Result};
+use serde::Serialize;
 use zip::write::SimpleFileOptions;
 use zip::{CompressionMethod, DateTime, ZipWriter};
 
-/// One FMU to package: its modelIdentifier and the cargo package that builds its library.
+pub use platform::Platform;
+use platform::Toolchains;
+
+/// One FMU to package: its modelIdentifier (also its crate's library name), the cargo
+/// package that builds its library, and whether it is the model that carries faults (its
+/// icon shows a fault mark).
 #[derive(Debug, Clone, Copy)]
 pub struct FmuSpec {
     pub model_identifier: &'static str,
     pub package: &'static str,
+    pub carries_faults: bool,
 }
 
 pub const FMUS: [FmuSpec; 2] = [
-    FmuSpec { model_identifier: "ema", package: "fmu-ema" },
-    FmuSpec { model_identifier: "ema_monitor", package: "fmu-monitor" },
+    FmuSpec { model_identifier: "ema", package: "fmu-ema", carries_faults: true },
+    FmuSpec { model_identifier: "ema_monitor", package: "fmu-monitor", carries_faults: false },
 ];
 
-/// The platform folder of this build (FMI 2.0 names).
-pub fn platform() -> Result<&'static str> {
-    Ok(match (std::env::consts::OS, std::env::consts::ARCH) {
-        ("linux", "x86_64") => "linux64",
-        ("linux", "x86") => "linux32",
-        ("windows", "x86_64") => "win64",
-        ("macos", _) => "darwin64",
-        (os, arch) => bail!("no FMI 2.0 platform folder for {os}/{arch}"),
-    })
+/// What to package.
+#[derive(Debug, Clone)]
+pub struct Options {
+    pub out: PathBuf,
+    pub platforms: Vec<Platform>,
+    /// Build the libraries first (otherwise they must already be in the target dir).
+    pub build: bool,
+    /// Rewrite `modelDescription/generated/` from the variable tables first.
+    pub regenerate: bool,
+}
+
+impl Options {
+    pub fn new(out: impl Into<PathBuf>, platforms: &[Platform]) -> Options {
+        Options { out: out.into(), platforms: platforms.to_vec(), build: true, regenerate: false }
+    }
+}
+
+/// The outcome: the archives written, and per requested platform whether it is in them.
+#[derive(Debug, Clone, Serialize)]
+pub struct Packaged {
+    #[serde(skip)]
+    pub files: Vec<PathBuf>,
+    pub platforms: BTreeMap<String, PlatformStatus>,
+}
+
+#[derive(Debug, Clone, Serialize, PartialEq)]
+#[serde(tag = "status", rename_all = "lowercase")]
+pub enum PlatformStatus {
+    /// In every archive. `glibc_baseline` is set for the Linux platforms.
+    Built {
+        #[serde(skip_serializing_if = "Option::is_none")]
+        glibc_baseline: Option<String>,
+    },
+    /// Left out, and why.
+    Skipped { reason: String },
 }
 
 /// The workspace root (two levels above this crate).
 pub fn workspace_root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..").canonicalize().unwrap_or_else(|_| Path::new(env!("CARGO_MANIFEST_DIR")).join("../.."))
+    let here = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    here.canonicalize().unwrap_or(here)
 }
 
 /// Target directory: `CARGO_TARGET_DIR` if set, else `<root>/target`.
@@ -51,7 +106,8 @@ pub fn target_dir(root: &Path) -> PathBuf {
     std::env::var_os("CARGO_TARGET_DIR").map(PathBuf::from).unwrap_or_else(|| root.join("target"))
 }
 
-/// Runs `cargo build --release` for the FMU crates.
+/// Runs `cargo build --release` of the FMU crates for this machine (`target/release`), as
+/// the workspace's tests load them.
 pub fn build_libraries(root: &Path) -> Result<()> {
     let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
     let mut cmd = Command::new(cargo);
@@ -64,7 +120,7 @@ pub fn build_libraries(root: &Path) -> Result<()> {
     Ok(())
 }
 
-/// Where cargo puts the shared library of an FMU crate.
+/// Where the ordinary (this machine's) release build puts an FMU crate's library.
 pub fn library_path(target: &Path, spec: &FmuSpec) -> PathBuf {
     target.join("release").join(format!(
         "{}{}{}",
@@ -78,12 +134,22 @@ fn read(path: &Path) -> Result<Vec<u8>> {
     std::fs::read(path).with_context(|| format!("reading {}", path.display()))
 }
 
+/// Everything one archive holds besides its fixed layout.
+pub struct Contents<'a> {
+    pub xml: &'a [u8],
+    pub icon: &'a [u8],
+    /// Per platform folder, the library bytes; written in the order given.
+    pub libraries: &'a [(Platform, Vec<u8>)],
+    pub html: &'a [u8],
+    pub licenses: &'a [licenses::LicenseFile],
+}
+
 /// The archive's bytes for one FMU.
-pub fn archive(spec: &FmuSpec, xml: &[u8], library: &[u8], html: &[u8]) -> Result<Vec<u8>> {
-    let text = std::str::from_utf8(xml).context("modelDescription.xml is not UTF-8")?;
+pub fn archive(spec: &FmuSpec, c: &Contents) -> Result<Vec<u8>> {
+    let text = std::str::from_utf8(c.xml).context("modelDescription.xml is not UTF-8")?;
     let needle = format!("modelIdentifier=\"{}\"", spec.model_identifier);
     ensure!(text.contains(&needle), "modelDescription.xml does not declare {needle}");
-    let plat = platform()?;
+    ensure!(!c.libraries.is_empty(), "no binary to package for {}", spec.model_identifier);
     let base = SimpleFileOptions::default()
         .last_modified_time(DateTime::default())
         .compression_method(CompressionMethod::Deflated)
@@ -94,14 +160,29 @@ pub fn archive(spec: &FmuSpec, xml: &[u8], library: &[u8], html: &[u8]) -> Resul
 
     let mut z = ZipWriter::new(std::io::Cursor::new(Vec::new()));
     z.start_file("modelDescription.xml", file)?;
-    z.write_all(xml)?;
+    z.write_all(c.xml)?;
+    z.start_file("model.png", file)?;
+    z.write_all(c.icon)?;
     z.add_directory("binaries/", dir)?;
-    z.add_directory(format!("binaries/{plat}/"), dir)?;
-    z.start_file(format!("binaries/{plat}/{}{}", spec.model_identifier, std::env::consts::DLL_SUFFIX), exe)?;
-    z.write_all(library)?;
+    for (platform, bytes) in c.libraries {
+        z.add_directory(format!("binaries/{}/", platform.folder()), dir)?;
+        z.start_file(format!("binaries/{}/{}", platform.folder(), platform.library_name(spec.model_identifier)), exe)?;
+        z.write_all(bytes)?;
+    }
     z.add_directory("documentation/", dir)?;
     z.start_file("documentation/index.html", file)?;
-    z.write_all(html)?;
+    z.write_all(c.html)?;
+    z.add_directory("documentation/licenses/", dir)?;
+    let mut folders_done = std::collections::BTreeSet::new();
+    for l in c.licenses {
+        if let Some((folder, _)) = l.name.rsplit_once('/') {
+            if folders_done.insert(folder.to_string()) {
+                z.add_directory(format!("documentation/licenses/{folder}/"), dir)?;
+            }
+        }
+        z.start_file(format!("documentation/licenses/{}", l.name), file)?;
+        z.write_all(&l.text)?;
+    }
     Ok(z.finish()?.into_inner())
 }
 
@@ -110,6 +191,15 @@ pub fn guid_of(xml: &str) -> Result<&str> {
     let start = xml.find(" guid=\"").context("modelDescription.xml has no guid attribute")? + 7;
     let len = xml[start..].find('"').context("unterminated guid attribute")?;
     Ok(&xml[start..start + len])
+}
+
+fn stale_guid_message(library: &Path, guid: &str) -> String {
+    format!(
+        "{} does not accept GUID {guid} of the committed modelDescription.xml: the generated files are stale. \
+         Regenerate them with `UPDATE_GENERATED=1 cargo test --release -p fmu-ema -p fmu-monitor --lib` \
+         (or run fmu-pack with --update-generated) and commit modelDescription/generated/",
+        library.display()
+    )
 }
 
 /// Asks the built library itself whether it accepts the XML's GUID, through the standard
@@ -143,24 +233,27 @@ pub fn check_guid(library: &Path, guid: &str) -> Result<()> {
         env: std::ptr::null(),
     };
     let g = std::ffi::CString::new(guid).context("GUID with a NUL byte")?;
-    // SAFETY: the library is one of this project's FMU binaries, which export the FMI 2.0
-    // functions with the standard signatures (checked by the ccheck test). A NULL logger is
-    // accepted by the layer.
+    // SAFETY: the library is one of this project's FMU binaries for this machine, which
+    // export the FMI 2.0 functions with the standard signatures (the ccheck test compiles
+    // them against the standard's headers). A NULL logger is accepted by the layer.
     unsafe {
         let lib = libloading::Library::new(library).with_context(|| format!("loading {}", library.display()))?;
         let inst: libloading::Symbol<Instantiate> = lib.get(b"fmi2Instantiate\0").context("fmi2Instantiate not exported")?;
         let free: libloading::Symbol<Free> = lib.get(b"fmi2FreeInstance\0").context("fmi2FreeInstance not exported")?;
         let c = inst(c"fmu-pack".as_ptr(), 1, g.as_ptr(), std::ptr::null(), &cb, 0, 0);
         if c.is_null() {
-            bail!(
-                "{} refuses GUID {guid} of the committed modelDescription.xml: the generated files are stale. \
-                 Regenerate them with `UPDATE_GENERATED=1 cargo test --release -p fmu-ema -p fmu-monitor --lib` \
-                 (or run fmu-pack with --update-generated) and commit modelDescription/generated/",
-                library.display()
-            );
+            bail!("{}", stale_guid_message(library, guid));
         }
         free(c);
     }
+    Ok(())
+}
+
+/// For a library this machine cannot load: the GUID the binary compares against is a
+/// string constant in it, so the committed GUID must occur in its bytes.
+fn check_guid_in_bytes(library: &Path, bytes: &[u8], guid: &str) -> Result<()> {
+    let found = bytes.windows(guid.len()).any(|w| w == guid.as_bytes());
+    ensure!(found, "{}", stale_guid_message(library, guid));
     Ok(())
 }
 
@@ -179,42 +272,112 @@ pub fn update_generated(root: &Path) -> Result<()> {
     Ok(())
 }
 
-/// Packages one FMU from the repository's generated files and a built library; returns the
-/// path written.
-pub fn package(root: &Path, target: &Path, out: &Path, spec: &FmuSpec) -> Result<PathBuf> {
-    let generated = root.join("modelDescription/generated");
-    let xml = read(&generated.join(format!("{}.xml", spec.model_identifier)))?;
-    let html = read(&generated.join(format!("{}.html", spec.model_identifier)))?;
-    let lib_path = library_path(target, spec);
-    let lib = read(&lib_path).with_context(|| {
-        format!("the library of {} is missing: run `cargo build --release -p {}` (or fmu-pack without --no-build)", spec.model_identifier, spec.package)
-    })?;
-    let text = std::str::from_utf8(&xml).context("modelDescription.xml is not UTF-8")?;
-    check_guid(&lib_path, guid_of(text)?)?;
-    let bytes = archive(spec, &xml, &lib, &html)?;
-    std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
-    let dest = out.join(format!("{}.fmu", spec.model_identifier));
-    // Write then rename, so a reader never sees a half-written archive.
-    let tmp = out.join(format!(".{}.fmu.{}.tmp", spec.model_identifier, std::process::id()));
-    std::fs::write(&tmp, &bytes).with_context(|| format!("writing {}", tmp.display()))?;
-    std::fs::rename(&tmp, &dest).with_context(|| format!("renaming to {}", dest.display()))?;
-    Ok(dest)
+/// The source date of this checkout as an xs:dateTime in UTC: `SOURCE_DATE_EPOCH` when set
+/// (the reproducible-builds convention), else the date of the last commit. `None` outside a
+/// git checkout; the archive then has no generationDateAndTime.
+pub fn source_date(root: &Path) -> Result<Option<String>> {
+    let epoch = match std::env::var("SOURCE_DATE_EPOCH") {
+        Ok(v) => Some(v.trim().parse::<i64>().with_context(|| format!("SOURCE_DATE_EPOCH={v:?} is not a number of seconds"))?),
+        Err(_) => platform::run_text(Command::new("git").arg("-C").arg(root).args(["log", "-1", "--format=%ct"]))
+            .ok()
+            .and_then(|s| s.parse::<i64>().ok()),
+    };
+    let Some(epoch) = epoch else { return Ok(None) };
+    let t = time::OffsetDateTime::from_unix_timestamp(epoch).with_context(|| format!("date {epoch} out of range"))?;
+    let f = time::macros::format_description!("[year]-[month]-[day]T[hour]:[minute]:[second]Z");
+    Ok(Some(t.format(&f)?))
 }
 
-/// Builds (unless `build` is false) and packages every FMU into `out`.
-pub fn run(out: &Path, build: bool) -> Result<Vec<PathBuf>> {
-    run_with(out, build, false)
-}
-
-/// As [`run`], optionally regenerating the committed files first.
-pub fn run_with(out: &Path, build: bool, regenerate: bool) -> Result<Vec<PathBuf>> {
+/// Builds (unless `opts.build` is false) and packages every FMU for `opts.platforms`.
+pub fn run(opts: &Options) -> Result<Packaged> {
     let root = workspace_root();
-    if regenerate {
+    if opts.regenerate {
         update_generated(&root)?;
     }
-    if build {
-        build_libraries(&root)?;
-    }
     let target = target_dir(&root);
-    FMUS.iter().map(|s| package(&root, &target, out, s)).collect()
+    let tools = Toolchains::discover(&root)?;
+    let mut status = BTreeMap::new();
+    // Per platform, per FMU (in FMUS order), the library file.
+    let mut built: Vec<(Platform, Vec<PathBuf>)> = Vec::new();
+    for &p in &opts.platforms {
+        if let Some(reason) = tools.missing(p) {
+            if p == Platform::Linux64 && p.is_native() {
+                // Without zig, the archive still gets a linux64 library: this machine's own
+                // build, which needs this machine's glibc (stated in platforms.json).
+                eprintln!("fmu-pack: warning: linux64 built without the glibc {}.{} baseline: {reason}", platform::GLIBC_BASELINE.0, platform::GLIBC_BASELINE.1);
+                if opts.build {
+                    build_libraries(&root)?;
+                }
+                built.push((p, FMUS.iter().map(|f| library_path(&target, f)).collect()));
+                status.insert(p.folder().to_string(), PlatformStatus::Built { glibc_baseline: Some("this build machine's".into()) });
+                continue;
+            }
+            eprintln!("fmu-pack: warning: {p} left out: {reason}");
+            status.insert(p.folder().to_string(), PlatformStatus::Skipped { reason });
+            continue;
+        }
+        let files = if opts.build {
+            eprintln!("fmu-pack: building {p} ({})", p.rust_targets().join(" + "));
+            compile::build(&root, &target, &tools, p, &FMUS)?
+        } else {
+            compile::expected_outputs(&target, p, &FMUS)
+        };
+        let baseline = matches!(p, Platform::Linux64 | Platform::Aarch64Linux)
+            .then(|| format!("{}.{}", platform::GLIBC_BASELINE.0, platform::GLIBC_BASELINE.1));
+        status.insert(p.folder().to_string(), PlatformStatus::Built { glibc_baseline: baseline });
+        built.push((p, files));
+    }
+    ensure!(!built.is_empty(), "no platform could be built: {status:?}");
+
+    let generated = root.join("modelDescription/generated");
+    let date = source_date(&root)?;
+    let mut written = Vec::new();
+    for (i, spec) in FMUS.iter().enumerate() {
+        let committed = read(&generated.join(format!("{}.xml", spec.model_identifier)))?;
+        let text = std::str::from_utf8(&committed).context("modelDescription.xml is not UTF-8")?;
+        let guid = guid_of(text)?.to_string();
+        let xml = match &date {
+            Some(d) => model_description::insert_generation_date_and_time(text, d).map_err(anyhow::Error::msg)?,
+            None => text.to_string(),
+        };
+        let html = read(&generated.join(format!("{}.html", spec.model_identifier)))?;
+        let mut libraries = Vec::new();
+        for (p, files) in &built {
+            let path = &files[i];
+            let bytes = read(path).with_context(|| format!("the {p} library of {} is missing (build it, or drop --no-build)", spec.model_identifier))?;
+            let report = inspect::inspect(&bytes).with_context(|| format!("inspecting {}", path.display()))?;
+            let mut problems = inspect::problems(*p, &report);
+            if matches!(status.get(p.folder()), Some(PlatformStatus::Built { glibc_baseline: Some(b) }) if b.starts_with("this")) {
+                problems.retain(|m| !m.contains("newer than the baseline"));
+            }
+            if !problems.is_empty() {
+                bail!("{} is not fit to ship:\n  {}", path.display(), problems.join("\n  "));
+            }
+            if p.is_native() {
+                check_guid(path, &guid)?;
+            } else {
+                check_guid_in_bytes(path, &bytes, &guid)?;
+            }
+            libraries.push((*p, bytes));
+        }
+        let platforms: Vec<Platform> = built.iter().map(|(p, _)| *p).collect();
+        let license_files = licenses::collect(&root, &tools, spec.package, &platforms)?;
+        let icon = icon::model_png(spec.carries_faults)?;
+        let bytes = archive(spec, &Contents { xml: xml.as_bytes(), icon: &icon, libraries: &libraries, html: &html, licenses: &license_files })?;
+        written.push(write_atomically(&opts.out, &format!("{}.fmu", spec.model_identifier), &bytes)?);
+    }
+    let packaged = Packaged { files: written, platforms: status };
+    let manifest = serde_json::to_string_pretty(&packaged)? + "\n";
+    write_atomically(&opts.out, "platforms.json", manifest.as_bytes())?;
+    Ok(packaged)
+}
+
+/// Writes then renames, so a reader never sees a half-written file.
+fn write_atomically(dir: &Path, name: &str, bytes: &[u8]) -> Result<PathBuf> {
+    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    let dest = dir.join(name);
+    let tmp = dir.join(format!(".{name}.{}.tmp", std::process::id()));
+    std::fs::write(&tmp, bytes).with_context(|| format!("writing {}", tmp.display()))?;
+    std::fs::rename(&tmp, &dest).with_context(|| format!("renaming to {}", dest.display()))?;
+    Ok(dest)
 }

@@ -1,0 +1,204 @@
+/* A small FMI 2.0 Co-Simulation host, in plain C so that it cross-compiles for every
+ * platform the FMUs ship for (gcc, MinGW-w64, aarch64 cross gcc) and runs the very library
+ * an integrator would load: natively, under wine, under qemu-aarch64.
+ *
+ * Inputs and outputs are raw little-endian doubles, so a run on one platform can be
+ * compared with a run on another bit for bit, with no text formatting in between.
+ *
+ *   fmi2_host LIBRARY GUID IN_VRS OUT_VRS H N INPUT OUTPUT [PARAM ...]
+ *
+ *   IN_VRS, OUT_VRS  comma-separated Real value references (inputs set before each step,
+ *                    outputs read after each step)
+ *   H, N             communication step [s] and number of steps; step i starts at t = i * H
+ *   INPUT            N * len(IN_VRS) doubles: the inputs of each step, in order
+ *   OUTPUT           written: N * len(OUT_VRS) doubles
+ *   PARAM            r:VR=BITS (Real, BITS = the 16 hex digits of the IEEE 754 double),
+ *                    i:VR=INT (Integer), b:VR=0|1 (Boolean), set before initialization
+ *
+ * Exit status 0 on success; 2 on bad arguments; 3 when the library cannot be loaded; 4
+ * when an fmi2 call fails (the call is named on stderr, with the FMU's log messages).
+ */
+
+#include <stdarg.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#ifdef _WIN32
+#include <windows.h>
+typedef HMODULE library_t;
+static library_t open_library(const char *p) { return LoadLibraryA(p); }
+static void *symbol(library_t l, const char *n) { return (void *)GetProcAddress(l, n); }
+#else
+#include <dlfcn.h>
+typedef void *library_t;
+static library_t open_library(const char *p) { return dlopen(p, RTLD_NOW | RTLD_LOCAL); }
+static void *symbol(library_t l, const char *n) { return dlsym(l, n); }
+#endif
+
+/* The FMI 2.0 types this host needs (fmi2TypesPlatform.h, fmi2FunctionTypes.h). */
+typedef void *fmi2Component;
+typedef void *fmi2ComponentEnvironment;
+typedef unsigned int fmi2ValueReference;
+typedef double fmi2Real;
+typedef int fmi2Integer;
+typedef int fmi2Boolean;
+typedef const char *fmi2String;
+typedef int fmi2Status; /* fmi2OK = 0, fmi2Warning = 1, fmi2Discard, fmi2Error, fmi2Fatal, fmi2Pending */
+
+typedef struct {
+    void (*logger)(fmi2ComponentEnvironment, fmi2String, fmi2Status, fmi2String, fmi2String, ...);
+    void *(*allocateMemory)(size_t, size_t);
+    void (*freeMemory)(void *);
+    void (*stepFinished)(fmi2ComponentEnvironment, fmi2Status);
+    fmi2ComponentEnvironment componentEnvironment;
+} fmi2CallbackFunctions;
+
+typedef fmi2Component (*Instantiate)(fmi2String, int, fmi2String, fmi2String, const fmi2CallbackFunctions *, fmi2Boolean, fmi2Boolean);
+typedef void (*FreeInstance)(fmi2Component);
+typedef fmi2Status (*SetupExperiment)(fmi2Component, fmi2Boolean, fmi2Real, fmi2Real, fmi2Boolean, fmi2Real);
+typedef fmi2Status (*ComponentOnly)(fmi2Component);
+typedef fmi2Status (*SetReal)(fmi2Component, const fmi2ValueReference *, size_t, const fmi2Real *);
+typedef fmi2Status (*GetReal)(fmi2Component, const fmi2ValueReference *, size_t, fmi2Real *);
+typedef fmi2Status (*SetInteger)(fmi2Component, const fmi2ValueReference *, size_t, const fmi2Integer *);
+typedef fmi2Status (*SetBoolean)(fmi2Component, const fmi2ValueReference *, size_t, const fmi2Boolean *);
+typedef fmi2Status (*DoStep)(fmi2Component, fmi2Real, fmi2Real, fmi2Boolean);
+
+static void logger(fmi2ComponentEnvironment env, fmi2String instance, fmi2Status status, fmi2String category, fmi2String message, ...) {
+    (void)env;
+    va_list args;
+    va_start(args, message);
+    fprintf(stderr, "[%s] status %d %s: ", instance ? instance : "?", status, category ? category : "");
+    vfprintf(stderr, message, args);
+    fputc('\n', stderr);
+    va_end(args);
+}
+
+static int parse_vrs(const char *text, fmi2ValueReference **out) {
+    int n = 1;
+    for (const char *c = text; *c; c++) n += (*c == ',');
+    *out = calloc((size_t)n, sizeof **out);
+    if (!*out) return -1;
+    const char *c = text;
+    for (int i = 0; i < n; i++) {
+        char *end;
+        unsigned long v = strtoul(c, &end, 10);
+        if (end == c || (*end != ',' && *end != '\0')) return -1;
+        (*out)[i] = (fmi2ValueReference)v;
+        c = end + (*end == ',');
+    }
+    return n;
+}
+
+static void *need(library_t lib, const char *name) {
+    void *f = symbol(lib, name);
+    if (!f) {
+        fprintf(stderr, "fmi2_host: the library does not export %s\n", name);
+        exit(3);
+    }
+    return f;
+}
+
+#define CHECK(call, what)                                                        \
+    do {                                                                         \
+        fmi2Status s_ = (call);                                                  \
+        if (s_ > 1) {                                                            \
+            fprintf(stderr, "fmi2_host: %s returned status %d\n", (what), s_); \
+            return 4;                                                            \
+        }                                                                        \
+    } while (0)
+
+int main(int argc, char **argv) {
+    if (argc < 9) {
+        fprintf(stderr, "usage: fmi2_host LIBRARY GUID IN_VRS OUT_VRS H N INPUT OUTPUT [r:VR=BITS|i:VR=INT|b:VR=0|1 ...]\n");
+        return 2;
+    }
+    fmi2ValueReference *in_vrs, *out_vrs;
+    int n_in = parse_vrs(argv[3], &in_vrs), n_out = parse_vrs(argv[4], &out_vrs);
+    double h = strtod(argv[5], NULL);
+    long n = strtol(argv[6], NULL, 10);
+    if (n_in < 1 || n_out < 1 || !(h > 0) || n < 1) {
+        fprintf(stderr, "fmi2_host: bad IN_VRS, OUT_VRS, H or N\n");
+        return 2;
+    }
+    FILE *fin = fopen(argv[7], "rb");
+    if (!fin) {
+        fprintf(stderr, "fmi2_host: cannot open %s\n", argv[7]);
+        return 2;
+    }
+    double *inputs = malloc(sizeof(double) * (size_t)n * (size_t)n_in);
+    double *outputs = malloc(sizeof(double) * (size_t)n * (size_t)n_out);
+    if (!inputs || !outputs || fread(inputs, sizeof(double), (size_t)n * (size_t)n_in, fin) != (size_t)n * (size_t)n_in) {
+        fprintf(stderr, "fmi2_host: %s does not hold %ld x %d doubles\n", argv[7], n, n_in);
+        return 2;
+    }
+    fclose(fin);
+
+    library_t lib = open_library(argv[1]);
+    if (!lib) {
+        fprintf(stderr, "fmi2_host: cannot load %s\n", argv[1]);
+        return 3;
+    }
+    Instantiate instantiate = (Instantiate)need(lib, "fmi2Instantiate");
+    FreeInstance free_instance = (FreeInstance)need(lib, "fmi2FreeInstance");
+    SetupExperiment setup = (SetupExperiment)need(lib, "fmi2SetupExperiment");
+    ComponentOnly enter_init = (ComponentOnly)need(lib, "fmi2EnterInitializationMode");
+    ComponentOnly exit_init = (ComponentOnly)need(lib, "fmi2ExitInitializationMode");
+    ComponentOnly terminate = (ComponentOnly)need(lib, "fmi2Terminate");
+    SetReal set_real = (SetReal)need(lib, "fmi2SetReal");
+    GetReal get_real = (GetReal)need(lib, "fmi2GetReal");
+    SetInteger set_integer = (SetInteger)need(lib, "fmi2SetInteger");
+    SetBoolean set_boolean = (SetBoolean)need(lib, "fmi2SetBoolean");
+    DoStep do_step = (DoStep)need(lib, "fmi2DoStep");
+
+    fmi2CallbackFunctions cb = {logger, calloc, free, NULL, NULL};
+    fmi2Component c = instantiate("host", 1 /* fmi2CoSimulation */, argv[2], NULL, &cb, 0, 0);
+    if (!c) {
+        fprintf(stderr, "fmi2_host: fmi2Instantiate returned NULL\n");
+        return 4;
+    }
+    for (int a = 9; a < argc; a++) {
+        char kind;
+        unsigned int vr;
+        char value[64];
+        if (sscanf(argv[a], "%c:%u=%63s", &kind, &vr, value) != 3) {
+            fprintf(stderr, "fmi2_host: bad parameter %s\n", argv[a]);
+            return 2;
+        }
+        fmi2ValueReference ref = vr;
+        if (kind == 'r') {
+            uint64_t bits = strtoull(value, NULL, 16);
+            double x;
+            memcpy(&x, &bits, sizeof x);
+            CHECK(set_real(c, &ref, 1, &x), argv[a]);
+        } else if (kind == 'i') {
+            fmi2Integer x = (fmi2Integer)strtol(value, NULL, 10);
+            CHECK(set_integer(c, &ref, 1, &x), argv[a]);
+        } else if (kind == 'b') {
+            fmi2Boolean x = atoi(value) != 0;
+            CHECK(set_boolean(c, &ref, 1, &x), argv[a]);
+        } else {
+            fprintf(stderr, "fmi2_host: bad parameter kind in %s\n", argv[a]);
+            return 2;
+        }
+    }
+    CHECK(setup(c, 0, 0.0, 0.0, 0, 0.0), "fmi2SetupExperiment");
+    CHECK(enter_init(c), "fmi2EnterInitializationMode");
+    CHECK(exit_init(c), "fmi2ExitInitializationMode");
+    for (long i = 0; i < n; i++) {
+        CHECK(set_real(c, in_vrs, (size_t)n_in, inputs + i * n_in), "fmi2SetReal (inputs)");
+        CHECK(do_step(c, (double)i * h, h, 1), "fmi2DoStep");
+        CHECK(get_real(c, out_vrs, (size_t)n_out, outputs + i * n_out), "fmi2GetReal (outputs)");
+    }
+    CHECK(terminate(c), "fmi2Terminate");
+    free_instance(c);
+
+    FILE *fout = fopen(argv[8], "wb");
+    if (!fout || fwrite(outputs, sizeof(double), (size_t)n * (size_t)n_out, fout) != (size_t)n * (size_t)n_out) {
+        fprintf(stderr, "fmi2_host: cannot write %s\n", argv[8]);
+        return 2;
+    }
+    fclose(fout);
+    return 0;
+}
