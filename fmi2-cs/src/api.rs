@@ -816,7 +816,8 @@ pub fn do_step<M: Model>(c: fmi2Component, current: fmi2Real, h: fmi2Real, _no_s
         let expected = clock.time;
         let unit = if clock.last_step > 0.0 { clock.last_step } else { h };
         let tol = COMMUNICATION_POINT_TOLERANCE * unit;
-        if !((current - expected).abs() < tol) {
+        let offset = (current - expected).abs();
+        if offset.is_nan() || offset >= tol {
             return Err(fail(format!(
                 "currentCommunicationPoint = {current}, expected {expected} (the last point plus its step; accepted within {tol:e} s, 1 % of the step {unit:e} s)"
             )));

@@ -282,7 +282,7 @@ impl<'a> Runner<'a> {
                     let c = (f.fmi2Instantiate)(n, FMI2_CO_SIMULATION, g, null(), &*self.callbacks, 0, 0);
                     self.calls += 1;
                     let want_ok = name == 0 && guid_ok;
-                    if want_ok != !c.is_null() {
+                    if want_ok == c.is_null() {
                         return Err(format!("fmi2Instantiate(name {name}, guid_ok {guid_ok}) gave {c:p}"));
                     }
                     if !c.is_null() {
