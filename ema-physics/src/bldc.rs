@@ -196,8 +196,9 @@ impl ElecCoeffs {
     #[inline(always)]
     pub fn ke_at(&self, angle: f64) -> [f64; 3] {
         // cos is only paid for with an eccentricity fault; the branch is perfectly predicted.
+        // libm's cos (not the platform's): every FMU binary computes the same bits.
         let m = if self.eccentricity != 0.0 {
-            1.0 + self.eccentricity * (angle * (std::f64::consts::PI / 6.0)).cos()
+            1.0 + self.eccentricity * libm::cos(angle * (std::f64::consts::PI / 6.0))
         } else {
             1.0
         };
@@ -443,7 +444,7 @@ mod tests {
     fn coeffs(h: f64) -> ElecCoeffs {
         let r_ll = 0.2;
         let l_ll = 1e-3;
-        let decay = (-h * r_ll / l_ll).exp();
+        let decay = libm::exp(-h * r_ll / l_ll);
         ElecCoeffs {
             h,
             half_vdc: 24.0,

@@ -34,7 +34,7 @@ impl Command {
             Command::Ramp { slope, start } => slope * (t - start).max(0.0),
             Command::Sine { amplitude, frequency, start } => {
                 if t >= start {
-                    amplitude * (2.0 * std::f64::consts::PI * frequency * (t - start)).sin()
+                    amplitude * libm::sin(2.0 * std::f64::consts::PI * frequency * (t - start))
                 } else {
                     0.0
                 }

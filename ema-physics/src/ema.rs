@@ -93,7 +93,7 @@ impl Coeffs {
         let h = p.step;
         let r_ll = 2.0 * p.phase_resistance;
         let l_ll = 2.0 * p.phase_inductance;
-        let decay = (-h * r_ll / l_ll).exp();
+        let decay = libm::exp(-h * r_ll / l_ll);
         let ff = f.friction_factor;
         let user_tmax = p.torque_max * p.gear_ratio;
         Coeffs {

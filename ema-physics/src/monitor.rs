@@ -98,7 +98,7 @@ impl MonitorCoeffs {
         let h = p.monitor_step;
         let r_eq = 4.0 * p.phase_resistance / 3.0;
         let l_eq = 4.0 * p.phase_inductance / 3.0;
-        let decay = (-h * r_eq / l_eq).exp();
+        let decay = libm::exp(-h * r_eq / l_eq);
         let tau = p.gear_ratio;
         let ctrl = Controller::new(p);
         let fb = if closed_loop { 1.0 } else { 0.0 };

@@ -145,7 +145,7 @@ impl Windowed {
             .iter()
             .enumerate()
             .map(|(k, &v)| {
-                let w = if n > 1 { 0.5 - 0.5 * (2.0 * std::f64::consts::PI * k as f64 / (n - 1) as f64).cos() } else { 1.0 };
+                let w = if n > 1 { 0.5 - 0.5 * libm::cos(2.0 * std::f64::consts::PI * k as f64 / (n - 1) as f64) } else { 1.0 };
                 wsum += w;
                 (v - mean) * w
             })
@@ -159,7 +159,7 @@ impl Windowed {
             return 0.0;
         }
         let w = 2.0 * std::f64::consts::PI * f * dt;
-        let coeff = 2.0 * w.cos();
+        let coeff = 2.0 * libm::cos(w);
         let (mut s1, mut s2) = (0.0f64, 0.0f64);
         for &v in &self.y {
             let s0 = v + coeff * s1 - s2;
