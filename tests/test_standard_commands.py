@@ -12,6 +12,7 @@ from fmpy import simulate_fmu
 
 from conftest import (
     BUILTIN_COMMAND,
+    CLOSED_LOOP,
     COMM_STEP,
     STANDARD_COMMANDS,
     F_M_TARGET,
@@ -238,19 +239,30 @@ def test_builtin_command_moves_the_actuator_as_the_input_command_does(model, nam
     the same command supplied through command.position (and control.closed_loop set as the
     command needs: the built-in ol_step brings the open loop itself).
 
-    Tolerance: user.position within 2e-5 of its peak. Measured: sine, ramp bit-identical;
-    worst the EMA's ol_step, 1.05e-6 rad of 0.138 rad (7.6e-6), where fmpy's interpolated
-    input differs from the built-in value in the last digit and the relay chatter amplifies it;
-    slow_ramp 2.4e-10 of 9.5e-5 rad (2.6e-6)."""
+    Tolerance: the model's own sensitivity to a last-digit change of the command, measured in
+    the test by a second wired run with every command sample moved by one ulp
+    (np.nextafter): the built-in command computes its samples with libm (the same bits on
+    every platform) and fmpy's signal with numpy, so they differ in the last digit, and the
+    EMA's relay chatter amplifies that exactly as it amplifies the nudge. Measured (relative
+    to the peak): EMA sine 4.2e-3 against a nudge sensitivity of 4.6e-3; ol_step 7.6e-6
+    against 8.2e-6; slow_ramp 2.6e-6 against 2.4e-6; ramp and cl_step, and every monitor run,
+    equal to rounding (<= 3e-16). The bound is twice the nudge sensitivity plus 1e-12 of the
+    peak; a wrong amplitude, start time or loop setting is off by far more."""
     cmd = standard_command(name)
     alone = run_standalone(model, cmd)
     wired = simulate(model, cmd)
     assert len(alone) == len(wired)
     peak = np.max(np.abs(wired["user.position"]))
     assert np.max(np.abs(alone["user.position"])) > 0.9 * peak > 0.0, "the surface moves"
+    nudged_signal = cmd.signal()
+    nudged_signal["command.position"] = np.nextafter(nudged_signal["command.position"], np.inf)
+    nudged = simulate_fmu(model.unzipdir, model_description=model.md, start_time=0.0, stop_time=cmd.t_end,
+                          output_interval=COMM_STEP, input=nudged_signal,
+                          start_values={CLOSED_LOOP: cmd.closed_loop}, output=model.outputs)
     for o in ("user.position", "motor.position"):
         scale = np.max(np.abs(wired[o]))
-        np.testing.assert_allclose(alone[o], wired[o], rtol=0, atol=2e-5 * scale, err_msg=o)
+        noise = np.max(np.abs(nudged[o] - wired[o]))
+        np.testing.assert_allclose(alone[o], wired[o], rtol=0, atol=2.0 * noise + 1e-12 * scale, err_msg=o)
 
 
 def test_builtin_command_ignores_the_input_command(ema):
