@@ -243,6 +243,20 @@ mod tests {
     }
 
     #[test]
+    fn a_missing_toolchain_is_named_with_its_package() {
+        let empty = std::env::temp_dir().join(format!("fmu-pack-empty-path-{}", std::process::id()));
+        std::fs::create_dir_all(&empty).unwrap();
+        let tools = Toolchains { path: empty.clone().into_os_string(), sysroot: empty.clone(), host: "x86_64-unknown-linux-gnu".into() };
+        let win = tools.missing(Platform::Win64).expect("no toolchain on an empty PATH");
+        assert!(win.contains("rustup target add x86_64-pc-windows-gnu") && win.contains("mingw-w64"), "{win}");
+        let linux = tools.missing(Platform::Linux64).unwrap();
+        assert!(linux.contains("cargo-zigbuild") && linux.contains("ziglang"), "{linux}");
+        let mac = tools.missing(Platform::Darwin64).unwrap();
+        assert!(mac.contains("rust-lld") && mac.contains("aarch64-apple-darwin"), "{mac}");
+        std::fs::remove_dir_all(&empty).unwrap();
+    }
+
+    #[test]
     fn zig_env_lib_dir_in_both_formats() {
         let zon = ".{\n    .zig_exe = \"/z/zig\",\n    .lib_dir = \"/z/lib\",\n}";
         let json = "{\n \"zig_exe\": \"/z/zig\",\n \"lib_dir\": \"/y/lib\",\n}";
