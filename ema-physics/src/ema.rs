@@ -7,6 +7,10 @@
 //! coefficients are rebuilt on restore, after every restored value is checked). Time is an
 //! integer step counter times the fixed step plus the part of a step already taken, so it
 //! never drifts over long runs and a step can end anywhere (see `advance_to`).
+//!
+//! This module also owns the grid discipline both models share ([`OnGrid`], [`SubGrid`]):
+//! the discrete parts (sensor sampling and noise, controller, relays) act on the internal
+//! grid only, and a call that ends between grid points shows a preview computed on a copy.
 
 use crate::bldc::{self, ElecCoeffs, ElecState};
 use crate::controller::Controller;
@@ -17,7 +21,8 @@ use crate::params::Params;
 use crate::sensors::{Rng, Sensors};
 use serde::{Deserialize, Serialize};
 
-/// Inputs, held constant over each `advance_to` interval.
+/// Inputs, sampled at each grid point and held over the internal step that starts there
+/// (see `Ema::advance_to`).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Inputs {
     /// Position command theta_c at the user [rad].
@@ -58,17 +63,18 @@ pub struct Outputs {
 /// The complete dynamic state of the detailed model.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct EmaState {
-    /// Whole internal steps taken; time = steps * h + past_grid.
+    /// Whole internal steps taken; this state is at time steps * h + past_grid.
     pub steps: u64,
-    /// Time already integrated past the grid point `steps * h`, in [0, h) [s]: nonzero only
-    /// after an `advance_to` that ended between grid points.
+    /// Time past the grid point `steps * h` [s]: 0 in the grid state, in (0, h) in a
+    /// preview (the state after a shortened step from the grid state).
     pub past_grid: f64,
     pub elec: ElecState,
     pub mech: MechState,
     pub rng: Rng,
-    /// Motor torque of the last internal step [N.m].
+    /// Mean motor torque over the last internal step (over the shortened step in a
+    /// preview) [N.m].
     pub motor_torque: f64,
-    /// Reference current of the last internal step [A].
+    /// Reference current of the last internal step (of the shortened step in a preview) [A].
     pub current_reference: f64,
     /// Mean motor torque over the last `advance_to` interval (the `Outputs` value) [N.m].
     pub mean_motor_torque: f64,
@@ -139,6 +145,15 @@ impl Coeffs {
     }
 }
 
+/// What an internal step holds from its grid point on: the inputs and the configuration in
+/// force there (sample-and-hold at the controller's clock).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct EmaHeld {
+    pub inputs: Inputs,
+    pub faults: Faults,
+    pub closed_loop: bool,
+}
+
 /// The detailed EMA model.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(into = "SavedEma", from = "SavedEma")]
@@ -148,7 +163,10 @@ pub struct Ema {
     closed_loop: bool,
     inputs: Inputs,
     coeffs: Coeffs,
+    /// The authoritative state, at the last grid point.
     state: EmaState,
+    /// The step in progress when the last `advance_to` ended between grid points.
+    sub: Option<SubGrid<EmaHeld, EmaState>>,
 }
 
 /// What is saved of an `Ema`: everything but the coefficients derived from it.
@@ -159,11 +177,12 @@ struct SavedEma {
     closed_loop: bool,
     inputs: Inputs,
     state: EmaState,
+    sub: Option<SubGrid<EmaHeld, EmaState>>,
 }
 
 impl From<Ema> for SavedEma {
     fn from(e: Ema) -> SavedEma {
-        SavedEma { params: e.params, faults: e.faults, closed_loop: e.closed_loop, inputs: e.inputs, state: e.state }
+        SavedEma { params: e.params, faults: e.faults, closed_loop: e.closed_loop, inputs: e.inputs, state: e.state, sub: e.sub }
     }
 }
 
@@ -171,7 +190,7 @@ impl From<SavedEma> for Ema {
     /// The coefficients are rebuilt, never restored; `check_restored` then checks the values.
     fn from(s: SavedEma) -> Ema {
         let coeffs = Coeffs::new(&s.params, &s.faults, s.closed_loop);
-        Ema { params: s.params, faults: s.faults, closed_loop: s.closed_loop, inputs: s.inputs, coeffs, state: s.state }
+        Ema { params: s.params, faults: s.faults, closed_loop: s.closed_loop, inputs: s.inputs, coeffs, state: s.state, sub: s.sub }
     }
 }
 
@@ -192,7 +211,7 @@ impl Ema {
             mean_motor_torque: 0.0,
             mean_current_reference: 0.0,
         };
-        Ok(Ema { params, faults, closed_loop: true, inputs: Inputs::default(), coeffs, state })
+        Ok(Ema { params, faults, closed_loop: true, inputs: Inputs::default(), coeffs, state, sub: None })
     }
 
     pub fn params(&self) -> &Params {
@@ -200,16 +219,18 @@ impl Ema {
     }
 
     /// Checks a model restored by serde as the setters would check each value: parameters
-    /// (ranges and relations), fault levels, inputs, the time past the grid. (Non-finite
-    /// state values are the caller's check: serde can walk them.)
+    /// (ranges and relations), fault levels and inputs (those held by a step in progress
+    /// too), and the sub-grid data (see `check_sub_grid`). (Non-finite state values are the
+    /// caller's check: serde can walk them.)
     pub fn check_restored(&self) -> Result<(), ModelError> {
         self.params.validate()?;
-        let mut faults = Faults::nominal();
-        for f in Fault::ALL {
-            faults.set(f, self.faults.get(f))?;
-        }
+        check_faults(&self.faults)?;
         self.inputs.validate()?;
-        check_past_grid(self.state.past_grid, self.params.step)
+        if let Some(sub) = &self.sub {
+            check_faults(&sub.held.faults)?;
+            sub.held.inputs.validate()?;
+        }
+        check_sub_grid(self)
     }
 
     pub fn faults(&self) -> &Faults {
@@ -265,93 +286,290 @@ impl Ema {
         self.params.step
     }
 
-    /// Integrates to exactly `t_end` (when it is later than `time()`): a shortened step up
-    /// to the next grid point if the last call ended between grid points, whole steps,
-    /// then a shortened last step if `t_end` is between grid points. A `t_end` within
+    /// Integrates to exactly `t_end` (when it is later than `time()`). The discrete parts
+    /// (sensor sampling and noise, controller, relays) act on the grid k h only: each
+    /// internal step is the full step from the grid state under the inputs and faults in
+    /// force at its start, so inputs set between grid points take effect from the next grid
+    /// point, and the state at a grid point does not depend on how the calls cut the run.
+    /// A call that ends between grid points (at k h + r) leaves the grid state at k h and
+    /// shows a preview: the step shortened to r, taken on a copy. A `t_end` within
     /// `GRID_SNAP` steps of a grid point is that grid point, so communication points that
     /// are multiples of h run whole steps only, as they always did.
     pub fn advance_to(&mut self, t_end: f64) {
         let h = self.params.step;
         let Some((whole, rest)) = grid_target(t_end, h) else { return };
-        let s = &mut self.state;
-        if (whole, rest) <= (s.steps, s.past_grid) {
+        if (whole, rest) <= (self.state.steps, self.past_grid()) {
             return;
         }
-        if s.past_grid == 0.0 && rest == 0.0 {
-            run_steps(&self.coeffs, &self.inputs, s, whole);
+        if self.sub.is_none() && rest == 0.0 {
+            run_steps(&self.coeffs, &self.inputs, &mut self.state, whole);
             return;
         }
-        // Sub-steps weigh into the interval means by their length.
-        let (mut tq, mut ir, mut weight) = (0.0, 0.0, 0.0);
-        let partial = |s: &mut EmaState, dt: f64, tq: &mut f64, ir: &mut f64, weight: &mut f64| {
-            let mut p = self.params.clone();
-            p.step = dt;
-            let c = Coeffs::new(&p, &self.faults, self.closed_loop);
-            let (t, i) = step(&c, &self.inputs, s);
-            let w = dt / h;
-            (*tq, *ir, *weight) = (*tq + w * t, *ir + w * i, *weight + w);
-            s.motor_torque = t;
-            s.current_reference = i;
-        };
-        if s.steps == whole {
-            partial(s, rest - s.past_grid, &mut tq, &mut ir, &mut weight);
-            s.past_grid = rest;
-        } else {
-            if s.past_grid > 0.0 {
-                partial(s, h - s.past_grid, &mut tq, &mut ir, &mut weight);
-                s.steps += 1;
-                s.past_grid = 0.0;
-            }
-            if whole > s.steps {
-                let n = (whole - s.steps) as f64;
-                run_steps(&self.coeffs, &self.inputs, s, whole);
-                (tq, ir, weight) = (tq + n * s.mean_motor_torque, ir + n * s.mean_current_reference, weight + n);
-            }
-            if rest > 0.0 {
-                partial(s, rest, &mut tq, &mut ir, &mut weight);
-                s.past_grid = rest;
-            }
-        }
-        s.mean_motor_torque = tq / weight;
-        s.mean_current_reference = ir / weight;
+        advance_off_grid(self, whole, rest);
     }
 
     /// Simulated time = steps * h + the part of a step past the last grid point [s].
     pub fn time(&self) -> f64 {
-        self.state.steps as f64 * self.params.step + self.state.past_grid
+        self.state.steps as f64 * self.params.step + self.past_grid()
+    }
+
+    /// Time past the last grid point [s], in [0, h).
+    pub fn past_grid(&self) -> f64 {
+        self.sub.as_ref().map_or(0.0, |s| s.preview.past_grid)
+    }
+
+    /// The state at `time()`: the preview between grid points, else the grid state.
+    fn now(&self) -> &EmaState {
+        self.sub.as_ref().map_or(&self.state, |s| &s.preview)
     }
 
     pub fn outputs(&self) -> Outputs {
-        let m = &self.state.mech;
+        let s = self.now();
+        let m = &s.mech;
         Outputs {
             user_position: m.user_position,
             user_velocity: m.user_velocity,
             motor_position: m.motor_position,
             motor_velocity: m.motor_velocity,
-            motor_torque: self.state.mean_motor_torque,
-            current_reference: self.state.mean_current_reference,
+            motor_torque: s.mean_motor_torque,
+            current_reference: s.mean_current_reference,
         }
     }
 
     /// Phase currents I_a, I_b, I_c [A].
     pub fn phase_currents(&self) -> [f64; 3] {
-        bldc::phase_currents(&self.state.elec.line_current)
+        bldc::phase_currents(&self.now().elec.line_current)
     }
 
-    /// The dynamic state (read-only; save/restore the whole `Ema` value).
+    /// The dynamic state at `time()` (the preview between grid points; read-only:
+    /// save/restore the whole `Ema` value).
     pub fn state(&self) -> &EmaState {
+        self.now()
+    }
+
+    /// The authoritative state, at the last grid point.
+    pub fn grid_state(&self) -> &EmaState {
         &self.state
+    }
+
+    /// The step in progress, if the last `advance_to` ended between grid points.
+    pub fn sub_grid(&self) -> Option<&SubGrid<EmaHeld, EmaState>> {
+        self.sub.as_ref()
     }
 
     /// Transmission reaction torque T_reaz at the user side [N.m] in the current state.
     pub fn transmission_torque(&self) -> f64 {
-        self.coeffs.mech.reaction(&self.state.mech)
+        self.coeffs.mech.reaction(&self.now().mech)
     }
 
     /// Electrical angle theta_r in [0, 2 pi) [rad].
     pub fn electrical_angle(&self) -> f64 {
-        self.state.elec.angle * (std::f64::consts::PI / 6.0)
+        self.now().elec.angle * (std::f64::consts::PI / 6.0)
     }
+
+    /// The coefficients of a step held under `held`, of length `dt`.
+    fn held_coeffs(&self, held: &EmaHeld, dt: f64) -> Coeffs {
+        let mut p = self.params.clone();
+        p.step = dt;
+        Coeffs::new(&p, &held.faults, held.closed_loop)
+    }
+}
+
+impl OnGrid for Ema {
+    type Held = EmaHeld;
+    type State = EmaState;
+    fn h(&self) -> f64 {
+        self.params.step
+    }
+    fn grid(&self) -> &EmaState {
+        &self.state
+    }
+    fn grid_mut(&mut self) -> &mut EmaState {
+        &mut self.state
+    }
+    fn sub(&self) -> Option<&SubGrid<EmaHeld, EmaState>> {
+        self.sub.as_ref()
+    }
+    fn sub_mut(&mut self) -> &mut Option<SubGrid<EmaHeld, EmaState>> {
+        &mut self.sub
+    }
+    fn held_now(&self) -> EmaHeld {
+        EmaHeld { inputs: self.inputs, faults: self.faults.clone(), closed_loop: self.closed_loop }
+    }
+    fn full_step(&mut self, held: &EmaHeld) {
+        // The held configuration is today's unless a fault or the loop switch changed
+        // since the step's grid point.
+        let own;
+        let c = if held.faults == self.faults && held.closed_loop == self.closed_loop {
+            &self.coeffs
+        } else {
+            own = self.held_coeffs(held, self.params.step);
+            &own
+        };
+        let target = self.state.steps + 1;
+        run_steps(c, &held.inputs, &mut self.state, target);
+    }
+    fn whole_steps(&mut self, target: u64) {
+        run_steps(&self.coeffs, &self.inputs, &mut self.state, target);
+    }
+    fn preview(&self, r: f64, held: &EmaHeld) -> EmaState {
+        let mut s = self.state;
+        let (tq, ir) = step(&self.held_coeffs(held, r), &held.inputs, &mut s);
+        (s.past_grid, s.motor_torque, s.current_reference) = (r, tq, ir);
+        s
+    }
+}
+
+/// `GridState` for a state type with the fields both models' states share.
+macro_rules! grid_state {
+    ($t:ty) => {
+        impl $crate::ema::GridState for $t {
+            fn steps(&self) -> u64 {
+                self.steps
+            }
+            fn past_grid(&self) -> f64 {
+                self.past_grid
+            }
+            fn step_means(&self) -> [f64; 2] {
+                [self.motor_torque, self.current_reference]
+            }
+            fn interval_means(&self) -> [f64; 2] {
+                [self.mean_motor_torque, self.mean_current_reference]
+            }
+            fn set_interval_means(&mut self, m: [f64; 2]) {
+                [self.mean_motor_torque, self.mean_current_reference] = m;
+            }
+        }
+    };
+}
+pub(crate) use grid_state;
+grid_state!(EmaState);
+
+/// Every fault level within its range.
+fn check_faults(f: &Faults) -> Result<(), ModelError> {
+    let mut trial = Faults::nominal();
+    for k in Fault::ALL {
+        trial.set(k, f.get(k))?;
+    }
+    Ok(())
+}
+
+/// A step in progress: the last `advance_to` ended between grid points.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SubGrid<H, S> {
+    /// What the step holds from its grid point on.
+    pub held: H,
+    /// The state at the end of the call, `past_grid` after the grid point: the grid state
+    /// advanced by the step shortened to `past_grid`, on a copy. Its step means are those
+    /// of that shortened step; its interval means are the outputs.
+    pub preview: S,
+}
+
+/// What the grid discipline reads and writes of a model state.
+pub(crate) trait GridState: Copy + PartialEq {
+    fn steps(&self) -> u64;
+    fn past_grid(&self) -> f64;
+    /// Means of motor torque and reference current over the last (shortened) step.
+    fn step_means(&self) -> [f64; 2];
+    /// Their means over the last `advance_to` interval.
+    fn interval_means(&self) -> [f64; 2];
+    fn set_interval_means(&mut self, m: [f64; 2]);
+}
+
+/// What `advance_off_grid` and `check_sub_grid` need of a model.
+pub(crate) trait OnGrid {
+    type Held: Clone;
+    type State: GridState;
+    fn h(&self) -> f64;
+    /// The state at the last grid point.
+    fn grid(&self) -> &Self::State;
+    fn grid_mut(&mut self) -> &mut Self::State;
+    fn sub(&self) -> Option<&SubGrid<Self::Held, Self::State>>;
+    fn sub_mut(&mut self) -> &mut Option<SubGrid<Self::Held, Self::State>>;
+    /// What a step starting now holds: the current inputs and configuration.
+    fn held_now(&self) -> Self::Held;
+    /// The full step from the grid state under `held`, to the next grid point.
+    fn full_step(&mut self, held: &Self::Held);
+    /// Whole steps under the current inputs to grid point `target`, setting the grid
+    /// state's interval means to theirs.
+    fn whole_steps(&mut self, target: u64);
+    /// The grid state advanced by the step shortened to `r` (0 < r < h) under `held`.
+    fn preview(&self, r: f64, held: &Self::Held) -> Self::State;
+}
+
+/// The part of `advance_to` that starts or ends between grid points: the full step from
+/// the grid state if the call crosses the next grid point (never from the preview), whole
+/// steps, then a preview if it ends off the grid. The interval means come from integrals
+/// counted from each step's grid point, I(x) = x * (mean of the step shortened to x), so
+/// the calls cutting one step share its integral exactly as the full step has it.
+#[inline(never)]
+pub(crate) fn advance_off_grid<M: OnGrid>(m: &mut M, whole: u64, rest: f64) {
+    let h = m.h();
+    // Integrals in units of h times the value, and the interval's length in steps.
+    let mut sum = [0.0; 2];
+    let mut add = |w: f64, v: [f64; 2]| {
+        sum[0] += w * v[0];
+        sum[1] += w * v[1];
+    };
+    let mut len = 0.0;
+    if let Some(sub) = m.sub_mut().take() {
+        let r0 = sub.preview.past_grid();
+        add(-r0 / h, sub.preview.step_means());
+        if whole == m.grid().steps() {
+            let mut p = m.preview(rest, &sub.held);
+            add(rest / h, p.step_means());
+            p.set_interval_means(means(sum, (rest - r0) / h));
+            *m.sub_mut() = Some(SubGrid { held: sub.held, preview: p });
+            return;
+        }
+        m.full_step(&sub.held);
+        add(1.0, m.grid().step_means());
+        len += (h - r0) / h;
+    }
+    let steps = m.grid().steps();
+    if whole > steps {
+        let n = (whole - steps) as f64;
+        m.whole_steps(whole);
+        add(n, m.grid().interval_means());
+        len += n;
+    }
+    if rest > 0.0 {
+        let held = m.held_now();
+        let mut p = m.preview(rest, &held);
+        add(rest / h, p.step_means());
+        p.set_interval_means(means(sum, len + rest / h));
+        *m.sub_mut() = Some(SubGrid { held, preview: p });
+    } else {
+        m.grid_mut().set_interval_means(means(sum, len));
+    }
+}
+
+fn means(sum: [f64; 2], len: f64) -> [f64; 2] {
+    [sum[0] / len, sum[1] / len]
+}
+
+/// Checks restored sub-grid data: the grid state on its grid point, a preview at a time
+/// in (0, h) past it, and that preview exactly the one the grid state and the held values
+/// give, so a forged preview is neither shown nor continued from. (The held values
+/// themselves are the caller's check, before this one runs a step with them.)
+pub(crate) fn check_sub_grid<M: OnGrid>(m: &M) -> Result<(), ModelError> {
+    let g = m.grid().past_grid();
+    if g != 0.0 {
+        return Err(ModelError::out_of_range("state.past_grid (of the grid state)", g, 0.0, 0.0));
+    }
+    let Some(sub) = m.sub() else { return Ok(()) };
+    let r = sub.preview.past_grid();
+    check_past_grid(r, m.h())?;
+    if r == 0.0 {
+        return Err(ModelError::out_of_range("state.past_grid (of a preview)", r, f64::MIN_POSITIVE, m.h()));
+    }
+    let mut again = m.preview(r, &sub.held);
+    again.set_interval_means(sub.preview.interval_means());
+    if again != sub.preview {
+        let [a, b] = [sub.preview.step_means()[0], again.step_means()[0]];
+        return Err(ModelError::out_of_range("state.preview (not the shortened step from the saved grid state; its motor torque)", a, b, b));
+    }
+    Ok(())
 }
 
 /// Whole steps until `s.steps == target` (> `s.steps`), then the interval means. The state is

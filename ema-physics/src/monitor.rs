@@ -29,7 +29,7 @@
 //! at a 10 us step (test `monitor_step_is_accurate`) and fast.
 
 use crate::controller::Controller;
-use crate::ema::{Inputs, Outputs};
+use crate::ema::{advance_off_grid, check_sub_grid, grid_target, Inputs, OnGrid, Outputs, SubGrid};
 use crate::error::ModelError;
 use crate::params::Params;
 use serde::{Deserialize, Serialize};
@@ -37,18 +37,18 @@ use serde::{Deserialize, Serialize};
 /// The complete dynamic state of the monitor.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct MonitorState {
-    /// Whole internal steps taken; time = steps * h + past_grid.
+    /// Whole internal steps taken; this state is at time steps * h + past_grid.
     pub steps: u64,
-    /// Time already integrated past the grid point `steps * h`, in [0, h) [s] (see
-    /// `Ema`'s field of the same name).
+    /// Time past the grid point `steps * h` [s]: 0 in the grid state, in (0, h) in a
+    /// preview (see `Ema`'s field of the same name).
     pub past_grid: f64,
     /// Equivalent phase current I [A].
     pub current: f64,
     pub motor_position: f64,
     pub motor_velocity: f64,
-    /// Motor torque of the last internal step [N.m].
+    /// Mean motor torque over the last internal step (the shortened step in a preview) [N.m].
     pub motor_torque: f64,
-    /// Reference current of the last internal step [A].
+    /// Mean reference current over the last internal step (the shortened step in a preview) [A].
     pub current_reference: f64,
     /// Mean motor torque over the last `advance_to` interval (the `Outputs` value) [N.m].
     pub mean_motor_torque: f64,
@@ -171,6 +171,13 @@ impl MonitorCoeffs {
     }
 }
 
+/// What an internal step of the monitor holds from its grid point on (see `EmaHeld`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct MonitorHeld {
+    pub inputs: Inputs,
+    pub closed_loop: bool,
+}
+
 /// The monitoring model.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(into = "SavedMonitor", from = "SavedMonitor")]
@@ -179,7 +186,10 @@ pub struct Monitor {
     closed_loop: bool,
     inputs: Inputs,
     coeffs: MonitorCoeffs,
+    /// The authoritative state, at the last grid point.
     state: MonitorState,
+    /// The step in progress when the last `advance_to` ended between grid points.
+    sub: Option<SubGrid<MonitorHeld, MonitorState>>,
 }
 
 /// What is saved of a `Monitor`: everything but the coefficients derived from it.
@@ -189,11 +199,12 @@ struct SavedMonitor {
     closed_loop: bool,
     inputs: Inputs,
     state: MonitorState,
+    sub: Option<SubGrid<MonitorHeld, MonitorState>>,
 }
 
 impl From<Monitor> for SavedMonitor {
     fn from(m: Monitor) -> SavedMonitor {
-        SavedMonitor { params: m.params, closed_loop: m.closed_loop, inputs: m.inputs, state: m.state }
+        SavedMonitor { params: m.params, closed_loop: m.closed_loop, inputs: m.inputs, state: m.state, sub: m.sub }
     }
 }
 
@@ -201,7 +212,7 @@ impl From<SavedMonitor> for Monitor {
     /// The coefficients are rebuilt, never restored; `check_restored` then checks the values.
     fn from(s: SavedMonitor) -> Monitor {
         let coeffs = MonitorCoeffs::new(&s.params, s.closed_loop);
-        Monitor { params: s.params, closed_loop: s.closed_loop, inputs: s.inputs, coeffs, state: s.state }
+        Monitor { params: s.params, closed_loop: s.closed_loop, inputs: s.inputs, coeffs, state: s.state, sub: s.sub }
     }
 }
 
@@ -209,7 +220,7 @@ impl Monitor {
     pub fn new(params: Params) -> Result<Monitor, ModelError> {
         params.validate()?;
         let coeffs = MonitorCoeffs::new(&params, true);
-        Ok(Monitor { params, closed_loop: true, inputs: Inputs::default(), coeffs, state: MonitorState::default() })
+        Ok(Monitor { params, closed_loop: true, inputs: Inputs::default(), coeffs, state: MonitorState::default(), sub: None })
     }
 
     pub fn params(&self) -> &Params {
@@ -220,7 +231,10 @@ impl Monitor {
     pub fn check_restored(&self) -> Result<(), ModelError> {
         self.params.validate()?;
         self.inputs.validate()?;
-        crate::ema::check_past_grid(self.state.past_grid, self.params.monitor_step)
+        if let Some(sub) = &self.sub {
+            sub.held.inputs.validate()?;
+        }
+        check_sub_grid(self)
     }
 
     pub fn set_closed_loop(&mut self, on: bool) {
@@ -246,65 +260,41 @@ impl Monitor {
         self.params.monitor_step
     }
 
-    /// Integrates to exactly `t_end`, with shortened first and last steps where a call
-    /// starts or ends between grid points (as `Ema::advance_to`).
+    /// Integrates to exactly `t_end` with the discrete parts on the grid and a preview
+    /// between grid points, as `Ema::advance_to`.
     pub fn advance_to(&mut self, t_end: f64) {
         let h = self.params.monitor_step;
-        let Some((whole, rest)) = crate::ema::grid_target(t_end, h) else { return };
-        let st = &self.state;
-        if (whole, rest) <= (st.steps, st.past_grid) {
+        let Some((whole, rest)) = grid_target(t_end, h) else { return };
+        if (whole, rest) <= (self.state.steps, self.past_grid()) {
             return;
         }
-        if st.past_grid == 0.0 && rest == 0.0 {
-            self.whole_steps(whole);
+        if self.sub.is_none() && rest == 0.0 {
+            self.run_whole(whole);
             return;
         }
-        let (mut tq, mut ir, mut weight) = (0.0, 0.0, 0.0);
-        let mut add = |s: &MonitorState, w: f64| {
-            (tq, ir, weight) = (tq + w * s.motor_torque, ir + w * s.current_reference, weight + w);
-        };
-        if self.state.steps == whole {
-            let dt = rest - self.state.past_grid;
-            self.partial_step(dt);
-            add(&self.state, dt / h);
-            self.state.past_grid = rest;
-        } else {
-            if self.state.past_grid > 0.0 {
-                let dt = h - self.state.past_grid;
-                self.partial_step(dt);
-                add(&self.state, dt / h);
-                self.state.steps += 1;
-                self.state.past_grid = 0.0;
-            }
-            if whole > self.state.steps {
-                let n = (whole - self.state.steps) as f64;
-                self.whole_steps(whole);
-                (tq, ir, weight) = (tq + n * self.state.mean_motor_torque, ir + n * self.state.mean_current_reference, weight + n);
-            }
-            if rest > 0.0 {
-                self.partial_step(rest);
-                let s = &self.state;
-                (tq, ir, weight) = (tq + rest / h * s.motor_torque, ir + rest / h * s.current_reference, weight + rest / h);
-                self.state.past_grid = rest;
-            }
-        }
-        self.state.mean_motor_torque = tq / weight;
-        self.state.mean_current_reference = ir / weight;
+        advance_off_grid(self, whole, rest);
     }
 
-    /// One step of length `dt` < h with coefficients for that length (the exact
-    /// discretisations depend on the step); the step counter is left as it was.
-    fn partial_step(&mut self, dt: f64) {
+    /// Time past the last grid point [s], in [0, h).
+    pub fn past_grid(&self) -> f64 {
+        self.sub.as_ref().map_or(0.0, |s| s.preview.past_grid)
+    }
+
+    /// The state at `time()`: the preview between grid points, else the grid state.
+    fn now(&self) -> &MonitorState {
+        self.sub.as_ref().map_or(&self.state, |s| &s.preview)
+    }
+
+    /// The coefficients of a step of length `dt` under the loop configuration `closed_loop`
+    /// (the exact discretisations depend on the step).
+    fn coeffs_for(&self, closed_loop: bool, dt: f64) -> MonitorCoeffs {
         let mut p = self.params.clone();
         p.monitor_step = dt;
-        let c = MonitorCoeffs::new(&p, self.closed_loop);
-        let steps = self.state.steps;
-        monitor_step(&c, &Lazy::new(&c, &self.inputs), &mut self.state);
-        self.state.steps = steps;
+        MonitorCoeffs::new(&p, closed_loop)
     }
 
     /// Whole internal steps until the step counter reaches `target` (> steps).
-    fn whole_steps(&mut self, target: u64) {
+    fn run_whole(&mut self, target: u64) {
         let c = &self.coeffs;
         let n = target - self.state.steps;
         if n == 1 {
@@ -334,11 +324,11 @@ impl Monitor {
 
     /// Simulated time = steps * h + the part of a step past the last grid point [s].
     pub fn time(&self) -> f64 {
-        self.state.steps as f64 * self.params.monitor_step + self.state.past_grid
+        self.state.steps as f64 * self.params.monitor_step + self.past_grid()
     }
 
     pub fn outputs(&self) -> Outputs {
-        let s = &self.state;
+        let s = self.now();
         Outputs {
             user_position: s.motor_position * self.coeffs.inv_ratio,
             user_velocity: s.motor_velocity * self.coeffs.inv_ratio,
@@ -351,13 +341,73 @@ impl Monitor {
 
     /// Equivalent single-phase current [A].
     pub fn current(&self) -> f64 {
-        self.state.current
+        self.now().current
     }
 
+    /// The state at `time()` (the preview between grid points).
     pub fn state(&self) -> &MonitorState {
+        self.now()
+    }
+
+    /// The authoritative state, at the last grid point.
+    pub fn grid_state(&self) -> &MonitorState {
         &self.state
     }
+
+    /// The step in progress, if the last `advance_to` ended between grid points.
+    pub fn sub_grid(&self) -> Option<&SubGrid<MonitorHeld, MonitorState>> {
+        self.sub.as_ref()
+    }
 }
+
+impl OnGrid for Monitor {
+    type Held = MonitorHeld;
+    type State = MonitorState;
+    fn h(&self) -> f64 {
+        self.params.monitor_step
+    }
+    fn grid(&self) -> &MonitorState {
+        &self.state
+    }
+    fn grid_mut(&mut self) -> &mut MonitorState {
+        &mut self.state
+    }
+    fn sub(&self) -> Option<&SubGrid<MonitorHeld, MonitorState>> {
+        self.sub.as_ref()
+    }
+    fn sub_mut(&mut self) -> &mut Option<SubGrid<MonitorHeld, MonitorState>> {
+        &mut self.sub
+    }
+    fn held_now(&self) -> MonitorHeld {
+        MonitorHeld { inputs: self.inputs, closed_loop: self.closed_loop }
+    }
+    fn full_step(&mut self, held: &MonitorHeld) {
+        let own;
+        let c = if held.closed_loop == self.closed_loop {
+            &self.coeffs
+        } else {
+            own = self.coeffs_for(held.closed_loop, self.params.monitor_step);
+            &own
+        };
+        // As `run_whole` takes a single step, so the grid state is the same bit for bit.
+        let s = &mut self.state;
+        monitor_step(c, &Lazy::new(c, &held.inputs), s);
+        s.mean_motor_torque = s.motor_torque;
+        s.mean_current_reference = s.current_reference;
+    }
+    fn whole_steps(&mut self, target: u64) {
+        self.run_whole(target);
+    }
+    fn preview(&self, r: f64, held: &MonitorHeld) -> MonitorState {
+        let c = self.coeffs_for(held.closed_loop, r);
+        let mut s = self.state;
+        monitor_step(&c, &Lazy::new(&c, &held.inputs), &mut s);
+        (s.steps, s.past_grid) = (self.state.steps, r);
+        s
+    }
+}
+
+crate::ema::grid_state!(MonitorState);
 
 /// exp(M) for a small square matrix: scaling and squaring with a 20-term Taylor series
 /// (used once per construction to discretise the monitor's linear regimes exactly).
