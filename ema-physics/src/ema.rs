@@ -656,3 +656,97 @@ pub(crate) fn grid_target(t_end: f64, h: f64) -> Option<(u64, f64)> {
         Some((whole, rest))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::monitor::Monitor;
+
+    /// The preview's limits: at r = h it is the full step from the grid state, at r = 0
+    /// (`at_zero`) the grid state, both bit for bit (step counter, time past the grid and
+    /// interval means aside). `advance_to` never asks for these two (they are grid points),
+    /// which is why they are checked here.
+    fn check_limits<M: OnGrid + Clone>(mut m: M, what: &str, at_zero: bool)
+    where
+        M::State: Serialize,
+    {
+        let h = m.h();
+        let held = m.held_now();
+        let grid = *m.grid();
+        let mut at_h = m.preview(h, &held);
+        let mut at_0 = m.preview(0.0, &held);
+        m.full_step(&held);
+        let mut next = *m.grid();
+        for s in [&mut at_h, &mut at_0, &mut next] {
+            s.set_interval_means([0.0; 2]);
+        }
+        let mut g = grid;
+        g.set_interval_means([0.0; 2]);
+        assert_eq!(strip(at_h), strip(next), "{what}: preview at r = h");
+        // The r = 0 step moves nothing continuous; the step means and the generator are
+        // those of a step that did not take place.
+        if at_zero {
+            assert_eq!(
+                continuous(&strip(at_0)),
+                continuous(&strip(g)),
+                "{what}: preview at r = 0"
+            );
+        }
+    }
+
+    /// A state with its step counter and time past the grid cleared.
+    fn strip<S: GridState + serde::Serialize>(s: S) -> serde_json::Value {
+        let mut v = serde_json::to_value(s).unwrap();
+        v["steps"] = 0.into();
+        v["past_grid"] = 0.0.into();
+        v
+    }
+
+    /// The continuous part of a state: positions, velocities, currents.
+    fn continuous(v: &serde_json::Value) -> serde_json::Value {
+        let mut v = v.clone();
+        for k in [
+            "rng",
+            "motor_torque",
+            "current_reference",
+            "mean_motor_torque",
+            "mean_current_reference",
+        ] {
+            v.as_object_mut().unwrap().remove(k);
+        }
+        if let Some(e) = v.get_mut("elec") {
+            e.as_object_mut().unwrap().remove("relay");
+        }
+        if let Some(m) = v.get_mut("mech") {
+            let m = m.as_object_mut().unwrap();
+            m.remove("motor_stuck");
+            m.remove("user_stuck");
+        }
+        v
+    }
+
+    #[test]
+    fn a_preview_at_r_h_is_the_full_step_and_at_r_0_the_grid_state() {
+        let mut p = Params::reference();
+        p.position_noise = 1e-6;
+        p.speed_noise = 0.05;
+        let mut e = Ema::new(p.clone()).unwrap();
+        e.set_inputs(Inputs {
+            command_position: 0.05,
+            load_torque: 30.0,
+        })
+        .unwrap();
+        e.advance_to(5e-3);
+        check_limits(e, "Ema", true);
+        let mut m = Monitor::new(p).unwrap();
+        m.set_inputs(Inputs {
+            command_position: 0.05,
+            load_torque: 30.0,
+        })
+        .unwrap();
+        m.advance_to(5e-3);
+        // Not at r = 0: the monitor's Filippov voltage divides by 1 - exp(-r R / L), which
+        // an `advance_to` (r > 1e-6 h) never makes zero.
+        check_limits(m, "Monitor", false);
+    }
+}
