@@ -1,11 +1,12 @@
 //! Issue 9 through the EMA's exported functions: a step too long to compute is refused at
-//! once, steps end exactly at tc + hc (a run of 1e-7 s steps follows a run of 1 ms steps),
-//! a forged serialised state is refused value by value, and a diverging model gives
-//! fmi2Error instead of non-finite outputs.
+//! once, steps end exactly at tc + hc (a run of 1e-7 s steps gives the bits of a run of 1 ms
+//! steps at every ms, the discrete parts acting on the internal grid only), a state saved
+//! between grid points continues bit for bit, a forged serialised state is refused value by
+//! value, and a diverging model gives fmi2Error instead of non-finite outputs.
 
 use ema::common::*;
 use ema::fmi2_exports as exports;
-use ema::VR_CURRENT_A;
+use ema::{VR_CURRENT_A, VR_CURRENT_B, VR_CURRENT_C};
 use fmi2_cs::ffi::*;
 use fmi2_cs::Model;
 
@@ -37,9 +38,9 @@ fn a_huge_step_is_refused_within_milliseconds_with_the_limit() {
     println!("1e7 internal steps in one fmi2DoStep: {:?}", t0.elapsed());
 }
 
-/// Surface position and currents after each 1 ms of a 0.05 rad step command, the run cut
-/// into communication steps of `h`.
-fn run_cut(h: f64, ms: usize) -> Vec<(f64, f64)> {
+/// Positions, velocities and phase currents after each 1 ms of a 0.05 rad step command,
+/// the run cut into communication steps of `h`.
+fn run_cut(h: f64, ms: usize) -> Vec<Vec<f64>> {
     let mut s = Slave::new(&guid());
     s.init();
     assert_eq!(s.set(VR_COMMAND_POSITION, 0.05), FMI2_OK);
@@ -49,9 +50,17 @@ fn run_cut(h: f64, ms: usize) -> Vec<(f64, f64)> {
         for _ in 0..per_ms {
             assert_eq!(s.step(h), FMI2_OK, "{}", s.last_log());
         }
-        out.push((s.get(VR_USER_POSITION), s.get(VR_CURRENT_A)));
+        out.push(state_outputs(&s));
     }
     out
+}
+
+fn state_outputs(s: &Slave) -> Vec<f64> {
+    [VR_USER_POSITION, VR_USER_VELOCITY, VR_MOTOR_POSITION, VR_MOTOR_VELOCITY, VR_CURRENT_A, VR_CURRENT_B, VR_CURRENT_C].map(|vr| s.get(vr)).to_vec()
+}
+
+fn bits(v: &[Vec<f64>]) -> Vec<Vec<u64>> {
+    v.iter().map(|x| x.iter().map(|y| y.to_bits()).collect()).collect()
 }
 
 #[test]
@@ -70,32 +79,50 @@ fn a_step_shorter_than_the_internal_step_moves_the_outputs() {
 }
 
 #[test]
-fn a_run_of_1e7_steps_follows_a_run_of_1_ms_steps() {
-    let coarse = run_cut(1e-3, 10);
-    let fine = run_cut(1e-7, 10);
-    let dpos = coarse.iter().zip(&fine).map(|(a, b)| (a.0 - b.0).abs()).fold(0.0, f64::max);
-    let dcur = coarse.iter().zip(&fine).map(|(a, b)| (a.1 - b.1).abs()).fold(0.0, f64::max);
-    let imax = coarse.iter().map(|x| x.1.abs()).fold(0.0, f64::max);
-    println!("max |I_a| {imax:e}");
-    println!("1e-7 s vs 1 ms steps over 10 ms: surface position {dpos:e} rad, phase current {dcur:e} A");
-    // Issue 9's bound: the surface position within 1e-6 rad.
-    assert!(dpos < 1e-6, "surface position differs by {dpos:e} rad");
-    // The relay chatter makes the currents differ as much as a tiny input change does:
-    // the same run with a 1e-9 N.m load (the perturbation ema-physics' README measures).
-    let mut s = Slave::new(&guid());
-    s.init();
-    s.set(VR_COMMAND_POSITION, 0.05);
-    s.set(VR_LOAD_TORQUE, 1e-9);
-    let mut nudged = Vec::new();
-    for _ in 0..10 {
-        s.step(1e-3);
-        nudged.push((s.get(VR_USER_POSITION), s.get(VR_CURRENT_A)));
-    }
-    let dnudge = coarse.iter().zip(&nudged).map(|(a, b)| (a.1 - b.1).abs()).fold(0.0, f64::max);
-    println!("1e-9 N.m load: phase current {dnudge:e} A");
-    // Measured: 0.74 A of a 20.5 A peak (3.6 %) over these 10 ms, far more than the
-    // 9e-6 A a 1e-9 N.m load makes in that time: the sub-step switching instants differ.
-    assert!(dcur < 0.05 * imax, "currents {dcur:e} A apart, peak {imax:e} A (1e-9 N.m load: {dnudge:e} A)");
+fn a_run_of_1e7_steps_gives_the_bits_of_a_run_of_1_ms_steps() {
+    // With the command held, the state at a grid point does not depend on the cut: each
+    // internal step is the full step from the grid state, the 1e-7 s calls between grid
+    // points only show previews. (Issue 9 asked for 1e-6 rad in position.)
+    let coarse = run_cut(1e-3, 40);
+    let fine = run_cut(1e-7, 40);
+    let imax = coarse.iter().map(|x| x[4].abs()).fold(0.0, f64::max);
+    assert!(imax > 10.0, "peak phase current {imax} A: the step command must drive the motor");
+    assert_eq!(bits(&fine), bits(&coarse), "1e-7 s steps vs 1 ms steps over 40 ms");
+}
+
+#[test]
+fn a_state_saved_between_grid_points_continues_bit_for_bit() {
+    let mut a = Slave::new(&guid());
+    a.init();
+    a.set(VR_COMMAND_POSITION, 0.05);
+    a.step(1e-3);
+    a.step(7e-7);
+    // Set between grid points: held from the next one, and saved with the state.
+    a.set(VR_COMMAND_POSITION, 0.02);
+    let shown = a.get(VR_USER_POSITION);
+    let saved = a.get_state();
+    let t0 = a.t;
+    let go_on = |s: &mut Slave| {
+        (0..300)
+            .map(|k| {
+                assert_eq!(s.step(if k % 3 == 0 { 1.3e-6 } else { 4e-7 }), FMI2_OK, "{}", s.last_log());
+                let mut v = state_outputs(s);
+                v.extend([s.get(VR_MOTOR_TORQUE), s.get(VR_CURRENT_REFERENCE)]);
+                v
+            })
+            .collect::<Vec<_>>()
+    };
+    let reference = go_on(&mut a);
+    let mut b = Slave::new(&guid());
+    assert_eq!(b.set_state(&saved), FMI2_OK, "{}", b.last_log());
+    b.t = t0;
+    assert_eq!(b.get(VR_USER_POSITION).to_bits(), shown.to_bits());
+    assert_eq!(bits(&go_on(&mut b)), bits(&reference));
+    // The preview is checked against the step it must be: a surface position moved by a
+    // nanoradian is refused, not shown or continued from.
+    let forged = forge(&saved, shown, shown + 1e-9);
+    assert_eq!(b.set_state(&forged), FMI2_ERROR);
+    assert!(b.last_log().contains("state.preview"), "{}", b.last_log());
 }
 
 /// A serialised state with every occurrence of `from`'s bytes replaced by `to`'s and the
