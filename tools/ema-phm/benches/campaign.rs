@@ -4,10 +4,13 @@
 use std::path::PathBuf;
 use std::time::Instant;
 
-use ema_phm::study::{self, StudyConfig};
-use ema_phm::sweep::{self, Pair};
+use ema_phm::campaign::{default_campaign, map_scenarios};
+use ema_phm::config::StudyConfig;
+use ema_phm::study::run_study;
+use ema_phm::sweep::{monitor_traces, Pair};
 
 fn main() {
+    ema_phm::fmu_log::install();
     let d = std::env::var_os("EMA_DIST").map(PathBuf::from).unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../dist"));
     let pair = match Pair::open(&d.join("ema.fmu"), &d.join("ema_monitor.fmu")) {
         Ok(p) => p,
@@ -18,8 +21,8 @@ fn main() {
     };
     let cfg = StudyConfig::default();
     let t = Instant::now();
-    let monitors = sweep::monitor_traces(&pair, &study::map_scenarios()).expect("monitor runs");
-    let c = study::default_campaign(&pair, &monitors, &cfg).expect("campaign");
+    let monitors = monitor_traces(&pair, &map_scenarios()).expect("monitor runs");
+    let c = default_campaign(&pair, &monitors, &cfg).expect("campaign");
     println!(
         "default three-map campaign ({} x {} levels x 3 commands = {} EMA runs + 3 monitor runs, {} threads): {:.2} s",
         c.g1_levels.len(),
@@ -29,6 +32,6 @@ fn main() {
         t.elapsed().as_secs_f64()
     );
     let t = Instant::now();
-    let r = study::run_study(&pair, &cfg).expect("study");
+    let r = run_study(&pair, &cfg).expect("study");
     println!("whole study ({} runs): {:.2} s", r.timings.runs, t.elapsed().as_secs_f64());
 }

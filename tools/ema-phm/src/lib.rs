@@ -6,19 +6,40 @@
 //! correlation coefficient C (eq. 2) and with FFT spectra; single-fault sweeps rank the
 //! precursors; fault maps built from pairs of faults identify a measured case.
 //!
-//! The analysis modules (`signals`, `correlation`, `spectrum`, `trend`, `fault_map`,
-//! `identify`) are pure Rust and unit-tested on synthetic data. `fmu_runner` and `sweep` drive
-//! the FMUs; `study`, `report` and `plots` produce the report folder.
+//! Modules by layer (each uses only the layers above it):
+//! - signals and data: `signals` (FMU variable names), `scenario` (commands on a grid),
+//!   `trace` (sampled columns, CSV);
+//! - pure analysis: `correlation`, `spectrum`, `trend`, `fault_map`, `identify`, `analysis`;
+//! - FMI: `model_description` (reading the FMU's variables), `fmu_runner` (driving one
+//!   instance), `fmu_log` (the FMU's messages), `sweep` (parallel campaigns);
+//! - the study: `faults`, `levels`, `config`, `precursors`, `campaign`, `results`,
+//!   `findings`, `measured`, `case`, `study`;
+//! - output: `format`, `plots`, `report`, `standard`.
 
+pub mod analysis;
+pub mod campaign;
+pub mod case;
+pub mod config;
 pub mod correlation;
 pub mod fault_map;
+pub mod faults;
+pub mod findings;
+pub mod fmu_log;
 pub mod fmu_runner;
+pub mod format;
 pub mod identify;
+pub mod levels;
+pub mod measured;
+pub mod model_description;
 pub mod plots;
+pub mod precursors;
 pub mod report;
+pub mod results;
+pub mod scenario;
 pub mod signals;
 pub mod spectrum;
 pub mod standard;
 pub mod study;
 pub mod sweep;
+pub mod trace;
 pub mod trend;

@@ -53,12 +53,38 @@ pub const LINE_NAMES: [(&str, f64); 7] = [
     ("2f_M/3", 2.0 / 3.0),
 ];
 
+/// One of the seven lines, in `LINE_NAMES` order (so that reports name lines by type, not
+/// by string).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum LineId {
+    Fundamental,
+    H2,
+    H3,
+    Sub6,
+    Sub3,
+    Sub2,
+    Sub23,
+}
+
+impl LineId {
+    pub const ALL: [LineId; 7] = [LineId::Fundamental, LineId::H2, LineId::H3, LineId::Sub6, LineId::Sub3, LineId::Sub2, LineId::Sub23];
+
+    /// The line's name in tables ("f_M", "2f_M", ..., "2f_M/3").
+    pub fn name(self) -> &'static str {
+        LINE_NAMES[self as usize].0
+    }
+
+    pub fn from_name(name: &str) -> Option<LineId> {
+        LineId::ALL.into_iter().find(|l| l.name() == name)
+    }
+}
+
 impl Lines {
     pub fn all(&self) -> [Line; 7] {
         [self.fundamental, self.h2, self.h3, self.sub6, self.sub3, self.sub2, self.sub23]
     }
-    pub fn by_name(&self, name: &str) -> Option<Line> {
-        LINE_NAMES.iter().position(|(n, _)| *n == name).map(|i| self.all()[i])
+    pub fn get(&self, id: LineId) -> Line {
+        self.all()[id as usize]
     }
 }
 

@@ -8,9 +8,14 @@ use std::path::Path;
 use anyhow::{Context, Result};
 use serde::Serialize;
 
+use crate::analysis::{analyse, RunAnalysis};
 use crate::plots::Figure;
-use crate::signals::{short_label, Scenario, StdCommand, Trace, COMMON_OUTPUTS, CURRENT_REFERENCE, MOTOR_TORQUE, MOTOR_VELOCITY, USER_POSITION, USER_VELOCITY};
-use crate::sweep::{analyse, run_pool, Pair, RunAnalysis};
+use crate::report::figures::spectrum_figure;
+use crate::report::html::markdown_to_html;
+use crate::scenario::{Scenario, StdCommand};
+use crate::signals::{short_label, COMMON_OUTPUTS, CURRENT_REFERENCE, MOTOR_TORQUE, MOTOR_VELOCITY, USER_POSITION, USER_VELOCITY};
+use crate::sweep::{run_pool, Pair};
+use crate::trace::Trace;
 
 #[derive(Debug, Clone, Serialize)]
 pub struct StandardRow {
@@ -56,7 +61,9 @@ pub fn time_figures(sc: &Scenario, label: &str, e: &Trace, m: &Trace, dir: &Path
     Ok(names)
 }
 
-pub fn run_standard(pair: &Pair, faults: &[(String, f64)], out: &Path) -> Result<String> {
+/// Run the standard commands on both FMUs and write the folder `out`; returns the summary
+/// table (text) and its rows.
+pub fn run_standard(pair: &Pair, faults: &[(String, f64)], out: &Path) -> Result<(String, Vec<StandardRow>)> {
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
     let scenarios: Vec<Scenario> = StdCommand::ALL.iter().map(|c| c.scenario()).collect();
     let res = run_pairs(pair, &scenarios, faults)?;
@@ -70,7 +77,7 @@ pub fn run_standard(pair: &Pair, faults: &[(String, f64)], out: &Path) -> Result
         let mut names = time_figures(sc, cmd.label(), e, m, out)?;
         for sig in [MOTOR_VELOCITY, USER_VELOCITY] {
             let name = format!("{}_spectrum_{}.svg", sc.name, sig.replace('.', "_"));
-            if crate::report::spectrum_figure(sc, e, m, sig, cmd.label(), &out.join(&name))? {
+            if spectrum_figure(sc, e, m, sig, cmd.label(), &out.join(&name))? {
                 names.push(name);
             }
         }
@@ -105,8 +112,8 @@ pub fn run_standard(pair: &Pair, faults: &[(String, f64)], out: &Path) -> Result
         writeln!(table, " {:>10.1} {:>12.6} {:>12.6}", f, r.final_user_position_ema, r.final_user_position_monitor)?;
     }
     writeln!(md, "## Summary\n\n```\n{table}```")?;
-    std::fs::write(out.join("index.html"), crate::report::markdown_to_html(&md, "EMA standard commands"))?;
+    std::fs::write(out.join("index.html"), markdown_to_html(&md, "EMA standard commands"))?;
     std::fs::write(out.join("report.md"), md)?;
     std::fs::write(out.join("summary.json"), serde_json::to_string_pretty(&rows)?)?;
-    Ok(table)
+    Ok((table, rows))
 }

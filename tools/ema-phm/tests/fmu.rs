@@ -1,45 +1,23 @@
 //! Tests against the packaged FMUs (dist/ema.fmu, dist/ema_monitor.fmu, or the folder in
 //! EMA_DIST). They fail, not skip, when the FMUs are missing: CI packages them first.
 
-use std::path::PathBuf;
-use std::process::Command;
 use std::sync::OnceLock;
 
+use ema_phm::analysis::analyse;
+use ema_phm::config::StudyConfig;
+use ema_phm::faults::FaultKind;
 use ema_phm::fmu_runner::FmuInstance;
-use ema_phm::signals::{StdCommand, COMMON_OUTPUTS};
-use ema_phm::study::{self, FaultKind, StudyConfig, StudyResults};
-use ema_phm::sweep::{analyse, Pair};
+use ema_phm::levels;
+use ema_phm::precursors::Quantity as Q;
+use ema_phm::results::StudyResults;
+use ema_phm::scenario::StdCommand;
+use ema_phm::signals::{COMMON_OUTPUTS, CURRENT_REFERENCE, MOTOR_TORQUE};
+use ema_phm::spectrum::LineId as L;
+use ema_phm::study;
 use ema_phm::trend::Trend;
 
-fn dist() -> PathBuf {
-    match std::env::var_os("EMA_DIST") {
-        Some(d) => PathBuf::from(d),
-        None => PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../dist"),
-    }
-}
-
-fn fmus() -> (PathBuf, PathBuf) {
-    let d = dist();
-    let (e, m) = (d.join("ema.fmu"), d.join("ema_monitor.fmu"));
-    assert!(
-        e.is_file() && m.is_file(),
-        "the FMUs are missing: expected {} and {} (package them with `cargo run --release -p fmu-pack -- --out dist`, or set EMA_DIST)",
-        e.display(),
-        m.display()
-    );
-    (e, m)
-}
-
-fn pair() -> Pair {
-    let (e, m) = fmus();
-    Pair::open(&e, &m).expect("open the FMUs")
-}
-
-fn bin() -> Command {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_ema-phm"));
-    c.env("EMA_PHM_NO_PROGRESS", "1");
-    c
-}
+mod common;
+use common::{bin, fmus, pair};
 
 fn study() -> &'static StudyResults {
     static S: OnceLock<StudyResults> = OnceLock::new();
@@ -94,6 +72,9 @@ fn ema_against_itself_gives_c_one_and_runs_are_deterministic() {
     let t1 = a.simulate(&sc, &[("fault.friction_factor".into(), 3.0)], &outs).unwrap();
     // reuse of the same instance after reset must give the same run
     let t2 = a.simulate(&sc, &[("fault.friction_factor".into(), 3.0)], &outs).unwrap();
+    // bit for bit: a reset instance must repeat the run exactly
+    assert_eq!(t1.time, t2.time);
+    assert_eq!(t1.columns, t2.columns);
     let r = analyse(&sc, &[], &t1, &t2, p.motor).unwrap();
     for s in COMMON_OUTPUTS {
         assert!((r.c(s) - 1.0).abs() < 1e-12, "{s}: {}", r.c(s));
@@ -109,43 +90,43 @@ fn study_findings_hold() {
     for f in &r.findings {
         assert!(f.agrees.is_some() && !f.why.is_empty(), "{f:?}");
     }
-    let t = |f, c, q: &str| r.trend(f, c, q).unwrap_or_else(|| panic!("no trend {q}"));
+    let t = |f, c, q: Q| r.trend(f, c, q).unwrap_or_else(|| panic!("no trend {q}"));
     use FaultKind::*;
     use StdCommand::*;
     // nominal ramp fundamental near 2040 Hz, falling slightly with friction, amplitude rising
-    let ff = t(Friction, Ramp, "motor f_M freq");
+    let ff = t(Friction, Ramp, Q::FundamentalFreq);
     assert!((ff.values[0] - 2040.0).abs() < 0.05 * 2040.0, "{:?}", ff.values);
     assert!(ff.values.last().unwrap() < &ff.values[0] && ff.values.last().unwrap() > &(0.85 * ff.values[0]));
-    assert_eq!(t(Friction, Ramp, "motor f_M amp").trend, Trend::Increasing);
+    assert_eq!(t(Friction, Ramp, Q::motor(L::Fundamental)).trend, Trend::Increasing);
     // backlash invisible to the FFT
-    assert!(t(Backlash, Ramp, "motor f_M freq").relative_span < 0.01);
-    assert!(t(Backlash, Ramp, "motor f_M amp").relative_span < 0.1);
+    assert!(t(Backlash, Ramp, Q::FundamentalFreq).relative_span < 0.01);
+    assert!(t(Backlash, Ramp, Q::motor(L::Fundamental)).relative_span < 0.1);
     // ramp: C motor torque falls with friction, C reference current stays 1
-    assert_eq!(t(Friction, Ramp, "C motor.torque").trend, Trend::Decreasing);
-    assert!(t(Friction, Ramp, "C control.current_reference").values.iter().all(|v| (v - 1.0).abs() < 1e-3));
+    assert_eq!(t(Friction, Ramp, Q::C(MOTOR_TORQUE)).trend, Trend::Decreasing);
+    assert!(t(Friction, Ramp, Q::C(CURRENT_REFERENCE)).values.iter().all(|v| (v - 1.0).abs() < 1e-3));
     // sine: motor torque and reference current fall with friction
-    assert_eq!(t(Friction, Sine, "C motor.torque").trend, Trend::Decreasing);
-    assert_eq!(t(Friction, Sine, "C control.current_reference").trend, Trend::Decreasing);
+    assert_eq!(t(Friction, Sine, Q::C(MOTOR_TORQUE)).trend, Trend::Decreasing);
+    assert_eq!(t(Friction, Sine, Q::C(CURRENT_REFERENCE)).trend, Trend::Decreasing);
     // coil short: f_M/3 and 2f_M/3 rise, f_M/3 dominant above 0.02
-    let s3 = t(CoilShort, Ramp, "motor f_M/3 amp");
+    let s3 = t(CoilShort, Ramp, Q::motor(L::Sub3));
     assert_eq!(s3.trend, Trend::Increasing);
     for (k, lv) in s3.levels.iter().enumerate().filter(|(_, l)| **l > 0.02) {
-        for o in ["f_M/6", "f_M/2", "2f_M/3"] {
-            let v = t(CoilShort, Ramp, &format!("motor {o} amp")).values[k];
-            assert!(s3.values[k] > v, "coil {lv}: f_M/3 {} <= {o} {v}", s3.values[k]);
+        for o in [L::Sub6, L::Sub2, L::Sub23] {
+            let v = t(CoilShort, Ramp, Q::motor(o)).values[k];
+            assert!(s3.values[k] > v, "coil {lv}: f_M/3 {} <= {o:?} {v}", s3.values[k]);
         }
     }
     // eccentricity: f_M/6 rises and dominates above 1 %
-    let s6 = t(Eccentricity, Ramp, "motor f_M/6 amp");
+    let s6 = t(Eccentricity, Ramp, Q::motor(L::Sub6));
     assert_eq!(s6.trend, Trend::Increasing);
     for (k, lv) in s6.levels.iter().enumerate().filter(|(_, l)| **l > 0.01) {
-        for o in ["f_M/3", "f_M/2", "2f_M/3"] {
-            let v = t(Eccentricity, Ramp, &format!("motor {o} amp")).values[k];
-            assert!(s6.values[k] > v, "eccentricity {lv}: f_M/6 {} <= {o} {v}", s6.values[k]);
+        for o in [L::Sub3, L::Sub2, L::Sub23] {
+            let v = t(Eccentricity, Ramp, Q::motor(o)).values[k];
+            assert!(s6.values[k] > v, "eccentricity {lv}: f_M/6 {} <= {o:?} {v}", s6.values[k]);
         }
     }
     // sine: C reference current falls with coil short
-    assert_eq!(t(CoilShort, Sine, "C control.current_reference").trend, Trend::Decreasing);
+    assert_eq!(t(CoilShort, Sine, Q::C(CURRENT_REFERENCE)).trend, Trend::Decreasing);
     // the paper's three maps do not intersect
     assert!(r.default_maps.iter().all(|m| m.quality.non_intersecting));
     // Fig. 18 case identified within intervals that contain it
@@ -167,7 +148,7 @@ fn study_findings_hold() {
 fn identify_json_from_fmu_run_and_from_csv() {
     let (e, m) = fmus();
     let dir = tempfile::tempdir().unwrap();
-    let maps = dir.path().join("maps.json");
+    let maps = dir.path().join("maps");
     let out = bin().args(["maps", "--out"]).arg(&maps).arg("--ema").arg(&e).arg("--monitor").arg(&m).output().unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
 
@@ -191,8 +172,8 @@ fn identify_json_from_fmu_run_and_from_csv() {
 
     // the same case recorded as CSV gives the same identification
     let p = pair();
-    let nominal = study::nominal_faults(&p).unwrap();
-    let faults = study::fault_set(&nominal, &[(FaultKind::Friction, 4.0), (FaultKind::CoilShort, 0.04), (FaultKind::Eccentricity, 0.05)]);
+    let nominal = levels::nominal_faults(&p).unwrap();
+    let faults = levels::fault_set(&nominal, &[(FaultKind::Friction, 4.0), (FaultKind::CoilShort, 0.04), (FaultKind::Eccentricity, 0.05)]);
     let mut ema = FmuInstance::new(p.ema.clone()).unwrap();
     let mut paths = Vec::new();
     for c in [StdCommand::Sine, StdCommand::OlStep, StdCommand::Ramp] {

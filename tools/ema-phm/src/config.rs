@@ -1,0 +1,49 @@
+//! The study's settings (`StudyConfig`): sweep sizes, the Fig. 18 case, the identification
+//! grid and the map sensitivity threshold.
+
+use serde::{Deserialize, Serialize};
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct StudyConfig {
+    /// levels per fault in the single-fault sweep (plus the extra small BLDC levels)
+    pub single_levels: usize,
+    /// friction levels x coil levels of the default map campaign
+    pub map_g1_levels: usize,
+    pub map_g2_levels: usize,
+    /// levels per fault for the other pairs of the pair search (0: skip the search)
+    pub pair_g1_levels: usize,
+    pub pair_g2_levels: usize,
+    /// the Fig. 18 case
+    pub fig18_friction: f64,
+    pub fig18_coil: f64,
+    pub fig18_eccentricity: f64,
+    /// fine-grid resolution of the identification
+    pub identify_resolution: usize,
+    /// smallest change of C that counts as measurable: each fault of a usable map must move
+    /// C by at least this much over the map (0.1 % of C)
+    pub min_map_sensitivity: f64,
+}
+
+impl Default for StudyConfig {
+    fn default() -> Self {
+        StudyConfig {
+            single_levels: 6,
+            map_g1_levels: 8,
+            map_g2_levels: 6,
+            pair_g1_levels: 5,
+            pair_g2_levels: 4,
+            fig18_friction: 4.0,
+            fig18_coil: 0.04,
+            fig18_eccentricity: 0.05,
+            identify_resolution: 241,
+            min_map_sensitivity: 1e-3,
+        }
+    }
+}
+
+impl StudyConfig {
+    /// A reduced but meaningful study for the test suite.
+    pub fn quick() -> StudyConfig {
+        StudyConfig { single_levels: 4, map_g1_levels: 5, map_g2_levels: 4, pair_g1_levels: 0, pair_g2_levels: 0, ..Default::default() }
+    }
+}

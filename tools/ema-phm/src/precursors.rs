@@ -1,0 +1,198 @@
+//! The single-fault study's precursors: every run reduced to named quantities (`Quantity`: C
+//! of a signal, the located fundamental, a line amplitude), their trends over the fault
+//! levels (`TrendRow`) and the ranking of the usable precursors per fault.
+
+use std::collections::BTreeMap;
+use std::fmt;
+use std::str::FromStr;
+
+use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+use crate::analysis::RunAnalysis;
+use crate::faults::FaultKind;
+use crate::scenario::StdCommand;
+use crate::signals::COMMON_OUTPUTS;
+use crate::spectrum::LineId;
+use crate::trend::{classify, relative_span, Trend};
+
+/// Which velocity spectrum a line belongs to.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Side {
+    Motor,
+    User,
+}
+
+impl Side {
+    pub fn name(self) -> &'static str {
+        match self {
+            Side::Motor => "motor",
+            Side::User => "user",
+        }
+    }
+}
+
+/// A quantity tabulated per run. Written in tables and JSON as its label ("C motor.torque",
+/// "motor f_M freq", "user f_M/3 amp").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Quantity {
+    /// C of eq. 2 of a common output (one of `COMMON_OUTPUTS`)
+    C(&'static str),
+    /// frequency of the located fundamental of the motor velocity
+    FundamentalFreq,
+    /// amplitude of a line of the motor or user velocity spectrum
+    LineAmp(Side, LineId),
+}
+
+impl Quantity {
+    pub fn motor(l: LineId) -> Quantity {
+        Quantity::LineAmp(Side::Motor, l)
+    }
+    pub fn user(l: LineId) -> Quantity {
+        Quantity::LineAmp(Side::User, l)
+    }
+
+    /// Every quantity, in table order.
+    pub fn all() -> Vec<Quantity> {
+        let mut q: Vec<Quantity> = COMMON_OUTPUTS.iter().map(|s| Quantity::C(s)).collect();
+        q.push(Quantity::FundamentalFreq);
+        q.extend(LineId::ALL.iter().map(|&l| Quantity::motor(l)));
+        q.extend(LineId::ALL.iter().map(|&l| Quantity::user(l)));
+        q
+    }
+
+    /// Value of the quantity in a run (NaN where the run has none).
+    pub fn of(self, run: &RunAnalysis) -> f64 {
+        match self {
+            Quantity::C(sig) => run.c(sig),
+            Quantity::FundamentalFreq => run.motor_lines.as_ref().map(|l| l.fundamental.freq).unwrap_or(f64::NAN),
+            Quantity::LineAmp(side, l) => {
+                let lines = if side == Side::Motor { &run.motor_lines } else { &run.user_lines };
+                lines.as_ref().map(|x| x.get(l).amp).unwrap_or(f64::NAN)
+            }
+        }
+    }
+
+    /// Tolerance below which a step of the quantity counts as no change.
+    pub fn trend_tolerance(self, values: &[f64]) -> f64 {
+        match self {
+            Quantity::C(_) => 2e-5,
+            _ => 5e-3 * values.iter().fold(0.0f64, |a, v| a.max(v.abs())),
+        }
+    }
+}
+
+impl fmt::Display for Quantity {
+    fn fmt(&self, f: &mut fmt::Formatter) -> fmt::Result {
+        match self {
+            Quantity::C(sig) => write!(f, "C {sig}"),
+            Quantity::FundamentalFreq => write!(f, "motor f_M freq"),
+            Quantity::LineAmp(side, l) => write!(f, "{} {} amp", side.name(), l.name()),
+        }
+    }
+}
+
+impl FromStr for Quantity {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Quantity, String> {
+        Quantity::all().into_iter().find(|q| q.to_string() == s).ok_or_else(|| format!("unknown quantity `{s}`"))
+    }
+}
+
+impl Serialize for Quantity {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_str(self)
+    }
+}
+
+impl<'de> Deserialize<'de> for Quantity {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Quantity, D::Error> {
+        String::deserialize(d)?.parse().map_err(serde::de::Error::custom)
+    }
+}
+
+/// A single-fault sweep result row.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct SingleRow {
+    pub fault: FaultKind,
+    pub level: f64,
+    pub command: StdCommand,
+    pub run: RunAnalysis,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct TrendRow {
+    pub fault: FaultKind,
+    pub command: StdCommand,
+    pub quantity: Quantity,
+    pub levels: Vec<f64>,
+    pub values: Vec<f64>,
+    pub trend: Trend,
+    pub relative_span: f64,
+    /// a spectral line that reaches at least 1 % of the nominal fundamental of its spectrum
+    /// (always true for C and frequencies)
+    pub significant: bool,
+    /// monotonic, relative span >= 1 % and significant
+    pub usable_precursor: bool,
+}
+
+/// The trend of one quantity over the sorted levels of one fault under one command.
+fn trend_row(fault: FaultKind, command: StdCommand, rows: &[&SingleRow], q: Quantity) -> TrendRow {
+    let levels: Vec<f64> = rows.iter().map(|r| r.level).collect();
+    let values: Vec<f64> = rows.iter().map(|r| q.of(&r.run)).collect();
+    let trend = classify(&values, q.trend_tolerance(&values));
+    let rs = relative_span(&values);
+    // a line below 1 % of its spectrum's nominal fundamental is noise floor
+    let significant = match q {
+        Quantity::LineAmp(side, _) => {
+            let reference = Quantity::LineAmp(side, LineId::Fundamental).of(&rows[0].run);
+            values.iter().copied().fold(f64::NEG_INFINITY, f64::max) >= 0.01 * reference
+        }
+        _ => true,
+    };
+    TrendRow { fault, command, quantity: q, levels, values, trend, relative_span: rs, significant, usable_precursor: trend.is_monotonic() && rs >= 0.01 && significant }
+}
+
+/// The trends of every quantity, per fault and map command.
+pub fn group_trends(single: &[SingleRow]) -> Vec<TrendRow> {
+    let mut out = Vec::new();
+    for f in FaultKind::ALL {
+        for c in StdCommand::MAP_COMMANDS {
+            let mut rows: Vec<&SingleRow> = single.iter().filter(|r| r.fault == f && r.command == c).collect();
+            rows.sort_by(|a, b| a.level.total_cmp(&b.level));
+            if rows.is_empty() {
+                continue;
+            }
+            out.extend(Quantity::all().into_iter().map(|q| trend_row(f, c, &rows, q)));
+        }
+    }
+    out
+}
+
+/// The usable precursors of each fault, largest relative span first.
+pub fn rank(trends: &[TrendRow]) -> BTreeMap<String, Vec<TrendRow>> {
+    let mut m = BTreeMap::new();
+    for f in FaultKind::ALL {
+        let mut v: Vec<TrendRow> = trends.iter().filter(|t| t.fault == f && t.usable_precursor && t.quantity != Quantity::FundamentalFreq).cloned().collect();
+        v.sort_by(|a, b| b.relative_span.total_cmp(&a.relative_span));
+        m.insert(f.key().to_string(), v);
+    }
+    m
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn quantity_labels_round_trip() {
+        let all = Quantity::all();
+        assert_eq!(all.len(), 6 + 1 + 7 + 7);
+        assert_eq!(Quantity::C("motor.torque").to_string(), "C motor.torque");
+        assert_eq!(Quantity::motor(LineId::Sub3).to_string(), "motor f_M/3 amp");
+        assert_eq!(Quantity::FundamentalFreq.to_string(), "motor f_M freq");
+        for q in all {
+            assert_eq!(q.to_string().parse::<Quantity>(), Ok(q));
+        }
+        assert!("C nothing".parse::<Quantity>().is_err());
+    }
+}
