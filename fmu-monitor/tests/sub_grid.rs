@@ -40,7 +40,8 @@ fn a_run_of_1e7_steps_gives_the_bits_of_a_run_of_1_ms_steps() {
             .collect::<Vec<_>>()
     };
     let coarse = run(1e-3);
-    assert!(f64::from_bits(coarse[39][0]) > 0.04, "the step command must move the surface");
+    // About 1.07 rad/s at the speed limit: 0.04 rad in 40 ms at most.
+    assert!(f64::from_bits(coarse[39][0]) > 0.02, "the step command must move the surface");
     assert_eq!(run(1e-7), coarse);
 }
 
