@@ -86,6 +86,45 @@ def test_serialized_state_round_trips(model):
     assert len(blob2) > 0
 
 
+def test_state_saved_between_grid_points_replays_identically(model):
+    """A state taken between internal grid points carries the step in progress (its held
+    inputs and the preview shown): restored, in place or serialised into a fresh instance,
+    the continuation is the same bit for bit."""
+    steps = [3.3e-6 if k % 3 == 0 else 7e-7 for k in range(300)]
+
+    def go_on(s, t):
+        out = []
+        for h in steps:
+            s.s.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+            t += h
+            out.append(s.get_outputs())
+        return np.array(out)
+
+    with Slave(model, "first") as s:
+        s.init(faulty_params(model))
+        s.set("command.position", 0.02)
+        t = 0.0
+        for h in (1e-3, 7e-7):
+            s.s.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+            t += h
+        s.set("command.position", -0.01)  # held from the next grid point
+        shown = s.get_outputs()
+        state = s.s.getFMUstate()
+        blob = s.s.serializeFMUstate(state)
+        a = go_on(s, t)
+        s.s.setFMUstate(state)
+        assert np.array_equal(s.get_outputs(), shown)
+        b = go_on(s, t)
+    with Slave(model, "second") as fresh:
+        fresh.init()
+        fresh.s.setFMUstate(fresh.s.deSerializeFMUstate(blob))
+        c = go_on(fresh, t)
+    motor = a[:, list(model.outputs).index("motor.position")]
+    assert np.ptp(motor) > 0, "the motor did not move: the comparison would be vacuous"
+    assert np.array_equal(a, b), "restored state between grid points replays differently"
+    assert np.array_equal(a, c), "serialised state between grid points runs differently in a fresh instance"
+
+
 @pytest.mark.parametrize("corrupt", ["garbage", "truncated", "empty"])
 def test_corrupt_serialized_state_refused(model, corrupt):
     with Slave(model) as s:

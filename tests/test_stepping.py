@@ -1,8 +1,10 @@
 """Communication steps and electrical consistency.
 
 - The FMUs declare canHandleVariableCommunicationStepSize: the mechanical state at a given
-  time does not depend on how the importer cut the run into communication steps (the models
-  take whole internal steps; the command is held constant here).
+  time does not depend on how the importer cut the run into communication steps (the command
+  is held constant here). The discrete parts act on the internal grid only and a step ending
+  between grid points shows a preview, so even steps of 1e-7 s, far below the internal step,
+  give the bits of the uniform run at the points both share, currents included.
 - Phase currents of the EMA sum to zero (star connection, paper eqs. 4-5), and with a
   settled load the motor torque is 2 K_e I (two conducting phases on the flat part of their
   trapezoid); the monitor's single-phase equivalent has the same torque constant.
@@ -40,6 +42,35 @@ def test_variable_communication_steps_give_the_same_motion(model):
         np.testing.assert_allclose(y, uniform[n], rtol=1e-9, atol=1e-12,
                                    err_msg=f"t = {n * COMM_STEP:.4f} s: depends on the communication steps")
     assert abs(uniform[600][0] - COMMAND) < 0.1 * COMMAND, "the run must have moved to the command"
+
+
+def state_outputs(fmu):
+    return MECHANICAL + (("motor.current_a", "motor.current_b", "motor.current_c") if fmu.key == "ema" else ("motor.current",))
+
+
+def test_sub_grid_steps_give_the_bits_of_the_uniform_run(model):
+    names = state_outputs(model)
+    n_points = 20  # 2 ms of COMM_STEP
+    uniform = {}
+    with Slave(model) as s:
+        s.init()
+        s.set("command.position", COMMAND)
+        for n in range(1, n_points + 1):
+            s.step()
+            uniform[n] = [s.get(k) for k in names]
+    fine_step = 1e-7
+    per_point = round(COMM_STEP / fine_step)
+    with Slave(model) as s:
+        s.init()
+        s.set("command.position", COMMAND)
+        t = 0.0
+        for n in range(1, n_points + 1):
+            for _ in range(per_point):
+                s.s.doStep(currentCommunicationPoint=t, communicationStepSize=fine_step)
+                t += fine_step  # as a host accumulates its time
+            fine = [s.get(k) for k in names]
+            assert fine == uniform[n], f"t = {n * COMM_STEP:.4f} s: 1e-7 s steps differ from {COMM_STEP} s steps"
+    assert abs(uniform[n_points][3]) > 1.0, "the motor must be running: the comparison would be vacuous"
 
 
 def test_one_long_step_equals_many_short_ones(model):
