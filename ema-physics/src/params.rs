@@ -185,10 +185,10 @@ param_table! {
         "Seed of the noise generator; the same seed gives the same run";
         "any fixed value; 1 is the documented default; the range is that of an FMI 2 Integer (32-bit signed), so every seed can be set through fmi2SetInteger"; integer
     step: "solver.step" ["s"] (1e-8, 5e-6) = 2e-6;
-        "Internal step h of the detailed model: each communication step is integrated with steps of h; a communication step that is not a multiple of h ends with a shortened last internal step, so the model integrates to exactly tc + hc";
+        "Internal step h of the detailed model: each communication step is integrated with steps of h; a communication step that is not a multiple of h ends with a shortened last internal step, so the outputs are the state at exactly tc + hc. Sensors, controller and relays act at the grid points k h only, inputs set between grid points take effect from the next one (sample and hold), and the shortened step is a preview from the last grid point, so the state at a grid point does not depend on how the communication steps cut the run";
         "relay switchings are located inside the step, so 2 us (a tenth of the 20 us it takes the current to cross the 1 A band) keeps the positions and speeds within 1 % of a 10 times finer step while running about 50 times faster than real time"; ema_only
     monitor_step: "solver.monitor_step" ["s"] (1e-7, 1e-4) = 1e-5;
-        "Internal step of the monitor model: each communication step is integrated with steps of this size; a communication step that is not a multiple of it ends with a shortened last internal step, so the model integrates to exactly tc + hc";
+        "Internal step of the monitor model: each communication step is integrated with steps of this size; a communication step that is not a multiple of it ends with a shortened last internal step, so the outputs are the state at exactly tc + hc. The controller acts at the grid points only, inputs set between grid points take effect from the next one (sample and hold), and the shortened step is a preview from the last grid point, so the state at a grid point does not depend on how the communication steps cut the run";
         "the monitor's current loop is treated exactly (Filippov sliding mode), so only the mechanics and the controller limit the step"; monitor_only
 }
 

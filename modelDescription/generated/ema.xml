@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="ema" guid="{6fdec481-cfbb-ca04-5cba-316a19e75d3c}" description="Electromechanical actuator of a primary flight control with progressive faults (dry friction, backlash, coil short per phase, rotor static eccentricity): BLDC motor, control electronics, reducer and surface" author="EMA prognostics project" version="0.1.0" copyright="Copyright 2026 the EMA prognostics project contributors" license="MIT OR Apache-2.0" generationTool="EMA prognostics 0.1.0 (model-description, fmi2-cs)" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="ema" guid="{3d41bb6c-6c0f-325b-d601-067023d91526}" description="Electromechanical actuator of a primary flight control with progressive faults (dry friction, backlash, coil short per phase, rotor static eccentricity): BLDC motor, control electronics, reducer and surface" author="EMA prognostics project" version="0.1.0" copyright="Copyright 2026 the EMA prognostics project contributors" license="MIT OR Apache-2.0" generationTool="EMA prognostics 0.1.0 (model-description, fmi2-cs)" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="ema" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="rad">
@@ -268,7 +268,7 @@
       <Integer min="0" max="2147483647" start="1"/>
     </ScalarVariable>
     <!-- Index 50 -->
-    <ScalarVariable name="solver.step" valueReference="1030" description="Internal step h of the detailed model: each communication step is integrated with steps of h; a communication step that is not a multiple of h ends with a shortened last internal step, so the model integrates to exactly tc + hc" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="solver.step" valueReference="1030" description="Internal step h of the detailed model: each communication step is integrated with steps of h; a communication step that is not a multiple of h ends with a shortened last internal step, so the outputs are the state at exactly tc + hc. Sensors, controller and relays act at the grid points k h only, inputs set between grid points take effect from the next one (sample and hold), and the shortened step is a preview from the last grid point, so the state at a grid point does not depend on how the communication steps cut the run" causality="parameter" variability="fixed" initial="exact">
       <Real unit="s" min="1e-8" max="5e-6" start="2e-6"/>
     </ScalarVariable>
   </ModelVariables>

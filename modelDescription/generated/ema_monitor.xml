@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="ema_monitor" guid="{5570d77e-fb5d-3adb-62af-484e0542cfbf}" description="Ideal monitoring model of the electromechanical actuator: simplified single-phase motor, ideal transmission, no faults; the reference against which the detailed EMA is compared" author="EMA prognostics project" version="0.1.0" copyright="Copyright 2026 the EMA prognostics project contributors" license="MIT OR Apache-2.0" generationTool="EMA prognostics 0.1.0 (model-description, fmi2-cs)" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="ema_monitor" guid="{8e73b5f0-6dc4-8b97-fcd0-0e8b2e9579db}" description="Ideal monitoring model of the electromechanical actuator: simplified single-phase motor, ideal transmission, no faults; the reference against which the detailed EMA is compared" author="EMA prognostics project" version="0.1.0" copyright="Copyright 2026 the EMA prognostics project contributors" license="MIT OR Apache-2.0" generationTool="EMA prognostics 0.1.0 (model-description, fmi2-cs)" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="ema_monitor" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="rad">
@@ -236,7 +236,7 @@
       <Integer min="0" max="2147483647" start="1"/>
     </ScalarVariable>
     <!-- Index 42 -->
-    <ScalarVariable name="solver.monitor_step" valueReference="1031" description="Internal step of the monitor model: each communication step is integrated with steps of this size; a communication step that is not a multiple of it ends with a shortened last internal step, so the model integrates to exactly tc + hc" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="solver.monitor_step" valueReference="1031" description="Internal step of the monitor model: each communication step is integrated with steps of this size; a communication step that is not a multiple of it ends with a shortened last internal step, so the outputs are the state at exactly tc + hc. The controller acts at the grid points only, inputs set between grid points take effect from the next one (sample and hold), and the shortened step is a preview from the last grid point, so the state at a grid point does not depend on how the communication steps cut the run" causality="parameter" variability="fixed" initial="exact">
       <Real unit="s" min="1e-7" max="0.0001" start="1e-5"/>
     </ScalarVariable>
   </ModelVariables>
