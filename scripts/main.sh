@@ -20,7 +20,7 @@ ls -l dist/*.fmu
 
 step "build the prognostics CLI: cargo build --release -p ema-phm"
 cargo build --release -p ema-phm
-PHM=target/release/ema-phm
+PHM="${CARGO_TARGET_DIR:-target}/release/ema-phm"
 [ -x "$PHM" ] || fail "$PHM was not built"
 
 run_phm() {   # run_phm SUBCOMMAND OUTDIR: run it and check it wrote something
