@@ -375,23 +375,31 @@ impl Ema {
     }
 }
 
+/// The `OnGrid` items that only name the model's `state` and `sub` fields.
+macro_rules! on_grid_fields {
+    ($held:ty, $state:ty) => {
+        type Held = $held;
+        type State = $state;
+        fn grid(&self) -> &$state {
+            &self.state
+        }
+        fn grid_mut(&mut self) -> &mut $state {
+            &mut self.state
+        }
+        fn sub(&self) -> Option<&SubGrid<$held, $state>> {
+            self.sub.as_ref()
+        }
+        fn sub_mut(&mut self) -> &mut Option<SubGrid<$held, $state>> {
+            &mut self.sub
+        }
+    };
+}
+pub(crate) use on_grid_fields;
+
 impl OnGrid for Ema {
-    type Held = EmaHeld;
-    type State = EmaState;
+    on_grid_fields!(EmaHeld, EmaState);
     fn h(&self) -> f64 {
         self.params.step
-    }
-    fn grid(&self) -> &EmaState {
-        &self.state
-    }
-    fn grid_mut(&mut self) -> &mut EmaState {
-        &mut self.state
-    }
-    fn sub(&self) -> Option<&SubGrid<EmaHeld, EmaState>> {
-        self.sub.as_ref()
-    }
-    fn sub_mut(&mut self) -> &mut Option<SubGrid<EmaHeld, EmaState>> {
-        &mut self.sub
     }
     fn held_now(&self) -> EmaHeld {
         EmaHeld { inputs: self.inputs, faults: self.faults.clone(), closed_loop: self.closed_loop }
@@ -725,28 +733,21 @@ mod tests {
         v
     }
 
+    /// A model mid-transient, on a grid point.
+    fn started<M: crate::sim::Model>(mut m: M) -> M {
+        m.set_inputs(Inputs { command_position: 0.05, load_torque: 30.0 }).unwrap();
+        m.advance_to(5e-3);
+        m
+    }
+
     #[test]
     fn a_preview_at_r_h_is_the_full_step_and_at_r_0_the_grid_state() {
         let mut p = Params::reference();
         p.position_noise = 1e-6;
         p.speed_noise = 0.05;
-        let mut e = Ema::new(p.clone()).unwrap();
-        e.set_inputs(Inputs {
-            command_position: 0.05,
-            load_torque: 30.0,
-        })
-        .unwrap();
-        e.advance_to(5e-3);
-        check_limits(e, "Ema", true);
-        let mut m = Monitor::new(p).unwrap();
-        m.set_inputs(Inputs {
-            command_position: 0.05,
-            load_torque: 30.0,
-        })
-        .unwrap();
-        m.advance_to(5e-3);
+        check_limits(started(Ema::new(p.clone()).unwrap()), "Ema", true);
         // Not at r = 0: the monitor's Filippov voltage divides by 1 - exp(-r R / L), which
         // an `advance_to` (r > 1e-6 h) never makes zero.
-        check_limits(m, "Monitor", false);
+        check_limits(started(Monitor::new(p).unwrap()), "Monitor", false);
     }
 }

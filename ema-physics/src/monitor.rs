@@ -361,22 +361,9 @@ impl Monitor {
 }
 
 impl OnGrid for Monitor {
-    type Held = MonitorHeld;
-    type State = MonitorState;
+    crate::ema::on_grid_fields!(MonitorHeld, MonitorState);
     fn h(&self) -> f64 {
         self.params.monitor_step
-    }
-    fn grid(&self) -> &MonitorState {
-        &self.state
-    }
-    fn grid_mut(&mut self) -> &mut MonitorState {
-        &mut self.state
-    }
-    fn sub(&self) -> Option<&SubGrid<MonitorHeld, MonitorState>> {
-        self.sub.as_ref()
-    }
-    fn sub_mut(&mut self) -> &mut Option<SubGrid<MonitorHeld, MonitorState>> {
-        &mut self.sub
     }
     fn held_now(&self) -> MonitorHeld {
         MonitorHeld { inputs: self.inputs, closed_loop: self.closed_loop }

@@ -15,42 +15,33 @@ trait Probe: Model + Clone {
     fn probe(&self) -> Vec<f64>;
 }
 
+/// `make` and `step` of `Probe` for a model with `new` and `step_size`.
+macro_rules! probe_basics {
+    ($t:ty) => {
+        fn make(p: Params) -> $t {
+            <$t>::new(p).unwrap()
+        }
+        fn step(&self) -> f64 {
+            self.step_size()
+        }
+    };
+}
+
 impl Probe for Ema {
-    fn make(p: Params) -> Ema {
-        Ema::new(p).unwrap()
-    }
-    fn step(&self) -> f64 {
-        self.step_size()
-    }
+    probe_basics!(Ema);
     fn probe(&self) -> Vec<f64> {
         let o = self.outputs();
-        let mut v = vec![
-            o.user_position,
-            o.user_velocity,
-            o.motor_position,
-            o.motor_velocity,
-        ];
+        let mut v = vec![o.user_position, o.user_velocity, o.motor_position, o.motor_velocity];
         v.extend(self.phase_currents());
         v
     }
 }
 
 impl Probe for Monitor {
-    fn make(p: Params) -> Monitor {
-        Monitor::new(p).unwrap()
-    }
-    fn step(&self) -> f64 {
-        self.step_size()
-    }
+    probe_basics!(Monitor);
     fn probe(&self) -> Vec<f64> {
         let o = self.outputs();
-        vec![
-            o.user_position,
-            o.user_velocity,
-            o.motor_position,
-            o.motor_velocity,
-            self.current(),
-        ]
+        vec![o.user_position, o.user_velocity, o.motor_position, o.motor_velocity, self.current()]
     }
 }
 
@@ -175,10 +166,9 @@ fn check_means_integrate<M: Probe>(what: &str, tol: f64) {
         acc[1] += m[1] * (te - t0);
         t0 = te;
         if (te * 1e3 - (te * 1e3).round()).abs() < 1e-9 {
-            for s in 0..2 {
-                let want = coarse[k].1[s];
+            for (s, a) in acc.iter().enumerate() {
                 let scale = coarse.iter().map(|c| c.1[s].abs()).fold(0.0, f64::max);
-                worst = worst.max((acc[s] / 1e-3 - want).abs() / scale);
+                worst = worst.max((a / 1e-3 - coarse[k].1[s]).abs() / scale);
             }
             (acc, k) = ([0.0; 2], k + 1);
         }
@@ -424,7 +414,8 @@ fn forged_sub_grid_data_is_refused() {
     let h = e.step_size();
     let r = e.past_grid();
     restored_with(&e, |_| {}).unwrap();
-    let cases: Vec<(&str, Box<dyn Fn(&mut serde_json::Value)>, &str)> = vec![
+    type Edit<'a> = Box<dyn Fn(&mut serde_json::Value) + 'a>;
+    let cases: Vec<(&str, Edit, &str)> = vec![
         (
             "preview position",
             Box::new(|v| {
