@@ -69,7 +69,11 @@ def test_backlash_adds_motor_user_position_difference(ema, gear_ratio):
     """Free play between reducer and surface: when the sine reverses, the motor crosses the
     gap alone, so the peak-to-peak of theta_M / tau - theta_U grows by at least about the
     backlash (more when the loop, closed on the surface position, hunts in the gap and the
-    surface hits the gear), and grows with the backlash."""
+    surface hits the gear), and grows with the backlash.
+
+    Upper bound: the excess peak-to-peak is at most 4 times the free play. Measured 2.07 x
+    (b/4) and 2.97 x (b); across b/4 .. 2b it stays within 2.1-3.1 x. A model that applied
+    twice the free play gives 6.1 x and 4.4 x, so the bound catches it."""
     cmd = standard_command("sine")
     b1 = fault_value(ema, "fault.backlash", BACKLASH / 4)
     b2 = fault_value(ema, "fault.backlash", BACKLASH)
@@ -80,8 +84,8 @@ def test_backlash_adds_motor_user_position_difference(ema, gear_ratio):
 
     p_n, p_1, p_2 = ptp_diff({}), ptp_diff({"fault.backlash": b1}), ptp_diff({"fault.backlash": b2})
     msg = f"ptp(theta_M/tau - theta_U): nominal {p_n:.3e}, backlash {b1:.1e}: {p_1:.3e}, {b2:.1e}: {p_2:.3e} rad"
-    assert p_1 - p_n > 0.5 * b1, msg
-    assert p_2 - p_n > 0.5 * b2, msg
+    assert 0.5 * b1 < p_1 - p_n < 4.0 * b1, msg
+    assert 0.5 * b2 < p_2 - p_n < 4.0 * b2, msg
     assert p_2 > p_1, msg
 
 
@@ -150,14 +154,57 @@ MID_RUN = {  # fault -> value raised at T_FAULT
     "fault.eccentricity": ECCENTRICITY,
 }
 N_BEFORE = 300  # steps before the fault (30 ms: the ramp has reached the speed limit)
-N_AFTER = 50
+N_AFTER = 400  # 40 ms after it: 25 Hz resolution, enough to separate f_M/6, f_M/3, f_M
+
+
+def _column(rows, fmu, name):
+    return rows[:, list(fmu.outputs).index(name)]
+
+
+def _subharmonic(fmu, rows, divisor):
+    """Amplitude of the motor-velocity line at f_M / divisor (f_M found in the same rows)."""
+    f, a = spectrum(_column(rows, fmu, "motor.velocity"))
+    f_m, _ = band_peak(f, a, 1000.0, 4500.0)
+    return band_peak(f, a, f_m / divisor * 0.95, f_m / divisor * 1.05)[1]
+
+
+def _expect_direction(fmu, fault, value, before, after, reference, faulty):
+    """The fault's effect on the 40 ms after it was raised, against the same steps of the
+    reference run, in the direction the physics gives. The margins are below the measured
+    effects (in brackets) and far above numerical noise (identical runs are bit-equal)."""
+    col = lambda rows, n: _column(rows, fmu, n)
+    if fault == "fault.friction_factor":
+        # More dry friction at the speed limit: more torque, a little less speed
+        # [torque x1.83, surface speed x0.984].
+        t = col(faulty, "motor.torque").mean() / col(reference, "motor.torque").mean()
+        v = col(faulty, "user.velocity").mean() / col(reference, "user.velocity").mean()
+        assert t > 1.3 and v < 0.995, f"friction x{value}: torque x{t:.3f}, speed x{v:.5f}"
+    elif fault == "fault.backlash":
+        # The motor runs ahead until it takes up the wider play: theta_M/tau - theta_U grows
+        # by half the added free play [0.96 of it over the last 10 ms]; twice the play
+        # would give about 2.
+        g = fmu.start("gear.ratio")
+        sep = lambda rows: (col(rows, "motor.position") / g - col(rows, "user.position"))[-100:].mean()
+        grown = (sep(faulty) - sep(reference)) / ((value - before) / 2)
+        assert 0.5 < grown < 1.25, f"separation grew by {grown:.3f} x half the added play"
+    elif fault.startswith("fault.coil_short"):
+        # Unequal phases: a line at f_M/3 in the motor speed [x14.3, x16.4, x17.3 the
+        # reference's line for phases a, b, c].
+        r = _subharmonic(fmu, faulty, 3) / _subharmonic(fmu, reference, 3)
+        assert r > 5, f"{fault}: f_M/3 line x{r:.1f}"
+    elif fault == "fault.eccentricity":
+        # Back-EMF modulated with the electrical angle: a line at f_M/6 [x28.7].
+        r = _subharmonic(fmu, faulty, 6) / _subharmonic(fmu, reference, 6)
+        assert r > 10, f"eccentricity: f_M/6 line x{r:.1f}"
+    else:
+        raise AssertionError(f"no expected direction for {fault}")
 
 
 @pytest.mark.parametrize("fault", FAULTS)
 def test_fault_raised_mid_run_takes_effect_from_that_step(ema, fault):
     """Two instances run the same ramp; in one, the fault parameter is set between two
-    doStep calls.  Outputs are identical up to that point and differ from the very next
-    step on; the fault value reads back."""
+    doStep calls.  Outputs are identical up to that point, differ from the very next step
+    on, and move the way that fault moves them; the fault value reads back."""
     cmd = standard_command("ramp")
     value = fault_value(ema, fault, MID_RUN[fault])
     with Slave(ema, "reference") as ref, Slave(ema, "faulty") as flt:
@@ -166,9 +213,10 @@ def test_fault_raised_mid_run_takes_effect_from_that_step(ema, fault):
         a0 = ref.run(cmd, N_BEFORE)
         b0 = flt.run(cmd, N_BEFORE)
         assert np.array_equal(a0, b0), "two identical runs differ before the fault"
+        before = flt.get(fault)
         flt.set(fault, value)
         assert flt.get(fault) == value
         a1 = ref.run(cmd, N_AFTER)
         b1 = flt.run(cmd, N_AFTER)
     assert not np.array_equal(a1[0], b1[0]), f"{fault}={value} had no effect on the first step after it was set"
-    assert not np.allclose(a1[-1], b1[-1], rtol=1e-6, atol=0), f"{fault}={value}: no lasting effect"
+    _expect_direction(ema, fault, value, before, N_BEFORE, a1, b1)
