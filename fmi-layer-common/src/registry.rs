@@ -1,12 +1,12 @@
 //! The process-wide registry of live instance handles, and the handles themselves.
 //!
-//! A handle the importer holds (`fmi2Component`, `fmi2FMUstate`) is an opaque number, never
+//! A handle the importer holds (`fmi2Component`/`fmi3Instance`, an FMU state) is an opaque number, never
 //! an address: it is made of a model tag (a hash of the GUID) in its top bits and a counter
 //! that is never reused below. So a freed handle stays dead even when the allocator hands
 //! the same memory to the next instance, a handle of another model (another FMU library in
 //! the same process, whose registry is a different static) is refused, and a handle is only
-//! turned into a pointer after it was found here. Free of FMI-version types, so an fmi3
-//! layer can share it.
+//! turned into a pointer after it was found here. Free of FMI-version types: the fmi2 and
+//! fmi3 layers share it (an `fmi2Component` and an `fmi3Instance` are both such handles).
 
 use std::collections::HashMap;
 use std::sync::atomic::{AtomicUsize, Ordering};

@@ -103,6 +103,10 @@ pub const MASK_DO_STEP: u32 = m(&[StepComplete]);
 pub const MASK_CANCEL_STEP: u32 = m(&[StepInProgress]);
 pub const MASK_GET_STATUS: u32 = m(&[StepComplete, StepInProgress, StepFailed, StepCanceled, Terminated]);
 
+/// The states in which an FMU state can be saved and restored. A state saved in Error
+/// (the model may be half-way through a step) could never be set, so it is not handed out.
+pub const RESTORABLE: u32 = m(&[Instantiated, InitializationMode, StepComplete, Terminated]);
+
 /// States a variable of a causality/variability may be set in (the FMI 2.0 CS table of
 /// fmi2Set* conditions): fixed parameters only before initialization ends, tunable
 /// parameters and inputs also between steps.

@@ -10,6 +10,7 @@
 //! (`fmi2ModelDescription.xsd`, `fmi2ScalarVariable.xsd`, `fmi2Unit.xsd`), because some
 //! importers validate against the schema and the schema uses `xs:sequence`.
 
+pub mod fmi3;
 pub mod html;
 pub mod units;
 
@@ -500,7 +501,7 @@ impl ModelDescription {
                     }
                 }
             }
-            if let Kind::Enumeration { declared_type, start } = &v.kind {
+            if let Kind::Enumeration { declared_type, .. } = &v.kind {
                 // The writer emits one SimpleType per name: all uses must agree.
                 if self.declared_types().iter().any(|t| t.name == declared_type.name && *t != declared_type) {
                     return Err(TableError::ConflictingType { name: v.name.clone(), declared_type: declared_type.name.clone() });
@@ -616,10 +617,7 @@ impl ModelDescription {
     /// same description always gives the same GUID (no clock, no randomness), and a packager
     /// may add the date later without touching the GUID compiled into the binary.
     pub fn guid(&self) -> String {
-        let xml = self.write_xml(None, None);
-        let d = Sha256::digest(xml.as_bytes());
-        let h: String = d.iter().take(16).map(|b| format!("{b:02x}")).collect();
-        format!("{{{}-{}-{}-{}-{}}}", &h[0..8], &h[8..12], &h[12..16], &h[16..20], &h[20..32])
+        digest_token(&self.write_xml(None, None))
     }
 
     /// The complete modelDescription.xml text, GUID included, without generationDateAndTime
@@ -634,6 +632,66 @@ impl ModelDescription {
     pub fn to_xml_with_generation_date(&self, generation_date_and_time: Option<&str>) -> String {
         let guid = self.guid();
         self.write_xml(Some(&guid), generation_date_and_time)
+    }
+
+    /// `<UnitDefinitions>`: the same element in FMI 2.0 and 3.0.
+    pub(crate) fn write_unit_definitions(&self, w: &mut Writer<Vec<u8>>) {
+        let io = "writing XML into memory";
+        let used = self.used_units();
+        if !used.is_empty() {
+            w.write_event(Event::Start(BytesStart::new("UnitDefinitions"))).expect(io);
+            for name in &used {
+                let mut u = BytesStart::new("Unit");
+                u.push_attribute(("name", *name));
+                w.write_event(Event::Start(u)).expect(io);
+                // The unit table is checked by `check()`; an unknown unit is written without
+                // a BaseUnit so the XML stays valid.
+                if let Some(def) = units::lookup(name) {
+                    let mut bu = BytesStart::new("BaseUnit");
+                    for (attr, exp) in def.exponents() {
+                        bu.push_attribute((attr, exp.to_string().as_str()));
+                    }
+                    w.write_event(Event::Empty(bu)).expect(io);
+                    for d in def.display {
+                        let mut du = BytesStart::new("DisplayUnit");
+                        du.push_attribute(("name", d.name));
+                        du.push_attribute(("factor", fmt_real(d.factor).as_str()));
+                        w.write_event(Event::Empty(du)).expect(io);
+                    }
+                }
+                w.write_event(Event::End(BytesEnd::new("Unit"))).expect(io);
+            }
+            w.write_event(Event::End(BytesEnd::new("UnitDefinitions"))).expect(io);
+        }
+    }
+
+    /// `<LogCategories>`: the same element in FMI 2.0 and 3.0.
+    pub(crate) fn write_log_categories(&self, w: &mut Writer<Vec<u8>>) {
+        let io = "writing XML into memory";
+        if !self.log_categories.is_empty() {
+            w.write_event(Event::Start(BytesStart::new("LogCategories"))).expect(io);
+            for c in &self.log_categories {
+                let mut e = BytesStart::new("Category");
+                e.push_attribute(("name", c.name));
+                e.push_attribute(("description", c.description));
+                w.write_event(Event::Empty(e)).expect(io);
+            }
+            w.write_event(Event::End(BytesEnd::new("LogCategories"))).expect(io);
+        }
+    }
+
+    /// `<DefaultExperiment>`: the same element in FMI 2.0 and 3.0.
+    pub(crate) fn write_default_experiment(&self, w: &mut Writer<Vec<u8>>) {
+        let io = "writing XML into memory";
+        let de = &self.default_experiment;
+        let mut e = BytesStart::new("DefaultExperiment");
+        e.push_attribute(("startTime", fmt_real(de.start_time).as_str()));
+        e.push_attribute(("stopTime", fmt_real(de.stop_time).as_str()));
+        if let Some(t) = de.tolerance {
+            e.push_attribute(("tolerance", fmt_real(t).as_str()));
+        }
+        e.push_attribute(("stepSize", fmt_real(de.step_size).as_str()));
+        w.write_event(Event::Empty(e)).expect(io);
     }
 
     fn write_xml(&self, guid: Option<&str>, generation_date_and_time: Option<&str>) -> String {
@@ -682,32 +740,7 @@ impl ModelDescription {
         e.push_attribute(("providesDirectionalDerivative", b(cs.provides_directional_derivative)));
         w.write_event(Event::Empty(e)).expect(io);
 
-        let used = self.used_units();
-        if !used.is_empty() {
-            w.write_event(Event::Start(BytesStart::new("UnitDefinitions"))).expect(io);
-            for name in &used {
-                let mut u = BytesStart::new("Unit");
-                u.push_attribute(("name", *name));
-                w.write_event(Event::Start(u)).expect(io);
-                // The unit table is checked by `check()`; an unknown unit is written without
-                // a BaseUnit so the XML stays valid.
-                if let Some(def) = units::lookup(name) {
-                    let mut bu = BytesStart::new("BaseUnit");
-                    for (attr, exp) in def.exponents() {
-                        bu.push_attribute((attr, exp.to_string().as_str()));
-                    }
-                    w.write_event(Event::Empty(bu)).expect(io);
-                    for d in def.display {
-                        let mut du = BytesStart::new("DisplayUnit");
-                        du.push_attribute(("name", d.name));
-                        du.push_attribute(("factor", fmt_real(d.factor).as_str()));
-                        w.write_event(Event::Empty(du)).expect(io);
-                    }
-                }
-                w.write_event(Event::End(BytesEnd::new("Unit"))).expect(io);
-            }
-            w.write_event(Event::End(BytesEnd::new("UnitDefinitions"))).expect(io);
-        }
+        self.write_unit_definitions(&mut w);
 
         let types = self.declared_types();
         if !types.is_empty() {
@@ -735,26 +768,8 @@ impl ModelDescription {
             w.write_event(Event::End(BytesEnd::new("TypeDefinitions"))).expect(io);
         }
 
-        if !self.log_categories.is_empty() {
-            w.write_event(Event::Start(BytesStart::new("LogCategories"))).expect(io);
-            for c in &self.log_categories {
-                let mut e = BytesStart::new("Category");
-                e.push_attribute(("name", c.name));
-                e.push_attribute(("description", c.description));
-                w.write_event(Event::Empty(e)).expect(io);
-            }
-            w.write_event(Event::End(BytesEnd::new("LogCategories"))).expect(io);
-        }
-
-        let de = &self.default_experiment;
-        let mut e = BytesStart::new("DefaultExperiment");
-        e.push_attribute(("startTime", fmt_real(de.start_time).as_str()));
-        e.push_attribute(("stopTime", fmt_real(de.stop_time).as_str()));
-        if let Some(t) = de.tolerance {
-            e.push_attribute(("tolerance", fmt_real(t).as_str()));
-        }
-        e.push_attribute(("stepSize", fmt_real(de.step_size).as_str()));
-        w.write_event(Event::Empty(e)).expect(io);
+        self.write_log_categories(&mut w);
+        self.write_default_experiment(&mut w);
 
         w.write_event(Event::Start(BytesStart::new("ModelVariables"))).expect(io);
         for (i, v) in self.variables.iter().enumerate() {
@@ -856,6 +871,14 @@ impl ModelDescription {
         s.push('\n');
         s
     }
+}
+
+/// A UUID-shaped SHA-256 digest of a description's text: the FMI 2 GUID and the FMI 3
+/// instantiation token.
+fn digest_token(xml: &str) -> String {
+    let d = Sha256::digest(xml.as_bytes());
+    let h: String = d.iter().take(16).map(|b| format!("{b:02x}")).collect();
+    format!("{{{}-{}-{}-{}-{}}}", &h[0..8], &h[8..12], &h[12..16], &h[16..20], &h[20..32])
 }
 
 /// Standard log categories of every FMU built on `fmi2-cs`. Their names are the ones the

@@ -1,0 +1,305 @@
+//! The guarded call every exported function goes through, instantiation and freeing, and
+//! the checks of the importer's arrays and pointers.
+//!
+//! [`guard_args`]: the handle is looked up in the [`registry`] (a freed, foreign or made-up
+//! handle is refused before anything is dereferenced), the state table is checked, then
+//! the body runs inside `catch_unwind`. An `Err` from a body is logged with the function
+//! name and returned as its status (Error unless said otherwise) and leaves the instance's
+//! state as it was, so the importer can carry on, reset or free it. A panic becomes Fatal
+//! with a log message, and the instance only accepts freeing afterwards. Log messages reach
+//! the importer's logger after the layer has let go of the instance.
+
+use std::ffi::{c_char, c_void, CStr};
+use std::panic::{catch_unwind, AssertUnwindSafe};
+
+use crate::instance::{Category, Instance, Message};
+use crate::{registry, status, Layer, Model};
+
+/// A failed call: the status to return and the message to log.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Fail {
+    pub status: i32,
+    pub msg: String,
+}
+
+/// An Error with this message.
+pub fn fail(msg: impl Into<String>) -> Fail {
+    Fail { status: status::ERROR, msg: msg.into() }
+}
+
+/// A Discard with this message (status queries the FMU cannot answer).
+pub fn discard(msg: impl Into<String>) -> Fail {
+    Fail { status: status::DISCARD, msg: msg.into() }
+}
+
+pub type CallResult = Result<i32, Fail>;
+
+pub fn panic_text(p: &(dyn std::any::Any + Send)) -> String {
+    if let Some(s) = p.downcast_ref::<&str>() {
+        (*s).to_string()
+    } else if let Some(s) = p.downcast_ref::<String>() {
+        s.clone()
+    } else {
+        "unknown panic payload".to_string()
+    }
+}
+
+/// A registry handle as the opaque pointer the importer holds. It carries no provenance:
+/// the importer only passes it back, and the layer only looks it up.
+pub fn handle_ptr(handle: usize) -> *mut c_void {
+    std::ptr::without_provenance_mut(handle)
+}
+
+/// Runs one call: finds the instance, checks the state table, then the body behind
+/// catch_unwind; delivers the call's log messages last. See the module documentation.
+pub fn guard<M: Model, L: Layer>(c: *mut c_void, func: &'static str, mask: u32, body: impl FnOnce(&mut Instance<M, L>) -> CallResult) -> i32 {
+    guard_args(c, func, mask, String::new, body)
+}
+
+/// As [`guard`], with the call's arguments for the `logCalls` trace (formatted only when
+/// that category is on).
+pub fn guard_args<M: Model, L: Layer>(
+    c: *mut c_void,
+    func: &'static str,
+    mask: u32,
+    args: impl FnOnce() -> String,
+    body: impl FnOnce(&mut Instance<M, L>) -> CallResult,
+) -> i32 {
+    // The description is built on first use, so it too runs behind the guard.
+    let run = catch_unwind(AssertUnwindSafe(|| {
+        let p = registry::lookup(c.addr(), M::description().tag)? as *mut Instance<M, L>;
+        // SAFETY: the registry holds exactly the `Box<Instance<M, L>>` pointers of this
+        // model (checked by tag) that freeing has not released (each FMU library registers
+        // instances of one layer only, see `instantiate`). FMI lets only one call run on an
+        // instance at a time, and the layer keeps no other reference to it: log messages are
+        // delivered below, after this borrow ends.
+        let inst = unsafe { &mut *p };
+        let status = checked_call(inst, func, mask, args, body);
+        Some((status, inst.take_messages()))
+    }));
+    match run {
+        Ok(Some((status, mail))) => {
+            if let Some((callbacks, name, messages)) = mail {
+                // SAFETY: the callbacks the importer gave at instantiation, valid for the
+                // instance's lifetime; copied out, so a logger that calls back (or frees the
+                // instance) aliases nothing.
+                unsafe { L::deliver(&callbacks, &name, messages) };
+            }
+            status
+        }
+        // Nothing to log with: no instance, so no logger.
+        Ok(None) => status::ERROR,
+        Err(_) => status::FATAL,
+    }
+}
+
+fn checked_call<M: Model, L: Layer>(
+    inst: &mut Instance<M, L>,
+    func: &'static str,
+    mask: u32,
+    args: impl FnOnce() -> String,
+    body: impl FnOnce(&mut Instance<M, L>) -> CallResult,
+) -> i32 {
+    if L::bit(inst.state) & mask == 0 {
+        let msg = format!("{func}: illegal call in state {}; allowed only in {}", L::name(inst.state), L::mask_names(mask));
+        inst.log_error(&msg);
+        return status::ERROR;
+    }
+    inst.log_call(|| format!("{func}({})", args()));
+    match catch_unwind(AssertUnwindSafe(|| body(&mut *inst))) {
+        Ok(Ok(s)) => s,
+        Ok(Err(f)) => {
+            let cat = if f.status >= status::ERROR { Category::Error } else { Category::Warning };
+            inst.log(f.status, cat, &format!("{func}: {}", f.msg));
+            f.status
+        }
+        Err(p) => {
+            inst.state = L::FATAL;
+            let text = panic_text(&*p);
+            inst.log(
+                status::FATAL,
+                Category::Fatal,
+                &format!("{func}: internal error (panic: {text}); only {}FreeInstance is allowed now", L::PREFIX),
+            );
+            status::FATAL
+        }
+    }
+}
+
+/// What instantiation checks of its string arguments: the instance name (not NULL, not
+/// blank) and the GUID / instantiation token (the binary's).
+pub struct InstantiateArgs {
+    pub func: &'static str,
+    pub instance_name: *const c_char,
+    /// The argument's name in messages ("fmuGUID", "instantiationToken").
+    pub token_name: &'static str,
+    pub token: *const c_char,
+    pub logging_on: bool,
+}
+
+/// The shared body of the instantiate functions: checks the arguments (the layer's own
+/// ones with `check`), then boxes and registers a new instance. NULL on refusal, with a
+/// message to the importer's logger.
+///
+/// # Safety
+/// String arguments NULL or NUL-terminated; `callbacks` valid for the instance's lifetime.
+pub unsafe fn instantiate<M: Model, L: Layer>(
+    a: InstantiateArgs,
+    callbacks: L::Callbacks,
+    check: impl FnOnce() -> Result<(), String>,
+) -> *mut c_void {
+    let r = catch_unwind(AssertUnwindSafe(|| {
+        let name = if a.instance_name.is_null() {
+            c"(null)".to_owned()
+        } else {
+            // SAFETY: non-NULL and NUL-terminated by the caller's contract.
+            unsafe { CStr::from_ptr(a.instance_name) }.to_owned()
+        };
+        let refuse = |msg: String| {
+            let m = Message { status: status::ERROR, category: Category::Error, text: format!("{}: {msg}", a.func) };
+            // SAFETY: the importer's callbacks, valid by the caller's contract.
+            unsafe { L::deliver(&callbacks, &name, vec![m]) };
+            std::ptr::null_mut()
+        };
+        if a.instance_name.is_null() {
+            return refuse("instanceName is NULL".into());
+        }
+        if name.to_bytes().iter().all(|b| b.is_ascii_whitespace()) {
+            return refuse(format!("instanceName {:?} is empty or blank; expected a name for the log messages", name.to_string_lossy()));
+        }
+        if let Err(msg) = check() {
+            return refuse(msg);
+        }
+        let d = M::description();
+        let expected = &d.guid;
+        if a.token.is_null() {
+            return refuse(format!("{} is NULL, expected {expected}", a.token_name));
+        }
+        // SAFETY: non-NULL and NUL-terminated by the caller's contract.
+        let got = unsafe { CStr::from_ptr(a.token) }.to_string_lossy();
+        if got != expected.as_str() {
+            return refuse(format!(
+                "{} {got} does not match this binary's {expected} (modelDescription.xml and binary differ)",
+                a.token_name
+            ));
+        }
+        let mut inst = Box::new(Instance::<M, L>::new(name.clone(), callbacks, a.logging_on));
+        inst.log_call(|| a.func.into());
+        let mail = inst.take_messages();
+        let p = Box::into_raw(inst);
+        let Some(handle) = registry::register(d.tag, p as *mut ()) else {
+            // SAFETY: `p` came from Box::into_raw just above and was not registered.
+            drop(unsafe { Box::from_raw(p) });
+            return refuse("no instance handle left in this process".into());
+        };
+        if let Some((cb, name, messages)) = mail {
+            // SAFETY: the importer's callbacks, valid by the caller's contract.
+            unsafe { L::deliver(&cb, &name, messages) };
+        }
+        handle_ptr(handle)
+    }));
+    r.unwrap_or(std::ptr::null_mut())
+}
+
+/// Frees the instance and every FMU state it still holds. A handle that is not live
+/// (NULL, freed, of another model) is ignored.
+pub fn free_instance<M: Model, L: Layer>(c: *mut c_void, func: &'static str) {
+    let _ = catch_unwind(AssertUnwindSafe(|| {
+        let Some(p) = registry::unregister(c.addr(), M::description().tag) else { return };
+        // SAFETY: registered pointers are `Box<Instance<M, L>>`s of this model; unregistering
+        // made this call their only owner (no other call may run on the instance now).
+        let mut inst = unsafe { Box::from_raw(p as *mut Instance<M, L>) };
+        inst.log_call(|| func.into());
+        let mail = inst.take_messages();
+        drop(inst);
+        if let Some((cb, name, messages)) = mail {
+            // SAFETY: the importer's callbacks stay valid until the free function returns.
+            unsafe { L::deliver(&cb, &name, messages) };
+        }
+    }));
+}
+
+/// Checks what can be checked of an importer's array before it is read: NULL with a
+/// length, misalignment, a length no allocation can have.
+pub fn check_array<T>(p: *const T, n: usize, what: &str) -> Result<(), Fail> {
+    if p.is_null() {
+        return Err(fail(format!("{what} is NULL but its length is {n}")));
+    }
+    if !p.is_aligned() {
+        return Err(fail(format!("{what} = {p:p} is not aligned for {}", std::any::type_name::<T>())));
+    }
+    if n > isize::MAX as usize / std::mem::size_of::<T>().max(1) {
+        return Err(fail(format!("{what} has length {n}, more than any array can hold")));
+    }
+    Ok(())
+}
+
+/// The importer's input array.
+///
+/// # Safety
+/// If `p` is not NULL, it must point to `n` initialised elements that nothing writes to
+/// during the call (the FMI calling conventions for arrays of length `nvr`).
+pub unsafe fn slice<'a, T>(p: *const T, n: usize, what: &str) -> Result<&'a [T], Fail> {
+    if n == 0 {
+        return Ok(&[]);
+    }
+    check_array(p, n, what)?;
+    // SAFETY: non-NULL, aligned, size within isize (checked); valid for `n` elements by the
+    // caller's contract.
+    Ok(unsafe { std::slice::from_raw_parts(p, n) })
+}
+
+/// The importer's output array.
+///
+/// # Safety
+/// If `p` is not NULL, it must point to `n` writable elements that nothing else accesses
+/// during the call.
+pub unsafe fn slice_mut<'a, T>(p: *mut T, n: usize, what: &str) -> Result<&'a mut [T], Fail> {
+    if n == 0 {
+        return Ok(&mut []);
+    }
+    check_array(p, n, what)?;
+    // SAFETY: as in `slice`, and writable and unaliased by the caller's contract.
+    Ok(unsafe { std::slice::from_raw_parts_mut(p, n) })
+}
+
+/// Refuses an output array that overlaps an input array (it would be aliased as `&` and
+/// `&mut` at once).
+pub fn check_disjoint<A, B>(a: *const A, na: usize, b: *const B, nb: usize) -> Result<(), Fail> {
+    let (a0, b0) = (a.addr(), b.addr());
+    let a1 = a0.saturating_add(na.saturating_mul(std::mem::size_of::<A>()));
+    let b1 = b0.saturating_add(nb.saturating_mul(std::mem::size_of::<B>()));
+    if na > 0 && nb > 0 && a0 < b1 && b0 < a1 {
+        return Err(fail("the value array overlaps the value reference array"));
+    }
+    Ok(())
+}
+
+/// An importer's out-parameter.
+///
+/// # Safety
+/// If `p` is not NULL, it must point to a writable `T` nothing else accesses during the call.
+pub unsafe fn out_ptr<'a, T>(p: *mut T, what: &str) -> Result<&'a mut T, Fail> {
+    check_array(p, 1, what)?;
+    // SAFETY: non-NULL and aligned (checked), writable by the caller's contract.
+    Ok(unsafe { &mut *p })
+}
+
+/// The importer's list of log category names (the SetDebugLogging functions).
+///
+/// # Safety
+/// `categories` NULL or `n` pointers, each NULL or NUL-terminated.
+pub unsafe fn category_names(categories: *const *const c_char, n: usize) -> Result<Vec<String>, Fail> {
+    // SAFETY: `n` pointers by the caller's contract.
+    let cats = unsafe { slice(categories, n, "categories")? };
+    cats.iter()
+        .enumerate()
+        .map(|(i, &p)| {
+            if p.is_null() {
+                return Err(fail(format!("categories[{i}] is NULL")));
+            }
+            // SAFETY: non-NULL and NUL-terminated by the caller's contract.
+            Ok(unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned())
+        })
+        .collect()
+}

@@ -1,0 +1,196 @@
+//! What the generic FMI layers (`fmi2-cs`, `fmi3-cs`) share, written once: a layer adds
+//! only its C types, its state table and its function names.
+//!
+//! What lives where:
+//! - the [`Model`] trait a model binding implements, its [`Description`] and [`ModelError`];
+//! - [`Layer`]: what a layer tells the shared code about itself (its states, which of them
+//!   allow what, how its importer's logger is called);
+//! - [`registry`]: the live instance and FMU-state handles (opaque, never reused);
+//! - [`instance`]: the per-instance data, the experiment clock, log categories and the
+//!   deferred logging;
+//! - [`call`]: the guarded call (handle lookup, state table, `catch_unwind`, logging of every
+//!   error with function, state and expectation) and the checks of the importer's arrays;
+//! - [`values`]: value-reference lookup and the value checks of the set functions, and the
+//!   generic bodies of the get/set functions;
+//! - [`fmu_state`]: FMU-state get/set/free and (de)serialisation with the layout hash;
+//! - [`step`]: the acceptance of a communication step and the advance of the clock;
+//! - [`serial`]: the versioned, checksummed byte format of a serialised FMU state.
+//!
+//! Nothing here is exported to C: the layers' shims are the only `extern "C"` functions.
+
+#![deny(unsafe_op_in_unsafe_fn)]
+
+pub mod call;
+pub mod fmu_state;
+pub mod instance;
+pub mod registry;
+pub mod serial;
+pub mod step;
+pub mod values;
+
+pub use model_description;
+use model_description::{BaseType, Causality, ModelDescription, Variability, Variable};
+
+/// A failure a model binding reports; the layer logs it and returns an error status.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{0}")]
+pub struct ModelError(pub String);
+
+impl ModelError {
+    pub fn new(msg: impl Into<String>) -> Self {
+        ModelError(msg.into())
+    }
+}
+
+/// The static description of a model: the model description, its GUID and a lookup from
+/// value reference to variable. Built once per process by the binding (immutable).
+#[derive(Debug)]
+pub struct Description {
+    pub model: ModelDescription,
+    /// The FMI 2 `guid`, or the FMI 3 `instantiationToken`: what the importer passes back
+    /// at instantiation and what a serialised state is marked with.
+    pub guid: String,
+    /// Hash of the GUID ([`registry::tag_of`]): marks this model's handles.
+    pub tag: u64,
+}
+
+impl Description {
+    pub fn new(model: ModelDescription) -> Self {
+        let guid = model.guid();
+        Description { model, tag: registry::tag_of(&guid), guid }
+    }
+
+    /// With a GUID (or instantiation token) computed at build time (the FMU crates'
+    /// `build.rs` derives it from the same table, so it is a constant of the binary).
+    pub fn with_guid(model: ModelDescription, guid: &str) -> Self {
+        Description { model, guid: guid.to_string(), tag: registry::tag_of(guid) }
+    }
+
+    pub fn variables(&self) -> &[Variable] {
+        &self.model.variables
+    }
+
+    /// The variable of a base type with this value reference. In FMI 2.0 value references
+    /// are unique per base type (in FMI 3.0 they are unique, which this also serves).
+    pub fn variable(&self, vr: u32, ty: BaseType) -> Option<&Variable> {
+        self.model.variables.iter().find(|v| v.value_reference == vr && v.base_type() == ty)
+    }
+
+    /// Any variable with this value reference, for error messages about a type mismatch.
+    pub fn any_variable(&self, vr: u32) -> Option<&Variable> {
+        self.model.variables.iter().find(|v| v.value_reference == vr)
+    }
+}
+
+/// What a model binding provides. The binding is a plain value: the FMU state is a clone
+/// of it, and serialisation goes through serde, so restoring a state and stepping on
+/// reproduces a run bit for bit. `Send`, because FMI lets an importer call one instance
+/// from different threads in turn. One implementation serves every FMI version's layer.
+pub trait Model: Clone + Send + serde::Serialize + serde::de::DeserializeOwned + 'static {
+    /// Names the layout of the serialised binding; change it when the binding's fields
+    /// change in a way its Rust type name and size do not show. It goes into the layout
+    /// hash of serialised states ([`fmu_state::layout_hash`]).
+    const STATE_SCHEMA: &'static str = "1";
+
+    /// The model's description, built once (e.g. in a `OnceLock`).
+    fn description() -> &'static Description;
+
+    /// A new instance with every variable at its start value.
+    fn new() -> Self;
+
+    /// The value of a Real variable. The layer has checked that `vr` is a Real of the table.
+    fn get_real(&self, vr: u32) -> Result<f64, ModelError>;
+
+    /// Sets a Real variable. The layer has checked the table: settable in this state,
+    /// finite and within min/max.
+    fn set_real(&mut self, vr: u32, value: f64) -> Result<(), ModelError>;
+
+    fn get_boolean(&self, vr: u32) -> Result<bool, ModelError> {
+        Err(ModelError(format!("no Boolean variable with value reference {vr}")))
+    }
+
+    fn set_boolean(&mut self, vr: u32, _value: bool) -> Result<(), ModelError> {
+        Err(ModelError(format!("no Boolean variable with value reference {vr}")))
+    }
+
+    /// An Integer or Enumeration variable.
+    fn get_integer(&self, vr: u32) -> Result<i32, ModelError> {
+        Err(ModelError(format!("no Integer variable with value reference {vr}")))
+    }
+
+    fn set_integer(&mut self, vr: u32, _value: i32) -> Result<(), ModelError> {
+        Err(ModelError(format!("no Integer variable with value reference {vr}")))
+    }
+
+    /// Called when initialization mode is left: validate the parameters and build the model.
+    /// An error keeps the instance in initialization mode, so the importer can correct a
+    /// parameter and try again.
+    fn exit_initialization(&mut self) -> Result<(), ModelError>;
+
+    /// Refuses a step to `t_end` (seconds after the start time) whose work the model cannot
+    /// do in bounded time; the message says the limit. Called before [`Model::do_step`]; a
+    /// refusal leaves the instance as it was.
+    fn check_step(&self, _t_end: f64) -> Result<(), ModelError> {
+        Ok(())
+    }
+
+    /// Advance the model to `t_end` seconds after the experiment's start time.
+    fn do_step(&mut self, t_end: f64) -> Result<(), ModelError>;
+
+    /// The model's internal step once initialized: the grid on which it takes new inputs,
+    /// where a layer with intermediate update hands control to the importer within a step.
+    /// None: no such grid (intermediate update then happens only at the step's end).
+    fn internal_step(&self) -> Option<f64> {
+        None
+    }
+
+    /// Checks a model value decoded from a serialised FMU state beyond what the layer checks
+    /// (every f64 finite, then every parameter and input within its range, outputs finite):
+    /// relations between values, sizes of tables. Runs before the layer reads any variable.
+    fn check_restored(&mut self) -> Result<(), ModelError> {
+        Ok(())
+    }
+}
+
+/// What a layer (one FMI version) tells the shared code: its states, the masks of the
+/// shared operations, and how its importer's logger is called. A state set is a `u32` mask
+/// of [`Layer::bit`]s, as in the layers' state tables.
+pub trait Layer: 'static {
+    type State: Copy + PartialEq + std::fmt::Debug + Send + serde::Serialize + serde::de::DeserializeOwned + 'static;
+    /// The importer's callbacks, copied at instantiation.
+    type Callbacks: Copy;
+
+    /// The function-name prefix in messages, "fmi2" or "fmi3".
+    const PREFIX: &'static str;
+    /// The state after instantiation and after a reset.
+    const INSTANTIATED: Self::State;
+    /// The state after a step that left the model inconsistent.
+    const ERROR: Self::State;
+    /// The state after a caught panic: only freeing the instance is allowed.
+    const FATAL: Self::State;
+    /// States in which an FMU state may be saved and restored.
+    const RESTORABLE: u32;
+
+    fn bit(s: Self::State) -> u32;
+    fn name(s: Self::State) -> &'static str;
+    /// The names of the states in a mask, e.g. "Instantiated|InitializationMode".
+    fn mask_names(mask: u32) -> String;
+    /// States in which a variable of this causality and variability may be set.
+    fn set_mask(causality: Causality, variability: Variability) -> u32;
+
+    /// Sends messages to the importer's logger.
+    ///
+    /// # Safety
+    /// `callbacks` are what the importer gave at instantiation, valid for the instance's
+    /// lifetime.
+    unsafe fn deliver(callbacks: &Self::Callbacks, instance_name: &std::ffi::CStr, messages: Vec<instance::Message>);
+}
+
+/// The status codes both FMI versions number alike (fmi2Status / fmi3Status).
+pub mod status {
+    pub const OK: i32 = 0;
+    pub const WARNING: i32 = 1;
+    pub const DISCARD: i32 = 2;
+    pub const ERROR: i32 = 3;
+    pub const FATAL: i32 = 4;
+}

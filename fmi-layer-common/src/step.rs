@@ -1,0 +1,99 @@
+//! The experiment clock at work: the start and stop time of an experiment, the acceptance
+//! of a communication step (step size, communication point, stop time, the model's work
+//! limit) and the advance of the clock after it. The same rules for every FMI version.
+
+use crate::call::{fail, CallResult, Fail};
+use crate::instance::{Clock, Instance};
+use crate::{status, Layer, Model};
+
+/// The accepted offset of a communication point, as a fraction of the last step size (see
+/// the README, "Communication points"): importers that accumulate `t += h` give the
+/// expected point exactly, those that compute `t0 + n h` are a few ulps off, and an offset
+/// of 1 % of the step is a different point, refused at any time magnitude.
+pub const COMMUNICATION_POINT_TOLERANCE: f64 = 0.01;
+
+/// Sets up the experiment's clock (fmi2SetupExperiment, fmi3EnterInitializationMode).
+pub fn setup<M: Model, L: Layer>(inst: &mut Instance<M, L>, start_time: f64, stop_time_defined: bool, stop_time: f64) -> Result<(), Fail> {
+    if !start_time.is_finite() {
+        return Err(fail(format!("startTime = {start_time} is not finite")));
+    }
+    // An infinite stopTime is what some importers pass for "no stop time".
+    let stop = if stop_time_defined && stop_time != f64::INFINITY {
+        if !(stop_time.is_finite() && stop_time >= start_time) {
+            return Err(fail(format!("stopTime = {stop_time}, expected a finite value >= startTime = {start_time} (or +inf for none)")));
+        }
+        Some(stop_time)
+    } else {
+        None
+    };
+    inst.clock = Clock::new(start_time, stop);
+    Ok(())
+}
+
+/// An accepted step: where it ends, for the importer and for the model.
+#[derive(Debug, Clone, Copy)]
+pub struct Accepted {
+    pub h: f64,
+    /// The communication point at the step's end, as the importer computes it.
+    pub t_end: f64,
+    /// Model time at the step's end (since the start time), compensated sum.
+    pub elapsed: f64,
+    pub elapsed_error: f64,
+}
+
+/// Checks a step of `h` from `current` against the clock and the model's work limit.
+pub fn accept<M: Model, L: Layer>(inst: &Instance<M, L>, current: f64, h: f64) -> Result<Accepted, Fail> {
+    if !(h.is_finite() && h > 0.0) {
+        return Err(fail(format!("communicationStepSize = {h}, expected a finite value > 0")));
+    }
+    let clock = &inst.clock;
+    let expected = clock.time;
+    let unit = if clock.last_step > 0.0 { clock.last_step } else { h };
+    let tol = COMMUNICATION_POINT_TOLERANCE * unit;
+    let offset = (current - expected).abs();
+    if offset.is_nan() || offset >= tol {
+        return Err(fail(format!(
+            "currentCommunicationPoint = {current}, expected {expected} (the last point plus its step; accepted within {tol:e} s, 1 % of the step {unit:e} s)"
+        )));
+    }
+    let t_end = current + h;
+    if let Some(stop) = clock.stop_time {
+        if t_end > stop + tol {
+            return Err(fail(format!("step to {t_end} goes past stopTime = {stop}")));
+        }
+    }
+    let (elapsed, elapsed_error) = clock.elapsed_after(h);
+    inst.model.check_step(elapsed).map_err(|e| fail(format!("communicationStepSize = {h} refused: {e}")))?;
+    Ok(Accepted { h, t_end, elapsed, elapsed_error })
+}
+
+/// Advances the model to `t` (model time) within the accepted step `a`. A model error puts
+/// the instance into the layer's Error state: the model may be half-way through the step,
+/// so only a reset or restoring a saved state can make it consistent again.
+pub fn advance<M: Model, L: Layer>(inst: &mut Instance<M, L>, a: &Accepted, t: f64) -> Result<(), Fail> {
+    inst.model.do_step(t).map_err(|e| {
+        inst.state = L::ERROR;
+        fail(format!(
+            "{e} at t = {}; the instance is in state {} ({}Reset or restoring an FMU state to continue)",
+            a.t_end,
+            L::name(L::ERROR),
+            L::PREFIX
+        ))
+    })
+}
+
+/// The clock after the accepted step `a` completed.
+pub fn complete<M: Model, L: Layer>(inst: &mut Instance<M, L>, a: &Accepted) {
+    inst.clock.time = a.t_end;
+    inst.clock.last_step = a.h;
+    inst.clock.elapsed = a.elapsed;
+    inst.clock.elapsed_error = a.elapsed_error;
+}
+
+/// A whole step at once: accept, advance to its end, complete.
+pub fn run<M: Model, L: Layer>(inst: &mut Instance<M, L>, current: f64, h: f64) -> CallResult {
+    let a = accept(inst, current, h)?;
+    advance(inst, &a, a.elapsed)?;
+    complete(inst, &a);
+    Ok(status::OK)
+}

@@ -1,0 +1,149 @@
+//! Value references and values: the lookup in the variable table, the checks every set
+//! function runs before the binding sees a value (settable in this state, finite, within
+//! min/max), and the generic bodies of the get and set functions.
+
+use model_description::{BaseType, Variable};
+
+use crate::call::{check_disjoint, fail, slice, slice_mut, CallResult, Fail};
+use crate::instance::Instance;
+use crate::{status, Layer, Model};
+
+/// The variable of base type `ty` with this value reference, or an error naming what it is.
+/// `type_name` is the layer's name for the type (e.g. "Real" or "Float64").
+pub fn lookup<M: Model>(vr: u32, ty: BaseType, type_name: &str) -> Result<&'static Variable, Fail> {
+    let d = M::description();
+    match d.variable(vr, ty) {
+        Some(v) => Ok(v),
+        None => match d.any_variable(vr) {
+            Some(v) => Err(fail(format!("value reference {vr} is {} {}, not {type_name}", v.base_type().as_str(), v.name))),
+            None => Err(fail(format!("unknown value reference {vr} (no {type_name} variable has it)"))),
+        },
+    }
+}
+
+pub fn check_settable<M: Model, L: Layer>(inst: &Instance<M, L>, v: &Variable) -> Result<(), Fail> {
+    let mask = L::set_mask(v.causality, v.variability);
+    if L::bit(inst.state) & mask == 0 {
+        return Err(fail(format!(
+            "variable {} ({} {}) cannot be set in state {}; settable only in {}",
+            v.name,
+            v.causality.as_str(),
+            v.variability.as_str(),
+            L::name(inst.state),
+            L::mask_names(mask)
+        )));
+    }
+    Ok(())
+}
+
+/// The value checks of setting a Real / Float64, also applied to every value of a restored state.
+pub fn check_real_value(v: &Variable, x: f64) -> Result<(), Fail> {
+    let (lo, hi) = v.real_range();
+    if x.is_nan() {
+        return Err(fail(format!("{} = NaN rejected (value not applied)", v.name)));
+    }
+    if x.is_infinite() {
+        return Err(fail(format!("{} = {x} is not finite (value not applied)", v.name)));
+    }
+    if !(lo..=hi).contains(&x) {
+        return Err(fail(format!("{} = {x} is outside its range [{lo}, {hi}] (value not applied)", v.name)));
+    }
+    Ok(())
+}
+
+/// The value checks of setting an Integer / Int32, also applied to a restored state.
+pub fn check_integer_value(v: &Variable, x: i32) -> Result<(), Fail> {
+    if let model_description::Kind::Integer { min, max, .. } = v.kind {
+        let (lo, hi) = (min.unwrap_or(i32::MIN), max.unwrap_or(i32::MAX));
+        if !(lo..=hi).contains(&x) {
+            return Err(fail(format!("{} = {x} is outside its range [{lo}, {hi}] (value not applied)", v.name)));
+        }
+    }
+    Ok(())
+}
+
+pub fn model_err(e: crate::ModelError) -> Fail {
+    fail(e.0)
+}
+
+/// Refuses a values array whose length is not the number of value references (FMI 3
+/// passes both; every variable of these models is a scalar).
+pub fn check_scalar_count(nvr: usize, n_values: usize) -> Result<(), Fail> {
+    if nvr != n_values {
+        return Err(fail(format!("nValues = {n_values}, expected {nvr} (one value per value reference: every variable is a scalar)")));
+    }
+    Ok(())
+}
+
+/// The shared body of the get functions: checks the arrays, then reads each value with
+/// `get` (which looks the value reference up, see [`table_get`]).
+///
+/// # Safety
+/// `vr` and `value` NULL or valid for `nvr` elements.
+pub unsafe fn get_values<M: Model, L: Layer, T>(
+    inst: &mut Instance<M, L>,
+    vr: *const u32,
+    nvr: usize,
+    value: *mut T,
+    get: impl Fn(&Instance<M, L>, u32) -> Result<T, Fail>,
+) -> CallResult {
+    check_disjoint(vr, nvr, value, nvr)?;
+    // SAFETY: `nvr` elements each by the caller's contract; disjoint (checked).
+    let (vrs, out) = unsafe { (slice(vr, nvr, "vr")?, slice_mut(value, nvr, "value")?) };
+    for (o, &r) in out.iter_mut().zip(vrs) {
+        *o = get(inst, r)?;
+    }
+    Ok(status::OK)
+}
+
+/// A getter for [`get_values`] that reads variables of base type `ty` from the table.
+pub fn table_get<M: Model, L: Layer, T>(
+    (ty, type_name): (BaseType, &'static str),
+    get: impl Fn(&M, u32, &'static Variable) -> Result<T, Fail>,
+) -> impl Fn(&Instance<M, L>, u32) -> Result<T, Fail> {
+    move |inst, r| {
+        let v = lookup::<M>(r, ty, type_name)?;
+        get(&inst.model, r, v)
+    }
+}
+
+/// The shared body of the set functions: every value is checked before any is applied,
+/// so a rejected call changes nothing.
+///
+/// # Safety
+/// `vr` and `value` NULL or valid for `nvr` elements.
+pub unsafe fn set_values<M: Model, L: Layer, T: Copy>(
+    inst: &mut Instance<M, L>,
+    (ty, type_name): (BaseType, &'static str),
+    vr: *const u32,
+    nvr: usize,
+    value: *const T,
+    check: impl Fn(&Variable, T) -> Result<(), Fail>,
+    set: impl Fn(&mut M, u32, T) -> Result<(), Fail>,
+) -> CallResult {
+    // SAFETY: `nvr` elements each by the caller's contract; both are only read.
+    let (vrs, vals) = unsafe { (slice(vr, nvr, "vr")?, slice(value, nvr, "value")?) };
+    for (&r, &x) in vrs.iter().zip(vals) {
+        let v = lookup::<M>(r, ty, type_name)?;
+        check_settable(inst, v)?;
+        check(v, x)?;
+    }
+    for (&r, &x) in vrs.iter().zip(vals) {
+        set(&mut inst.model, r, x)?;
+    }
+    Ok(status::OK)
+}
+
+/// The trace text of a get or set call: the value references (and values).
+///
+/// # Safety
+/// As the call's: `vr` (and `value`) NULL or valid for `nvr` elements.
+pub unsafe fn trace<T: std::fmt::Debug>(vr: *const u32, nvr: usize, value: Option<*const T>) -> String {
+    // SAFETY: the caller's contract; a bad array is shown empty (the body refuses it).
+    let vrs = unsafe { slice(vr, nvr, "") }.unwrap_or(&[]);
+    match value {
+        // SAFETY: as above.
+        Some(p) => format!("vr={vrs:?}, value={:?}", unsafe { slice(p, nvr, "") }.unwrap_or(&[])),
+        None => format!("vr={vrs:?}"),
+    }
+}

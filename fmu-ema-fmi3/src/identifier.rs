@@ -1,0 +1,7 @@
+/// The FMI 3 description: fmu-ema's table under the modelIdentifier `ema_fmi3` (the
+/// name of this crate's library; a second cdylib named `ema` in the workspace would
+/// collide with fmu-ema's in the target directory). Shared by build.rs and the library.
+pub fn fmu_ema_fmi3_description(mut md: model_description::ModelDescription) -> model_description::ModelDescription {
+    md.co_simulation.model_identifier = "ema_fmi3".into();
+    md
+}
