@@ -119,8 +119,9 @@ class Command:
         return Command(**d)
 
 
-# Amplitudes, start time (10 ms, from rest) and durations as in
-# ema_physics::command::StandardCommand (the project's standard runs).
+# Amplitudes, start time (10 ms, from rest) and durations of the one table,
+# ema_physics::command::StandardCommand (the project's standard runs); a copy for the Python
+# suite, checked against `ema-phm commands --format json` by tests/test_commands_table.py.
 T0 = 0.01
 STANDARD_COMMANDS = {
     # 20 Hz, 1 mrad sine, closed loop: 4 periods after the start
@@ -130,8 +131,9 @@ STANDARD_COMMANDS = {
     "ramp": Command("ramp", "ramp", 10.0, t_end=0.4, t_start=T0),
     # 5 mrad step, open loop (position feedback removed, inner loops kept)
     "ol_step": Command("ol_step", "step", 0.005, t_end=0.2, t_start=T0, closed_loop=False),
-    # 50 mrad step, closed loop (transient, saturations, friction position error)
-    "cl_step": Command("cl_step", "step", 0.05, t_end=0.15, t_start=T0),
+    # 50 mrad step, closed loop (transient, saturations, friction position error): settled
+    # and stuck by friction for the last 30 ms or more
+    "cl_step": Command("cl_step", "step", 0.05, t_end=0.2, t_start=T0),
     # very-low-slope ramp 2e-4 rad/s, closed loop: stick-slip (paper section 5a)
     "slow_ramp": Command("slow_ramp", "ramp", 2e-4, t_end=0.5, t_start=T0),
 }

@@ -48,7 +48,10 @@ impl FmuInstance {
         self.inst = None;
         let inst = self
             .import
-            .instantiate_cs(&self.spec.model_identifier, false, true)
+            // loggingOn = false: the debug categories cost 3.6-4x in campaigns (issue 12), and
+            // fmi2-cs delivers logStatusError and logStatusFatal whatever loggingOn says, so a
+            // failing call still reports the FMU's message (tests/cli.rs checks it)
+            .instantiate_cs(&self.spec.model_identifier, false, false)
             .map_err(|e| fmi_err(&self.spec, "fmi2Instantiate", e))?;
         self.inst = Some(inst);
         self.used = false;

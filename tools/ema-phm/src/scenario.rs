@@ -1,25 +1,29 @@
 //! Commands on a time grid: the command signals, the standard commands of the paper as
 //! sampled scenarios (`StdCommand::scenario`), and scenarios replaying a command table.
 //!
-//! Durations and sampling (documented choices, see `StdCommand::scenario`):
+//! The standard commands (amplitudes, slopes, frequency, start time, loop configuration,
+//! durations) are those of the one table, `ema_physics::command::StandardCommand`; this
+//! module adds only how the tool samples and analyses them:
 //! - communication step 2e-5 s (Nyquist 25 kHz: the 3rd multiple of ~2040 Hz is resolved);
-//! - every command starts at t = 0.01 s (`START`);
-//! - sine 20 Hz, 0.001 rad, closed loop, 0.16 s (3 periods), steady part from 0.06 s;
-//! - high-slope ramp 10 rad/s, closed loop, 0.26 s, steady part from 0.06 s (FFT window
-//!   0.2 s: frequency resolution 5 Hz; the surface travels about 0.25 rad, clear of its stops);
-//! - open-loop step 0.005 rad, `control.closed_loop` = false, 0.16 s, steady from 0.06 s;
-//! - closed-loop step 0.05 rad, 0.15 s (used by `standard` only).
+//! - the three map commands run over shorter windows than the table's durations, so that the
+//!   default three-map campaign (8 x 6 fault levels x 3 commands) stays within its time
+//!   budget: sine 0.16 s (3 periods), high-slope ramp 0.26 s (FFT window 0.2 s from 0.06 s:
+//!   5 Hz resolution; the surface travels about 0.25 rad, clear of its stops), open-loop step
+//!   0.16 s; the closed-loop step runs over the table's duration;
+//! - spectra use the steady part from 0.06 s.
 //!
-//! These are shorter than the physics crate's own standard runs so that the default three-map
-//! campaign (8 x 6 fault levels x 3 commands) stays within its time budget.
+//! The samples are computed here with the platform's `sin` (as an importer feeding the input
+//! would); the FMU's built-in commands use `libm`, which differs by at most 2 ulps on some
+//! sine samples (a unit test checks the agreement).
 
+use ema_physics::StandardCommand;
 use serde::{Deserialize, Serialize};
 
 /// Default communication step [s].
 pub const DEFAULT_DT: f64 = 2e-5;
 
-/// Start time of every standard command [s].
-pub const START: f64 = 0.01;
+/// Start time of every standard command [s] (the table's).
+pub const START: f64 = ema_physics::command::START;
 
 /// A command signal.
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -60,6 +64,17 @@ impl Command {
                 }
             }
             Command::Table { time, value } => interp(time, value, t),
+        }
+    }
+}
+
+impl From<ema_physics::Command> for Command {
+    fn from(c: ema_physics::Command) -> Command {
+        match c {
+            ema_physics::Command::Constant { value } => Command::Table { time: vec![0.0], value: vec![value] },
+            ema_physics::Command::Step { amplitude, start } => Command::Step { amp: amplitude, start },
+            ema_physics::Command::Ramp { slope, start } => Command::Ramp { slope, start },
+            ema_physics::Command::Sine { amplitude, frequency, start } => Command::Sine { freq: frequency, amp: amplitude, start },
         }
     }
 }
@@ -106,12 +121,24 @@ impl StdCommand {
         }
     }
 
-    pub fn label(self) -> &'static str {
+    /// The command in the one table of standard commands.
+    pub fn standard(self) -> StandardCommand {
         match self {
-            StdCommand::Sine => "sine 20 Hz 0.001 rad",
-            StdCommand::Ramp => "high-slope ramp 10 rad/s",
-            StdCommand::OlStep => "open-loop step 0.005 rad",
-            StdCommand::ClStep => "closed-loop step 0.05 rad",
+            StdCommand::Sine => StandardCommand::Sine,
+            StdCommand::Ramp => StandardCommand::Ramp,
+            StdCommand::OlStep => StandardCommand::OlStep,
+            StdCommand::ClStep => StandardCommand::ClStep,
+        }
+    }
+
+    /// Label for titles, from the table's values ("sine 20 Hz 0.001 rad").
+    pub fn label(self) -> String {
+        match (self, self.standard().command()) {
+            (_, ema_physics::Command::Sine { amplitude, frequency, .. }) => format!("sine {frequency} Hz {amplitude} rad"),
+            (_, ema_physics::Command::Ramp { slope, .. }) => format!("high-slope ramp {slope} rad/s"),
+            (StdCommand::OlStep, ema_physics::Command::Step { amplitude, .. }) => format!("open-loop step {amplitude} rad"),
+            (_, ema_physics::Command::Step { amplitude, .. }) => format!("closed-loop step {amplitude} rad"),
+            (_, ema_physics::Command::Constant { value }) => format!("constant {value} rad"),
         }
     }
 
@@ -119,41 +146,24 @@ impl StdCommand {
         StdCommand::ALL.into_iter().find(|c| c.name() == s)
     }
 
-    pub fn scenario(self) -> Scenario {
-        let dt = DEFAULT_DT;
+    /// The window the tool runs the command over [s] (see the module comment).
+    pub fn window(self) -> f64 {
         match self {
-            StdCommand::Sine => Scenario {
-                name: self.name().into(),
-                command: Command::Sine { freq: 20.0, amp: 0.001, start: START },
-                closed_loop: true,
-                duration: 0.16,
-                dt,
-                steady_from: 0.06,
-            },
-            StdCommand::Ramp => Scenario {
-                name: self.name().into(),
-                command: Command::Ramp { slope: 10.0, start: START },
-                closed_loop: true,
-                duration: 0.26,
-                dt,
-                steady_from: 0.06,
-            },
-            StdCommand::OlStep => Scenario {
-                name: self.name().into(),
-                command: Command::Step { amp: 0.005, start: START },
-                closed_loop: false,
-                duration: 0.16,
-                dt,
-                steady_from: 0.06,
-            },
-            StdCommand::ClStep => Scenario {
-                name: self.name().into(),
-                command: Command::Step { amp: 0.05, start: START },
-                closed_loop: true,
-                duration: 0.15,
-                dt,
-                steady_from: 0.06,
-            },
+            StdCommand::Sine | StdCommand::OlStep => 0.16,
+            StdCommand::Ramp => 0.26,
+            StdCommand::ClStep => self.standard().duration(),
+        }
+    }
+
+    pub fn scenario(self) -> Scenario {
+        let c = self.standard();
+        Scenario {
+            name: self.name().into(),
+            command: c.command().into(),
+            closed_loop: c.closed_loop(),
+            duration: self.window(),
+            dt: DEFAULT_DT,
+            steady_from: 0.06,
         }
     }
 }
@@ -237,4 +247,24 @@ mod tests {
         assert_eq!(c.at(5.0), 0.0);
     }
 
+
+    #[test]
+    fn samples_as_the_table_defines_them() {
+        for c in StdCommand::ALL {
+            let s = c.scenario();
+            let table = c.standard();
+            assert_eq!((s.name.as_str(), s.closed_loop), (table.name(), table.closed_loop()));
+            for t in s.grid() {
+                let (a, b) = (s.command.at(t), table.command().value(t));
+                // the platform sin against libm: at most 2 ulps apart
+                assert!((a - b).abs() <= 2.0 * f64::EPSILON * b.abs(), "{} at {t}: {a} vs {b}", c.name());
+                if !matches!(c, StdCommand::Sine) {
+                    assert_eq!(a.to_bits(), b.to_bits(), "{} at {t}", c.name());
+                }
+            }
+        }
+        assert_eq!(StdCommand::ClStep.scenario().duration, StandardCommand::ClStep.duration());
+        assert_eq!(StdCommand::Sine.label(), "sine 20 Hz 0.001 rad");
+        assert_eq!(StdCommand::OlStep.label(), "open-loop step 0.005 rad");
+    }
 }

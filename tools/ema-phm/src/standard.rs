@@ -74,10 +74,10 @@ pub fn run_standard(pair: &Pair, faults: &[(String, f64)], out: &Path) -> Result
     for ((sc, cmd), (e, m, a)) in scenarios.iter().zip(StdCommand::ALL).zip(&res) {
         e.write_csv(&out.join(format!("ema_{}.csv", sc.name)))?;
         m.write_csv(&out.join(format!("monitor_{}.csv", sc.name)))?;
-        let mut names = time_figures(sc, cmd.label(), e, m, out)?;
+        let mut names = time_figures(sc, &cmd.label(), e, m, out)?;
         for sig in [MOTOR_VELOCITY, USER_VELOCITY] {
             let name = format!("{}_spectrum_{}.svg", sc.name, sig.replace('.', "_"));
-            if spectrum_figure(sc, e, m, sig, cmd.label(), &out.join(&name))? {
+            if spectrum_figure(sc, e, m, sig, &cmd.label(), &out.join(&name))? {
                 names.push(name);
             }
         }
