@@ -25,6 +25,7 @@
 //! works from the files they produce.
 
 pub mod compile;
+pub mod fmi3;
 pub mod icon;
 pub mod inspect;
 pub mod licenses;
@@ -80,6 +81,9 @@ impl Options {
 pub struct Packaged {
     #[serde(skip)]
     pub files: Vec<PathBuf>,
+    /// The FMI 3.0 archives, in `fmi3/` (see [`fmi3`]).
+    #[serde(skip)]
+    pub fmi3_files: Vec<PathBuf>,
     pub platforms: BTreeMap<String, PlatformStatus>,
 }
 
@@ -146,6 +150,12 @@ pub struct Contents<'a> {
 
 /// The archive's bytes for one FMU.
 pub fn archive(spec: &FmuSpec, c: &Contents) -> Result<Vec<u8>> {
+    archive_with_folders(spec, c, |p| vec![p.folder().to_string()])
+}
+
+/// The same layout with the platform folders `folders` gives for each library (FMI 3.0
+/// names them differently, see [`fmi3`]).
+pub fn archive_with_folders(spec: &FmuSpec, c: &Contents, folders: impl Fn(Platform) -> Vec<String>) -> Result<Vec<u8>> {
     let text = std::str::from_utf8(c.xml).context("modelDescription.xml is not UTF-8")?;
     let needle = format!("modelIdentifier=\"{}\"", spec.model_identifier);
     ensure!(text.contains(&needle), "modelDescription.xml does not declare {needle}");
@@ -165,9 +175,11 @@ pub fn archive(spec: &FmuSpec, c: &Contents) -> Result<Vec<u8>> {
     z.write_all(c.icon)?;
     z.add_directory("binaries/", dir)?;
     for (platform, bytes) in c.libraries {
-        z.add_directory(format!("binaries/{}/", platform.folder()), dir)?;
-        z.start_file(format!("binaries/{}/{}", platform.folder(), platform.library_name(spec.model_identifier)), exe)?;
-        z.write_all(bytes)?;
+        for folder in folders(*platform) {
+            z.add_directory(format!("binaries/{folder}/"), dir)?;
+            z.start_file(format!("binaries/{folder}/{}", platform.library_name(spec.model_identifier)), exe)?;
+            z.write_all(bytes)?;
+        }
     }
     z.add_directory("documentation/", dir)?;
     z.start_file("documentation/index.html", file)?;
@@ -366,7 +378,13 @@ pub fn run(opts: &Options) -> Result<Packaged> {
         let bytes = archive(spec, &Contents { xml: xml.as_bytes(), icon: &icon, libraries: &libraries, html: &html, licenses: &license_files })?;
         written.push(write_atomically(&opts.out, &format!("{}.fmu", spec.model_identifier), &bytes)?);
     }
-    let packaged = Packaged { files: written, platforms: status };
+    // The FMI 3.0 archives, for the same platforms (see `fmi3`).
+    let fmi3_platforms: Vec<(Platform, bool)> = built
+        .iter()
+        .map(|(p, _)| (*p, matches!(status.get(p.folder()), Some(PlatformStatus::Built { glibc_baseline: Some(b) }) if b.starts_with("this"))))
+        .collect();
+    let fmi3_files = fmi3::package(opts, &root, &target, &tools, &fmi3_platforms, date.as_deref())?;
+    let packaged = Packaged { files: written, fmi3_files, platforms: status };
     let manifest = serde_json::to_string_pretty(&packaged)? + "\n";
     write_atomically(&opts.out, "platforms.json", manifest.as_bytes())?;
     Ok(packaged)

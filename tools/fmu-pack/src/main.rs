@@ -82,7 +82,7 @@ fn main() -> ExitCode {
         None => platform::parse_list(&cli.platforms).and_then(|platforms| {
             let opts = Options { out: cli.out.clone(), platforms, build: !cli.no_build, regenerate: cli.update_generated };
             let packaged = fmu_pack::run(&opts)?;
-            for f in &packaged.files {
+            for f in packaged.files.iter().chain(&packaged.fmi3_files) {
                 println!("wrote {}", f.display());
             }
             for (p, s) in &packaged.platforms {
