@@ -128,8 +128,11 @@ pub fn default_campaign(pair: &Pair, monitors: &[Trace], cfg: &StudyConfig) -> R
     Ok(Campaign { g1_levels: l1, g2_levels: l2, runs, default_maps, candidates })
 }
 
+/// EMA traces by map-command index (position in `StdCommand::MAP_COMMANDS`).
+pub type IndexedTraces = Vec<(usize, Trace)>;
+
 /// Measured parameters of an EMA case (faults unknown to the identification), one per map.
-pub fn measure_case(pair: &Pair, monitors: &[Trace], faults: &[(String, f64)], params: &[MapParam]) -> Result<(Vec<f64>, Vec<(usize, Trace)>)> {
+pub fn measure_case(pair: &Pair, monitors: &[Trace], faults: &[(String, f64)], params: &[MapParam]) -> Result<(Vec<f64>, IndexedTraces)> {
     let scenarios = map_scenarios();
     let outs = pair.ema_outputs();
     let traces = run_pool(pair, scenarios.len(), "measured case", |w, i| w.ema.simulate(&scenarios[i], faults, &outs))?;

@@ -15,6 +15,9 @@ use crate::measured::measured_from_csv;
 use crate::sweep::{monitor_traces, Pair};
 use crate::trace::Trace;
 
+/// Values labelled by fault variable or map parameter.
+pub type Labelled = Vec<(String, f64)>;
+
 /// Where the measured case comes from.
 pub enum Source {
     /// an EMA FMU run at these fault levels (the others nominal)
@@ -27,9 +30,9 @@ pub enum Source {
 pub struct Case {
     pub identification: Identification,
     /// the measured parameter of each map, labelled
-    pub measured: Vec<(String, f64)>,
+    pub measured: Labelled,
     /// the fault levels of an FMU run (empty for recorded signals)
-    pub truth: Vec<(String, f64)>,
+    pub truth: Labelled,
 }
 
 /// Read the three maps of a file written by `ema-phm maps` (the file, or the folder holding
@@ -69,7 +72,7 @@ fn check_source(pair: &Pair, source: &Source) -> Result<()> {
 }
 
 /// The measured parameters of the case, one per map of `params`, and its truth.
-fn measure(pair: &Pair, monitors: &[Trace], source: &Source, params: &[MapParam; 3]) -> Result<(Vec<f64>, Vec<(String, f64)>)> {
+fn measure(pair: &Pair, monitors: &[Trace], source: &Source, params: &[MapParam; 3]) -> Result<(Vec<f64>, Labelled)> {
     match source {
         Source::Csv { sine, ol_step, ramp } => {
             let v = [sine, ol_step, ramp].iter().zip(params).map(|(p, m)| measured_from_csv(pair, m, p)).collect::<Result<Vec<f64>>>()?;

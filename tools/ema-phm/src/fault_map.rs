@@ -27,7 +27,7 @@ pub struct FaultMap {
     pub g2_levels: Vec<f64>,
     /// e.g. "C control.current_reference / sine"
     pub parameter: String,
-    /// values[j][i] = P(g1_levels[i], g2_levels[j])
+    /// `values[j][i] = P(g1_levels[i], g2_levels[j])`
     pub values: Vec<Vec<f64>>,
 }
 
@@ -48,6 +48,11 @@ pub struct MapQuality {
     pub usable: bool,
     /// why it is not usable (empty if usable)
     pub reason: String,
+}
+
+/// `x >= min`, false when either is NaN (a NaN sensitivity is not enough).
+fn at_least(x: f64, min: f64) -> bool {
+    matches!(x.partial_cmp(&min), Some(std::cmp::Ordering::Greater | std::cmp::Ordering::Equal))
 }
 
 impl FaultMap {
@@ -139,10 +144,10 @@ impl FaultMap {
         if !monotonic_g1 {
             reasons.push("a curve is not monotonic in G1".to_string());
         }
-        if !(sensitivity_g1 >= min_sensitivity) {
+        if !at_least(sensitivity_g1, min_sensitivity) {
             reasons.push(format!("insensitive to G1 ({sensitivity_g1:.1e} < {min_sensitivity:.0e})"));
         }
-        if !(sensitivity_g2 >= min_sensitivity) {
+        if !at_least(sensitivity_g2, min_sensitivity) {
             reasons.push(format!("insensitive to G2 ({sensitivity_g2:.1e} < {min_sensitivity:.0e})"));
         }
         MapQuality {

@@ -40,7 +40,7 @@ pub struct Identification {
     pub empty: bool,
     pub stages: Vec<Stage>,
     /// feasible region on the fine grid: one string per G2 level (row j), '1' where the
-    /// point (grid_g1[i], grid_g2[j]) is feasible, '0' elsewhere
+    /// point `(grid_g1[i], grid_g2[j])` is feasible, '0' elsewhere
     pub grid_g1: Vec<f64>,
     pub grid_g2: Vec<f64>,
     pub mask: Vec<String>,

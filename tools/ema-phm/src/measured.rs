@@ -33,7 +33,7 @@ pub fn measured_from_csv(pair: &Pair, p: &MapParam, path: &Path) -> Result<f64> 
         None => Scenario { duration, dt, ..std },
     };
     let mut mon = FmuInstance::new(pair.monitor.clone())?;
-    let m = mon.simulate(&sc, &[], &[p.signal.clone()])?;
+    let m = mon.simulate(&sc, &[], std::slice::from_ref(&p.signal))?;
     let xs: Vec<f64> = tr.time.iter().map(|t| t - t0).collect();
     let x = tr.get(&p.signal).unwrap();
     let x_t: Vec<f64> = m.time.iter().map(|&t| interp(&xs, x, t)).collect();

@@ -41,6 +41,9 @@ pub struct FmuSpec {
     pub vars: HashMap<String, VarInfo>,
 }
 
+/// min, max and unit of a declared type.
+type DeclaredType = (Option<f64>, Option<f64>, Option<String>);
+
 fn attr_f64(node: &roxmltree::Node, name: &str) -> Option<f64> {
     node.attribute(name).and_then(|s| s.trim().parse::<f64>().ok())
 }
@@ -57,7 +60,7 @@ pub fn parse_model_description(xml: &str) -> Result<(String, String, HashMap<Str
         .and_then(|n| n.attribute("modelIdentifier"))
         .ok_or_else(|| anyhow!("the FMU has no CoSimulation interface"))?
         .to_string();
-    let mut types: HashMap<String, (Option<f64>, Option<f64>, Option<String>)> = HashMap::new();
+    let mut types: HashMap<String, DeclaredType> = HashMap::new();
     if let Some(td) = root.children().find(|n| n.has_tag_name("TypeDefinitions")) {
         for st in td.children().filter(|n| n.has_tag_name("SimpleType")) {
             if let (Some(name), Some(real)) = (st.attribute("name"), st.children().find(|n| n.is_element())) {

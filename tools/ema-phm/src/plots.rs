@@ -132,19 +132,22 @@ impl Figure {
         self
     }
 
-    pub fn render_svg(&self, path: &Path) -> Result<()> {
-        self.render(path).map_err(|e| anyhow!("cannot draw {}: {e}", path.display()))
-    }
-
-    fn render(&self, path: &Path) -> std::result::Result<(), Box<dyn std::error::Error>> {
-        let root = SVGBackend::new(path, self.size).into_drawing_area();
-        root.fill(&WHITE)?;
+    /// The x extent: the given range, or the data's without the padding `finite_range` adds.
+    fn x_extent(&self) -> (f64, f64) {
         let (x0, x1) = self.x_range.unwrap_or_else(|| {
             let r = finite_range(self.series.iter().flat_map(|s| s.x.iter().copied()), false);
             let pad = 0.06 * (r.1 - r.0) / 1.12;
             (r.0 + pad, r.1 - pad)
         });
-        let (x0, x1) = if x1 > x0 { (x0, x1) } else { (x0 - 0.5, x0 + 0.5) };
+        if x1 > x0 {
+            (x0, x1)
+        } else {
+            (x0 - 0.5, x0 + 0.5)
+        }
+    }
+
+    /// The y extent of what is drawn within [x0, x1]: data, band and crosses.
+    fn y_extent(&self, x0: f64, x1: f64) -> (f64, f64) {
         let in_x = |s: &Series, i: usize| s.x[i] >= x0 && s.x[i] <= x1;
         let mut ys: Vec<f64> = self
             .series
@@ -156,7 +159,49 @@ impl Figure {
             ys.push(*b);
         }
         ys.extend(self.crosses.iter().map(|c| c.1));
-        let (y0, y1) = finite_range(ys.into_iter(), self.log_y);
+        finite_range(ys.into_iter(), self.log_y)
+    }
+
+    /// The points of a series that can be drawn (finite, positive on a log axis).
+    fn drawable(&self, s: &Series) -> Vec<(f64, f64)> {
+        s.x.iter()
+            .zip(&s.y)
+            .filter(|(x, y)| x.is_finite() && y.is_finite() && (!self.log_y || **y > 0.0))
+            .map(|(x, y)| (*x, *y))
+            .collect()
+    }
+
+    /// The legend goes in the right-hand corner the data leave free.
+    fn legend_position(&self, (x0, x1): (f64, f64), (y0, y1): (f64, f64)) -> SeriesLabelPosition {
+        let (mut above, mut total) = (0usize, 0usize);
+        let ymid = 0.5 * (y0 + y1);
+        let ymid = if self.log_y { (y0.ln() * 0.5 + y1.ln() * 0.5).exp() } else { ymid };
+        for s in &self.series {
+            for (x, y) in s.x.iter().zip(&s.y) {
+                if *x >= x0 + 0.6 * (x1 - x0) && *x <= x1 && y.is_finite() {
+                    total += 1;
+                    if *y > ymid {
+                        above += 1;
+                    }
+                }
+            }
+        }
+        if total > 0 && 2 * above > total {
+            SeriesLabelPosition::LowerRight
+        } else {
+            SeriesLabelPosition::UpperRight
+        }
+    }
+
+    pub fn render_svg(&self, path: &Path) -> Result<()> {
+        self.render(path).map_err(|e| anyhow!("cannot draw {}: {e}", path.display()))
+    }
+
+    fn render(&self, path: &Path) -> std::result::Result<(), Box<dyn std::error::Error>> {
+        let root = SVGBackend::new(path, self.size).into_drawing_area();
+        root.fill(&WHITE)?;
+        let (x0, x1) = self.x_extent();
+        let (y0, y1) = self.y_extent(x0, x1);
         let mut cb = ChartBuilder::on(&root);
         cb.caption(&self.title, ("sans-serif", 20)).margin(12).x_label_area_size(45).y_label_area_size(80);
         macro_rules! draw_all {
@@ -183,13 +228,7 @@ impl Figure {
                 }
                 for s in &self.series {
                     let c = PALETTE[s.color % PALETTE.len()];
-                    let pts: Vec<(f64, f64)> = s
-                        .x
-                        .iter()
-                        .zip(&s.y)
-                        .filter(|(x, y)| x.is_finite() && y.is_finite() && (!self.log_y || **y > 0.0))
-                        .map(|(x, y)| (*x, *y))
-                        .collect();
+                    let pts = self.drawable(s);
                     if s.line {
                         chart
                             .draw_series(LineSeries::new(pts.clone(), c.stroke_width(2)))?
@@ -213,24 +252,9 @@ impl Figure {
                     chart.draw_series(std::iter::once(Cross::new((*x, *y), 8, BLACK.stroke_width(3))))?;
                     chart.draw_series(std::iter::once(Text::new(label.clone(), (*x, *y), ("sans-serif", 14).into_font())))?;
                 }
-                // legend in the right-hand corner the data leave free
-                let (mut above, mut total) = (0usize, 0usize);
-                let ymid = 0.5 * (y0 + y1);
-                let ymid = if self.log_y { (y0.ln() * 0.5 + y1.ln() * 0.5).exp() } else { ymid };
-                for s in &self.series {
-                    for (x, y) in s.x.iter().zip(&s.y) {
-                        if *x >= x0 + 0.6 * (x1 - x0) && *x <= x1 && y.is_finite() {
-                            total += 1;
-                            if *y > ymid {
-                                above += 1;
-                            }
-                        }
-                    }
-                }
-                let pos = if total > 0 && 2 * above > total { SeriesLabelPosition::LowerRight } else { SeriesLabelPosition::UpperRight };
                 chart
                     .configure_series_labels()
-                    .position(pos)
+                    .position(self.legend_position((x0, x1), (y0, y1)))
                     .background_style(WHITE.mix(0.85))
                     .border_style(BLACK.mix(0.4))
                     .label_font(("sans-serif", 13))

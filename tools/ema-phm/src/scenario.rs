@@ -19,10 +19,10 @@
 use ema_physics::StandardCommand;
 use serde::{Deserialize, Serialize};
 
-/// Default communication step [s].
+/// Default communication step (s).
 pub const DEFAULT_DT: f64 = 2e-5;
 
-/// Start time of every standard command [s] (the table's).
+/// Start time of every standard command (s) (the table's).
 pub const START: f64 = ema_physics::command::START;
 
 /// A command signal.
@@ -146,7 +146,7 @@ impl StdCommand {
         StdCommand::ALL.into_iter().find(|c| c.name() == s)
     }
 
-    /// The window the tool runs the command over [s] (see the module comment).
+    /// The window the tool runs the command over (s) (see the module comment).
     pub fn window(self) -> f64 {
         match self {
             StdCommand::Sine | StdCommand::OlStep => 0.16,
@@ -175,9 +175,9 @@ pub struct Scenario {
     pub command: Command,
     pub closed_loop: bool,
     pub duration: f64,
-    /// communication step [s]
+    /// communication step (s)
     pub dt: f64,
-    /// start of the steady part used for spectra [s]
+    /// start of the steady part used for spectra (s)
     pub steady_from: f64,
 }
 

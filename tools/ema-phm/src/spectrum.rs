@@ -11,11 +11,11 @@ use serde::{Deserialize, Serialize};
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Spectrum {
-    /// bin frequencies [Hz], 0 .. Nyquist
+    /// bin frequencies (Hz), 0 .. Nyquist
     pub freq: Vec<f64>,
     /// single-sided amplitude, same unit as the signal
     pub amp: Vec<f64>,
-    /// frequency resolution = bin spacing = 1 / (N dt) [Hz]
+    /// frequency resolution = bin spacing = 1 / (N dt) (Hz)
     pub resolution: f64,
     pub window: String,
 }
@@ -24,7 +24,7 @@ pub struct Spectrum {
 #[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq)]
 pub struct Line {
     pub expected: f64,
-    /// peak frequency, refined by parabolic interpolation [Hz]
+    /// peak frequency, refined by parabolic interpolation (Hz)
     pub freq: f64,
     pub amp: f64,
 }
@@ -131,7 +131,7 @@ impl Spectrum {
         self.peak_in_bins(f, lo, hi)
     }
 
-    /// Largest peak above f_min [Hz].
+    /// Largest peak above f_min (Hz).
     pub fn dominant(&self, f_min: f64) -> Option<Line> {
         let k0 = ((f_min / self.resolution).ceil() as usize).max(1);
         if k0 + 1 >= self.amp.len() {
@@ -141,7 +141,7 @@ impl Spectrum {
         self.line_near(k as f64 * self.resolution, 0.0)
     }
 
-    /// Largest peak within +-half [Hz] of f (no widening); None if the band is empty.
+    /// Largest peak within +-half (Hz) of f (no widening); None if the band is empty.
     pub fn line_within(&self, f: f64, half: f64) -> Option<Line> {
         if self.amp.len() < 3 {
             return None;

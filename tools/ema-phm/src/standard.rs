@@ -89,7 +89,7 @@ pub fn run_standard(pair: &Pair, faults: &[(String, f64)], out: &Path) -> Result
         let last = |t: &Trace| t.get(USER_POSITION).and_then(|v| v.last().copied()).unwrap_or(f64::NAN);
         rows.push(StandardRow {
             command: sc.name.clone(),
-            label: cmd.label().into(),
+            label: cmd.label(),
             closed_loop: sc.closed_loop,
             duration: sc.duration,
             analysis: a.clone(),
