@@ -4,13 +4,16 @@ table, ema_physics::command::StandardCommand: check the copy against the table a
 which scripts/test.sh runs before pytest)."""
 
 import json
+import os
 import subprocess
+from pathlib import Path
 
 import pytest
 
 from conftest import REPO, STANDARD_COMMANDS
 
-BIN = REPO / "target" / "release" / "ema-phm"
+# the same target folder as cargo (and scripts/main.sh): CARGO_TARGET_DIR, else target/
+BIN = (REPO / os.environ.get("CARGO_TARGET_DIR", "target")) / "release" / "ema-phm"
 
 
 @pytest.fixture(scope="module")
