@@ -90,6 +90,11 @@ fn study_findings_hold() {
     for f in &r.findings {
         assert!(f.agrees.is_some() && !f.why.is_empty(), "{f:?}");
     }
+    // the findings whose numbers this test checks below must also be judged to agree
+    let agrees = |id: &str| r.findings.iter().find(|f| f.id == id).unwrap_or_else(|| panic!("no finding {id}")).agrees;
+    for id in ["F1", "F2b", "F4", "F5", "F9b", "F10b", "F11", "F13", "F15"] {
+        assert_eq!(agrees(id), Some(true), "{id}");
+    }
     let t = |f, c, q: Q| r.trend(f, c, q).unwrap_or_else(|| panic!("no trend {q}"));
     use FaultKind::*;
     use StdCommand::*;
