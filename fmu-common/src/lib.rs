@@ -494,7 +494,7 @@ impl<M: Actuator> Binding<M> {
         let params = self.params.build().map_err(phys)?;
         let mut m = M::from_params(params).map_err(phys)?;
         configure(&mut m).map_err(phys)?;
-        m.set_closed_loop(self.builtin.map_or(self.closed_loop, |c| c.closed_loop()));
+        m.set_closed_loop(self.loop_closed());
         m.set_inputs(self.model_inputs(0.0)).map_err(phys)?;
         self.model = Some(m);
         self.step_start = 0.0;
@@ -530,6 +530,12 @@ impl<M: Actuator> Binding<M> {
         Ok(())
     }
 
+    /// The model's loop configuration: the built-in command's if one is selected, else
+    /// `control.closed_loop`.
+    fn loop_closed(&self) -> bool {
+        self.builtin.map_or(self.closed_loop, |c| c.closed_loop())
+    }
+
     /// Checks a binding decoded from a serialised FMU state before any value is read from
     /// it: one value per parameter, and a built model that is valid and is the one these
     /// values and switch build. (The layer then checks each variable's value.)
@@ -540,7 +546,7 @@ impl<M: Actuator> Binding<M> {
         if let Some(m) = &self.model {
             m.check_restored().map_err(phys)?;
             let built = self.params.build().map_err(phys)?;
-            if built != *m.params() || m.closed_loop() != self.closed_loop {
+            if built != *m.params() || m.closed_loop() != self.loop_closed() {
                 return Err(ModelError("the model's parameters or loop switch differ from the variables' values".into()));
             }
         }
