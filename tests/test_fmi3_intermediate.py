@@ -27,9 +27,10 @@ N_COMM = 20  # 20 ms: a 50 Hz sine through one period
 
 
 def command(k: int, dt: float) -> float:
-    """The command at internal grid point k: a 50 Hz sine on a slow ramp (every grid value differs)."""
+    """The command at internal grid point k: a 50 Hz sine on a slow ramp (every grid value differs;
+    small enough that the current reference stays inside its limit)."""
     t = k * dt
-    return 0.02 * math.sin(2.0 * math.pi * 50.0 * t) + 0.5 * t
+    return 1e-3 * math.sin(2.0 * math.pi * 50.0 * t) + 0.02 * t
 
 
 class Run:
@@ -116,7 +117,7 @@ def test_intermediate_update_equals_the_command_at_every_internal_step(key):
     for j, o in enumerate(ra.outputs):
         assert np.array_equal(a[:, j].view(np.uint64), b[:, j].view(np.uint64)), \
             f"{key} {o}: max |diff| {np.max(np.abs(a[:, j] - b[:, j]))}"
-    assert np.ptp(a[:, ra.outputs.index("user.position")]) > 1e-3, "the actuator follows the command"
+    assert np.ptp(a[:, ra.outputs.index("user.position")]) > 5e-4, "the actuator follows the command"
 
 
 @pytest.mark.parametrize("key", ("ema", "ema_monitor"))
@@ -128,3 +129,32 @@ def test_the_comparison_sees_a_command_held_over_the_step(key):
     j = ra.outputs.index("user.position")
     assert not np.array_equal(a[:, j], b[:, j])
     assert np.max(np.abs(a[:, j] - b[:, j])) > 1e-6
+
+
+def run_without_callback(key: str):
+    """1 ms steps, no callback; the command set before each step (held over it)."""
+    r = Run(key)
+    per = round(COMM / r.dt)
+    rows, t = [], 0.0
+    for n in range(N_COMM):
+        r.set_command(command(n * per, r.dt))
+        r.s.doStep(t, COMM)
+        t += COMM
+        rows.append(r.outputs_now())
+    r.close()
+    return np.array(rows), r
+
+
+@pytest.mark.parametrize("key", ("ema", "ema_monitor"))
+def test_means_are_over_the_last_internal_step_while_the_callback_is_used(key):
+    """README: with the callback, the states are those of the plain 1 ms run bit for bit (the
+    step taken in pieces changes nothing), but motor.torque and control.current_reference are
+    means over the last internal step, not over the 1 ms step."""
+    a, _, ra = run_with_callback(key, set_in_callback=False)
+    c, _ = run_without_callback(key)
+    for j, o in enumerate(ra.outputs):
+        same = np.array_equal(a[:, j].view(np.uint64), c[:, j].view(np.uint64))
+        if o in ("motor.torque", "control.current_reference"):
+            assert not same, o
+        else:
+            assert same, f"{key} {o}: max |diff| {np.max(np.abs(a[:, j] - c[:, j]))}"
