@@ -32,6 +32,9 @@ PLATFORMS = ("linux64", "win64", "darwin64", "aarch64-linux")
 EXTENSION = {"linux64": "so", "win64": "dll", "darwin64": "dylib", "aarch64-linux": "so"}
 GLIBC_BASELINE = (2, 17)
 MACOS_MINIMUM = (11, 0)
+FMI3_FILES = {key: DIST / "fmi3" / f"{key}.fmu" for key in ("ema", "ema_monitor")}
+FMI3_FOLDERS = {"linux64": ["x86_64-linux"], "win64": ["x86_64-windows"], "aarch64-linux": ["aarch64-linux"],
+                "darwin64": ["x86_64-darwin", "aarch64-darwin"]}
 HOST_SOURCE = REPO / "tests/host/fmi2_host.c"
 SHIM_SOURCE = REPO / "tests/host/bcryptprimitives_shim.c"
 FMU_PACK = REPO / "target/release/fmu-pack"
@@ -70,10 +73,14 @@ def test_archive_holds_the_library_of_each_built_platform(key, platform):
 def inspection() -> dict:
     if not FMU_PACK.is_file():
         pytest.fail(f"{FMU_PACK} is missing (`cargo build --release -p fmu-pack`)", pytrace=False)
-    out = subprocess.run([str(FMU_PACK), "inspect", *map(str, FMU_FILES.values())], capture_output=True, text=True)
+    archives = [*FMU_FILES.values(), *FMI3_FILES.values()]
+    missing = [a for a in archives if not a.is_file()]
+    if missing:
+        pytest.fail(f"missing archives: {missing}", pytrace=False)
+    out = subprocess.run([str(FMU_PACK), "inspect", *map(str, archives)], capture_output=True, text=True)
     report = json.loads(out.stdout)
     assert out.returncode == 0, f"fmu-pack inspect found problems:\n{out.stdout}\n{out.stderr}"
-    return {Path(k).stem: v for k, v in report.items()}
+    return {("fmi3/" if "fmi3" in Path(k).parent.name else "") + Path(k).stem: v for k, v in report.items()}
 
 
 FMI2_FUNCTIONS = sorted("""fmi2GetTypesPlatform fmi2GetVersion fmi2SetDebugLogging fmi2Instantiate fmi2FreeInstance
@@ -105,6 +112,21 @@ def test_each_binary_exports_exactly_the_fmi2_functions_and_imports_only_the_sys
             assert s["signed"] is True
             major, minor = map(int, s["minimum_os"].split("."))
             assert (major, minor) <= MACOS_MINIMUM
+
+
+@pytest.mark.parametrize("platform", PLATFORMS)
+@pytest.mark.parametrize("key", ["ema", "ema_monitor"])
+def test_each_fmi3_binary_exports_the_fmi3_functions_and_imports_only_the_system(inspection, key, platform):
+    """The FMI 3 archives get the same checks, in the FMI 3 platform folders (exports: exactly
+    the 75 functions of fmi3Functions.h; `fmu-pack inspect` reports any other problem)."""
+    require_built(platform)
+    entries = inspection[f"fmi3/{key}"]
+    for folder in FMI3_FOLDERS[platform]:
+        entry = next(v for k, v in entries.items() if k.startswith(f"binaries/{folder}/"))
+        assert entry["problems"] == []
+        for s in entry["slices"]:
+            assert len(s["exports"]) == 75 and all(e.startswith("fmi3") for e in s["exports"])
+            assert "fmi3DoStep" in s["exports"] and "fmi3InstantiateCoSimulation" in s["exports"]
 
 
 def extract(key: str, platform: str, into: Path) -> Path:

@@ -32,6 +32,20 @@ pub fn folders(p: Platform) -> &'static [&'static str] {
     }
 }
 
+/// Why a list of exports is not exactly the fmi3 functions, or None.
+pub fn exports_problem(exports: &[String]) -> Option<String> {
+    let fmi3 = exports.iter().filter(|e| e.starts_with("fmi3")).count();
+    (fmi3 != FMI3_FUNCTIONS || fmi3 != exports.len()).then(|| {
+        let extra: Vec<&String> = exports.iter().filter(|e| !e.starts_with("fmi3")).take(5).collect();
+        format!("exports {} symbols, {fmi3} of them fmi3 functions, expected exactly the {FMI3_FUNCTIONS}; others (first 5) {extra:?}", exports.len())
+    })
+}
+
+/// The platform whose binary goes into an FMI 3 platform folder.
+pub fn platform_of_folder(folder: &str) -> Option<Platform> {
+    Platform::ALL.into_iter().find(|p| folders(*p).contains(&folder))
+}
+
 fn specs() -> Vec<FmuSpec> {
     FMI3_FMUS.iter().map(|(s, _)| *s).collect()
 }
@@ -76,16 +90,8 @@ pub fn package(opts: &Options, root: &Path, target: &Path, tools: &Toolchains, p
         for (p, files) in &built {
             let bytes = read(&files[i]).with_context(|| format!("the {p} FMI 3 library of {file_name} is missing"))?;
             let report = crate::inspect::inspect(&bytes).with_context(|| format!("inspecting {}", files[i].display()))?;
-            for slice in &report.slices {
-                let fmi3 = slice.exports.iter().filter(|e| e.starts_with("fmi3")).count();
-                ensure!(
-                    fmi3 == FMI3_FUNCTIONS && fmi3 == slice.exports.len(),
-                    "{} ({}) exports {} symbols, {fmi3} of them fmi3 functions; expected exactly the {FMI3_FUNCTIONS} fmi3 functions",
-                    files[i].display(),
-                    slice.arch,
-                    slice.exports.len()
-                );
-            }
+            let problems = crate::inspect::problems_with(*p, &report, exports_problem);
+            ensure!(problems.is_empty(), "{} is not fit to ship:\n  {}", files[i].display(), problems.join("\n  "));
             libraries.push((*p, bytes));
         }
         let platforms: Vec<Platform> = built.iter().map(|(p, _)| *p).collect();
@@ -107,5 +113,17 @@ mod tests {
         assert_eq!(folders(Platform::Linux64), ["x86_64-linux"]);
         assert_eq!(folders(Platform::Win64), ["x86_64-windows"]);
         assert_eq!(folders(Platform::Darwin64), ["x86_64-darwin", "aarch64-darwin"]);
+        assert_eq!(platform_of_folder("aarch64-darwin"), Some(Platform::Darwin64));
+        assert_eq!(platform_of_folder("linux64"), None);
+    }
+
+    #[test]
+    fn fmi3_exports_must_be_exactly_the_fmi3_functions() {
+        let mut ok: Vec<String> = (0..FMI3_FUNCTIONS).map(|i| format!("fmi3F{i}")).collect();
+        assert_eq!(exports_problem(&ok), None);
+        ok.push("rust_eh_personality".into());
+        assert!(exports_problem(&ok).unwrap().contains("rust_eh_personality"));
+        ok.truncate(10);
+        assert!(exports_problem(&ok).is_some());
     }
 }

@@ -185,8 +185,27 @@ fn version_at_most(text: &str, limit: (u32, u32)) -> bool {
     v <= limit
 }
 
-/// What a host of `platform` could trip over in this library; empty when none.
+/// What a host of `platform` could trip over in this FMI 2 library; empty when none.
 pub fn problems(platform: Platform, report: &Report) -> Vec<String> {
+    problems_with(platform, report, fmi2_exports_problem)
+}
+
+/// Why a list of exports is not exactly the 34 fmi2 functions, or None.
+pub fn fmi2_exports_problem(exports: &[String]) -> Option<String> {
+    let mut expected: Vec<&str> = FMI2_CS_FUNCTIONS.to_vec();
+    expected.sort_unstable();
+    let exports: Vec<&str> = exports.iter().map(String::as_str).collect();
+    if exports == expected {
+        return None;
+    }
+    let extra: Vec<&&str> = exports.iter().filter(|e| !expected.contains(e)).take(5).collect();
+    let missing: Vec<&&str> = expected.iter().filter(|e| !exports.contains(e)).collect();
+    Some(format!("exports {} symbols, expected the 34 fmi2 functions; missing {missing:?}, extra (first 5) {extra:?}", exports.len()))
+}
+
+/// As [`problems`], with the rule for the exported symbols given (FMI 3 libraries export
+/// the fmi3 functions instead); everything else a host checks is the same.
+pub fn problems_with(platform: Platform, report: &Report, exports_problem: impl Fn(&[String]) -> Option<String>) -> Vec<String> {
     let mut out = Vec::new();
     let (format, arches): (&str, &[&str]) = match platform {
         Platform::Linux64 => ("ELF", &["x86_64"]),
@@ -201,18 +220,10 @@ pub fn problems(platform: Platform, report: &Report) -> Vec<String> {
     if got != arches {
         out.push(format!("{platform}: architectures {got:?}, expected {arches:?}"));
     }
-    let mut expected: Vec<&str> = FMI2_CS_FUNCTIONS.to_vec();
-    expected.sort_unstable();
     for s in &report.slices {
         let at = format!("{platform} ({})", s.arch);
-        let exports: Vec<&str> = s.exports.iter().map(String::as_str).collect();
-        if exports != expected {
-            let extra: Vec<&&str> = exports.iter().filter(|e| !expected.contains(e)).take(5).collect();
-            let missing: Vec<&&str> = expected.iter().filter(|e| !exports.contains(e)).collect();
-            out.push(format!(
-                "{at}: exports {} symbols, expected the 34 fmi2 functions; missing {missing:?}, extra (first 5) {extra:?}",
-                exports.len()
-            ));
+        if let Some(p) = exports_problem(&s.exports) {
+            out.push(format!("{at}: {p}"));
         }
         match platform {
             Platform::Linux64 | Platform::Aarch64Linux => {

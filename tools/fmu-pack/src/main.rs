@@ -8,7 +8,7 @@ use std::process::ExitCode;
 
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
-use fmu_pack::{inspect, platform, Options, Platform};
+use fmu_pack::{fmi3, inspect, platform, Options, Platform};
 
 #[derive(Parser)]
 #[command(name = "fmu-pack", version, about = "Builds the EMA FMUs for every platform and writes the .fmu archives")]
@@ -48,6 +48,11 @@ fn inspect_archives(fmus: &[PathBuf]) -> Result<bool> {
     for path in fmus {
         let file = std::fs::File::open(path).with_context(|| format!("opening {}", path.display()))?;
         let mut z = zip::ZipArchive::new(file).with_context(|| format!("{} is not a zip archive", path.display()))?;
+        let mut description = String::new();
+        z.by_name("modelDescription.xml")
+            .with_context(|| format!("{} has no modelDescription.xml", path.display()))?
+            .read_to_string(&mut description)?;
+        let fmi3_archive = description.contains("fmiVersion=\"3.0\"");
         let mut binaries = serde_json::Map::new();
         for i in 0..z.len() {
             let mut entry = z.by_index(i)?;
@@ -60,9 +65,12 @@ fn inspect_archives(fmus: &[PathBuf]) -> Result<bool> {
             let mut bytes = Vec::new();
             entry.read_to_end(&mut bytes)?;
             let report = inspect::inspect(&bytes).with_context(|| format!("{}: {name}", path.display()))?;
-            let problems = match Platform::from_folder(folder) {
+            // The archive's FMI version decides the folder names and the functions exported.
+            let platform = if fmi3_archive { fmi3::platform_of_folder(folder) } else { Platform::from_folder(folder) };
+            let problems = match platform {
+                Some(p) if fmi3_archive => inspect::problems_with(p, &report, fmi3::exports_problem),
                 Some(p) => inspect::problems(p, &report),
-                None => vec![format!("binaries/{folder} is not a platform folder this project knows")],
+                None => vec![format!("binaries/{folder} is not an FMI {} platform folder this project knows", if fmi3_archive { 3 } else { 2 })],
             };
             all_clean &= problems.is_empty();
             let mut v = serde_json::to_value(&report)?;
