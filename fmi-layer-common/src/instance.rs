@@ -30,6 +30,13 @@ impl Category {
     }
 }
 
+/// The categories on when logging is switched on without naming any (at instantiation with
+/// loggingOn, or SetDebugLogging with no categories): all but the per-call trace
+/// (`logCalls`), which a host must ask for by name. Tools commonly instantiate with logging
+/// on; a trace message built for every call would cost them 1.3 us a call, several times a
+/// small step's own cost.
+const DEFAULT_ON: [bool; 5] = [true, true, true, false, true];
+
 /// The layer-owned part of an instance that is saved with an FMU state.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Clock {
@@ -117,7 +124,7 @@ impl<M: Model, L: Layer> Instance<M, L> {
             name,
             callbacks,
             logging_on,
-            categories: [logging_on; 5],
+            categories: if logging_on { DEFAULT_ON } else { [false; 5] },
             state: L::INSTANTIATED,
             clock: Clock::default(),
             model: M::new(),
@@ -172,7 +179,8 @@ impl<M: Model, L: Layer> Instance<M, L> {
     }
 
     /// Switches log categories by name (the SetDebugLogging functions): no names switches
-    /// all, otherwise the listed ones. Every name is checked before anything changes.
+    /// all off, or all but the per-call trace on ([`DEFAULT_ON`]); otherwise the listed
+    /// ones. Every name is checked before anything changes.
     pub fn set_logging(&mut self, on: bool, names: &[String]) -> Result<(), String> {
         let mut idx = Vec::with_capacity(names.len());
         for name in names {
@@ -185,7 +193,7 @@ impl<M: Model, L: Layer> Instance<M, L> {
             }
         }
         if idx.is_empty() {
-            self.categories = [on; 5];
+            self.categories = if on { DEFAULT_ON } else { [false; 5] };
         } else {
             for k in idx {
                 self.categories[k] = on;

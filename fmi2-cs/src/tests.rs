@@ -519,17 +519,28 @@ fn debug_logging_categories() {
     f.step(0.0, 0.1);
     assert!(f.log().texts().is_empty(), "debug logging is off by default here");
     unsafe {
+        // Logging on without naming categories: everything but the per-call trace.
         assert_eq!(fmi2SetDebugLogging(f.c, 1, 0, null()), FMI2_OK);
-        f.step(0.1, 0.1);
-        assert!(f.log().texts().iter().any(|t| t == "fmi2DoStep(currentCommunicationPoint=0.1, communicationStepSize=0.1)"), "{:?}", f.log().texts());
         f.log().clear();
+        f.step(0.1, 0.1);
+        assert!(f.log().texts().is_empty(), "logCalls must be asked for by name: {:?}", f.log().texts());
         let p = c"logCalls".as_ptr();
+        assert_eq!(fmi2SetDebugLogging(f.c, 1, 1, &p), FMI2_OK);
+        f.log().clear();
+        f.step(0.2, 0.1);
+        assert!(f.log().texts().iter().any(|t| t == "fmi2DoStep(currentCommunicationPoint=0.2, communicationStepSize=0.1)"), "{:?}", f.log().texts());
         assert_eq!(fmi2SetDebugLogging(f.c, 0, 1, &p), FMI2_OK);
         f.log().clear();
-        f.step(0.2, 0.1);
+        f.step(0.3, 0.1);
+        assert!(f.log().texts().is_empty());
+        // Logging off without names switches the trace off too.
+        assert_eq!(fmi2SetDebugLogging(f.c, 1, 1, &p), FMI2_OK);
+        assert_eq!(fmi2SetDebugLogging(f.c, 0, 0, null()), FMI2_OK);
+        f.log().clear();
+        f.step(0.4, 0.1);
         assert!(f.log().texts().is_empty());
         // Errors are always reported.
-        f.step(0.2, 0.1);
+        f.step(0.4, 0.1);
         assert_eq!(f.log().texts().len(), 1);
         assert_eq!(fmi2SetDebugLogging(f.c, 1, 1, null()), FMI2_ERROR);
     }
@@ -1011,8 +1022,10 @@ fn models_are_send_and_a_logger_may_call_back_into_its_instance() {
     let f = Fmu::new();
     f.init();
     let log = f.log();
+    // The per-call trace gives the logger a message to deliver on every call.
+    let calls = c"logCalls".as_ptr();
     unsafe {
-        assert_eq!(fmi2SetDebugLogging(f.c, 1, 0, null()), FMI2_OK);
+        assert_eq!(fmi2SetDebugLogging(f.c, 1, 1, &calls), FMI2_OK);
         // The logger calls fmi2GetReal on the same instance while its message is delivered.
         log.1.handle.store(f.c.addr(), std::sync::atomic::Ordering::SeqCst);
         assert_eq!(f.step(0.0, 0.1), FMI2_OK);
@@ -1021,7 +1034,7 @@ fn models_are_send_and_a_logger_may_call_back_into_its_instance() {
         // cleanly and the handle is dead afterwards.
         let g = Fmu::new();
         g.init();
-        assert_eq!(fmi2SetDebugLogging(g.c, 1, 0, null()), FMI2_OK);
+        assert_eq!(fmi2SetDebugLogging(g.c, 1, 1, &calls), FMI2_OK);
         g.log().1.free.store(true, std::sync::atomic::Ordering::SeqCst);
         g.log().1.handle.store(g.c.addr(), std::sync::atomic::Ordering::SeqCst);
         assert_eq!(g.step(0.0, 0.1), FMI2_OK);

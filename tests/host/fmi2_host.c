@@ -15,6 +15,10 @@
  *   PARAM            r:VR=BITS (Real, BITS = the 16 hex digits of the IEEE 754 double),
  *                    i:VR=INT (Integer), b:VR=0|1 (Boolean), set before initialization
  *
+ * Environment (for measuring what logging costs): FMI2_HOST_LOGGING_ON=1 instantiates with
+ * loggingOn; FMI2_HOST_CATEGORY=name also switches that log category on by name. With
+ * FMI2_HOST_TIMING=1 the processor time of the stepping loop is printed on stderr.
+ *
  * Exit status 0 on success; 2 on bad arguments; 3 when the library cannot be loaded; 4
  * when an fmi2 call fails (the call is named on stderr, with the FMU's log messages).
  */
@@ -24,6 +28,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 #ifdef _WIN32
 #include <windows.h>
@@ -64,9 +69,15 @@ typedef fmi2Status (*GetReal)(fmi2Component, const fmi2ValueReference *, size_t,
 typedef fmi2Status (*SetInteger)(fmi2Component, const fmi2ValueReference *, size_t, const fmi2Integer *);
 typedef fmi2Status (*SetBoolean)(fmi2Component, const fmi2ValueReference *, size_t, const fmi2Boolean *);
 typedef fmi2Status (*DoStep)(fmi2Component, fmi2Real, fmi2Real, fmi2Boolean);
+typedef fmi2Status (*SetDebugLogging)(fmi2Component, fmi2Boolean, size_t, const fmi2String *);
+
+static int quiet_ok = 0; /* while timing: OK-status messages are counted, not printed */
+static long delivered = 0;
 
 static void logger(fmi2ComponentEnvironment env, fmi2String instance, fmi2Status status, fmi2String category, fmi2String message, ...) {
     (void)env;
+    delivered++;
+    if (quiet_ok && status == 0) return;
     va_list args;
     va_start(args, message);
     fprintf(stderr, "[%s] status %d %s: ", instance ? instance : "?", status, category ? category : "");
@@ -151,13 +162,21 @@ int main(int argc, char **argv) {
     SetInteger set_integer = (SetInteger)need(lib, "fmi2SetInteger");
     SetBoolean set_boolean = (SetBoolean)need(lib, "fmi2SetBoolean");
     DoStep do_step = (DoStep)need(lib, "fmi2DoStep");
+    SetDebugLogging set_debug_logging = (SetDebugLogging)need(lib, "fmi2SetDebugLogging");
+    const char *logging_env = getenv("FMI2_HOST_LOGGING_ON");
+    const char *category = getenv("FMI2_HOST_CATEGORY");
+    const char *timing_env = getenv("FMI2_HOST_TIMING");
+    int logging_on = logging_env && atoi(logging_env) != 0;
+    int timing = timing_env && atoi(timing_env) != 0;
+    quiet_ok = timing;
 
     fmi2CallbackFunctions cb = {logger, calloc, free, NULL, NULL};
-    fmi2Component c = instantiate("host", 1 /* fmi2CoSimulation */, argv[2], NULL, &cb, 0, 0);
+    fmi2Component c = instantiate("host", 1 /* fmi2CoSimulation */, argv[2], NULL, &cb, 0, logging_on);
     if (!c) {
         fprintf(stderr, "fmi2_host: fmi2Instantiate returned NULL\n");
         return 4;
     }
+    if (category) CHECK(set_debug_logging(c, 1, 1, &category), "fmi2SetDebugLogging");
     for (int a = 9; a < argc; a++) {
         char kind;
         unsigned int vr;
@@ -186,10 +205,16 @@ int main(int argc, char **argv) {
     CHECK(setup(c, 0, 0.0, 0.0, 0, 0.0), "fmi2SetupExperiment");
     CHECK(enter_init(c), "fmi2EnterInitializationMode");
     CHECK(exit_init(c), "fmi2ExitInitializationMode");
+    clock_t t0 = clock(); /* processor time: the stepping is CPU-bound, and clock() exists everywhere */
     for (long i = 0; i < n; i++) {
         CHECK(set_real(c, in_vrs, (size_t)n_in, inputs + i * n_in), "fmi2SetReal (inputs)");
         CHECK(do_step(c, (double)i * h, h, 1), "fmi2DoStep");
         CHECK(get_real(c, out_vrs, (size_t)n_out, outputs + i * n_out), "fmi2GetReal (outputs)");
+    }
+    clock_t t1 = clock();
+    if (timing) {
+        double s = (double)(t1 - t0) / CLOCKS_PER_SEC;
+        fprintf(stderr, "fmi2_host: %ld steps in %.6f s (%.1f ns per SetReal+DoStep+GetReal), %ld log messages\n", n, s, 1e9 * s / (double)n, delivered);
     }
     CHECK(terminate(c), "fmi2Terminate");
     free_instance(c);
