@@ -6,7 +6,7 @@
 
 use serde::{Deserialize, Serialize};
 
-/// A position command theta_c(t) [rad] at the user.
+/// A position command theta_c(t) \[rad\] at the user.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub enum Command {
     /// theta_c = value for all t.
@@ -20,7 +20,7 @@ pub enum Command {
 }
 
 impl Command {
-    /// Command value at time `t` [s].
+    /// Command value at time `t` \[s\].
     pub fn value(&self, t: f64) -> f64 {
         match *self {
             Command::Constant { value } => value,
@@ -58,7 +58,7 @@ pub enum StandardCommand {
     SlowRamp,
 }
 
-/// Start time of every standard command [s].
+/// Start time of every standard command \[s\].
 pub const START: f64 = 0.01;
 
 impl StandardCommand {
@@ -89,7 +89,7 @@ impl StandardCommand {
         }
     }
 
-    /// Simulated duration [s] of the standard run, start included.
+    /// Simulated duration \[s\] of the standard run, start included.
     ///
     /// sine: 0.21 s = 4 periods after the start; ramp: 0.4 s, of which more than 0.3 s at the
     /// saturated speed (3 Hz FFT resolution) while the surface stays clear of the 0.5 rad stop;
@@ -111,7 +111,7 @@ impl StandardCommand {
         !matches!(self, StandardCommand::OlStep)
     }
 
-    /// Suggested communication (sampling) interval [s]: 10 us resolves the 2 kHz velocity
+    /// Suggested communication (sampling) interval \[s\]: 10 us resolves the 2 kHz velocity
     /// fundamental and its harmonics for the FFT studies.
     pub fn sample_interval(self) -> f64 {
         1e-5

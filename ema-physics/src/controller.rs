@@ -16,7 +16,7 @@ pub struct Controller {
     pub position_gain_motor: f64,
     /// K_v [A.s/rad].
     pub speed_gain: f64,
-    /// I_max [A].
+    /// I_max \[A\].
     pub current_max: f64,
 }
 
@@ -29,7 +29,7 @@ impl Controller {
         }
     }
 
-    /// Reference current I_ref [A]. `feedback` is 1.0 in closed loop and 0.0 in open loop: a
+    /// Reference current I_ref \[A\]. `feedback` is 1.0 in closed loop and 0.0 in open loop: a
     /// multiplier rather than a branch keeps the inner loop straight-line code.
     #[inline(always)]
     pub fn reference_current(&self, command: f64, user_position: f64, motor_speed: f64, feedback: f64) -> f64 {

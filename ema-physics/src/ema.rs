@@ -8,7 +8,7 @@
 //! integer step counter times the fixed step plus the part of a step already taken, so it
 //! never drifts over long runs and a step can end anywhere (see `advance_to`).
 //!
-//! This module also owns the grid discipline both models share ([`OnGrid`], [`SubGrid`]):
+//! This module also owns the grid discipline both models share (`OnGrid`, `SubGrid`):
 //! the discrete parts (sensor sampling and noise, controller, relays) act on the internal
 //! grid only, and a call that ends between grid points shows a preview computed on a copy.
 
@@ -25,9 +25,9 @@ use serde::{Deserialize, Serialize};
 /// (see `Ema::advance_to`).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Inputs {
-    /// Position command theta_c at the user [rad].
+    /// Position command theta_c at the user \[rad\].
     pub command_position: f64,
-    /// External (aerodynamic) load torque on the surface [N.m]; positive opposes positive motion.
+    /// External (aerodynamic) load torque on the surface \[N.m\]; positive opposes positive motion.
     pub load_torque: f64,
 }
 
@@ -46,17 +46,17 @@ impl Inputs {
 /// The signals both models have, with the same meaning.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Outputs {
-    /// theta_U [rad].
+    /// theta_U \[rad\].
     pub user_position: f64,
-    /// omega_U [rad/s].
+    /// omega_U \[rad/s\].
     pub user_velocity: f64,
-    /// theta_M [rad].
+    /// theta_M \[rad\].
     pub motor_position: f64,
-    /// omega_M [rad/s].
+    /// omega_M \[rad/s\].
     pub motor_velocity: f64,
-    /// Electromagnetic torque T_M after saturation, mean over the last `advance_to` interval [N.m].
+    /// Electromagnetic torque T_M after saturation, mean over the last `advance_to` interval \[N.m\].
     pub motor_torque: f64,
-    /// ACE reference current I_ref, mean over the last `advance_to` interval [A].
+    /// ACE reference current I_ref, mean over the last `advance_to` interval \[A\].
     pub current_reference: f64,
 }
 
@@ -65,20 +65,20 @@ pub struct Outputs {
 pub struct EmaState {
     /// Whole internal steps taken; this state is at time steps * h + past_grid.
     pub steps: u64,
-    /// Time past the grid point `steps * h` [s]: 0 in the grid state, in (0, h) in a
+    /// Time past the grid point `steps * h` \[s\]: 0 in the grid state, in (0, h) in a
     /// preview (the state after a shortened step from the grid state).
     pub past_grid: f64,
     pub elec: ElecState,
     pub mech: MechState,
     pub rng: Rng,
     /// Mean motor torque over the last internal step (over the shortened step in a
-    /// preview) [N.m].
+    /// preview) \[N.m\].
     pub motor_torque: f64,
-    /// Reference current of the last internal step (of the shortened step in a preview) [A].
+    /// Reference current of the last internal step (of the shortened step in a preview) \[A\].
     pub current_reference: f64,
-    /// Mean motor torque over the last `advance_to` interval (the `Outputs` value) [N.m].
+    /// Mean motor torque over the last `advance_to` interval (the `Outputs` value) \[N.m\].
     pub mean_motor_torque: f64,
-    /// Mean reference current over the last `advance_to` interval (the `Outputs` value) [A].
+    /// Mean reference current over the last `advance_to` interval (the `Outputs` value) \[A\].
     pub mean_current_reference: f64,
 }
 
@@ -281,7 +281,7 @@ impl Ema {
         self.inputs
     }
 
-    /// Fixed internal step h [s].
+    /// Fixed internal step h \[s\].
     pub fn step_size(&self) -> f64 {
         self.params.step
     }
@@ -308,12 +308,12 @@ impl Ema {
         advance_off_grid(self, whole, rest);
     }
 
-    /// Simulated time = steps * h + the part of a step past the last grid point [s].
+    /// Simulated time = steps * h + the part of a step past the last grid point \[s\].
     pub fn time(&self) -> f64 {
         self.state.steps as f64 * self.params.step + self.past_grid()
     }
 
-    /// Time past the last grid point [s], in [0, h).
+    /// Time past the last grid point \[s\], in [0, h).
     pub fn past_grid(&self) -> f64 {
         self.sub.as_ref().map_or(0.0, |s| s.preview.past_grid)
     }
@@ -336,7 +336,7 @@ impl Ema {
         }
     }
 
-    /// Phase currents I_a, I_b, I_c [A].
+    /// Phase currents I_a, I_b, I_c \[A\].
     pub fn phase_currents(&self) -> [f64; 3] {
         bldc::phase_currents(&self.now().elec.line_current)
     }
@@ -357,12 +357,12 @@ impl Ema {
         self.sub.as_ref()
     }
 
-    /// Transmission reaction torque T_reaz at the user side [N.m] in the current state.
+    /// Transmission reaction torque T_reaz at the user side \[N.m\] in the current state.
     pub fn transmission_torque(&self) -> f64 {
         self.coeffs.mech.reaction(&self.now().mech)
     }
 
-    /// Electrical angle theta_r in [0, 2 pi) [rad].
+    /// Electrical angle theta_r in [0, 2 pi) \[rad\].
     pub fn electrical_angle(&self) -> f64 {
         self.now().elec.angle * (std::f64::consts::PI / 6.0)
     }

@@ -39,20 +39,20 @@ use serde::{Deserialize, Serialize};
 pub struct MonitorState {
     /// Whole internal steps taken; this state is at time steps * h + past_grid.
     pub steps: u64,
-    /// Time past the grid point `steps * h` [s]: 0 in the grid state, in (0, h) in a
+    /// Time past the grid point `steps * h` \[s\]: 0 in the grid state, in (0, h) in a
     /// preview (see `Ema`'s field of the same name).
     pub past_grid: f64,
-    /// Equivalent phase current I [A].
+    /// Equivalent phase current I \[A\].
     pub current: f64,
     pub motor_position: f64,
     pub motor_velocity: f64,
-    /// Mean motor torque over the last internal step (the shortened step in a preview) [N.m].
+    /// Mean motor torque over the last internal step (the shortened step in a preview) \[N.m\].
     pub motor_torque: f64,
-    /// Mean reference current over the last internal step (the shortened step in a preview) [A].
+    /// Mean reference current over the last internal step (the shortened step in a preview) \[A\].
     pub current_reference: f64,
-    /// Mean motor torque over the last `advance_to` interval (the `Outputs` value) [N.m].
+    /// Mean motor torque over the last `advance_to` interval (the `Outputs` value) \[N.m\].
     pub mean_motor_torque: f64,
-    /// Mean reference current over the last `advance_to` interval (the `Outputs` value) [A].
+    /// Mean reference current over the last `advance_to` interval (the `Outputs` value) \[A\].
     pub mean_current_reference: f64,
 }
 
@@ -275,7 +275,7 @@ impl Monitor {
         advance_off_grid(self, whole, rest);
     }
 
-    /// Time past the last grid point [s], in [0, h).
+    /// Time past the last grid point \[s\], in [0, h).
     pub fn past_grid(&self) -> f64 {
         self.sub.as_ref().map_or(0.0, |s| s.preview.past_grid)
     }
@@ -322,7 +322,7 @@ impl Monitor {
         self.state = s;
     }
 
-    /// Simulated time = steps * h + the part of a step past the last grid point [s].
+    /// Simulated time = steps * h + the part of a step past the last grid point \[s\].
     pub fn time(&self) -> f64 {
         self.state.steps as f64 * self.params.monitor_step + self.past_grid()
     }
@@ -339,7 +339,7 @@ impl Monitor {
         }
     }
 
-    /// Equivalent single-phase current [A].
+    /// Equivalent single-phase current \[A\].
     pub fn current(&self) -> f64 {
         self.now().current
     }

@@ -124,7 +124,7 @@ pub fn rms_relative_error(a: &[f64], b: &[f64]) -> f64 {
     }
 }
 
-/// Amplitude of the component at frequency `f` [Hz] of `x` sampled at `dt`, mean removed,
+/// Amplitude of the component at frequency `f` \[Hz\] of `x` sampled at `dt`, mean removed,
 /// Hann window (amplitude-corrected).
 pub fn dft_amplitude(x: &[f64], dt: f64, f: f64) -> f64 {
     Windowed::new(x).amplitude(dt, f)
@@ -153,7 +153,7 @@ impl Windowed {
         Windowed { y, wsum }
     }
 
-    /// Amplitude at `f` [Hz]: Goertzel recurrence, O(n) without a trig call per sample.
+    /// Amplitude at `f` \[Hz\]: Goertzel recurrence, O(n) without a trig call per sample.
     pub fn amplitude(&self, dt: f64, f: f64) -> f64 {
         if self.wsum == 0.0 {
             return 0.0;
@@ -171,7 +171,7 @@ impl Windowed {
     }
 }
 
-/// Frequency [Hz] and amplitude of the largest DFT amplitude of `x` in [f_lo, f_hi], scanned
+/// Frequency \[Hz\] and amplitude of the largest DFT amplitude of `x` in [f_lo, f_hi], scanned
 /// at `df`.
 pub fn peak_frequency(x: &[f64], dt: f64, f_lo: f64, f_hi: f64, df: f64) -> (f64, f64) {
     let wx = Windowed::new(x);

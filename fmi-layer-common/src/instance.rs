@@ -179,7 +179,7 @@ impl<M: Model, L: Layer> Instance<M, L> {
     }
 
     /// Switches log categories by name (the SetDebugLogging functions): no names switches
-    /// all off, or all but the per-call trace on ([`DEFAULT_ON`]); otherwise the listed
+    /// all off, or all but the per-call trace on (`DEFAULT_ON`); otherwise the listed
     /// ones. Every name is checked before anything changes.
     pub fn set_logging(&mut self, on: bool, names: &[String]) -> Result<(), String> {
         let mut idx = Vec::with_capacity(names.len());

@@ -34,8 +34,9 @@ thread_local! {
 /// Counts the model values alive on this thread, so a test sees FMU states leak.
 struct Tracker;
 
-impl Default for Tracker {
-    fn default() -> Self {
+impl Tracker {
+    /// A counted value (every `Tracker` is made here, so the count sees each one).
+    fn counted() -> Self {
         LIVE_MODELS.with(|c| c.set(c.get() + 1));
         Tracker
     }
@@ -43,7 +44,14 @@ impl Default for Tracker {
 
 impl Clone for Tracker {
     fn clone(&self) -> Self {
-        Tracker::default()
+        Tracker::counted()
+    }
+}
+
+/// What serde's `skip` fills a decoded model with: counted like the rest.
+impl Default for Tracker {
+    fn default() -> Self {
+        Tracker::counted()
     }
 }
 
@@ -94,7 +102,7 @@ impl Model for Integrator {
     }
 
     fn new() -> Self {
-        Integrator { u: 0.0, k: 1.0, g: 0.0, y: 0.0, steps: 0, on: true, n: 3, built: false, _live: Tracker::default() }
+        Integrator { u: 0.0, k: 1.0, g: 0.0, y: 0.0, steps: 0, on: true, n: 3, built: false, _live: Tracker::counted() }
     }
 
     fn get_real(&self, vr: u32) -> Result<f64, ModelError> {
@@ -944,7 +952,8 @@ fn a_forged_state_is_checked_like_set_real() {
         r
     };
     assert_eq!(load(&forged_state(|_| {})), FMI2_OK, "{}", g.log().last());
-    let cases: [(&str, &dyn Fn(&mut crate::instance::Snapshot<Integrator>)); 7] = [
+    type Forge<'a> = (&'a str, &'a dyn Fn(&mut crate::instance::Snapshot<Integrator>));
+    let cases: [Forge; 7] = [
         ("k = 11 is outside its range", &|s| s.model.k = 11.0),
         ("not finite", &|s| s.model.k = f64::NAN),
         ("not finite", &|s| s.model.y = f64::INFINITY),

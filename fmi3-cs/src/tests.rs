@@ -63,7 +63,10 @@ impl Model for Integrator {
     }
     fn set_real(&mut self, vr: u32, v: f64) -> Result<(), ModelError> {
         match vr {
-            VR_U => Ok(self.u = v),
+            VR_U => {
+                self.u = v;
+                Ok(())
+            }
             _ => Err(ModelError::new("not settable")),
         }
     }

@@ -227,7 +227,7 @@ impl ModelDescription {
         // ModelStructure order: Output*, ContinuousStateDerivative*, ClockedState*,
         // InitialUnknown*, EventIndicator*. Dependencies are value references in FMI 3.0.
         w.write_event(Event::Start(BytesStart::new("ModelStructure"))).expect(io);
-        let lists: [(&str, Vec<usize>, fn(&crate::Dependencies) -> &Option<Vec<crate::Dependency>>); 2] = [
+        let lists: [(&str, Vec<usize>, crate::DependencyList); 2] = [
             ("Output", self.output_indices(), |d| &d.at_communication_points),
             ("InitialUnknown", self.initial_unknown_indices(), |d| &d.at_initialization),
         ];

@@ -174,6 +174,10 @@ pub struct Dependency {
 
 /// What an output depends on, as `<ModelStructure>` declares it. `None` in a list means
 /// "not declared": an importer must then assume the output depends on every known.
+/// Which dependency list of a variable a ModelStructure element lists (at communication
+/// points, or at initialization).
+pub type DependencyList = fn(&Dependencies) -> &Option<Vec<Dependency>>;
+
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Dependencies {
     /// At communication points (`<Outputs>`): the inputs with direct feedthrough.
@@ -844,7 +848,7 @@ impl ModelDescription {
 
         // ModelStructure order: Outputs?, Derivatives?, InitialUnknowns?
         w.write_event(Event::Start(BytesStart::new("ModelStructure"))).expect(io);
-        let lists: [(&str, Vec<usize>, fn(&Dependencies) -> &Option<Vec<Dependency>>); 2] = [
+        let lists: [(&str, Vec<usize>, DependencyList); 2] = [
             ("Outputs", self.output_indices(), |d| &d.at_communication_points),
             ("InitialUnknowns", self.initial_unknown_indices(), |d| &d.at_initialization),
         ];

@@ -8,7 +8,7 @@
 //! - [`inspect`]: what each built library exports, imports and requires, and what of that a
 //!   host could trip over; an archive is only written when no library has a problem.
 //! - [`licenses`]: the license texts of the project and of every crate linked in.
-//! - [`icon`]: `model.png`.
+//! - [`icon`] draws `model.png`.
 //!
 //! An archive holds, in this order: `modelDescription.xml` (the committed, test-checked
 //! `modelDescription/generated/<id>.xml` with `generationDateAndTime` set to the commit
