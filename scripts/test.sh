@@ -21,6 +21,12 @@ rc=0
 step "Rust tests: cargo test --workspace --release --no-fail-fast"
 timeout 45m cargo test --workspace --release --no-fail-fast || rc=$?
 
+# Lint gates, warnings as errors (release profile, so they reuse the test build).
+step "lint: cargo clippy --workspace --all-targets --release -- -D warnings"
+timeout 20m cargo clippy --workspace --all-targets --release -- -D warnings || rc=$?
+step "docs: cargo doc --workspace --no-deps --release with RUSTDOCFLAGS=-D warnings"
+RUSTDOCFLAGS="-D warnings" timeout 20m cargo doc --workspace --no-deps --release || rc=$?
+
 step "Python tests: .venv/bin/python -m pytest tests -q"
 timeout 20m .venv/bin/python -m pytest tests -q || rc=$?
 
