@@ -33,7 +33,16 @@ fn header_is_fresh_and_matches_the_standard() {
     for spec in fmu_pack::FMUS {
         let exe = out_dir.join(format!("check_{}", spec.model_identifier));
         let status = Command::new("cc")
-            .args(["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-Wconversion", "-Wstrict-prototypes", "-Wmissing-prototypes"])
+            .args([
+                "-std=c99",
+                "-Wall",
+                "-Wextra",
+                "-Werror",
+                "-pedantic",
+                "-Wconversion",
+                "-Wstrict-prototypes",
+                "-Wmissing-prototypes",
+            ])
             .arg("-I")
             .arg(&official)
             .arg("-I")
@@ -47,8 +56,16 @@ fn header_is_fresh_and_matches_the_standard() {
             .arg("-lm")
             .status()
             .expect("running cc");
-        assert!(status.success(), "C check failed to compile/link for {} (headers from {})", spec.model_identifier, official.display());
-        let xml = std::fs::read_to_string(root.join("modelDescription/generated").join(format!("{}.xml", spec.model_identifier))).unwrap();
+        assert!(
+            status.success(),
+            "C check failed to compile/link for {} (headers from {})",
+            spec.model_identifier,
+            official.display()
+        );
+        let xml = std::fs::read_to_string(
+            root.join("modelDescription/generated").join(format!("{}.xml", spec.model_identifier)),
+        )
+        .unwrap();
         let run = Command::new(&exe).arg(guid_of(&xml)).output().unwrap();
         let stdout = String::from_utf8_lossy(&run.stdout);
         assert!(run.status.success(), "{}: {stdout}\n{}", exe.display(), String::from_utf8_lossy(&run.stderr));

@@ -58,9 +58,18 @@ fmi2_cs::export_fmi2!(Zero);
     .unwrap();
     let target = root.join("target/outside-crate");
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-    let out = Command::new(cargo).current_dir(&dir).args(["build", "--release", "--offline"]).env("CARGO_TARGET_DIR", &target).output().unwrap();
+    let out = Command::new(cargo)
+        .current_dir(&dir)
+        .args(["build", "--release", "--offline"])
+        .env("CARGO_TARGET_DIR", &target)
+        .output()
+        .unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    let nm = Command::new("nm").args(["-D", "--defined-only"]).arg(target.join("release/liboutside_fmu.so")).output().unwrap();
+    let nm = Command::new("nm")
+        .args(["-D", "--defined-only"])
+        .arg(target.join("release/liboutside_fmu.so"))
+        .output()
+        .unwrap();
     let symbols: Vec<String> = String::from_utf8_lossy(&nm.stdout)
         .lines()
         .filter_map(|l| l.split_whitespace().last().map(str::to_string))

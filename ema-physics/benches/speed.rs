@@ -50,7 +50,10 @@ fn main() {
     let p = Params::reference();
     println!("ema-physics speed, simulated seconds per wall second (x real time), one thread");
     println!("Ema step {} s, Monitor step {} s; best of 5 (Ema) / 9 (Monitor) runs", p.step, p.monitor_step);
-    println!("{:<10} {:>8} | {:>9} {:>9} {:>9} | {:>9} {:>9} {:>9}", "command", "sim [s]", "Ema 1ms", "Ema 10us", "Ema trace", "Mon 1ms", "Mon 10us", "Mon trace");
+    println!(
+        "{:<10} {:>8} | {:>9} {:>9} {:>9} | {:>9} {:>9} {:>9}",
+        "command", "sim [s]", "Ema 1ms", "Ema 10us", "Ema trace", "Mon 1ms", "Mon 10us", "Mon trace"
+    );
     let mk_e = || Ema::new(p.clone()).unwrap();
     let mk_m = || Monitor::new(p.clone()).unwrap();
     for c in StandardCommand::ALL {

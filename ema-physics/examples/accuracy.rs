@@ -16,11 +16,13 @@ fn main() {
     for c in StandardCommand::ALL {
         let a = run_standard(&mut Ema::new(p.clone()).unwrap(), c);
         let b = run_standard(&mut Ema::new(pf.clone()).unwrap(), c);
-        let row: Vec<String> = (0..6).map(|s| format!("{:>17.3}%", 100.0 * rms_relative_error(&a.signal(s), &b.signal(s)))).collect();
+        let row: Vec<String> =
+            (0..6).map(|s| format!("{:>17.3}%", 100.0 * rms_relative_error(&a.signal(s), &b.signal(s)))).collect();
         println!("{:<10} {:<8} {}", c.name(), "ema", row.join(""));
         let a = run_standard(&mut Monitor::new(p.clone()).unwrap(), c);
         let b = run_standard(&mut Monitor::new(pf.clone()).unwrap(), c);
-        let row: Vec<String> = (0..6).map(|s| format!("{:>17.3}%", 100.0 * rms_relative_error(&a.signal(s), &b.signal(s)))).collect();
+        let row: Vec<String> =
+            (0..6).map(|s| format!("{:>17.3}%", 100.0 * rms_relative_error(&a.signal(s), &b.signal(s)))).collect();
         println!("{:<10} {:<8} {}", "", "monitor", row.join(""));
     }
 }

@@ -6,6 +6,9 @@ fn main() {
     println!("| name | unit | reference | range | description | reason |");
     println!("|---|---|---|---|---|---|");
     for p in ema_physics::PARAMS {
-        println!("| `{}` | {} | {} | [{}, {}] | {} | {} |", p.name, p.unit, p.reference, p.min, p.max, p.description, p.reason);
+        println!(
+            "| `{}` | {} | {} | [{}, {}] | {} | {} |",
+            p.name, p.unit, p.reference, p.min, p.max, p.description, p.reason
+        );
     }
 }

@@ -62,8 +62,13 @@ pub enum StandardCommand {
 pub const START: f64 = 0.01;
 
 impl StandardCommand {
-    pub const ALL: [StandardCommand; 5] =
-        [StandardCommand::Sine, StandardCommand::Ramp, StandardCommand::OlStep, StandardCommand::ClStep, StandardCommand::SlowRamp];
+    pub const ALL: [StandardCommand; 5] = [
+        StandardCommand::Sine,
+        StandardCommand::Ramp,
+        StandardCommand::OlStep,
+        StandardCommand::ClStep,
+        StandardCommand::SlowRamp,
+    ];
 
     pub fn name(self) -> &'static str {
         match self {

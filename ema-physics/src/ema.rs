@@ -182,7 +182,14 @@ struct SavedEma {
 
 impl From<Ema> for SavedEma {
     fn from(e: Ema) -> SavedEma {
-        SavedEma { params: e.params, faults: e.faults, closed_loop: e.closed_loop, inputs: e.inputs, state: e.state, sub: e.sub }
+        SavedEma {
+            params: e.params,
+            faults: e.faults,
+            closed_loop: e.closed_loop,
+            inputs: e.inputs,
+            state: e.state,
+            sub: e.sub,
+        }
     }
 }
 
@@ -190,7 +197,15 @@ impl From<SavedEma> for Ema {
     /// The coefficients are rebuilt, never restored; `check_restored` then checks the values.
     fn from(s: SavedEma) -> Ema {
         let coeffs = Coeffs::new(&s.params, &s.faults, s.closed_loop);
-        Ema { params: s.params, faults: s.faults, closed_loop: s.closed_loop, inputs: s.inputs, coeffs, state: s.state, sub: s.sub }
+        Ema {
+            params: s.params,
+            faults: s.faults,
+            closed_loop: s.closed_loop,
+            inputs: s.inputs,
+            coeffs,
+            state: s.state,
+            sub: s.sub,
+        }
     }
 }
 
@@ -575,7 +590,12 @@ pub(crate) fn check_sub_grid<M: OnGrid>(m: &M) -> Result<(), ModelError> {
     again.set_interval_means(sub.preview.interval_means());
     if again != sub.preview {
         let [a, b] = [sub.preview.step_means()[0], again.step_means()[0]];
-        return Err(ModelError::out_of_range("state.preview (not the shortened step from the saved grid state; its motor torque)", a, b, b));
+        return Err(ModelError::out_of_range(
+            "state.preview (not the shortened step from the saved grid state; its motor torque)",
+            a,
+            b,
+            b,
+        ));
     }
     Ok(())
 }
@@ -694,11 +714,7 @@ mod tests {
         // The r = 0 step moves nothing continuous; the step means and the generator are
         // those of a step that did not take place.
         if at_zero {
-            assert_eq!(
-                continuous(&strip(at_0)),
-                continuous(&strip(g)),
-                "{what}: preview at r = 0"
-            );
+            assert_eq!(continuous(&strip(at_0)), continuous(&strip(g)), "{what}: preview at r = 0");
         }
     }
 
@@ -713,13 +729,7 @@ mod tests {
     /// The continuous part of a state: positions, velocities, currents.
     fn continuous(v: &serde_json::Value) -> serde_json::Value {
         let mut v = v.clone();
-        for k in [
-            "rng",
-            "motor_torque",
-            "current_reference",
-            "mean_motor_torque",
-            "mean_current_reference",
-        ] {
+        for k in ["rng", "motor_torque", "current_reference", "mean_motor_torque", "mean_current_reference"] {
             v.as_object_mut().unwrap().remove(k);
         }
         if let Some(e) = v.get_mut("elec") {

@@ -17,8 +17,14 @@ pub enum Fault {
 }
 
 impl Fault {
-    pub const ALL: [Fault; 6] =
-        [Fault::FrictionFactor, Fault::Backlash, Fault::CoilShortA, Fault::CoilShortB, Fault::CoilShortC, Fault::Eccentricity];
+    pub const ALL: [Fault; 6] = [
+        Fault::FrictionFactor,
+        Fault::Backlash,
+        Fault::CoilShortA,
+        Fault::CoilShortB,
+        Fault::CoilShortC,
+        Fault::Eccentricity,
+    ];
 
     pub fn name(self) -> &'static str {
         match self {
@@ -137,7 +143,14 @@ mod tests {
         let names: Vec<&str> = Fault::ALL.iter().map(|f| f.name()).collect();
         assert_eq!(
             names,
-            ["fault.friction_factor", "fault.backlash", "fault.coil_short_a", "fault.coil_short_b", "fault.coil_short_c", "fault.eccentricity"]
+            [
+                "fault.friction_factor",
+                "fault.backlash",
+                "fault.coil_short_a",
+                "fault.coil_short_b",
+                "fault.coil_short_c",
+                "fault.eccentricity"
+            ]
         );
         let n = Faults::nominal();
         for f in Fault::ALL {
@@ -153,7 +166,12 @@ mod tests {
     #[test]
     fn set_rejects_out_of_range_and_keeps_value() {
         let mut f = Faults::nominal();
-        for (fault, bad) in [(Fault::FrictionFactor, -0.1), (Fault::Backlash, 2e-3), (Fault::CoilShortB, f64::NAN), (Fault::Eccentricity, f64::INFINITY)] {
+        for (fault, bad) in [
+            (Fault::FrictionFactor, -0.1),
+            (Fault::Backlash, 2e-3),
+            (Fault::CoilShortB, f64::NAN),
+            (Fault::Eccentricity, f64::INFINITY),
+        ] {
             let e = f.set(fault, bad).unwrap_err();
             assert_eq!(e.name(), fault.name());
             assert!(e.to_string().contains(fault.name()));

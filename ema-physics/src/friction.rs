@@ -35,7 +35,16 @@ pub fn borello_step(v: f64, stuck: bool, active: f64, fs: f64, fd: f64, h_over_j
 /// is driven by the mean. A moving body is as in `borello_step`.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-pub fn borello_step_range(v: f64, stuck: bool, active: f64, lo: f64, hi: f64, fs: f64, fd: f64, h_over_j: f64) -> (f64, bool) {
+pub fn borello_step_range(
+    v: f64,
+    stuck: bool,
+    active: f64,
+    lo: f64,
+    hi: f64,
+    fs: f64,
+    fd: f64,
+    h_over_j: f64,
+) -> (f64, bool) {
     if stuck {
         let up = hi - fs;
         let down = -fs - lo;

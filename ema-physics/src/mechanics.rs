@@ -69,7 +69,8 @@ impl MechCoeffs {
         let db = dead_band(delta, self.half_backlash);
         // Structural damping acts only while the flanks are in contact.
         let contact = if db != 0.0 { 1.0 } else { 0.0 };
-        self.stiffness * db + contact * self.transmission_damping * (s.motor_velocity * self.inv_ratio - s.user_velocity)
+        self.stiffness * db
+            + contact * self.transmission_damping * (s.motor_velocity * self.inv_ratio - s.user_velocity)
     }
 
     /// One step under motor torque `tm` and external load torque `load` (positive load opposes
@@ -89,7 +90,8 @@ impl MechCoeffs {
             self.motor_h_over_j,
         );
         let act_u = t_reaz - self.user_damping * s.user_velocity - load - self.hinge_stiffness * s.user_position;
-        let (wu, stuck_u) = borello_step(s.user_velocity, s.user_stuck, act_u, self.user_fs, self.user_fd, self.user_h_over_j);
+        let (wu, stuck_u) =
+            borello_step(s.user_velocity, s.user_stuck, act_u, self.user_fs, self.user_fd, self.user_h_over_j);
         s.motor_velocity = wm;
         s.motor_stuck = stuck_m;
         s.motor_position += wm * self.h;

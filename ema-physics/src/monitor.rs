@@ -220,7 +220,14 @@ impl Monitor {
     pub fn new(params: Params) -> Result<Monitor, ModelError> {
         params.validate()?;
         let coeffs = MonitorCoeffs::new(&params, true);
-        Ok(Monitor { params, closed_loop: true, inputs: Inputs::default(), coeffs, state: MonitorState::default(), sub: None })
+        Ok(Monitor {
+            params,
+            closed_loop: true,
+            inputs: Inputs::default(),
+            coeffs,
+            state: MonitorState::default(),
+            sub: None,
+        })
     }
 
     pub fn params(&self) -> &Params {

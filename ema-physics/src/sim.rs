@@ -145,7 +145,11 @@ impl Windowed {
             .iter()
             .enumerate()
             .map(|(k, &v)| {
-                let w = if n > 1 { 0.5 - 0.5 * libm::cos(2.0 * std::f64::consts::PI * k as f64 / (n - 1) as f64) } else { 1.0 };
+                let w = if n > 1 {
+                    0.5 - 0.5 * libm::cos(2.0 * std::f64::consts::PI * k as f64 / (n - 1) as f64)
+                } else {
+                    1.0
+                };
                 wsum += w;
                 (v - mean) * w
             })

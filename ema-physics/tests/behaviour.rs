@@ -139,7 +139,11 @@ fn stick_slip_under_the_very_low_slope_ramp() {
             _ => {}
         }
     }
-    println!("slow ramp: {} slips: {:?}", slips.len(), slips.iter().map(|(a, b)| (tr.t[*a], (b - a) as f64 * DT)).collect::<Vec<_>>());
+    println!(
+        "slow ramp: {} slips: {:?}",
+        slips.len(),
+        slips.iter().map(|(a, b)| (tr.t[*a], (b - a) as f64 * DT)).collect::<Vec<_>>()
+    );
     assert!(slips.len() >= 4, "repeated stick-slip");
     // Stuck (exactly zero speed) between slips for much longer than the slips last.
     for pair in slips.windows(2) {
@@ -236,7 +240,10 @@ fn line_ratio(fault: Fault, level: f64, divisor: f64) -> f64 {
     };
     let (a0, _) = amp(&mut ema());
     let (a1, f1) = amp(&mut ema_with(&[(fault, level)]));
-    println!("{} = {level}: line at f_M/{divisor} from {a0:.2e} to {a1:.2e} rad/s (fundamental {f1:.2e})", fault.name());
+    println!(
+        "{} = {level}: line at f_M/{divisor} from {a0:.2e} to {a1:.2e} rad/s (fundamental {f1:.2e})",
+        fault.name()
+    );
     a1 / a0
 }
 
@@ -266,7 +273,9 @@ fn backlash_is_a_dead_band_downstream_of_the_reducer() {
         e.advance_to(k as f64 * 1e-4);
         if k > 1000 {
             let o = e.outputs();
-            lag.push(o.motor_position / p.gear_ratio - o.user_position - e.transmission_torque() / p.transmission_stiffness);
+            lag.push(
+                o.motor_position / p.gear_ratio - o.user_position - e.transmission_torque() / p.transmission_stiffness,
+            );
         }
     }
     let m = mean(&lag);
@@ -283,7 +292,11 @@ fn monitor_tracks_the_detailed_model_in_nominal_conditions() {
         let tm = run_standard(&mut Monitor::new(Params::reference()).unwrap(), c);
         let d: Vec<f64> = (0..6).map(|s| rms_relative_error(&tm.signal(s), &te.signal(s))).collect();
         let ct = correlation(&te.signal(4), &tm.signal(4));
-        println!("{}: monitor vs EMA {:?}, C(torque) {ct:.3}", c.name(), d.iter().map(|v| (v * 1e3).round() / 1e3).collect::<Vec<_>>());
+        println!(
+            "{}: monitor vs EMA {:?}, C(torque) {ct:.3}",
+            c.name(),
+            d.iter().map(|v| (v * 1e3).round() / 1e3).collect::<Vec<_>>()
+        );
         assert!(d[0] < 0.05 && d[2] < 0.05, "{} positions", c.name());
         assert!(d[3] < 0.10, "{} motor speed", c.name());
         assert!(ct > 0.8, "{} torque correlation", c.name());

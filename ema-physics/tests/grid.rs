@@ -64,11 +64,7 @@ fn drive<M: Probe>(m: &mut M, ends: &[f64], cmd: &dyn Fn(f64) -> f64) -> Vec<(Ve
     let mut t = m.time();
     ends.iter()
         .map(|&te| {
-            m.set_inputs(Inputs {
-                command_position: cmd(t),
-                load_torque: 30.0,
-            })
-            .unwrap();
+            m.set_inputs(Inputs { command_position: cmd(t), load_torque: 30.0 }).unwrap();
             m.advance_to(te);
             t = te;
             let o = m.outputs();
@@ -101,9 +97,7 @@ fn ragged(n: usize) -> Vec<f64> {
     for ms in 0..n {
         let mut pts: Vec<f64> = (0..40)
             .map(|_| {
-                x = x
-                    .wrapping_mul(6364136223846793005)
-                    .wrapping_add(1442695040888963407);
+                x = x.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
                 (x >> 11) as f64 / (1u64 << 53) as f64
             })
             .collect();
@@ -121,10 +115,7 @@ fn check_cut_is_bit_identical<M: Probe>(p: Params, what: &str) {
     let cmd = |_t: f64| STEP_CMD;
     let coarse = drive(&mut M::make(p.clone()), &cut(ms, 1), &cmd);
     let peak = coarse.iter().map(|(v, _)| v[4].abs()).fold(0.0, f64::max);
-    assert!(
-        peak > 1.0,
-        "{what}: {peak} A peak current, the step must drive the motor"
-    );
+    assert!(peak > 1.0, "{what}: {peak} A peak current, the step must drive the motor");
     for (name, ends) in [("1e-7 s", cut(ms, 10_000)), ("ragged", ragged(ms))] {
         let fine = drive(&mut M::make(p.clone()), &ends, &cmd);
         let at_ms: Vec<_> = ends
@@ -135,12 +126,7 @@ fn check_cut_is_bit_identical<M: Probe>(p: Params, what: &str) {
             .collect();
         assert_eq!(at_ms.len(), ms);
         for (k, (a, b)) in coarse.iter().zip(at_ms).enumerate() {
-            assert_eq!(
-                bits(&a.0),
-                bits(&b.0),
-                "{what}, {name} calls: state outputs differ at {} ms",
-                k + 1
-            );
+            assert_eq!(bits(&a.0), bits(&b.0), "{what}, {name} calls: state outputs differ at {} ms", k + 1);
         }
     }
 }
@@ -198,12 +184,7 @@ fn a_sampled_sine_differs_from_the_1_ms_run_only_by_its_sampling() {
     let grid_ends: Vec<f64> = (1..=ms * 500).map(|j| (j * 20) as f64 * 1e-7).collect();
     let grid = drive(&mut Ema::make(Params::reference()), &grid_ends, &cmd);
     for (k, g) in grid.iter().enumerate() {
-        assert_eq!(
-            bits(&fine[20 * k + 19].0),
-            bits(&g.0),
-            "at grid point {}",
-            k + 1
-        );
+        assert_eq!(bits(&fine[20 * k + 19].0), bits(&g.0), "at grid point {}", k + 1);
     }
     assert!((grid_ends[0] - h).abs() < 1e-18);
     // Against the 1 ms run (command held 1 ms): the difference is the input's sampling.
@@ -221,10 +202,7 @@ fn a_sampled_sine_differs_from_the_1_ms_run_only_by_its_sampling() {
     // up to 1 ms, in which the 20 Hz sine of 1e-3 rad moves by up to 2 pi 20 1e-3 1e-3 =
     // 1.26e-4 rad; the loop's response to that sampling difference is the bound.
     assert!(dpos < 1.26e-4, "{dpos:e}");
-    assert!(
-        dpos > 1e-6,
-        "the 1 ms hold must make a difference, else the test shows nothing"
-    );
+    assert!(dpos > 1e-6, "the 1 ms hold must make a difference, else the test shows nothing");
 }
 
 /// From a model on a grid point, the preview at r past it against the grid state and the
@@ -237,19 +215,12 @@ fn fractions<M: Probe>(grid: &M, r: f64) -> Vec<f64> {
     let mut p = grid.clone();
     p.advance_to(t + r);
     let (g, n, p) = (grid.probe(), next.probe(), p.probe());
-    (0..g.len())
-        .filter(|&i| n[i] != g[i])
-        .map(|i| (p[i] - g[i]) / (n[i] - g[i]))
-        .collect()
+    (0..g.len()).filter(|&i| n[i] != g[i]).map(|i| (p[i] - g[i]) / (n[i] - g[i])).collect()
 }
 
 fn check_previews<M: Probe>(what: &str, frac_tol: f64) {
     let mut m = M::make(Params::reference());
-    m.set_inputs(Inputs {
-        command_position: STEP_CMD,
-        load_torque: 30.0,
-    })
-    .unwrap();
+    m.set_inputs(Inputs { command_position: STEP_CMD, load_torque: 30.0 }).unwrap();
     // Mid-transient, motor running: every output moves within a step.
     m.advance_to(5e-3);
     let h = m.step();
@@ -295,17 +266,10 @@ fn a_preview_shows_the_state_at_tc_plus_hc() {
 fn inputs_and_faults_set_between_grid_points_act_from_the_next_grid_point() {
     let h = Params::reference().step;
     let mut base = Ema::new(noisy()).unwrap();
-    base.set_inputs(Inputs {
-        command_position: STEP_CMD,
-        load_torque: 0.0,
-    })
-    .unwrap();
+    base.set_inputs(Inputs { command_position: STEP_CMD, load_torque: 0.0 }).unwrap();
     base.advance_to(2e-3);
     let t = base.time();
-    let new_inputs = Inputs {
-        command_position: -STEP_CMD,
-        load_torque: 100.0,
-    };
+    let new_inputs = Inputs { command_position: -STEP_CMD, load_torque: 100.0 };
     // A: the change at t + 0.3 h, the call then crossing t + h. B: the change at t + h.
     let mut a = base.clone();
     a.advance_to(t + 0.3 * h);
@@ -334,11 +298,7 @@ fn inputs_and_faults_set_between_grid_points_act_from_the_next_grid_point() {
     assert_eq!(a, b, "the whole model, generator and means included");
     // The monitor holds its inputs the same way.
     let mut base = Monitor::new(Params::reference()).unwrap();
-    base.set_inputs(Inputs {
-        command_position: STEP_CMD,
-        load_torque: 0.0,
-    })
-    .unwrap();
+    base.set_inputs(Inputs { command_position: STEP_CMD, load_torque: 0.0 }).unwrap();
     base.advance_to(2e-3);
     let hm = base.step_size();
     let mut a = base.clone();
@@ -358,17 +318,9 @@ fn inputs_and_faults_set_between_grid_points_act_from_the_next_grid_point() {
 fn between_grid_points() -> Ema {
     let mut e = Ema::new(noisy()).unwrap();
     e.set_fault(Fault::Eccentricity, 0.1).unwrap();
-    e.set_inputs(Inputs {
-        command_position: STEP_CMD,
-        load_torque: 10.0,
-    })
-    .unwrap();
+    e.set_inputs(Inputs { command_position: STEP_CMD, load_torque: 10.0 }).unwrap();
     e.advance_to(3e-3 + 0.37 * e.step_size());
-    e.set_inputs(Inputs {
-        command_position: 0.0,
-        load_torque: 10.0,
-    })
-    .unwrap();
+    e.set_inputs(Inputs { command_position: 0.0, load_torque: 10.0 }).unwrap();
     e.advance_to(3e-3 + 0.61 * e.step_size());
     e
 }
@@ -388,11 +340,7 @@ fn a_state_saved_between_grid_points_continues_bit_for_bit() {
     assert_eq!(x, y);
     // The monitor.
     let mut m = Monitor::new(Params::reference()).unwrap();
-    m.set_inputs(Inputs {
-        command_position: STEP_CMD,
-        load_torque: 0.0,
-    })
-    .unwrap();
+    m.set_inputs(Inputs { command_position: STEP_CMD, load_torque: 0.0 }).unwrap();
     m.advance_to(3e-3 + 0.4 * m.step_size());
     let mut back: Monitor = serde_json::from_str(&serde_json::to_string(&m).unwrap()).unwrap();
     back.check_restored().unwrap();
@@ -418,52 +366,21 @@ fn forged_sub_grid_data_is_refused() {
     let cases: Vec<(&str, Edit, &str)> = vec![
         (
             "preview position",
-            Box::new(|v| {
-                v["sub"]["preview"]["mech"]["user_position"] =
-                    (e.outputs().user_position + 1e-9).into()
-            }),
+            Box::new(|v| v["sub"]["preview"]["mech"]["user_position"] = (e.outputs().user_position + 1e-9).into()),
             "state.preview",
         ),
-        (
-            "preview current",
-            Box::new(|v| v["sub"]["preview"]["elec"]["line_current"][0] = 3.0.into()),
-            "state.preview",
-        ),
-        (
-            "preview generator",
-            Box::new(|v| v["sub"]["preview"]["rng"] = v["state"]["rng"].clone()),
-            "state.preview",
-        ),
+        ("preview current", Box::new(|v| v["sub"]["preview"]["elec"]["line_current"][0] = 3.0.into()), "state.preview"),
+        ("preview generator", Box::new(|v| v["sub"]["preview"]["rng"] = v["state"]["rng"].clone()), "state.preview"),
         (
             "preview time, another r",
             Box::new(move |v| v["sub"]["preview"]["past_grid"] = (0.5 * r).into()),
             "state.preview",
         ),
-        (
-            "preview time 0",
-            Box::new(|v| v["sub"]["preview"]["past_grid"] = 0.0.into()),
-            "state.past_grid",
-        ),
-        (
-            "preview time h",
-            Box::new(move |v| v["sub"]["preview"]["past_grid"] = h.into()),
-            "state.past_grid",
-        ),
-        (
-            "preview time < 0",
-            Box::new(|v| v["sub"]["preview"]["past_grid"] = (-1e-7).into()),
-            "state.past_grid",
-        ),
-        (
-            "preview steps",
-            Box::new(|v| v["sub"]["preview"]["steps"] = 7.into()),
-            "state.preview",
-        ),
-        (
-            "grid state off the grid",
-            Box::new(|v| v["state"]["past_grid"] = 1e-7.into()),
-            "state.past_grid",
-        ),
+        ("preview time 0", Box::new(|v| v["sub"]["preview"]["past_grid"] = 0.0.into()), "state.past_grid"),
+        ("preview time h", Box::new(move |v| v["sub"]["preview"]["past_grid"] = h.into()), "state.past_grid"),
+        ("preview time < 0", Box::new(|v| v["sub"]["preview"]["past_grid"] = (-1e-7).into()), "state.past_grid"),
+        ("preview steps", Box::new(|v| v["sub"]["preview"]["steps"] = 7.into()), "state.preview"),
+        ("grid state off the grid", Box::new(|v| v["state"]["past_grid"] = 1e-7.into()), "state.past_grid"),
         (
             "held fault",
             Box::new(|v| v["sub"]["held"]["faults"]["friction_factor"] = 11.0.into()),

@@ -31,7 +31,11 @@ fn outputs_within_one_percent_of_a_ten_times_finer_step() {
         let b = run_standard(&mut ema_at(h / 10.0), c);
         let e = errors(&a, &b);
         let torque_100us = rms_relative_error(&block_means(&a.signal(4), 10), &block_means(&b.signal(4), 10));
-        println!("{:<8} pointwise {:?}; motor torque in 100 us means {torque_100us:.4}", c.name(), e.map(|v| (v * 1e4).round() / 1e4));
+        println!(
+            "{:<8} pointwise {:?}; motor torque in 100 us means {torque_100us:.4}",
+            c.name(),
+            e.map(|v| (v * 1e4).round() / 1e4)
+        );
         // Positions and speeds, pointwise.
         for s in 0..4 {
             assert!(e[s] < 0.01, "{} {}: {}", c.name(), SIGNALS[s], e[s]);
@@ -58,12 +62,17 @@ fn sine_electrical_spread_is_intrinsic_not_a_step_error() {
     let b = run_standard(&mut ema_at(h / 10.0), c);
     let d = run_standard(&mut ema_at(h / 100.0), c);
     let (ab, bd) = (errors(&a, &b), errors(&b, &d));
-    println!("sine: h vs h/10 {:?}\n      h/10 vs h/100 {:?}", ab.map(|v| (v * 1e4).round() / 1e4), bd.map(|v| (v * 1e4).round() / 1e4));
+    println!(
+        "sine: h vs h/10 {:?}\n      h/10 vs h/100 {:?}",
+        ab.map(|v| (v * 1e4).round() / 1e4),
+        bd.map(|v| (v * 1e4).round() / 1e4)
+    );
     for s in [4, 5] {
         assert!(ab[s] < 2.0 * bd[s], "{}: {} vs floor {}", SIGNALS[s], ab[s], bd[s]);
     }
     // The same holds for the low-frequency content of the torque (1 ms means), within 3 %.
-    let t1ms = |x: &Trace, y: &Trace| rms_relative_error(&block_means(&x.signal(4), 100), &block_means(&y.signal(4), 100));
+    let t1ms =
+        |x: &Trace, y: &Trace| rms_relative_error(&block_means(&x.signal(4), 100), &block_means(&y.signal(4), 100));
     let (t_ab, t_bd) = (t1ms(&a, &b), t1ms(&b, &d));
     println!("      torque in 1 ms means: {t_ab:.4} / {t_bd:.4}");
     assert!(t_ab < 0.03 && t_ab < 2.0 * t_bd, "torque in 1 ms means {t_ab} vs floor {t_bd}");
@@ -98,10 +107,30 @@ fn electrical_spread_is_sensitivity_to_perturbations_not_step_or_adc() {
         let q = run_standard(&mut Ema::new(no_adc.clone()).unwrap(), c);
         let no_adc_spread = errors(&q, &run_loaded(&no_adc, c, 1e-9));
         let r = |e: [f64; 6]| e.map(|v| (v * 1e4).round() / 1e4);
-        println!("{:<8} h vs h/10 {:?}\n         1e-9 N.m  {:?}\n         no ADC    {:?}", c.name(), r(step_spread), r(pert_spread), r(no_adc_spread));
+        println!(
+            "{:<8} h vs h/10 {:?}\n         1e-9 N.m  {:?}\n         no ADC    {:?}",
+            c.name(),
+            r(step_spread),
+            r(pert_spread),
+            r(no_adc_spread)
+        );
         for s in [4, 5] {
-            assert!(pert_spread[s] > 0.5 * step_spread[s], "{} {}: perturbation {} vs step {}", c.name(), SIGNALS[s], pert_spread[s], step_spread[s]);
-            assert!(no_adc_spread[s] > 0.5 * step_spread[s], "{} {} without ADC: {} vs step {}", c.name(), SIGNALS[s], no_adc_spread[s], step_spread[s]);
+            assert!(
+                pert_spread[s] > 0.5 * step_spread[s],
+                "{} {}: perturbation {} vs step {}",
+                c.name(),
+                SIGNALS[s],
+                pert_spread[s],
+                step_spread[s]
+            );
+            assert!(
+                no_adc_spread[s] > 0.5 * step_spread[s],
+                "{} {} without ADC: {} vs step {}",
+                c.name(),
+                SIGNALS[s],
+                no_adc_spread[s],
+                step_spread[s]
+            );
         }
         for s in 0..4 {
             assert!(pert_spread[s] < 0.01, "{} {}: {}", c.name(), SIGNALS[s], pert_spread[s]);
@@ -139,7 +168,14 @@ fn stick_slip_statistics_converge_with_the_step() {
     assert_eq!(sa.len(), sb.len(), "same number of slips");
     let dur = |s: &[(f64, f64)]| s.iter().map(|x| x.1).sum::<f64>() / s.len() as f64;
     let period = |s: &[(f64, f64)]| (s[s.len() - 1].0 - s[0].0) / (s.len() - 1) as f64;
-    println!("slips {}: duration {:.4e} / {:.4e} s, period {:.4e} / {:.4e} s", sa.len(), dur(&sa), dur(&sb), period(&sa), period(&sb));
+    println!(
+        "slips {}: duration {:.4e} / {:.4e} s, period {:.4e} / {:.4e} s",
+        sa.len(),
+        dur(&sa),
+        dur(&sb),
+        period(&sa),
+        period(&sb)
+    );
     assert!((dur(&sa) / dur(&sb) - 1.0).abs() < 0.01);
     assert!((period(&sa) / period(&sb) - 1.0).abs() < 0.02);
     let e = errors(&a, &b);
@@ -176,7 +212,9 @@ fn time_is_an_integer_step_count() {
 }
 
 fn finite(o: &Outputs) -> bool {
-    [o.user_position, o.user_velocity, o.motor_position, o.motor_velocity, o.motor_torque, o.current_reference].iter().all(|v| v.is_finite())
+    [o.user_position, o.user_velocity, o.motor_position, o.motor_velocity, o.motor_torque, o.current_reference]
+        .iter()
+        .all(|v| v.is_finite())
 }
 
 #[test]
@@ -221,7 +259,8 @@ fn two_minute_run_with_growing_faults() {
                 e.set_fault(f, v.clamp(lo, hi)).unwrap();
             }
         }
-        let cmd = 0.3 * (2.0 * std::f64::consts::PI * 0.5 * t).sin() + 0.001 * (2.0 * std::f64::consts::PI * 20.0 * t).sin();
+        let cmd =
+            0.3 * (2.0 * std::f64::consts::PI * 0.5 * t).sin() + 0.001 * (2.0 * std::f64::consts::PI * 20.0 * t).sin();
         let i = Inputs { command_position: cmd, load_torque: 100.0 * (0.1 * t).sin() };
         e.set_inputs(i).unwrap();
         m.set_inputs(i).unwrap();
@@ -294,7 +333,12 @@ fn rejected_values_leave_the_model_as_it_was() {
     let mut e = Ema::new(Params::reference()).unwrap();
     run(&mut e, &StandardCommand::Sine.command(), 0.0, 0.02, DT);
     let before = e.clone();
-    for (f, v) in [(Fault::FrictionFactor, f64::NAN), (Fault::Backlash, -1e-6), (Fault::CoilShortA, 0.31), (Fault::Eccentricity, f64::INFINITY)] {
+    for (f, v) in [
+        (Fault::FrictionFactor, f64::NAN),
+        (Fault::Backlash, -1e-6),
+        (Fault::CoilShortA, 0.31),
+        (Fault::Eccentricity, f64::INFINITY),
+    ] {
         let err = e.set_fault(f, v).unwrap_err();
         let msg = err.to_string();
         assert!(msg.contains(f.name()) && msg.contains(&format!("{v}")), "{msg}");

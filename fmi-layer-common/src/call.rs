@@ -52,7 +52,12 @@ pub fn handle_ptr(handle: usize) -> *mut c_void {
 
 /// Runs one call: finds the instance, checks the state table, then the body behind
 /// catch_unwind; delivers the call's log messages last. See the module documentation.
-pub fn guard<M: Model, L: Layer>(c: *mut c_void, func: &'static str, mask: u32, body: impl FnOnce(&mut Instance<M, L>) -> CallResult) -> i32 {
+pub fn guard<M: Model, L: Layer>(
+    c: *mut c_void,
+    func: &'static str,
+    mask: u32,
+    body: impl FnOnce(&mut Instance<M, L>) -> CallResult,
+) -> i32 {
     guard_args(c, func, mask, String::new, body)
 }
 
@@ -101,7 +106,8 @@ fn checked_call<M: Model, L: Layer>(
     body: impl FnOnce(&mut Instance<M, L>) -> CallResult,
 ) -> i32 {
     if L::bit(inst.state) & mask == 0 {
-        let msg = format!("{func}: illegal call in state {}; allowed only in {}", L::name(inst.state), L::mask_names(mask));
+        let msg =
+            format!("{func}: illegal call in state {}; allowed only in {}", L::name(inst.state), L::mask_names(mask));
         inst.log_error(&msg);
         return status::ERROR;
     }
@@ -165,7 +171,10 @@ pub unsafe fn instantiate<M: Model, L: Layer>(
             return refuse("instanceName is NULL".into());
         }
         if name.to_bytes().iter().all(|b| b.is_ascii_whitespace()) {
-            return refuse(format!("instanceName {:?} is empty or blank; expected a name for the log messages", name.to_string_lossy()));
+            return refuse(format!(
+                "instanceName {:?} is empty or blank; expected a name for the log messages",
+                name.to_string_lossy()
+            ));
         }
         if let Err(msg) = check() {
             return refuse(msg);

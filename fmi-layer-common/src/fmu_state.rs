@@ -16,7 +16,11 @@ pub type StateHandle = *mut c_void;
 
 fn check_restorable<L: Layer>(state: L::State, what: &str) -> Result<(), Fail> {
     if L::bit(state) & L::RESTORABLE == 0 {
-        return Err(fail(format!("{what} in state {}; FMU states exist only for {}", L::name(state), L::mask_names(L::RESTORABLE))));
+        return Err(fail(format!(
+            "{what} in state {}; FMU states exist only for {}",
+            L::name(state),
+            L::mask_names(L::RESTORABLE)
+        )));
     }
     Ok(())
 }
@@ -27,9 +31,14 @@ fn snapshot<M: Model, L: Layer>(inst: &Instance<M, L>) -> Result<Snapshot<M, L::
 }
 
 /// Stores a snapshot under the handle in `*slot`, or under a new handle when `*slot` is NULL.
-fn store<M: Model, L: Layer>(inst: &mut Instance<M, L>, slot: &mut StateHandle, snap: Snapshot<M, L::State>) -> Result<(), Fail> {
+fn store<M: Model, L: Layer>(
+    inst: &mut Instance<M, L>,
+    slot: &mut StateHandle,
+    snap: Snapshot<M, L::State>,
+) -> Result<(), Fail> {
     if slot.is_null() {
-        let h = registry::new_handle(M::description().tag).ok_or_else(|| fail("no FMU state handle left in this process"))?;
+        let h = registry::new_handle(M::description().tag)
+            .ok_or_else(|| fail("no FMU state handle left in this process"))?;
         inst.saved.insert(h, snap);
         *slot = handle_ptr(h);
     } else {
@@ -45,9 +54,9 @@ fn saved<M: Model, L: Layer>(inst: &mut Instance<M, L>, s: StateHandle) -> Resul
     if s.is_null() {
         return Err(fail("FMUstate is NULL"));
     }
-    inst.saved
-        .get_mut(&s.addr())
-        .ok_or_else(|| fail(format!("FMUstate {s:p} is not a live state of this instance (freed, foreign or of another instance)")))
+    inst.saved.get_mut(&s.addr()).ok_or_else(|| {
+        fail(format!("FMUstate {s:p} is not a live state of this instance (freed, foreign or of another instance)"))
+    })
 }
 
 /// The body of the GetFMUState functions.
@@ -103,7 +112,8 @@ pub fn encode<M: Model, L: Layer>(snap: &Snapshot<M, L::State>) -> Result<Vec<u8
 /// its range, every output finite, and whatever the model checks itself.
 pub fn decode<M: Model, L: Layer>(data: &[u8]) -> Result<Snapshot<M, L::State>, Fail> {
     let d = M::description();
-    let mut snap: Snapshot<M, L::State> = serial::decode(&d.guid, layout_hash::<M, L>(), data).map_err(|e| fail(e.to_string()))?;
+    let mut snap: Snapshot<M, L::State> =
+        serial::decode(&d.guid, layout_hash::<M, L>(), data).map_err(|e| fail(e.to_string()))?;
     let refused = |msg: String| fail(format!("serialized FMU state refused: {msg}"));
     check_restorable::<L>(snap.state, "serialized FMU state was saved").map_err(|f| refused(f.msg))?;
     if !serial::all_finite(&snap) {
@@ -170,7 +180,12 @@ pub unsafe fn serialize<M: Model, L: Layer>(
 ///
 /// # Safety
 /// `bytes` NULL or valid for `size` bytes; `state` NULL or valid.
-pub unsafe fn deserialize<M: Model, L: Layer>(inst: &mut Instance<M, L>, bytes: *const u8, size: usize, state: *mut StateHandle) -> CallResult {
+pub unsafe fn deserialize<M: Model, L: Layer>(
+    inst: &mut Instance<M, L>,
+    bytes: *const u8,
+    size: usize,
+    state: *mut StateHandle,
+) -> CallResult {
     // SAFETY: the caller's contract.
     let slot = unsafe { crate::call::out_ptr(state, "FMUstate")? };
     if size == 0 {

@@ -81,7 +81,10 @@ impl Clock {
 /// Everything that makes up an instance's FMU state: the state machine's state, the clock
 /// and the model value.
 #[derive(Clone, serde::Serialize, serde::Deserialize)]
-#[serde(bound(serialize = "M: serde::Serialize, S: serde::Serialize", deserialize = "M: serde::de::DeserializeOwned, S: serde::de::DeserializeOwned"))]
+#[serde(bound(
+    serialize = "M: serde::Serialize, S: serde::Serialize",
+    deserialize = "M: serde::de::DeserializeOwned, S: serde::de::DeserializeOwned"
+))]
 pub struct Snapshot<M, S> {
     pub state: S,
     pub clock: Clock,

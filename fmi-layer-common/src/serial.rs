@@ -116,8 +116,8 @@ pub fn decode<T: DeserializeOwned>(guid: &str, layout: u64, bytes: &[u8]) -> Res
     if checksum(&bytes[..body_end]) != bytes[body_end..] {
         return Err(SerialError::BadChecksum);
     }
-    let (value, rest) =
-        postcard::take_from_bytes::<T>(&bytes[HEAD + 8 + glen..body_end]).map_err(|e| SerialError::Decode(e.to_string()))?;
+    let (value, rest) = postcard::take_from_bytes::<T>(&bytes[HEAD + 8 + glen..body_end])
+        .map_err(|e| SerialError::Decode(e.to_string()))?;
     if !rest.is_empty() {
         return Err(SerialError::Decode(format!("{} trailing bytes in the payload", rest.len())));
     }
@@ -172,10 +172,18 @@ impl serde::Serializer for FiniteCheck {
             serialize_str: &str, serialize_bytes: &[u8], serialize_unit_struct: &'static str);
 
     fn serialize_f32(self, v: f32) -> Check {
-        if v.is_finite() { Ok(()) } else { Err(NotFinite) }
+        if v.is_finite() {
+            Ok(())
+        } else {
+            Err(NotFinite)
+        }
     }
     fn serialize_f64(self, v: f64) -> Check {
-        if v.is_finite() { Ok(()) } else { Err(NotFinite) }
+        if v.is_finite() {
+            Ok(())
+        } else {
+            Err(NotFinite)
+        }
     }
     fn serialize_none(self) -> Check {
         Ok(())
@@ -192,7 +200,13 @@ impl serde::Serializer for FiniteCheck {
     fn serialize_newtype_struct<T: Serialize + ?Sized>(self, _: &'static str, v: &T) -> Check {
         v.serialize(self)
     }
-    fn serialize_newtype_variant<T: Serialize + ?Sized>(self, _: &'static str, _: u32, _: &'static str, v: &T) -> Check {
+    fn serialize_newtype_variant<T: Serialize + ?Sized>(
+        self,
+        _: &'static str,
+        _: u32,
+        _: &'static str,
+        v: &T,
+    ) -> Check {
         v.serialize(self)
     }
     fn serialize_seq(self, _: Option<usize>) -> Result<Self, NotFinite> {
@@ -253,7 +267,6 @@ impl serde::ser::SerializeMap for FiniteCheck {
     }
 }
 
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -266,7 +279,10 @@ mod tests {
         assert_eq!(back.0.to_bits(), v.0.to_bits());
         assert_eq!(back.1[1].to_bits(), (-0.0f64).to_bits());
         assert!(matches!(decode::<(f64, Vec<f64>, bool)>("{h}", 7, &b), Err(SerialError::ForeignGuid { .. })));
-        assert!(matches!(decode::<(f64, Vec<f64>, bool)>("{g}", 7, &b[..b.len() - 1]), Err(SerialError::BadLength { .. })));
+        assert!(matches!(
+            decode::<(f64, Vec<f64>, bool)>("{g}", 7, &b[..b.len() - 1]),
+            Err(SerialError::BadLength { .. })
+        ));
         assert!(matches!(decode::<(f64, Vec<f64>, bool)>("{g}", 7, &b[..5]), Err(SerialError::TooShort(5))));
         for i in 0..b.len() {
             let mut c = b.clone();
@@ -276,7 +292,10 @@ mod tests {
         let mut c = b.clone();
         c[8] = 9;
         assert!(matches!(decode::<(f64, Vec<f64>, bool)>("{g}", 7, &c), Err(SerialError::BadVersion { found: 9, .. })));
-        assert!(matches!(decode::<(f64, Vec<f64>, bool)>("{g}", 8, &b), Err(SerialError::BadLayout { found: 7, expected: 8 })));
+        assert!(matches!(
+            decode::<(f64, Vec<f64>, bool)>("{g}", 8, &b),
+            Err(SerialError::BadLayout { found: 7, expected: 8 })
+        ));
     }
 
     #[test]
@@ -291,10 +310,12 @@ mod tests {
             n: u64,
             inner: Vec<Inner>,
         }
-        let ok = Outer { n: 3, inner: vec![Inner { x: [1.0, -0.0], y: None }, Inner { x: [f64::MAX, 2.0], y: Some(1.0) }] };
+        let ok =
+            Outer { n: 3, inner: vec![Inner { x: [1.0, -0.0], y: None }, Inner { x: [f64::MAX, 2.0], y: Some(1.0) }] };
         assert!(all_finite(&ok));
         for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
-            let v = Outer { n: 3, inner: vec![Inner { x: [1.0, 2.0], y: None }, Inner { x: [1.0, 2.0], y: Some(bad) }] };
+            let v =
+                Outer { n: 3, inner: vec![Inner { x: [1.0, 2.0], y: None }, Inner { x: [1.0, 2.0], y: Some(bad) }] };
             assert!(!all_finite(&v));
             let v = Outer { n: 3, inner: vec![Inner { x: [1.0, bad], y: None }] };
             assert!(!all_finite(&v));

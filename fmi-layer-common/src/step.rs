@@ -13,14 +13,21 @@ use crate::{status, Layer, Model};
 pub const COMMUNICATION_POINT_TOLERANCE: f64 = 0.01;
 
 /// Sets up the experiment's clock (fmi2SetupExperiment, fmi3EnterInitializationMode).
-pub fn setup<M: Model, L: Layer>(inst: &mut Instance<M, L>, start_time: f64, stop_time_defined: bool, stop_time: f64) -> Result<(), Fail> {
+pub fn setup<M: Model, L: Layer>(
+    inst: &mut Instance<M, L>,
+    start_time: f64,
+    stop_time_defined: bool,
+    stop_time: f64,
+) -> Result<(), Fail> {
     if !start_time.is_finite() {
         return Err(fail(format!("startTime = {start_time} is not finite")));
     }
     // An infinite stopTime is what some importers pass for "no stop time".
     let stop = if stop_time_defined && stop_time != f64::INFINITY {
         if !(stop_time.is_finite() && stop_time >= start_time) {
-            return Err(fail(format!("stopTime = {stop_time}, expected a finite value >= startTime = {start_time} (or +inf for none)")));
+            return Err(fail(format!(
+                "stopTime = {stop_time}, expected a finite value >= startTime = {start_time} (or +inf for none)"
+            )));
         }
         Some(stop_time)
     } else {

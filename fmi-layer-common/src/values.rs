@@ -15,7 +15,9 @@ pub fn lookup<M: Model>(vr: u32, ty: BaseType, type_name: &str) -> Result<&'stat
     match d.variable(vr, ty) {
         Some(v) => Ok(v),
         None => match d.any_variable(vr) {
-            Some(v) => Err(fail(format!("value reference {vr} is {} {}, not {type_name}", v.base_type().as_str(), v.name))),
+            Some(v) => {
+                Err(fail(format!("value reference {vr} is {} {}, not {type_name}", v.base_type().as_str(), v.name)))
+            }
             None => Err(fail(format!("unknown value reference {vr} (no {type_name} variable has it)"))),
         },
     }
@@ -70,7 +72,9 @@ pub fn model_err(e: crate::ModelError) -> Fail {
 /// passes both; every variable of these models is a scalar).
 pub fn check_scalar_count(nvr: usize, n_values: usize) -> Result<(), Fail> {
     if nvr != n_values {
-        return Err(fail(format!("nValues = {n_values}, expected {nvr} (one value per value reference: every variable is a scalar)")));
+        return Err(fail(format!(
+            "nValues = {n_values}, expected {nvr} (one value per value reference: every variable is a scalar)"
+        )));
     }
     Ok(())
 }

@@ -12,7 +12,9 @@
 use std::ffi::c_char;
 
 use fmi_layer_common::call::{self, discard, fail, out_ptr, CallResult, InstantiateArgs};
-use fmi_layer_common::values::{check_integer_value, check_real_value, get_values, model_err, set_values, table_get, trace};
+use fmi_layer_common::values::{
+    check_integer_value, check_real_value, get_values, model_err, set_values, table_get, trace,
+};
 use fmi_layer_common::{fmu_state, step};
 use model_description::BaseType;
 
@@ -25,7 +27,12 @@ pub use fmi_layer_common::call::Fail;
 pub use fmi_layer_common::step::COMMUNICATION_POINT_TOLERANCE;
 
 /// Runs one fmi2 call (see `fmi_layer_common::call::guard`).
-pub fn guard<M: Model>(c: fmi2Component, func: &'static str, mask: u32, body: impl FnOnce(&mut Instance<M>) -> CallResult) -> fmi2Status {
+pub fn guard<M: Model>(
+    c: fmi2Component,
+    func: &'static str,
+    mask: u32,
+    body: impl FnOnce(&mut Instance<M>) -> CallResult,
+) -> fmi2Status {
     call::guard::<M, Fmi2>(c, func, mask, body)
 }
 
@@ -71,7 +78,12 @@ pub fn get_version() -> *const c_char {
 
 /// # Safety
 /// FMI 2.0 calling conventions: `categories` NULL or `n` NUL-terminated strings.
-pub unsafe fn set_debug_logging<M: Model>(c: fmi2Component, logging_on: fmi2Boolean, n: usize, categories: *const fmi2String) -> fmi2Status {
+pub unsafe fn set_debug_logging<M: Model>(
+    c: fmi2Component,
+    logging_on: fmi2Boolean,
+    n: usize,
+    categories: *const fmi2String,
+) -> fmi2Status {
     guard::<M>(c, "fmi2SetDebugLogging", states::MASK_SET_DEBUG_LOGGING, |inst| {
         // SAFETY: the caller's contract.
         let names = unsafe { call::category_names(categories, n)? };
@@ -97,10 +109,18 @@ pub unsafe fn instantiate<M: Model>(
     }
     // SAFETY: non-NULL and aligned; a valid fmi2CallbackFunctions by the caller's contract.
     let callbacks = unsafe { *functions };
-    let args = InstantiateArgs { func: "fmi2Instantiate", instance_name, token_name: "fmuGUID", token: guid, logging_on: bool_of(logging_on) };
+    let args = InstantiateArgs {
+        func: "fmi2Instantiate",
+        instance_name,
+        token_name: "fmuGUID",
+        token: guid,
+        logging_on: bool_of(logging_on),
+    };
     let check = || {
         if fmu_type != FMI2_CO_SIMULATION {
-            return Err(format!("fmuType is {fmu_type}; this FMU supports only fmi2CoSimulation ({FMI2_CO_SIMULATION})"));
+            return Err(format!(
+                "fmuType is {fmu_type}; this FMU supports only fmi2CoSimulation ({FMI2_CO_SIMULATION})"
+            ));
         }
         Ok(())
     };
@@ -173,7 +193,12 @@ const STRING: (BaseType, &str) = (BaseType::String, "String");
 
 /// # Safety
 /// `vr` and `value` NULL or valid for `nvr` elements.
-pub unsafe fn get_real<M: Model>(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *mut fmi2Real) -> fmi2Status {
+pub unsafe fn get_real<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2Real,
+) -> fmi2Status {
     // SAFETY: as the body's, for the trace.
     let args = || unsafe { trace::<f64>(vr, nvr, None) };
     guard_args::<M>(c, "fmi2GetReal", states::MASK_GET, args, |inst| {
@@ -184,69 +209,148 @@ pub unsafe fn get_real<M: Model>(c: fmi2Component, vr: *const fmi2ValueReference
 
 /// # Safety
 /// `vr` and `value` NULL or valid for `nvr` elements.
-pub unsafe fn get_integer<M: Model>(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *mut fmi2Integer) -> fmi2Status {
+pub unsafe fn get_integer<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2Integer,
+) -> fmi2Status {
     guard::<M>(c, "fmi2GetInteger", states::MASK_GET, |inst| {
         // SAFETY: the caller's contract.
-        unsafe { get_values(inst, vr, nvr, value, table_get(INTEGER, |m: &M, r, _| m.get_integer(r).map_err(model_err))) }
+        unsafe {
+            get_values(inst, vr, nvr, value, table_get(INTEGER, |m: &M, r, _| m.get_integer(r).map_err(model_err)))
+        }
     })
 }
 
 /// # Safety
 /// `vr` and `value` NULL or valid for `nvr` elements.
-pub unsafe fn get_boolean<M: Model>(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *mut fmi2Boolean) -> fmi2Status {
+pub unsafe fn get_boolean<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2Boolean,
+) -> fmi2Status {
     guard::<M>(c, "fmi2GetBoolean", states::MASK_GET, |inst| {
         // SAFETY: the caller's contract.
-        unsafe { get_values(inst, vr, nvr, value, table_get(BOOLEAN, |m: &M, r, _| m.get_boolean(r).map(c_bool).map_err(model_err))) }
+        unsafe {
+            get_values(
+                inst,
+                vr,
+                nvr,
+                value,
+                table_get(BOOLEAN, |m: &M, r, _| m.get_boolean(r).map(c_bool).map_err(model_err)),
+            )
+        }
     })
 }
 
 /// # Safety
 /// `vr` and `value` NULL or valid for `nvr` elements.
-pub unsafe fn get_string<M: Model>(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *mut fmi2String) -> fmi2Status {
+pub unsafe fn get_string<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2String,
+) -> fmi2Status {
     guard::<M>(c, "fmi2GetString", states::MASK_GET, |inst| {
         // The models have no String variables, so any value reference is an error; the
         // lookup says which.
         // SAFETY: the caller's contract.
-        unsafe { get_values(inst, vr, nvr, value, table_get(STRING, |_: &M, r, _| Err(fail(format!("no String variable {r}"))))) }
+        unsafe {
+            get_values(
+                inst,
+                vr,
+                nvr,
+                value,
+                table_get(STRING, |_: &M, r, _| Err(fail(format!("no String variable {r}")))),
+            )
+        }
     })
 }
 
 /// # Safety
 /// `vr` and `value` NULL or valid for `nvr` elements.
-pub unsafe fn set_real<M: Model>(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *const fmi2Real) -> fmi2Status {
+pub unsafe fn set_real<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2Real,
+) -> fmi2Status {
     // SAFETY: as the body's, for the trace.
     let args = || unsafe { trace(vr, nvr, Some(value)) };
     guard_args::<M>(c, "fmi2SetReal", states::MASK_SET_REAL, args, |inst| {
         // SAFETY: the caller's contract.
-        unsafe { set_values(inst, REAL, vr, nvr, value, check_real_value, |m, r, x| m.set_real(r, x).map_err(model_err)) }
+        unsafe {
+            set_values(inst, REAL, vr, nvr, value, check_real_value, |m, r, x| m.set_real(r, x).map_err(model_err))
+        }
     })
 }
 
 /// # Safety
 /// `vr` and `value` NULL or valid for `nvr` elements.
-pub unsafe fn set_integer<M: Model>(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *const fmi2Integer) -> fmi2Status {
+pub unsafe fn set_integer<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2Integer,
+) -> fmi2Status {
     guard::<M>(c, "fmi2SetInteger", states::MASK_SET_OTHER, |inst| {
         // SAFETY: the caller's contract.
-        unsafe { set_values(inst, INTEGER, vr, nvr, value, check_integer_value, |m, r, x| m.set_integer(r, x).map_err(model_err)) }
+        unsafe {
+            set_values(inst, INTEGER, vr, nvr, value, check_integer_value, |m, r, x| {
+                m.set_integer(r, x).map_err(model_err)
+            })
+        }
     })
 }
 
 /// # Safety
 /// `vr` and `value` NULL or valid for `nvr` elements.
-pub unsafe fn set_boolean<M: Model>(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *const fmi2Boolean) -> fmi2Status {
+pub unsafe fn set_boolean<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2Boolean,
+) -> fmi2Status {
     guard::<M>(c, "fmi2SetBoolean", states::MASK_SET_OTHER, |inst| {
         // SAFETY: the caller's contract.
-        unsafe { set_values(inst, BOOLEAN, vr, nvr, value, |_, _| Ok(()), |m, r, x| m.set_boolean(r, bool_of(x)).map_err(model_err)) }
+        unsafe {
+            set_values(
+                inst,
+                BOOLEAN,
+                vr,
+                nvr,
+                value,
+                |_, _| Ok(()),
+                |m, r, x| m.set_boolean(r, bool_of(x)).map_err(model_err),
+            )
+        }
     })
 }
 
 /// # Safety
 /// `vr` and `value` NULL or valid for `nvr` elements.
-pub unsafe fn set_string<M: Model>(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *const fmi2String) -> fmi2Status {
+pub unsafe fn set_string<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2String,
+) -> fmi2Status {
     guard::<M>(c, "fmi2SetString", states::MASK_SET_OTHER, |inst| {
         // The strings are never read: no variable can take them (the lookup refuses first).
         // SAFETY: the caller's contract.
-        unsafe { set_values(inst, STRING, vr, nvr, value, |_, _| Ok(()), |_, r, _| Err(fail(format!("no String variable {r}")))) }
+        unsafe {
+            set_values(
+                inst,
+                STRING,
+                vr,
+                nvr,
+                value,
+                |_, _| Ok(()),
+                |_, r, _| Err(fail(format!("no String variable {r}"))),
+            )
+        }
     })
 }
 
@@ -280,7 +384,11 @@ pub unsafe fn free_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstat
 
 /// # Safety
 /// `size` NULL or valid.
-pub unsafe fn serialized_fmu_state_size<M: Model>(c: fmi2Component, state: fmi2FMUstate, size: *mut usize) -> fmi2Status {
+pub unsafe fn serialized_fmu_state_size<M: Model>(
+    c: fmi2Component,
+    state: fmi2FMUstate,
+    size: *mut usize,
+) -> fmi2Status {
     guard::<M>(c, "fmi2SerializedFMUstateSize", states::MASK_SERIALIZED_FMU_STATE_SIZE, |inst| {
         // SAFETY: the caller's contract.
         let out = unsafe { out_ptr(size, "size")? };
@@ -290,7 +398,12 @@ pub unsafe fn serialized_fmu_state_size<M: Model>(c: fmi2Component, state: fmi2F
 
 /// # Safety
 /// `bytes` NULL or valid for `size` bytes.
-pub unsafe fn serialize_fmu_state<M: Model>(c: fmi2Component, state: fmi2FMUstate, bytes: *mut fmi2Byte, size: usize) -> fmi2Status {
+pub unsafe fn serialize_fmu_state<M: Model>(
+    c: fmi2Component,
+    state: fmi2FMUstate,
+    bytes: *mut fmi2Byte,
+    size: usize,
+) -> fmi2Status {
     guard::<M>(c, "fmi2SerializeFMUstate", states::MASK_SERIALIZE_FMU_STATE, |inst| {
         // SAFETY: the caller's contract.
         unsafe { fmu_state::serialize(inst, state, bytes as *mut u8, size, "fmi2SerializedFMUstateSize") }
@@ -299,7 +412,12 @@ pub unsafe fn serialize_fmu_state<M: Model>(c: fmi2Component, state: fmi2FMUstat
 
 /// # Safety
 /// `bytes` NULL or valid for `size` bytes; `state` NULL or valid.
-pub unsafe fn deserialize_fmu_state<M: Model>(c: fmi2Component, bytes: *const fmi2Byte, size: usize, state: *mut fmi2FMUstate) -> fmi2Status {
+pub unsafe fn deserialize_fmu_state<M: Model>(
+    c: fmi2Component,
+    bytes: *const fmi2Byte,
+    size: usize,
+    state: *mut fmi2FMUstate,
+) -> fmi2Status {
     guard::<M>(c, "fmi2DeSerializeFMUstate", states::MASK_DESERIALIZE_FMU_STATE, |inst| {
         // SAFETY: the caller's contract.
         unsafe { fmu_state::deserialize(inst, bytes as *const u8, size, state) }
@@ -331,7 +449,9 @@ pub fn get_real_output_derivatives<M: Model>(c: fmi2Component) -> fmi2Status {
 pub fn cancel_step<M: Model>(c: fmi2Component) -> fmi2Status {
     // fmi2DoStep never returns fmi2Pending, so there is never a step to cancel; the state
     // table makes this an illegal call with a message.
-    guard::<M>(c, "fmi2CancelStep", states::MASK_CANCEL_STEP, |_| Err(fail("not supported (canRunAsynchronuously=\"false\")")))
+    guard::<M>(c, "fmi2CancelStep", states::MASK_CANCEL_STEP, |_| {
+        Err(fail("not supported (canRunAsynchronuously=\"false\")"))
+    })
 }
 
 // ---------------------------------------------------------------------------------------
@@ -384,7 +504,11 @@ pub fn get_integer_status<M: Model>(c: fmi2Component, kind: fmi2StatusKind) -> f
 
 /// # Safety
 /// `value` NULL or valid.
-pub unsafe fn get_boolean_status<M: Model>(c: fmi2Component, kind: fmi2StatusKind, value: *mut fmi2Boolean) -> fmi2Status {
+pub unsafe fn get_boolean_status<M: Model>(
+    c: fmi2Component,
+    kind: fmi2StatusKind,
+    value: *mut fmi2Boolean,
+) -> fmi2Status {
     guard::<M>(c, "fmi2GetBooleanStatus", states::MASK_GET_STATUS, |inst| {
         // SAFETY: the caller's contract.
         let out = unsafe { out_ptr(value, "value")? };

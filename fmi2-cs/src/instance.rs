@@ -30,7 +30,14 @@ pub unsafe fn deliver(callbacks: &fmi2CallbackFunctions, instance_name: &CStr, m
         // declares and one variadic `char*` that "%s" consumes; every string is
         // NUL-terminated and outlives the call.
         unsafe {
-            logger(callbacks.componentEnvironment, instance_name.as_ptr(), m.status, cat.as_ptr(), c"%s".as_ptr(), msg.as_ptr());
+            logger(
+                callbacks.componentEnvironment,
+                instance_name.as_ptr(),
+                m.status,
+                cat.as_ptr(),
+                c"%s".as_ptr(),
+                msg.as_ptr(),
+            );
         }
     }
 }

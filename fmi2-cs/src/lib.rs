@@ -63,7 +63,11 @@ impl fmi_layer_common::Layer for Fmi2 {
     fn set_mask(c: model_description::Causality, v: model_description::Variability) -> u32 {
         states::set_mask(c, v)
     }
-    unsafe fn deliver(callbacks: &ffi::fmi2CallbackFunctions, instance_name: &std::ffi::CStr, messages: Vec<fmi_layer_common::instance::Message>) {
+    unsafe fn deliver(
+        callbacks: &ffi::fmi2CallbackFunctions,
+        instance_name: &std::ffi::CStr,
+        messages: Vec<fmi_layer_common::instance::Message>,
+    ) {
         // SAFETY: the trait's contract.
         unsafe { instance::deliver(callbacks, instance_name, messages) }
     }

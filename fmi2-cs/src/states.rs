@@ -76,7 +76,8 @@ const fn m(states: &[State]) -> u32 {
 }
 
 /// Every state after instantiation except Fatal: where an instance can still be used.
-const ANY_LIVE: u32 = m(&[Instantiated, InitializationMode, StepComplete, StepInProgress, StepFailed, StepCanceled, Terminated, Error]);
+const ANY_LIVE: u32 =
+    m(&[Instantiated, InitializationMode, StepComplete, StepInProgress, StepFailed, StepCanceled, Terminated, Error]);
 
 pub const MASK_SET_DEBUG_LOGGING: u32 = ANY_LIVE;
 pub const MASK_INSTANTIATE: u32 = m(&[StartAndEnd]);
@@ -90,13 +91,15 @@ pub const MASK_RESET: u32 = ANY_LIVE;
 pub const MASK_GET: u32 = m(&[InitializationMode, StepComplete, StepFailed, StepCanceled, Terminated, Error]);
 pub const MASK_SET_REAL: u32 = m(&[Instantiated, InitializationMode, StepComplete]);
 pub const MASK_SET_OTHER: u32 = m(&[Instantiated, InitializationMode, StepComplete]);
-pub const MASK_GET_FMU_STATE: u32 = m(&[Instantiated, InitializationMode, StepComplete, StepFailed, StepCanceled, Terminated, Error]);
+pub const MASK_GET_FMU_STATE: u32 =
+    m(&[Instantiated, InitializationMode, StepComplete, StepFailed, StepCanceled, Terminated, Error]);
 pub const MASK_SET_FMU_STATE: u32 = MASK_GET_FMU_STATE;
 pub const MASK_FREE_FMU_STATE: u32 = MASK_GET_FMU_STATE;
 pub const MASK_SERIALIZED_FMU_STATE_SIZE: u32 = MASK_GET_FMU_STATE;
 pub const MASK_SERIALIZE_FMU_STATE: u32 = MASK_GET_FMU_STATE;
 pub const MASK_DESERIALIZE_FMU_STATE: u32 = MASK_GET_FMU_STATE;
-pub const MASK_GET_DIRECTIONAL_DERIVATIVE: u32 = m(&[InitializationMode, StepComplete, StepFailed, StepCanceled, Terminated, Error]);
+pub const MASK_GET_DIRECTIONAL_DERIVATIVE: u32 =
+    m(&[InitializationMode, StepComplete, StepFailed, StepCanceled, Terminated, Error]);
 pub const MASK_SET_REAL_INPUT_DERIVATIVES: u32 = m(&[Instantiated, InitializationMode, StepComplete]);
 pub const MASK_GET_REAL_OUTPUT_DERIVATIVES: u32 = m(&[StepComplete, StepFailed, StepCanceled, Terminated, Error]);
 pub const MASK_DO_STEP: u32 = m(&[StepComplete]);

@@ -88,7 +88,12 @@ impl Model for Integrator {
                 generation_tool: "fmi2-cs tests".into(),
                 co_simulation: CoSimulation::fmi2_cs("integrator"),
                 log_categories: LOG_CATEGORIES.to_vec(),
-                default_experiment: DefaultExperiment { start_time: 0.0, stop_time: 1.0, tolerance: None, step_size: H },
+                default_experiment: DefaultExperiment {
+                    start_time: 0.0,
+                    stop_time: 1.0,
+                    tolerance: None,
+                    step_size: H,
+                },
                 variables: vec![
                     Variable::real_input("u", VR_U, None, "input", 0.0),
                     Variable::real_parameter("k", VR_K, Variability::Fixed, None, "gain", 1.0, 0.0, 10.0),
@@ -242,7 +247,14 @@ unsafe extern "C" fn fmi2cs_test_sink(
 #[cfg(not(miri))]
 #[link(name = "fmi2cs_test_logger", kind = "static")]
 extern "C" {
-    fn fmi2cs_test_logger(env: fmi2ComponentEnvironment, name: fmi2String, status: fmi2Status, category: fmi2String, fmt: fmi2String, ...);
+    fn fmi2cs_test_logger(
+        env: fmi2ComponentEnvironment,
+        name: fmi2String,
+        status: fmi2Status,
+        category: fmi2String,
+        fmt: fmi2String,
+        ...
+    );
 }
 
 /// # Safety
@@ -536,7 +548,11 @@ fn debug_logging_categories() {
         assert_eq!(fmi2SetDebugLogging(f.c, 1, 1, &p), FMI2_OK);
         f.log().clear();
         f.step(0.2, 0.1);
-        assert!(f.log().texts().iter().any(|t| t == "fmi2DoStep(currentCommunicationPoint=0.2, communicationStepSize=0.1)"), "{:?}", f.log().texts());
+        assert!(
+            f.log().texts().iter().any(|t| t == "fmi2DoStep(currentCommunicationPoint=0.2, communicationStepSize=0.1)"),
+            "{:?}",
+            f.log().texts()
+        );
         assert_eq!(fmi2SetDebugLogging(f.c, 0, 1, &p), FMI2_OK);
         f.log().clear();
         f.step(0.3, 0.1);
@@ -934,7 +950,11 @@ fn an_infinite_stop_time_means_no_stop_time() {
 fn forged_state(edit: impl Fn(&mut crate::instance::Snapshot<Integrator>)) -> Vec<u8> {
     let f = Fmu::new();
     f.init();
-    let mut snap = crate::instance::Snapshot { state: crate::states::State::StepComplete, clock: crate::instance::Clock::default(), model: f.model() };
+    let mut snap = crate::instance::Snapshot {
+        state: crate::states::State::StepComplete,
+        clock: crate::instance::Clock::default(),
+        model: f.model(),
+    };
     edit(&mut snap);
     crate::serial::encode(&Integrator::description().guid, crate::api::layout_hash::<Integrator>(), &snap).unwrap()
 }

@@ -12,8 +12,8 @@ use fmi2_cs::ModelError;
 use model_description::html::DocSection;
 use model_description::units::fmi_unit;
 use model_description::{
-    CoSimulation, DefaultExperiment, Dependencies, EnumerationItem, EnumerationType, ModelDescription, Variability, Variable,
-    LOG_CATEGORIES,
+    CoSimulation, DefaultExperiment, Dependencies, EnumerationItem, EnumerationType, ModelDescription, Variability,
+    Variable, LOG_CATEGORIES,
 };
 
 pub const VR_COMMAND_POSITION: u32 = 1;
@@ -35,7 +35,13 @@ pub const VR_PARAM0: u32 = 1000;
 /// The two inputs.
 pub fn inputs() -> Vec<Variable> {
     vec![
-        Variable::real_input("command.position", VR_COMMAND_POSITION, Some("rad"), "Position command theta_c at the user (surface)", 0.0),
+        Variable::real_input(
+            "command.position",
+            VR_COMMAND_POSITION,
+            Some("rad"),
+            "Position command theta_c at the user (surface)",
+            0.0,
+        ),
         Variable::real_input(
             "load.torque",
             VR_LOAD_TORQUE,
@@ -111,9 +117,12 @@ pub fn standard_command_summary(c: StandardCommand) -> String {
         ema_physics::Command::Constant { value } => format!("constant {value} rad"),
         ema_physics::Command::Step { amplitude, start } => format!("step of {amplitude} rad at {start} s"),
         ema_physics::Command::Ramp { slope, start } => format!("ramp of {slope} rad/s from {start} s"),
-        ema_physics::Command::Sine { amplitude, frequency, start } => format!("sine {amplitude} rad, {frequency} Hz from {start} s"),
+        ema_physics::Command::Sine { amplitude, frequency, start } => {
+            format!("sine {amplitude} rad, {frequency} Hz from {start} s")
+        }
     };
-    let lp = if c.closed_loop() { "closed loop" } else { "open loop (the configuration of control.closed_loop = false)" };
+    let lp =
+        if c.closed_loop() { "closed loop" } else { "open loop (the configuration of control.closed_loop = false)" };
     format!("{what}, {lp}, duration {} s", c.duration())
 }
 
@@ -177,9 +186,26 @@ pub fn parameters(used: fn(UsedBy) -> bool) -> Vec<Variable> {
         .map(|(i, p)| {
             let vr = VR_PARAM0 + i as u32;
             if p.integer {
-                Variable::integer_parameter(p.name, vr, Variability::Fixed, p.description, p.reference as i32, p.min as i32, p.max as i32)
+                Variable::integer_parameter(
+                    p.name,
+                    vr,
+                    Variability::Fixed,
+                    p.description,
+                    p.reference as i32,
+                    p.min as i32,
+                    p.max as i32,
+                )
             } else {
-                Variable::real_parameter(p.name, vr, Variability::Fixed, fmi_unit(p.unit), p.description, p.reference, p.min, p.max)
+                Variable::real_parameter(
+                    p.name,
+                    vr,
+                    Variability::Fixed,
+                    fmi_unit(p.unit),
+                    p.description,
+                    p.reference,
+                    p.min,
+                    p.max,
+                )
             }
         })
         .collect()
@@ -233,7 +259,8 @@ impl ParamValues {
     /// be applied is reported with the physics' message (name, value, range).
     pub fn build(&self) -> Result<Params, ema_physics::ModelError> {
         let mut params = Params::reference();
-        let mut pending: Vec<usize> = (0..PARAMS.len()).filter(|&i| params.get(PARAMS[i].name) != Some(self.0[i])).collect();
+        let mut pending: Vec<usize> =
+            (0..PARAMS.len()).filter(|&i| params.get(PARAMS[i].name) != Some(self.0[i])).collect();
         while !pending.is_empty() {
             let mut left = Vec::new();
             let mut first_err = None;
@@ -269,11 +296,12 @@ pub fn standard_commands_section() -> DocSection {
 pub fn usage_section() -> DocSection {
     DocSection {
         title: "Use".into(),
-        intro: "Fixed parameters are set before fmi2ExitInitializationMode; tunable parameters and inputs also between \
+        intro:
+            "Fixed parameters are set before fmi2ExitInitializationMode; tunable parameters and inputs also between \
                 steps. A NaN or a value outside [min, max] is refused with fmi2Error and a log message naming the \
                 variable, and is not applied. The FMU state can be saved, restored and serialised; restoring and \
                 stepping on reproduces a run bit for bit."
-            .into(),
+                .into(),
         rows: vec![
             ("log categories".into(), LOG_CATEGORIES.iter().map(|c| c.name).collect::<Vec<_>>().join(", ")),
             ("platform".into(), "binaries/linux64".into()),
@@ -479,7 +507,8 @@ impl<M: Actuator> Binding<M> {
                 Ok(())
             }
             _ => {
-                let k = ParamValues::integer_index(vr).ok_or_else(|| ModelError(format!("no Integer variable with value reference {vr}")))?;
+                let k = ParamValues::integer_index(vr)
+                    .ok_or_else(|| ModelError(format!("no Integer variable with value reference {vr}")))?;
                 self.params.0[k] = f64::from(v);
                 Ok(())
             }
@@ -490,7 +519,10 @@ impl<M: Actuator> Binding<M> {
     /// has (`configure`), then the loop configuration and the inputs (those of the built-in
     /// command, if one is selected). On error nothing is kept, so the importer can correct a
     /// parameter and try again.
-    pub fn initialize(&mut self, configure: impl FnOnce(&mut M) -> Result<(), ema_physics::ModelError>) -> Result<(), ModelError> {
+    pub fn initialize(
+        &mut self,
+        configure: impl FnOnce(&mut M) -> Result<(), ema_physics::ModelError>,
+    ) -> Result<(), ModelError> {
         let params = self.params.build().map_err(phys)?;
         let mut m = M::from_params(params).map_err(phys)?;
         configure(&mut m).map_err(phys)?;
@@ -521,7 +553,11 @@ impl<M: Actuator> Binding<M> {
             // within a millionth of the step of START counts as START, so the jump is not
             // put off by a whole communication step (the continuous commands are 0 there).
             let t = self.step_start;
-            let t = if (t - ema_physics::command::START).abs() <= 1e-6 * (t_end - t) { ema_physics::command::START } else { t };
+            let t = if (t - ema_physics::command::START).abs() <= 1e-6 * (t_end - t) {
+                ema_physics::command::START
+            } else {
+                t
+            };
             let inputs = self.model_inputs(t);
             let m = self.model.as_mut().ok_or_else(|| ModelError("model not initialized".into()))?;
             m.set_inputs(inputs).map_err(phys)?;
@@ -547,7 +583,9 @@ impl<M: Actuator> Binding<M> {
             m.check_restored().map_err(phys)?;
             let built = self.params.build().map_err(phys)?;
             if built != *m.params() || m.closed_loop() != self.loop_closed() {
-                return Err(ModelError("the model's parameters or loop switch differ from the variables' values".into()));
+                return Err(ModelError(
+                    "the model's parameters or loop switch differ from the variables' values".into(),
+                ));
             }
         }
         Ok(())
@@ -610,7 +648,15 @@ mod tests {
                 }
                 b.hold_builtin_command(t_end).unwrap();
                 let o = b.advance(t_end).unwrap().outputs();
-                [o.user_position, o.user_velocity, o.motor_position, o.motor_velocity, o.motor_torque, o.current_reference].map(f64::to_bits)
+                [
+                    o.user_position,
+                    o.user_velocity,
+                    o.motor_position,
+                    o.motor_velocity,
+                    o.motor_torque,
+                    o.current_reference,
+                ]
+                .map(f64::to_bits)
             })
             .collect()
     }
@@ -643,7 +689,11 @@ mod tests {
         assert!(t < ema_physics::command::START, "the accumulated time {t} falls short of 10 ms");
         b.hold_builtin_command(t + DT).unwrap();
         let cmd = b.model().unwrap().inputs().command_position;
-        assert_eq!(cmd, StandardCommand::ClStep.command().value(ema_physics::command::START), "the step applies from 10 ms");
+        assert_eq!(
+            cmd,
+            StandardCommand::ClStep.command().value(ema_physics::command::START),
+            "the step applies from 10 ms"
+        );
     }
 
     #[test]

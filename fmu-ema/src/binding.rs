@@ -85,7 +85,9 @@ impl Model for EmaFmu {
     fn check_restored(&mut self) -> Result<(), ModelError> {
         self.base.check_restored()?;
         match self.base.model() {
-            Some(m) if *m.faults() != self.faults => Err(ModelError("the model's fault levels differ from the fault parameters".into())),
+            Some(m) if *m.faults() != self.faults => {
+                Err(ModelError("the model's fault levels differ from the fault parameters".into()))
+            }
             _ => Ok(()),
         }
     }
@@ -95,7 +97,17 @@ impl Model for EmaFmu {
         let m = self.base.advance(t_end)?;
         let o = m.outputs();
         let i = m.phase_currents();
-        check_finite_outputs(&[o.user_position, o.user_velocity, o.motor_position, o.motor_velocity, o.motor_torque, o.current_reference, i[0], i[1], i[2]])
+        check_finite_outputs(&[
+            o.user_position,
+            o.user_velocity,
+            o.motor_position,
+            o.motor_velocity,
+            o.motor_torque,
+            o.current_reference,
+            i[0],
+            i[1],
+            i[2],
+        ])
     }
 
     fn internal_step(&self) -> Option<f64> {

@@ -82,4 +82,3 @@ pub fn doc_sections() -> Vec<DocSection> {
 pub fn documentation_html() -> String {
     model_description::html::render(&model_description(), &doc_sections())
 }
-

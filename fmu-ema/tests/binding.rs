@@ -31,10 +31,18 @@ fn states(s: &Slave) -> Vec<u64> {
 }
 
 fn outputs(s: &Slave) -> Vec<u64> {
-    [VR_USER_POSITION, VR_USER_VELOCITY, VR_MOTOR_POSITION, VR_MOTOR_VELOCITY, VR_MOTOR_TORQUE, VR_CURRENT_REFERENCE, VR_CURRENT_A]
-        .iter()
-        .map(|&vr| s.get(vr).to_bits())
-        .collect()
+    [
+        VR_USER_POSITION,
+        VR_USER_VELOCITY,
+        VR_MOTOR_POSITION,
+        VR_MOTOR_VELOCITY,
+        VR_MOTOR_TORQUE,
+        VR_CURRENT_REFERENCE,
+        VR_CURRENT_A,
+    ]
+    .iter()
+    .map(|&vr| s.get(vr).to_bits())
+    .collect()
 }
 
 #[test]

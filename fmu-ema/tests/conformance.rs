@@ -56,7 +56,9 @@ fn run_cut(h: f64, ms: usize) -> Vec<Vec<f64>> {
 }
 
 fn state_outputs(s: &Slave) -> Vec<f64> {
-    [VR_USER_POSITION, VR_USER_VELOCITY, VR_MOTOR_POSITION, VR_MOTOR_VELOCITY, VR_CURRENT_A, VR_CURRENT_B, VR_CURRENT_C].map(|vr| s.get(vr)).to_vec()
+    [VR_USER_POSITION, VR_USER_VELOCITY, VR_MOTOR_POSITION, VR_MOTOR_VELOCITY, VR_CURRENT_A, VR_CURRENT_B, VR_CURRENT_C]
+        .map(|vr| s.get(vr))
+        .to_vec()
 }
 
 fn bits(v: &[Vec<f64>]) -> Vec<Vec<u64>> {
@@ -186,7 +188,14 @@ fn a_diverging_step_is_an_error_not_a_non_finite_output() {
     // unstable at the largest step: a stiff transmission between tiny inertias.
     let mut s = Slave::new(&guid());
     s.enter_init();
-    for (name, v) in [("solver.step", 5e-6), ("transmission.stiffness", 1e9), ("user.inertia", 1e-6), ("motor.inertia", 1e-9), ("transmission.damping", 1e5), ("user.damping", 1e5)] {
+    for (name, v) in [
+        ("solver.step", 5e-6),
+        ("transmission.stiffness", 1e9),
+        ("user.inertia", 1e-6),
+        ("motor.inertia", 1e-9),
+        ("transmission.damping", 1e5),
+        ("user.damping", 1e5),
+    ] {
         assert_eq!(s.set(vr_param(name), v), FMI2_OK, "{name}");
     }
     s.exit_init();

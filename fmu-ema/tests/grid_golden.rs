@@ -24,7 +24,15 @@ fn run(cmd: StandardCommand, friction: f64, h: f64, duration: f64) -> u64 {
     for k in 0..n {
         assert_eq!(s.set(VR_COMMAND_POSITION, c.value(k as f64 * h)), FMI2_OK);
         assert_eq!(s.step(h), FMI2_OK, "{}", s.last_log());
-        for vr in [VR_USER_POSITION, VR_USER_VELOCITY, VR_MOTOR_POSITION, VR_MOTOR_VELOCITY, VR_MOTOR_TORQUE, VR_CURRENT_REFERENCE, VR_CURRENT_A] {
+        for vr in [
+            VR_USER_POSITION,
+            VR_USER_VELOCITY,
+            VR_MOTOR_POSITION,
+            VR_MOTOR_VELOCITY,
+            VR_MOTOR_TORQUE,
+            VR_CURRENT_REFERENCE,
+            VR_CURRENT_A,
+        ] {
             values.push(s.get(vr));
         }
     }

@@ -35,7 +35,8 @@ mod tests {
     /// (`UPDATE_GENERATED=1` rewrites it), like the FMI 2 files.
     #[test]
     fn generated_fmi3_description_is_fresh() {
-        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../modelDescription/generated/ema_monitor.fmi3.xml");
+        let path =
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../modelDescription/generated/ema_monitor.fmi3.xml");
         model_description::check_generated(&path, &fmi3_xml()).unwrap();
     }
 }

@@ -71,7 +71,15 @@ impl Model for MonitorFmu {
         self.base.hold_builtin_command(t_end)?;
         let m = self.base.advance(t_end)?;
         let o = m.outputs();
-        check_finite_outputs(&[o.user_position, o.user_velocity, o.motor_position, o.motor_velocity, o.motor_torque, o.current_reference, m.current()])
+        check_finite_outputs(&[
+            o.user_position,
+            o.user_velocity,
+            o.motor_position,
+            o.motor_velocity,
+            o.motor_torque,
+            o.current_reference,
+            m.current(),
+        ])
     }
 
     fn internal_step(&self) -> Option<f64> {

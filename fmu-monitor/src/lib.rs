@@ -10,9 +10,9 @@ pub use fmu_common as common;
 pub mod binding;
 pub mod table;
 
+pub use binding::*;
 #[allow(unused_imports)]
 use common::*;
-pub use binding::*;
 pub use table::*;
 
 /// The GUID of this build, derived by `build.rs` from the variable table (`table.rs`).
@@ -33,10 +33,14 @@ mod tests {
     fn table_is_consistent() {
         let md = model_description();
         md.check().unwrap();
-        let solver: Vec<&str> = md.variables.iter().filter(|v| v.name.starts_with("solver.")).map(|v| v.name.as_str()).collect();
+        let solver: Vec<&str> =
+            md.variables.iter().filter(|v| v.name.starts_with("solver.")).map(|v| v.name.as_str()).collect();
         assert_eq!(solver, ["solver.monitor_step"]);
         let outputs = md.variables.iter().filter(|v| v.causality == model_description::Causality::Output);
-        assert!(outputs.clone().count() == 7 && outputs.clone().all(|v| v.dependencies == model_description::Dependencies::none()));
+        assert!(
+            outputs.clone().count() == 7
+                && outputs.clone().all(|v| v.dependencies == model_description::Dependencies::none())
+        );
     }
 
     #[test]

@@ -5,8 +5,8 @@
 //! compiles the GUID into the binary as a constant (`crate::GUID`).
 
 use crate::common::*;
-use model_description::html::DocSection;
 use ema_physics::UsedBy;
+use model_description::html::DocSection;
 use model_description::ModelDescription;
 
 pub const MODEL_IDENTIFIER: &str = "ema_monitor";
@@ -36,4 +36,3 @@ pub fn doc_sections() -> Vec<DocSection> {
 pub fn documentation_html() -> String {
     model_description::html::render(&model_description(), &doc_sections())
 }
-

@@ -15,7 +15,10 @@ fn guid() -> String {
 }
 
 fn states(s: &Slave) -> Vec<u64> {
-    [VR_USER_POSITION, VR_USER_VELOCITY, VR_MOTOR_POSITION, VR_MOTOR_VELOCITY].iter().map(|&vr| s.get(vr).to_bits()).collect()
+    [VR_USER_POSITION, VR_USER_VELOCITY, VR_MOTOR_POSITION, VR_MOTOR_VELOCITY]
+        .iter()
+        .map(|&vr| s.get(vr).to_bits())
+        .collect()
 }
 
 #[test]

@@ -108,7 +108,10 @@ impl ModelDescription {
         e.push_attribute(("canSerializeFMUState", b(caps.can_serialize_fmu_state)));
         e.push_attribute(("providesDirectionalDerivatives", b(caps.provides_directional_derivative)));
         e.push_attribute(("providesAdjointDerivatives", b(caps.provides_adjoint_derivatives)));
-        e.push_attribute(("canHandleVariableCommunicationStepSize", b(caps.can_handle_variable_communication_step_size)));
+        e.push_attribute((
+            "canHandleVariableCommunicationStepSize",
+            b(caps.can_handle_variable_communication_step_size),
+        ));
         e.push_attribute(("maxOutputDerivativeOrder", caps.max_output_derivative_order.to_string().as_str()));
         e.push_attribute(("providesIntermediateUpdate", b(caps.provides_intermediate_update)));
         e.push_attribute(("canReturnEarlyAfterIntermediateUpdate", b(caps.can_return_early_after_intermediate_update)));
@@ -239,7 +242,12 @@ impl ModelDescription {
                 if let Some(deps) = pick(&v.dependencies) {
                     let mut pairs: Vec<(u32, &str)> = deps
                         .iter()
-                        .filter_map(|d| self.variables.iter().find(|k| k.name == d.known).map(|k| (k.value_reference, d.kind.as_str())))
+                        .filter_map(|d| {
+                            self.variables
+                                .iter()
+                                .find(|k| k.name == d.known)
+                                .map(|k| (k.value_reference, d.kind.as_str()))
+                        })
                         .collect();
                     pairs.sort_by_key(|p| p.0);
                     let on = pairs.iter().map(|p| p.0.to_string()).collect::<Vec<_>>().join(" ");

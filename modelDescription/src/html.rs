@@ -39,11 +39,9 @@ pub fn render(md: &ModelDescription, sections: &[DocSection]) -> String {
         "<p>Default experiment: start {:?} s, stop {:?} s, step {:?} s.</p>\n",
         de.start_time, de.stop_time, de.step_size
     ));
-    for (title, pick) in [
-        ("Inputs", Causality::Input),
-        ("Outputs", Causality::Output),
-        ("Parameters", Causality::Parameter),
-    ] {
+    for (title, pick) in
+        [("Inputs", Causality::Input), ("Outputs", Causality::Output), ("Parameters", Causality::Parameter)]
+    {
         h.push_str(&format!("<h2>{title}</h2>\n<table>\n<tr><th>name</th><th>vr</th><th>type</th><th>variability</th><th>unit</th><th>start</th><th>min</th><th>max</th><th>description</th></tr>\n"));
         for v in md.variables.iter().filter(|v| v.causality == pick) {
             let (ty, unit, start, min, max) = match &v.kind {
@@ -64,7 +62,9 @@ pub fn render(md: &ModelDescription, sections: &[DocSection]) -> String {
                     String::new(),
                     String::new(),
                 ),
-                Kind::String { start } => ("String", String::new(), start.clone().unwrap_or_default(), String::new(), String::new()),
+                Kind::String { start } => {
+                    ("String", String::new(), start.clone().unwrap_or_default(), String::new(), String::new())
+                }
                 Kind::Enumeration { declared_type, start } => (
                     "Enumeration",
                     String::new(),
@@ -100,7 +100,12 @@ pub fn render(md: &ModelDescription, sections: &[DocSection]) -> String {
             esc(&t.description)
         ));
         for i in &t.items {
-            h.push_str(&format!("<tr><td>{}</td><td><code>{}</code></td><td>{}</td></tr>\n", i.value, esc(&i.name), esc(&i.description)));
+            h.push_str(&format!(
+                "<tr><td>{}</td><td><code>{}</code></td><td>{}</td></tr>\n",
+                i.value,
+                esc(&i.name),
+                esc(&i.description)
+            ));
         }
         h.push_str("</table>\n");
     }

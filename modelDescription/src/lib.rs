@@ -251,7 +251,13 @@ impl Variable {
             causality: Causality::Input,
             variability: Variability::Continuous,
             initial: None,
-            kind: Kind::Real { unit, display_unit: units::display_unit_for(unit), min: None, max: None, start: Some(start) },
+            kind: Kind::Real {
+                unit,
+                display_unit: units::display_unit_for(unit),
+                min: None,
+                max: None,
+                start: Some(start),
+            },
             dependencies: Dependencies::default(),
         }
     }
@@ -308,7 +314,15 @@ impl Variable {
     }
 
     /// An Integer parameter with start value and range.
-    pub fn integer_parameter(name: &str, vr: u32, variability: Variability, desc: &str, start: i32, min: i32, max: i32) -> Self {
+    pub fn integer_parameter(
+        name: &str,
+        vr: u32,
+        variability: Variability,
+        desc: &str,
+        start: i32,
+        min: i32,
+        max: i32,
+    ) -> Self {
         Variable {
             name: name.into(),
             value_reference: vr,
@@ -462,7 +476,11 @@ pub enum TableError {
 fn fmt_real(v: f64) -> String {
     // Rust's shortest round-trip formatting: parsing the text gives back the same f64.
     if v.is_infinite() {
-        if v > 0.0 { "INF".into() } else { "-INF".into() }
+        if v > 0.0 {
+            "INF".into()
+        } else {
+            "-INF".into()
+        }
     } else {
         format!("{v:?}")
     }
@@ -508,7 +526,10 @@ impl ModelDescription {
             if let Kind::Enumeration { declared_type, .. } = &v.kind {
                 // The writer emits one SimpleType per name: all uses must agree.
                 if self.declared_types().iter().any(|t| t.name == declared_type.name && *t != declared_type) {
-                    return Err(TableError::ConflictingType { name: v.name.clone(), declared_type: declared_type.name.clone() });
+                    return Err(TableError::ConflictingType {
+                        name: v.name.clone(),
+                        declared_type: declared_type.name.clone(),
+                    });
                 }
             }
             if let Kind::Enumeration { declared_type, start: Some(s) } = &v.kind {
@@ -545,7 +566,9 @@ impl ModelDescription {
         for dep in d.at_initialization.iter().flatten() {
             match find(&dep.known) {
                 Some(k) if k.causality == Causality::Input || k.initial == Some(Initial::Exact) => {}
-                Some(_) => return Err(bad(&dep.known, "in initialization mode only inputs and exact parameters are knowns")),
+                Some(_) => {
+                    return Err(bad(&dep.known, "in initialization mode only inputs and exact parameters are knowns"))
+                }
                 None => return Err(bad(&dep.known, "no such variable")),
             }
         }
@@ -777,8 +800,7 @@ impl ModelDescription {
 
         w.write_event(Event::Start(BytesStart::new("ModelVariables"))).expect(io);
         for (i, v) in self.variables.iter().enumerate() {
-            w.write_event(Event::Comment(quick_xml::events::BytesText::new(&format!(" Index {} ", i + 1))))
-                .expect(io);
+            w.write_event(Event::Comment(quick_xml::events::BytesText::new(&format!(" Index {} ", i + 1)))).expect(io);
             let mut sv = BytesStart::new("ScalarVariable");
             sv.push_attribute(("name", v.name.as_str()));
             sv.push_attribute(("valueReference", v.value_reference.to_string().as_str()));
@@ -975,7 +997,8 @@ mod tests {
     }
 
     fn mode_type() -> EnumerationType {
-        let item = |name: &str, value| EnumerationItem { name: name.into(), value, description: format!("mode {name}") };
+        let item =
+            |name: &str, value| EnumerationItem { name: name.into(), value, description: format!("mode {name}") };
         EnumerationType { name: "Mode".into(), description: "modes".into(), items: vec![item("off", 0), item("on", 3)] }
     }
 
@@ -999,7 +1022,10 @@ mod tests {
         let outputs = &x[x.find("<Outputs>").unwrap()..x.find("</Outputs>").unwrap()];
         assert!(outputs.contains(r#"<Unknown index="2" dependencies="1" dependenciesKind="constant"/>"#), "{outputs}");
         let initial = &x[x.find("<InitialUnknowns>").unwrap()..];
-        assert!(initial.contains(r#"<Unknown index="2" dependencies="1 3" dependenciesKind="fixed dependent"/>"#), "{initial}");
+        assert!(
+            initial.contains(r#"<Unknown index="2" dependencies="1 3" dependenciesKind="fixed dependent"/>"#),
+            "{initial}"
+        );
     }
 
     #[test]
@@ -1007,8 +1033,11 @@ mod tests {
         let with = |on: &str, initial: bool| {
             let mut m = sample();
             let deps = Some(vec![Dependency { known: on.into(), kind: DependencyKind::Dependent }]);
-            m.variables[1].dependencies =
-                if initial { Dependencies { at_initialization: deps, ..Default::default() } } else { Dependencies { at_communication_points: deps, ..Default::default() } };
+            m.variables[1].dependencies = if initial {
+                Dependencies { at_initialization: deps, ..Default::default() }
+            } else {
+                Dependencies { at_communication_points: deps, ..Default::default() }
+            };
             m.check()
         };
         assert_eq!(with("u.x", false), Ok(()));
@@ -1054,7 +1083,12 @@ mod tests {
         let date = "2026-12-14T10:20:30Z";
         let dated = m.to_xml_with_generation_date(Some(date));
         assert_eq!(insert_generation_date_and_time(&m.to_xml(), date).unwrap(), dated);
-        assert!(dated.contains(r#"generationTool="t" generationDateAndTime="2026-12-14T10:20:30Z" variableNamingConvention"#), "{dated}");
+        assert!(
+            dated.contains(
+                r#"generationTool="t" generationDateAndTime="2026-12-14T10:20:30Z" variableNamingConvention"#
+            ),
+            "{dated}"
+        );
         assert!(dated.contains(&m.guid()), "the date does not change the GUID");
         assert!(!m.to_xml().contains("generationDateAndTime"));
         assert!(insert_generation_date_and_time(&m.to_xml(), "2026-12-14").is_err());

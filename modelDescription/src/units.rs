@@ -34,7 +34,15 @@ impl UnitDef {
 
 const DEG: f64 = 180.0 / std::f64::consts::PI;
 
-const fn u(name: &'static str, kg: i32, m: i32, s: i32, a: i32, rad: i32, display: &'static [DisplayUnitDef]) -> UnitDef {
+const fn u(
+    name: &'static str,
+    kg: i32,
+    m: i32,
+    s: i32,
+    a: i32,
+    rad: i32,
+    display: &'static [DisplayUnitDef],
+) -> UnitDef {
     UnitDef { name, kg, m, s, a, rad, display }
 }
 

@@ -37,7 +37,14 @@ unsafe extern "C" fn fmi2cs_test_sink(
 
 #[link(name = "fmi2cs_test_logger", kind = "static")]
 extern "C" {
-    fn fmi2cs_test_logger(env: fmi2ComponentEnvironment, name: fmi2String, status: fmi2Status, category: fmi2String, fmt: fmi2String, ...);
+    fn fmi2cs_test_logger(
+        env: fmi2ComponentEnvironment,
+        name: fmi2String,
+        status: fmi2Status,
+        category: fmi2String,
+        fmt: fmi2String,
+        ...
+    );
 }
 
 /// An instance with its log; the log and callbacks are heap allocations that do not move

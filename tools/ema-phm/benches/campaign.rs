@@ -11,7 +11,9 @@ use ema_phm::sweep::{monitor_traces, Pair};
 
 fn main() {
     ema_phm::fmu_log::install();
-    let d = std::env::var_os("EMA_DIST").map(PathBuf::from).unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../dist"));
+    let d = std::env::var_os("EMA_DIST")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../dist"));
     let pair = match Pair::open(&d.join("ema.fmu"), &d.join("ema_monitor.fmu")) {
         Ok(p) => p,
         Err(e) => {

@@ -77,7 +77,13 @@ pub fn fundamental_guess(sc: &Scenario, tr: &Trace, motor: MotorData) -> (f64, f
 }
 
 /// Reduce an EMA trace and a monitor trace on the same grid to C and spectral lines.
-pub fn analyse(sc: &Scenario, faults: &[(String, f64)], ema: &Trace, mon: &Trace, motor: MotorData) -> Result<RunAnalysis> {
+pub fn analyse(
+    sc: &Scenario,
+    faults: &[(String, f64)],
+    ema: &Trace,
+    mon: &Trace,
+    motor: MotorData,
+) -> Result<RunAnalysis> {
     if ema.len() != mon.len() {
         return Err(anyhow!("EMA and monitor traces have different lengths ({} vs {})", ema.len(), mon.len()));
     }
@@ -126,7 +132,8 @@ mod tests {
         let w = 2040.0 / 24.0 * 2.0 * std::f64::consts::PI;
         for (k, t) in sc.grid().into_iter().enumerate() {
             let _ = k;
-            let ripple = 5.0 * (2.0 * std::f64::consts::PI * 2040.0 * t).sin() + 2.0 * (2.0 * std::f64::consts::PI * 680.0 * t).sin();
+            let ripple = 5.0 * (2.0 * std::f64::consts::PI * 2040.0 * t).sin()
+                + 2.0 * (2.0 * std::f64::consts::PI * 680.0 * t).sin();
             let m = [w * t / 500.0, w / 500.0, w * t, w, 0.5, 20.0];
             let e = [0.98 * w * t / 500.0, (w + ripple) / 500.0, 0.98 * w * t, w + ripple, 0.6, 20.0];
             mon.push(t, &m);

@@ -56,7 +56,15 @@ pub struct MapResult {
 }
 
 /// Build the maps of a pair from campaign runs (one per grid point and command).
-pub fn build_maps(g1: FaultKind, g1_levels: &[f64], g2: FaultKind, g2_levels: &[f64], runs: &[RunAnalysis], params: &[MapParam], min_spread: f64) -> Result<Vec<MapResult>> {
+pub fn build_maps(
+    g1: FaultKind,
+    g1_levels: &[f64],
+    g2: FaultKind,
+    g2_levels: &[f64],
+    runs: &[RunAnalysis],
+    params: &[MapParam],
+    min_spread: f64,
+) -> Result<Vec<MapResult>> {
     let mut out = Vec::new();
     for p in params {
         let mut values = vec![vec![f64::NAN; g1_levels.len()]; g2_levels.len()];
@@ -88,10 +96,7 @@ pub fn build_maps(g1: FaultKind, g1_levels: &[f64], g2: FaultKind, g2_levels: &[
 
 /// All candidate parameters: C of every common signal under every map command.
 pub fn all_params() -> Vec<MapParam> {
-    StdCommand::MAP_COMMANDS
-        .iter()
-        .flat_map(|&c| COMMON_OUTPUTS.iter().map(move |s| MapParam::new(c, s)))
-        .collect()
+    StdCommand::MAP_COMMANDS.iter().flat_map(|&c| COMMON_OUTPUTS.iter().map(move |s| MapParam::new(c, s))).collect()
 }
 
 /// Jobs of a map campaign for pair (g1, g2): every grid point under every map command.
@@ -123,8 +128,17 @@ pub fn default_campaign(pair: &Pair, monitors: &[Trace], cfg: &StudyConfig) -> R
     let l2 = map_levels(pair, FaultKind::CoilShort, cfg.map_g2_levels)?;
     let jobs = campaign_jobs(&nominal, FaultKind::Friction, &l1, FaultKind::CoilShort, &l2);
     let runs = run_jobs(pair, &map_scenarios(), monitors, &jobs, "fault-map campaign")?;
-    let default_maps = build_maps(FaultKind::Friction, &l1, FaultKind::CoilShort, &l2, &runs, &MapParam::paper_default(), cfg.min_map_sensitivity)?;
-    let candidates = build_maps(FaultKind::Friction, &l1, FaultKind::CoilShort, &l2, &runs, &all_params(), cfg.min_map_sensitivity)?;
+    let default_maps = build_maps(
+        FaultKind::Friction,
+        &l1,
+        FaultKind::CoilShort,
+        &l2,
+        &runs,
+        &MapParam::paper_default(),
+        cfg.min_map_sensitivity,
+    )?;
+    let candidates =
+        build_maps(FaultKind::Friction, &l1, FaultKind::CoilShort, &l2, &runs, &all_params(), cfg.min_map_sensitivity)?;
     Ok(Campaign { g1_levels: l1, g2_levels: l2, runs, default_maps, candidates })
 }
 
@@ -132,7 +146,12 @@ pub fn default_campaign(pair: &Pair, monitors: &[Trace], cfg: &StudyConfig) -> R
 pub type IndexedTraces = Vec<(usize, Trace)>;
 
 /// Measured parameters of an EMA case (faults unknown to the identification), one per map.
-pub fn measure_case(pair: &Pair, monitors: &[Trace], faults: &[(String, f64)], params: &[MapParam]) -> Result<(Vec<f64>, IndexedTraces)> {
+pub fn measure_case(
+    pair: &Pair,
+    monitors: &[Trace],
+    faults: &[(String, f64)],
+    params: &[MapParam],
+) -> Result<(Vec<f64>, IndexedTraces)> {
     let scenarios = map_scenarios();
     let outs = pair.ema_outputs();
     let traces = run_pool(pair, scenarios.len(), "measured case", |w, i| w.ema.simulate(&scenarios[i], faults, &outs))?;

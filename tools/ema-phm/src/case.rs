@@ -40,7 +40,8 @@ pub struct Case {
 pub fn load_maps(path: &Path) -> Result<Vec<FaultMap>> {
     let file = if path.is_dir() { path.join("maps.json") } else { path.to_path_buf() };
     let s = std::fs::read_to_string(&file).with_context(|| format!("cannot read fault maps {}", file.display()))?;
-    let maps: Vec<FaultMap> = serde_json::from_str(&s).with_context(|| format!("{} is not a fault-map file written by `ema-phm maps`", file.display()))?;
+    let maps: Vec<FaultMap> = serde_json::from_str(&s)
+        .with_context(|| format!("{} is not a fault-map file written by `ema-phm maps`", file.display()))?;
     if maps.len() != 3 {
         bail!("{} holds {} maps, expected the 3 default maps", file.display(), maps.len());
     }
@@ -75,7 +76,11 @@ fn check_source(pair: &Pair, source: &Source) -> Result<()> {
 fn measure(pair: &Pair, monitors: &[Trace], source: &Source, params: &[MapParam; 3]) -> Result<(Vec<f64>, Labelled)> {
     match source {
         Source::Csv { sine, ol_step, ramp } => {
-            let v = [sine, ol_step, ramp].iter().zip(params).map(|(p, m)| measured_from_csv(pair, m, p)).collect::<Result<Vec<f64>>>()?;
+            let v = [sine, ol_step, ramp]
+                .iter()
+                .zip(params)
+                .map(|(p, m)| measured_from_csv(pair, m, p))
+                .collect::<Result<Vec<f64>>>()?;
             Ok((v, Vec::new()))
         }
         Source::Faults(given) => {
@@ -107,7 +112,8 @@ pub fn identify_case(pair: &Pair, source: &Source, maps: Option<&Path>) -> Resul
         None => default_campaign(pair, &monitors, &cfg)?.default_maps.into_iter().map(|m| m.map).collect(),
     };
     let (values, truth) = measure(pair, &monitors, source, &params)?;
-    let identification = identify(&maps, &values, cfg.identify_resolution).map_err(|e| anyhow!("identification: {e}"))?;
+    let identification =
+        identify(&maps, &values, cfg.identify_resolution).map_err(|e| anyhow!("identification: {e}"))?;
     let measured = params.iter().map(|p| p.label()).zip(values).collect();
     Ok(Case { identification, measured, truth })
 }

@@ -44,6 +44,13 @@ impl Default for StudyConfig {
 impl StudyConfig {
     /// A reduced but meaningful study for the test suite.
     pub fn quick() -> StudyConfig {
-        StudyConfig { single_levels: 4, map_g1_levels: 5, map_g2_levels: 4, pair_g1_levels: 0, pair_g2_levels: 0, ..Default::default() }
+        StudyConfig {
+            single_levels: 4,
+            map_g1_levels: 5,
+            map_g2_levels: 4,
+            pair_g1_levels: 0,
+            pair_g2_levels: 0,
+            ..Default::default()
+        }
     }
 }

@@ -127,10 +127,8 @@ impl FaultMap {
         let spread = self.spread();
         let tol = 1e-9 * spread.max(1e-12);
         let non_intersecting = !self.curves_intersect();
-        let monotonic_g1 = self
-            .values
-            .iter()
-            .all(|c| crate::trend::classify(c, tol).is_monotonic() || crate::trend::span(c) <= tol);
+        let monotonic_g1 =
+            self.values.iter().all(|c| crate::trend::classify(c, tol).is_monotonic() || crate::trend::span(c) <= tol);
         let sensitivity_g1 = self.sensitivity_g1();
         let sensitivity_g2 = self.sensitivity_g2();
         let finite = self.all().all(f64::is_finite);

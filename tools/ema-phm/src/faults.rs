@@ -13,7 +13,8 @@ pub enum FaultKind {
 }
 
 impl FaultKind {
-    pub const ALL: [FaultKind; 4] = [FaultKind::Friction, FaultKind::Backlash, FaultKind::CoilShort, FaultKind::Eccentricity];
+    pub const ALL: [FaultKind; 4] =
+        [FaultKind::Friction, FaultKind::Backlash, FaultKind::CoilShort, FaultKind::Eccentricity];
     pub fn key(self) -> &'static str {
         match self {
             FaultKind::Friction => "friction_factor",

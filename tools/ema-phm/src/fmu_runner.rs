@@ -25,7 +25,6 @@ pub struct FmuInstance {
     used: bool,
 }
 
-
 fn fmi_err(spec: &FmuSpec, what: &str, e: impl std::fmt::Display) -> anyhow::Error {
     let msgs = fmu_log::take();
     if msgs.is_empty() {
@@ -37,8 +36,8 @@ fn fmi_err(spec: &FmuSpec, what: &str, e: impl std::fmt::Display) -> anyhow::Err
 
 impl FmuInstance {
     pub fn new(spec: Arc<FmuSpec>) -> Result<FmuInstance> {
-        let import: Fmi2Import = fmi::import::from_path(&spec.path)
-            .map_err(|e| anyhow!("cannot open FMU {}: {e}", spec.path.display()))?;
+        let import: Fmi2Import =
+            fmi::import::from_path(&spec.path).map_err(|e| anyhow!("cannot open FMU {}: {e}", spec.path.display()))?;
         let mut me = FmuInstance { inst: None, import, spec, used: false };
         me.instantiate()?;
         Ok(me)
@@ -94,7 +93,8 @@ impl FmuInstance {
         let n = sc.steps();
         let dt = sc.dt;
         let t_end = n as f64 * dt;
-        Common::setup_experiment(inst, None, 0.0, Some(t_end + 0.5 * dt)).map_err(|e| fmi_err(&spec, "fmi2SetupExperiment", e))?;
+        Common::setup_experiment(inst, None, 0.0, Some(t_end + 0.5 * dt))
+            .map_err(|e| fmi_err(&spec, "fmi2SetupExperiment", e))?;
         if !params.is_empty() {
             let vrs: Vec<u32> = params.iter().map(|(n, _)| spec.vars[n].vr).collect();
             let vals: Vec<f64> = params.iter().map(|p| p.1).collect();
@@ -105,7 +105,8 @@ impl FmuInstance {
                 .map_err(|e| fmi_err(&spec, "fmi2SetBoolean (control.closed_loop)", e))?;
         }
         Common::enter_initialization_mode(inst).map_err(|e| fmi_err(&spec, "fmi2EnterInitializationMode", e))?;
-        Common::set_real(inst, &[cmd_vr], &[sc.command.at(0.0)]).map_err(|e| fmi_err(&spec, "fmi2SetReal (command)", e))?;
+        Common::set_real(inst, &[cmd_vr], &[sc.command.at(0.0)])
+            .map_err(|e| fmi_err(&spec, "fmi2SetReal (command)", e))?;
         if let Some(vr) = load_vr {
             Common::set_real(inst, &[vr], &[0.0]).map_err(|e| fmi_err(&spec, "fmi2SetReal (load)", e))?;
         }

@@ -68,7 +68,12 @@ pub fn identify(maps: &[FaultMap], measured: &[f64], resolution: usize) -> Resul
     identify_with(maps, measured, resolution, DispersionRule::MapRange)
 }
 
-pub fn identify_with(maps: &[FaultMap], measured: &[f64], resolution: usize, rule: DispersionRule) -> Result<Identification, IdentifyError> {
+pub fn identify_with(
+    maps: &[FaultMap],
+    measured: &[f64],
+    resolution: usize,
+    rule: DispersionRule,
+) -> Result<Identification, IdentifyError> {
     if maps.is_empty() {
         return Err(IdentifyError::NoMaps);
     }
@@ -107,7 +112,14 @@ pub fn identify_with(maps: &[FaultMap], measured: &[f64], resolution: usize, rul
             }
         }
         let (b1, b2, frac) = bbox(&mask, &gx, &gy);
-        stages.push(Stage { parameter: m.parameter.clone(), measured: p, dispersion: d, g1: b1, g2: b2, area_fraction: frac });
+        stages.push(Stage {
+            parameter: m.parameter.clone(),
+            measured: p,
+            dispersion: d,
+            g1: b1,
+            g2: b2,
+            area_fraction: frac,
+        });
     }
     let (b1, b2, _) = bbox(&mask, &gx, &gy);
     let empty = b1.is_none();

@@ -37,6 +37,6 @@ pub fn measured_from_csv(pair: &Pair, p: &MapParam, path: &Path) -> Result<f64> 
     let xs: Vec<f64> = tr.time.iter().map(|t| t - t0).collect();
     let x = tr.get(&p.signal).unwrap();
     let x_t: Vec<f64> = m.time.iter().map(|&t| interp(&xs, x, t)).collect();
-    correlation(&x_t, m.get(&p.signal).unwrap(), &m.time).map_err(|e| anyhow!("{}: C of {}: {e}", path.display(), p.signal))
+    correlation(&x_t, m.get(&p.signal).unwrap(), &m.time)
+        .map_err(|e| anyhow!("{}: C of {}: {e}", path.display(), p.signal))
 }
-

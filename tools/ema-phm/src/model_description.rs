@@ -64,7 +64,10 @@ pub fn parse_model_description(xml: &str) -> Result<(String, String, HashMap<Str
     if let Some(td) = root.children().find(|n| n.has_tag_name("TypeDefinitions")) {
         for st in td.children().filter(|n| n.has_tag_name("SimpleType")) {
             if let (Some(name), Some(real)) = (st.attribute("name"), st.children().find(|n| n.is_element())) {
-                types.insert(name.to_string(), (attr_f64(&real, "min"), attr_f64(&real, "max"), real.attribute("unit").map(String::from)));
+                types.insert(
+                    name.to_string(),
+                    (attr_f64(&real, "min"), attr_f64(&real, "max"), real.attribute("unit").map(String::from)),
+                );
             }
         }
     }
@@ -131,8 +134,8 @@ impl FmuSpec {
                 path.display()
             );
         }
-        let import: Fmi2Import = fmi::import::from_path(path)
-            .map_err(|e| anyhow!("cannot open FMU {}: {e}", path.display()))?;
+        let import: Fmi2Import =
+            fmi::import::from_path(path).map_err(|e| anyhow!("cannot open FMU {}: {e}", path.display()))?;
         let xml_path = import.archive_path().join("modelDescription.xml");
         let xml = std::fs::read_to_string(&xml_path)
             .with_context(|| format!("cannot read modelDescription.xml of {}", path.display()))?;
@@ -142,9 +145,7 @@ impl FmuSpec {
     }
 
     pub fn var(&self, name: &str) -> Result<&VarInfo> {
-        self.vars
-            .get(name)
-            .ok_or_else(|| anyhow!("the FMU {} has no variable `{name}`", self.path.display()))
+        self.vars.get(name).ok_or_else(|| anyhow!("the FMU {} has no variable `{name}`", self.path.display()))
     }
 
     pub fn has(&self, name: &str) -> bool {
@@ -159,9 +160,7 @@ impl FmuSpec {
 
     /// The start (nominal) value of a variable.
     pub fn start(&self, name: &str) -> Result<f64> {
-        self.var(name)?
-            .start
-            .ok_or_else(|| anyhow!("variable `{name}` of {} has no start value", self.path.display()))
+        self.var(name)?.start.ok_or_else(|| anyhow!("variable `{name}` of {} has no start value", self.path.display()))
     }
 
     /// Check that `v` is a valid value of parameter `name` (exists, is a Real parameter, is

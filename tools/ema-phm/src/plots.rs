@@ -113,7 +113,13 @@ fn finite_range(vals: impl Iterator<Item = f64>, log: bool) -> (f64, f64) {
 
 impl Figure {
     pub fn new(title: &str, x_label: &str, y_label: &str) -> Figure {
-        Figure { title: title.into(), x_label: x_label.into(), y_label: y_label.into(), size: (900, 520), ..Default::default() }
+        Figure {
+            title: title.into(),
+            x_label: x_label.into(),
+            y_label: y_label.into(),
+            size: (900, 520),
+            ..Default::default()
+        }
     }
 
     pub fn line(mut self, label: &str, x: &[f64], y: &[f64], color: usize) -> Figure {
@@ -128,7 +134,14 @@ impl Figure {
     }
 
     pub fn scatter(mut self, label: &str, x: &[f64], y: &[f64], color: usize) -> Figure {
-        self.series.push(Series { label: label.into(), x: x.to_vec(), y: y.to_vec(), color, points: true, line: false });
+        self.series.push(Series {
+            label: label.into(),
+            x: x.to_vec(),
+            y: y.to_vec(),
+            color,
+            points: true,
+            line: false,
+        });
         self
     }
 
@@ -149,11 +162,8 @@ impl Figure {
     /// The y extent of what is drawn within [x0, x1]: data, band and crosses.
     fn y_extent(&self, x0: f64, x1: f64) -> (f64, f64) {
         let in_x = |s: &Series, i: usize| s.x[i] >= x0 && s.x[i] <= x1;
-        let mut ys: Vec<f64> = self
-            .series
-            .iter()
-            .flat_map(|s| (0..s.y.len()).filter(move |&i| in_x(s, i)).map(move |i| s.y[i]))
-            .collect();
+        let mut ys: Vec<f64> =
+            self.series.iter().flat_map(|s| (0..s.y.len()).filter(move |&i| in_x(s, i)).map(move |i| s.y[i])).collect();
         if let Some((a, b, _)) = &self.hband {
             ys.push(*a);
             ys.push(*b);
@@ -216,15 +226,25 @@ impl Figure {
                     .draw()?;
                 if let Some((a, b, label)) = &self.vband {
                     chart
-                        .draw_series(std::iter::once(Rectangle::new([(*a, y0), (*b, y1)], RGBColor(255, 200, 0).mix(0.25).filled())))?
+                        .draw_series(std::iter::once(Rectangle::new(
+                            [(*a, y0), (*b, y1)],
+                            RGBColor(255, 200, 0).mix(0.25).filled(),
+                        )))?
                         .label(label.as_str())
-                        .legend(|(x, y)| Rectangle::new([(x, y - 5), (x + 18, y + 5)], RGBColor(255, 200, 0).mix(0.4).filled()));
+                        .legend(|(x, y)| {
+                            Rectangle::new([(x, y - 5), (x + 18, y + 5)], RGBColor(255, 200, 0).mix(0.4).filled())
+                        });
                 }
                 if let Some((a, b, label)) = &self.hband {
                     chart
-                        .draw_series(std::iter::once(Rectangle::new([(x0, *a), (x1, *b)], RGBColor(120, 120, 120).mix(0.2).filled())))?
+                        .draw_series(std::iter::once(Rectangle::new(
+                            [(x0, *a), (x1, *b)],
+                            RGBColor(120, 120, 120).mix(0.2).filled(),
+                        )))?
                         .label(label.as_str())
-                        .legend(|(x, y)| Rectangle::new([(x, y - 5), (x + 18, y + 5)], RGBColor(120, 120, 120).mix(0.3).filled()));
+                        .legend(|(x, y)| {
+                            Rectangle::new([(x, y - 5), (x + 18, y + 5)], RGBColor(120, 120, 120).mix(0.3).filled())
+                        });
                 }
                 for s in &self.series {
                     let c = PALETTE[s.color % PALETTE.len()];
@@ -244,13 +264,24 @@ impl Figure {
                 }
                 for (x, label) in &self.vlines {
                     if *x >= x0 && *x <= x1 {
-                        chart.draw_series(std::iter::once(PathElement::new(vec![(*x, y0), (*x, y1)], BLACK.mix(0.35))))?;
-                        chart.draw_series(std::iter::once(Text::new(label.clone(), (*x, y1), ("sans-serif", 13).into_font())))?;
+                        chart.draw_series(std::iter::once(PathElement::new(
+                            vec![(*x, y0), (*x, y1)],
+                            BLACK.mix(0.35),
+                        )))?;
+                        chart.draw_series(std::iter::once(Text::new(
+                            label.clone(),
+                            (*x, y1),
+                            ("sans-serif", 13).into_font(),
+                        )))?;
                     }
                 }
                 for (x, y, label) in &self.crosses {
                     chart.draw_series(std::iter::once(Cross::new((*x, *y), 8, BLACK.stroke_width(3))))?;
-                    chart.draw_series(std::iter::once(Text::new(label.clone(), (*x, *y), ("sans-serif", 14).into_font())))?;
+                    chart.draw_series(std::iter::once(Text::new(
+                        label.clone(),
+                        (*x, *y),
+                        ("sans-serif", 14).into_font(),
+                    )))?;
                 }
                 chart
                     .configure_series_labels()
@@ -281,7 +312,8 @@ mod tests {
         let p = dir.path().join("f.svg");
         let x: Vec<f64> = (0..5000).map(|i| i as f64 * 1e-3).collect();
         let y: Vec<f64> = x.iter().map(|t| (30.0 * t).sin()).collect();
-        let mut f = Figure::new("test figure", "time [s]", "y").line("a", &x, &y, 0).line_points("b", &x[..10], &y[..10], 1);
+        let mut f =
+            Figure::new("test figure", "time [s]", "y").line("a", &x, &y, 0).line_points("b", &x[..10], &y[..10], 1);
         f.vlines.push((1.0, "f_M".into()));
         f.hband = Some((-0.1, 0.1, "band".into()));
         f.vband = Some((2.0, 3.0, "region".into()));
@@ -289,7 +321,8 @@ mod tests {
         f.render_svg(&p).unwrap();
         let s = std::fs::read_to_string(&p).unwrap();
         assert!(s.contains("<svg") && s.contains("test figure") && s.contains("f_M"));
-        let mut g = Figure::new("log", "f", "A").line("s", &x, &y.iter().map(|v| v.abs() + 1e-3).collect::<Vec<_>>(), 2);
+        let mut g =
+            Figure::new("log", "f", "A").line("s", &x, &y.iter().map(|v| v.abs() + 1e-3).collect::<Vec<_>>(), 2);
         g.log_y = true;
         g.render_svg(&dir.path().join("g.svg")).unwrap();
         assert_eq!(tick(0.0002), "0.0002");

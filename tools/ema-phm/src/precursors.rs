@@ -149,7 +149,17 @@ fn trend_row(fault: FaultKind, command: StdCommand, rows: &[&SingleRow], q: Quan
         }
         _ => true,
     };
-    TrendRow { fault, command, quantity: q, levels, values, trend, relative_span: rs, significant, usable_precursor: trend.is_monotonic() && rs >= 0.01 && significant }
+    TrendRow {
+        fault,
+        command,
+        quantity: q,
+        levels,
+        values,
+        trend,
+        relative_span: rs,
+        significant,
+        usable_precursor: trend.is_monotonic() && rs >= 0.01 && significant,
+    }
 }
 
 /// The trends of every quantity, per fault and map command.
@@ -172,7 +182,11 @@ pub fn group_trends(single: &[SingleRow]) -> Vec<TrendRow> {
 pub fn rank(trends: &[TrendRow]) -> BTreeMap<String, Vec<TrendRow>> {
     let mut m = BTreeMap::new();
     for f in FaultKind::ALL {
-        let mut v: Vec<TrendRow> = trends.iter().filter(|t| t.fault == f && t.usable_precursor && t.quantity != Quantity::FundamentalFreq).cloned().collect();
+        let mut v: Vec<TrendRow> = trends
+            .iter()
+            .filter(|t| t.fault == f && t.usable_precursor && t.quantity != Quantity::FundamentalFreq)
+            .cloned()
+            .collect();
         v.sort_by(|a, b| b.relative_span.total_cmp(&a.relative_span));
         m.insert(f.key().to_string(), v);
     }

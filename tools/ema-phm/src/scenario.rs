@@ -74,7 +74,9 @@ impl From<ema_physics::Command> for Command {
             ema_physics::Command::Constant { value } => Command::Table { time: vec![0.0], value: vec![value] },
             ema_physics::Command::Step { amplitude, start } => Command::Step { amp: amplitude, start },
             ema_physics::Command::Ramp { slope, start } => Command::Ramp { slope, start },
-            ema_physics::Command::Sine { amplitude, frequency, start } => Command::Sine { freq: frequency, amp: amplitude, start },
+            ema_physics::Command::Sine { amplitude, frequency, start } => {
+                Command::Sine { freq: frequency, amp: amplitude, start }
+            }
         }
     }
 }
@@ -134,9 +136,13 @@ impl StdCommand {
     /// Label for titles, from the table's values ("sine 20 Hz 0.001 rad").
     pub fn label(self) -> String {
         match (self, self.standard().command()) {
-            (_, ema_physics::Command::Sine { amplitude, frequency, .. }) => format!("sine {frequency} Hz {amplitude} rad"),
+            (_, ema_physics::Command::Sine { amplitude, frequency, .. }) => {
+                format!("sine {frequency} Hz {amplitude} rad")
+            }
             (_, ema_physics::Command::Ramp { slope, .. }) => format!("high-slope ramp {slope} rad/s"),
-            (StdCommand::OlStep, ema_physics::Command::Step { amplitude, .. }) => format!("open-loop step {amplitude} rad"),
+            (StdCommand::OlStep, ema_physics::Command::Step { amplitude, .. }) => {
+                format!("open-loop step {amplitude} rad")
+            }
             (_, ema_physics::Command::Step { amplitude, .. }) => format!("closed-loop step {amplitude} rad"),
             (_, ema_physics::Command::Constant { value }) => format!("constant {value} rad"),
         }
@@ -246,7 +252,6 @@ mod tests {
         assert_eq!(c.at(1.5), 1.0);
         assert_eq!(c.at(5.0), 0.0);
     }
-
 
     #[test]
     fn samples_as_the_table_defines_them() {

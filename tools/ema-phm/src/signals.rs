@@ -14,14 +14,8 @@ pub const CURRENT_REFERENCE: &str = "control.current_reference";
 pub const CURRENTS: [&str; 3] = ["motor.current_a", "motor.current_b", "motor.current_c"];
 
 /// The outputs both FMUs have, in the order used in tables.
-pub const COMMON_OUTPUTS: [&str; 6] = [
-    USER_POSITION,
-    USER_VELOCITY,
-    MOTOR_POSITION,
-    MOTOR_VELOCITY,
-    MOTOR_TORQUE,
-    CURRENT_REFERENCE,
-];
+pub const COMMON_OUTPUTS: [&str; 6] =
+    [USER_POSITION, USER_VELOCITY, MOTOR_POSITION, MOTOR_VELOCITY, MOTOR_TORQUE, CURRENT_REFERENCE];
 
 /// Short label of a signal for tables and figures.
 pub fn short_label(name: &str) -> &str {

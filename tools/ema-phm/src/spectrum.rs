@@ -67,7 +67,8 @@ pub enum LineId {
 }
 
 impl LineId {
-    pub const ALL: [LineId; 7] = [LineId::Fundamental, LineId::H2, LineId::H3, LineId::Sub6, LineId::Sub3, LineId::Sub2, LineId::Sub23];
+    pub const ALL: [LineId; 7] =
+        [LineId::Fundamental, LineId::H2, LineId::H3, LineId::Sub6, LineId::Sub3, LineId::Sub2, LineId::Sub23];
 
     /// The line's name in tables ("f_M", "2f_M", ..., "2f_M/3").
     pub fn name(self) -> &'static str {
@@ -95,9 +96,7 @@ pub fn amplitude_spectrum(x: &[f64], dt: f64) -> Spectrum {
         return Spectrum { freq: vec![], amp: vec![], resolution: f64::NAN, window: "hann".into() };
     }
     let mean = x.iter().sum::<f64>() / n as f64;
-    let w: Vec<f64> = (0..n)
-        .map(|k| 0.5 - 0.5 * (2.0 * std::f64::consts::PI * k as f64 / n as f64).cos())
-        .collect();
+    let w: Vec<f64> = (0..n).map(|k| 0.5 - 0.5 * (2.0 * std::f64::consts::PI * k as f64 / n as f64).cos()).collect();
     let gain: f64 = w.iter().sum::<f64>() / n as f64;
     let mut buf: Vec<Complex<f64>> = x.iter().zip(&w).map(|(v, w)| Complex::new((v - mean) * w, 0.0)).collect();
     let mut planner = FftPlanner::new();
@@ -211,7 +210,8 @@ mod tests {
         let dt = 2e-5;
         let n = 10000; // 0.2 s -> 5 Hz
         let f0 = 2040.0;
-        let comps = [(1.0, 1.0), (2.0, 0.3), (3.0, 0.2), (1.0 / 6.0, 0.05), (1.0 / 3.0, 0.08), (0.5, 0.04), (2.0 / 3.0, 0.06)];
+        let comps =
+            [(1.0, 1.0), (2.0, 0.3), (3.0, 0.2), (1.0 / 6.0, 0.05), (1.0 / 3.0, 0.08), (0.5, 0.04), (2.0 / 3.0, 0.06)];
         let x: Vec<f64> = (0..n)
             .map(|k| {
                 let t = k as f64 * dt;

@@ -13,7 +13,9 @@ use crate::plots::Figure;
 use crate::report::figures::spectrum_figure;
 use crate::report::html::markdown_to_html;
 use crate::scenario::{Scenario, StdCommand};
-use crate::signals::{short_label, COMMON_OUTPUTS, CURRENT_REFERENCE, MOTOR_TORQUE, MOTOR_VELOCITY, USER_POSITION, USER_VELOCITY};
+use crate::signals::{
+    short_label, COMMON_OUTPUTS, CURRENT_REFERENCE, MOTOR_TORQUE, MOTOR_VELOCITY, USER_POSITION, USER_VELOCITY,
+};
 use crate::sweep::{run_pool, Pair};
 use crate::trace::Trace;
 
@@ -29,7 +31,11 @@ pub struct StandardRow {
 }
 
 /// Run each scenario on both FMUs; returns (scenario, EMA trace, monitor trace, analysis).
-pub fn run_pairs(pair: &Pair, scenarios: &[Scenario], faults: &[(String, f64)]) -> Result<Vec<(Trace, Trace, RunAnalysis)>> {
+pub fn run_pairs(
+    pair: &Pair,
+    scenarios: &[Scenario],
+    faults: &[(String, f64)],
+) -> Result<Vec<(Trace, Trace, RunAnalysis)>> {
     for (n, v) in faults {
         pair.ema.check_value(n, *v)?;
     }
@@ -50,7 +56,9 @@ pub fn time_figures(sc: &Scenario, label: &str, e: &Trace, m: &Trace, dir: &Path
     for sig in [USER_POSITION, USER_VELOCITY, MOTOR_VELOCITY, MOTOR_TORQUE, CURRENT_REFERENCE] {
         let (Some(a), Some(b)) = (e.get(sig), m.get(sig)) else { continue };
         let name = format!("{}_{}.svg", sc.name, sig.replace('.', "_"));
-        let mut fig = Figure::new(&format!("{} - {label}", short_label(sig)), "time [s]", sig).line("EMA", &e.time, a, 1).line("monitor", &m.time, b, 0);
+        let mut fig = Figure::new(&format!("{} - {label}", short_label(sig)), "time [s]", sig)
+            .line("EMA", &e.time, a, 1)
+            .line("monitor", &m.time, b, 0);
         if sig == USER_POSITION {
             let cmd: Vec<f64> = e.time.iter().map(|t| sc.command.at(*t)).collect();
             fig = fig.line("command", &e.time, &cmd, 2);
@@ -69,8 +77,17 @@ pub fn run_standard(pair: &Pair, faults: &[(String, f64)], out: &Path) -> Result
     let res = run_pairs(pair, &scenarios, faults)?;
     let mut rows = Vec::new();
     let mut md = String::from("# Standard commands, EMA against monitor\n\n");
-    writeln!(md, "EMA `{}`, monitor `{}`, faults: {}.\n", pair.ema.path.display(), pair.monitor.path.display(),
-        if faults.is_empty() { "FMU defaults (nominal)".to_string() } else { faults.iter().map(|(n, v)| format!("{n} = {v}")).collect::<Vec<_>>().join(", ") })?;
+    writeln!(
+        md,
+        "EMA `{}`, monitor `{}`, faults: {}.\n",
+        pair.ema.path.display(),
+        pair.monitor.path.display(),
+        if faults.is_empty() {
+            "FMU defaults (nominal)".to_string()
+        } else {
+            faults.iter().map(|(n, v)| format!("{n} = {v}")).collect::<Vec<_>>().join(", ")
+        }
+    )?;
     for ((sc, cmd), (e, m, a)) in scenarios.iter().zip(StdCommand::ALL).zip(&res) {
         e.write_csv(&out.join(format!("ema_{}.csv", sc.name)))?;
         m.write_csv(&out.join(format!("monitor_{}.csv", sc.name)))?;

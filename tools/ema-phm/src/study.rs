@@ -8,7 +8,10 @@ use std::time::Instant;
 
 use anyhow::{anyhow, Result};
 
-use crate::campaign::{build_maps, campaign_jobs, cmd_index, default_campaign, map_scenarios, measure_case, all_params, Campaign, MapParam, MapResult};
+use crate::campaign::{
+    all_params, build_maps, campaign_jobs, cmd_index, default_campaign, map_scenarios, measure_case, Campaign,
+    MapParam, MapResult,
+};
 use crate::config::StudyConfig;
 use crate::fault_map::{DispersionRule, FaultMap};
 use crate::faults::FaultKind;
@@ -43,7 +46,11 @@ fn single_fault_sweeps(x: &Ctx) -> Result<Vec<SingleRow>> {
         }
     }
     let res = run_jobs(x.pair, &x.scenarios, &x.monitors, &jobs, "single-fault sweeps")?;
-    Ok(meta.into_iter().zip(res).map(|((fault, level, command), run)| SingleRow { fault, level, command, run }).collect())
+    Ok(meta
+        .into_iter()
+        .zip(res)
+        .map(|((fault, level, command), run)| SingleRow { fault, level, command, run })
+        .collect())
 }
 
 /// Usable maps of a pair and the number of distinct commands among them (independent maps).
@@ -53,7 +60,14 @@ fn pair_result(g1: FaultKind, g2: FaultKind, maps: &[MapResult]) -> PairResult {
     cmds.sort();
     cmds.dedup();
     let independent = cmds.len();
-    PairResult { g1, g2, candidates: maps.len(), usable: usable.iter().map(|m| m.param.label()).collect(), independent, three_independent: independent >= 3 }
+    PairResult {
+        g1,
+        g2,
+        candidates: maps.len(),
+        usable: usable.iter().map(|m| m.param.label()).collect(),
+        independent,
+        three_independent: independent >= 3,
+    }
 }
 
 /// Friction x coil short from the default campaign, then every other pair on a coarser grid.
@@ -92,14 +106,20 @@ fn pair_search(x: &Ctx, camp: &Campaign) -> Result<(Vec<PairResult>, usize)> {
 /// eccentricity. Returns the case and its EMA traces (by map-command index).
 fn fig18_case(x: &Ctx, camp: &Campaign) -> Result<(Fig18, Vec<(usize, Trace)>)> {
     let cfg = x.cfg;
-    let truth = vec![(FaultKind::Friction, cfg.fig18_friction), (FaultKind::CoilShort, cfg.fig18_coil), (FaultKind::Eccentricity, cfg.fig18_eccentricity)];
+    let truth = vec![
+        (FaultKind::Friction, cfg.fig18_friction),
+        (FaultKind::CoilShort, cfg.fig18_coil),
+        (FaultKind::Eccentricity, cfg.fig18_eccentricity),
+    ];
     let params = MapParam::paper_default();
-    let labelled = |v: &[f64]| -> Vec<(String, f64)> { params.iter().map(|p| p.label()).zip(v.iter().copied()).collect() };
+    let labelled =
+        |v: &[f64]| -> Vec<(String, f64)> { params.iter().map(|p| p.label()).zip(v.iter().copied()).collect() };
     let (measured, traces) = measure_case(x.pair, &x.monitors, &fault_set(&x.nominal, &truth), &params)?;
     let maps: Vec<FaultMap> = camp.default_maps.iter().map(|m| m.map.clone()).collect();
     let err = |e| anyhow!("identification: {e}");
     let id = identify(&maps, &measured, cfg.identify_resolution).map_err(err)?;
-    let alternative = identify_with(&maps, &measured, cfg.identify_resolution, DispersionRule::CurveSeparation).map_err(err)?;
+    let alternative =
+        identify_with(&maps, &measured, cfg.identify_resolution, DispersionRule::CurveSeparation).map_err(err)?;
     let (control_measured, _) = measure_case(x.pair, &x.monitors, &fault_set(&x.nominal, &truth[..2]), &params)?;
     let control = identify(&maps, &control_measured, cfg.identify_resolution).map_err(err)?;
     let fig18 = Fig18 {
@@ -131,7 +151,9 @@ fn figure_traces(x: &Ctx) -> Result<Vec<(String, usize, Trace)>> {
         labels.push(format!("{} {} ramp", f.key(), v));
     }
     let outs = x.pair.ema_outputs();
-    let traces = run_pool(x.pair, jobs.len(), "figure runs", |w, i| w.ema.simulate(&x.scenarios[jobs[i].scenario], &jobs[i].faults, &outs))?;
+    let traces = run_pool(x.pair, jobs.len(), "figure runs", |w, i| {
+        w.ema.simulate(&x.scenarios[jobs[i].scenario], &jobs[i].faults, &outs)
+    })?;
     Ok(labels.into_iter().zip(jobs.iter()).zip(traces).map(|((l, j), t)| (l, j.scenario, t)).collect())
 }
 
@@ -170,17 +192,22 @@ pub fn run_study(pair: &Pair, cfg: &StudyConfig) -> Result<StudyResults> {
 
     let mut kept = figure_traces(&x)?;
     let runs = x.monitors.len() + single.len() + camp.runs.len() + pair_runs + 6 + kept.len();
-    kept.extend(fig18_traces.into_iter().map(|(ci, t)| (format!("fig18 {}", StdCommand::MAP_COMMANDS[ci].name()), ci, t)));
+    kept.extend(
+        fig18_traces.into_iter().map(|(ci, t)| (format!("fig18 {}", StdCommand::MAP_COMMANDS[ci].name()), ci, t)),
+    );
 
     let mut results = StudyResults {
         config: cfg.clone(),
         ema_fmu: pair.ema.path.display().to_string(),
         monitor_fmu: pair.monitor.path.display().to_string(),
         nominal: x.nominal.iter().map(|(f, v)| (f.key().to_string(), *v)).collect(),
-        ranges: FaultKind::ALL.iter().map(|f| {
-            let (a, b) = pair.ema.range(f.var()).unwrap_or((f64::NAN, f64::NAN));
-            (f.key().to_string(), a, b)
-        }).collect(),
+        ranges: FaultKind::ALL
+            .iter()
+            .map(|f| {
+                let (a, b) = pair.ema.range(f.var()).unwrap_or((f64::NAN, f64::NAN));
+                (f.key().to_string(), a, b)
+            })
+            .collect(),
         single,
         trends,
         rankings,

@@ -81,7 +81,12 @@ fn progress(len: usize, label: &str) -> ProgressBar {
 }
 
 /// Run `n` tasks on a pool of workers (one FMU instance of each kind per worker).
-pub fn run_pool<T: Send>(pair: &Pair, n: usize, label: &str, task: impl Fn(&mut Worker, usize) -> Result<T> + Sync) -> Result<Vec<T>> {
+pub fn run_pool<T: Send>(
+    pair: &Pair,
+    n: usize,
+    label: &str,
+    task: impl Fn(&mut Worker, usize) -> Result<T> + Sync,
+) -> Result<Vec<T>> {
     let pb = progress(n, label);
     let next = AtomicUsize::new(0);
     let results: Mutex<Vec<Option<Result<T>>>> = Mutex::new((0..n).map(|_| None).collect());
@@ -90,9 +95,9 @@ pub fn run_pool<T: Send>(pair: &Pair, n: usize, label: &str, task: impl Fn(&mut 
     rayon::scope(|s| {
         for _ in 0..workers {
             s.spawn(|_| {
-                let mut worker = match FmuInstance::new(pair.ema.clone()).and_then(|ema| {
-                    Ok(Worker { ema, monitor: FmuInstance::new(pair.monitor.clone())? })
-                }) {
+                let mut worker = match FmuInstance::new(pair.ema.clone())
+                    .and_then(|ema| Ok(Worker { ema, monitor: FmuInstance::new(pair.monitor.clone())? }))
+                {
                     Ok(w) => w,
                     Err(e) => {
                         let i = next.fetch_add(1, Ordering::SeqCst);
@@ -146,7 +151,13 @@ pub fn monitor_traces(pair: &Pair, scenarios: &[Scenario]) -> Result<Vec<Trace>>
 }
 
 /// Run a list of EMA jobs against the monitor and reduce each.
-pub fn run_jobs(pair: &Pair, scenarios: &[Scenario], monitors: &[Trace], jobs: &[Job], label: &str) -> Result<Vec<RunAnalysis>> {
+pub fn run_jobs(
+    pair: &Pair,
+    scenarios: &[Scenario],
+    monitors: &[Trace],
+    jobs: &[Job],
+    label: &str,
+) -> Result<Vec<RunAnalysis>> {
     for j in jobs {
         for (name, v) in &j.faults {
             pair.ema.check_value(name, *v)?;

@@ -3,8 +3,8 @@
 
 use std::path::Path;
 
-use thiserror::Error;
 use serde::{Deserialize, Serialize};
+use thiserror::Error;
 
 use crate::signals::TIME;
 
@@ -36,11 +36,7 @@ impl Trace {
     }
 
     pub fn with_capacity(names: &[String], n: usize) -> Trace {
-        Trace {
-            time: Vec::with_capacity(n),
-            names: names.to_vec(),
-            columns: vec![Vec::with_capacity(n); names.len()],
-        }
+        Trace { time: Vec::with_capacity(n), names: names.to_vec(), columns: vec![Vec::with_capacity(n); names.len()] }
     }
 
     pub fn push(&mut self, t: f64, row: &[f64]) {
@@ -71,8 +67,8 @@ impl Trace {
     }
 
     pub fn write_csv(&self, path: &Path) -> anyhow::Result<()> {
-        let mut w = csv::Writer::from_path(path)
-            .map_err(|e| anyhow::anyhow!("cannot write {}: {e}", path.display()))?;
+        let mut w =
+            csv::Writer::from_path(path).map_err(|e| anyhow::anyhow!("cannot write {}: {e}", path.display()))?;
         let mut header = vec![TIME.to_string()];
         header.extend(self.names.iter().cloned());
         w.write_record(&header)?;

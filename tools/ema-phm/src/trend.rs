@@ -73,7 +73,11 @@ pub fn relative_span(values: &[f64]) -> f64 {
 /// Span max - min.
 pub fn span(values: &[f64]) -> f64 {
     let (mn, mx) = values.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
-    if mx.is_finite() { mx - mn } else { f64::NAN }
+    if mx.is_finite() {
+        mx - mn
+    } else {
+        f64::NAN
+    }
 }
 
 #[cfg(test)]

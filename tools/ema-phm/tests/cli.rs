@@ -35,7 +35,8 @@ fn json(args: &[&str]) -> Value {
     let mut a = args.to_vec();
     a.extend(["--format", "json"]);
     let s = cli(&a).unwrap_or_else(|e| panic!("{args:?}: {e}"));
-    let v: Value = serde_json::from_str(s.trim()).unwrap_or_else(|e| panic!("{args:?}: not one JSON object ({e}): {s}"));
+    let v: Value =
+        serde_json::from_str(s.trim()).unwrap_or_else(|e| panic!("{args:?}: not one JSON object ({e}): {s}"));
     assert!(v.is_object(), "{v}");
     v
 }

@@ -42,7 +42,14 @@ fn cli_errors_are_clear() {
     assert!(err.contains("FMU not found") && err.contains("/nonexistent/ema.fmu"), "{err}");
 
     let (e, m) = fmus();
-    let out = bin().args(["run", "--command", "ramp", "--friction-factor", "1e6"]).arg("--ema").arg(&e).arg("--monitor").arg(&m).output().unwrap();
+    let out = bin()
+        .args(["run", "--command", "ramp", "--friction-factor", "1e6"])
+        .arg("--ema")
+        .arg(&e)
+        .arg("--monitor")
+        .arg(&m)
+        .output()
+        .unwrap();
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("fault.friction_factor") && err.contains("outside the FMU's range"), "{err}");
@@ -50,14 +57,23 @@ fn cli_errors_are_clear() {
     let dir = tempfile::tempdir().unwrap();
     let bad = dir.path().join("bad.csv");
     std::fs::write(&bad, "time,command.position\n0,0\n0.1,oops\n").unwrap();
-    let out = bin().args(["run", "--command-csv"]).arg(&bad).arg("--ema").arg(&e).arg("--monitor").arg(&m).output().unwrap();
+    let out =
+        bin().args(["run", "--command-csv"]).arg(&bad).arg("--ema").arg(&e).arg("--monitor").arg(&m).output().unwrap();
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("not a number") && err.contains("oops"), "{err}");
 
     let missing = dir.path().join("missing.csv");
     std::fs::write(&missing, "time,x\n0,0\n0.1,1\n").unwrap();
-    let out = bin().args(["run", "--command-csv"]).arg(&missing).arg("--ema").arg(&e).arg("--monitor").arg(&m).output().unwrap();
+    let out = bin()
+        .args(["run", "--command-csv"])
+        .arg(&missing)
+        .arg("--ema")
+        .arg(&e)
+        .arg("--monitor")
+        .arg(&m)
+        .output()
+        .unwrap();
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("no column `command.position`"), "{err}");
@@ -142,7 +158,16 @@ fn study_findings_hold() {
     // the report folder is written
     let dir = tempfile::tempdir().unwrap();
     ema_phm::report::write_study(r, dir.path()).unwrap();
-    for name in ["report.md", "study.json", "single_fault.csv", "trends.csv", "fault_maps.csv", "findings.csv", "figures/map_1.svg", "figures/identified_region.svg"] {
+    for name in [
+        "report.md",
+        "study.json",
+        "single_fault.csv",
+        "trends.csv",
+        "fault_maps.csv",
+        "findings.csv",
+        "figures/map_1.svg",
+        "figures/identified_region.svg",
+    ] {
         assert!(dir.path().join(name).is_file(), "{name} missing");
     }
     let md = std::fs::read_to_string(dir.path().join("report.md")).unwrap();
@@ -158,7 +183,17 @@ fn identify_json_from_fmu_run_and_from_csv() {
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
 
     let out = bin()
-        .args(["identify", "--friction-factor", "4", "--coil-short", "0.04", "--eccentricity", "0.05", "--json", "--maps"])
+        .args([
+            "identify",
+            "--friction-factor",
+            "4",
+            "--coil-short",
+            "0.04",
+            "--eccentricity",
+            "0.05",
+            "--json",
+            "--maps",
+        ])
         .arg(&maps)
         .arg("--ema")
         .arg(&e)
@@ -178,7 +213,10 @@ fn identify_json_from_fmu_run_and_from_csv() {
     // the same case recorded as CSV gives the same identification
     let p = pair();
     let nominal = levels::nominal_faults(&p).unwrap();
-    let faults = levels::fault_set(&nominal, &[(FaultKind::Friction, 4.0), (FaultKind::CoilShort, 0.04), (FaultKind::Eccentricity, 0.05)]);
+    let faults = levels::fault_set(
+        &nominal,
+        &[(FaultKind::Friction, 4.0), (FaultKind::CoilShort, 0.04), (FaultKind::Eccentricity, 0.05)],
+    );
     let mut ema = FmuInstance::new(p.ema.clone()).unwrap();
     let mut paths = Vec::new();
     for c in [StdCommand::Sine, StdCommand::OlStep, StdCommand::Ramp] {
@@ -216,7 +254,15 @@ fn identify_json_from_fmu_run_and_from_csv() {
 fn standard_writes_csv_and_figures() {
     let (e, m) = fmus();
     let dir = tempfile::tempdir().unwrap();
-    let out = bin().args(["standard", "--out"]).arg(dir.path()).arg("--ema").arg(&e).arg("--monitor").arg(&m).output().unwrap();
+    let out = bin()
+        .args(["standard", "--out"])
+        .arg(dir.path())
+        .arg("--ema")
+        .arg(&e)
+        .arg("--monitor")
+        .arg(&m)
+        .output()
+        .unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let table = String::from_utf8_lossy(&out.stdout);
     for c in ["sine", "ramp", "ol_step", "cl_step"] {

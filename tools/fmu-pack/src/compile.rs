@@ -50,7 +50,13 @@ fn cargo(tools: &Toolchains) -> std::process::Command {
 
 /// Builds the libraries of `fmus` for `platform`; returns, per FMU, the path of the file to
 /// put into `binaries/<folder>/`.
-pub fn build(root: &Path, target: &Path, tools: &Toolchains, platform: Platform, fmus: &[FmuSpec]) -> Result<Vec<PathBuf>> {
+pub fn build(
+    root: &Path,
+    target: &Path,
+    tools: &Toolchains,
+    platform: Platform,
+    fmus: &[FmuSpec],
+) -> Result<Vec<PathBuf>> {
     let dir = cross_target_dir(target);
     match platform {
         Platform::Linux64 | Platform::Aarch64Linux => {
@@ -147,7 +153,8 @@ fn without_unknown_targets(tbd: &str) -> String {
         let Some(close) = rest.find(']') else { break };
         let list = &rest[..close];
         if list.contains("-macos") || list.contains("-maccatalyst") {
-            let items: Vec<&str> = list.split(',').map(str::trim).filter(|s| !s.is_empty() && !s.contains("arm64e.x1")).collect();
+            let items: Vec<&str> =
+                list.split(',').map(str::trim).filter(|s| !s.is_empty() && !s.contains("arm64e.x1")).collect();
             out.push(' ');
             out.push_str(&items.join(", "));
             out.push(' ');
@@ -173,14 +180,28 @@ fn build_darwin(root: &Path, target: &Path, tools: &Toolchains, fmus: &[FmuSpec]
                 .env("CARGO_ENCODED_RUSTFLAGS", &flags)
                 .env("SDKROOT", &sdk)
                 .env("MACOSX_DEPLOYMENT_TARGET", MACOS_MINIMUM)
-                .args(["rustc", "--release", "--lib", "--crate-type", "cdylib", "-p", f.package, "--target", triple, "--target-dir"])
+                .args([
+                    "rustc",
+                    "--release",
+                    "--lib",
+                    "--crate-type",
+                    "cdylib",
+                    "-p",
+                    f.package,
+                    "--target",
+                    triple,
+                    "--target-dir",
+                ])
                 .arg(dir)
                 .arg("--")
                 .arg(format!("-Clinker={}", lld.display()))
                 .arg("-Clinker-flavor=ld64.lld")
                 // A relative install name: the host loads the file by path, and nothing
                 // that links against it should look for it at a build machine's path.
-                .args(["-Clink-arg=-install_name", &format!("-Clink-arg=@rpath/{}", Platform::Darwin64.library_name(f.model_identifier))])
+                .args([
+                    "-Clink-arg=-install_name",
+                    &format!("-Clink-arg=@rpath/{}", Platform::Darwin64.library_name(f.model_identifier)),
+                ])
                 // arm64 requires a signature; x86_64 gets the same ad-hoc one.
                 .arg("-Clink-arg=-adhoc_codesign");
             run(&mut cmd, Platform::Darwin64)?;
@@ -189,7 +210,8 @@ fn build_darwin(root: &Path, target: &Path, tools: &Toolchains, fmus: &[FmuSpec]
         }
         let mut fat = fat_macho::FatWriter::new();
         for s in &slices {
-            fat.add(s.clone()).map_err(|e| anyhow::anyhow!("adding a slice of {} to the universal dylib: {e}", f.model_identifier))?;
+            fat.add(s.clone())
+                .map_err(|e| anyhow::anyhow!("adding a slice of {} to the universal dylib: {e}", f.model_identifier))?;
         }
         let universal = universal_path(dir, f);
         std::fs::create_dir_all(universal.parent().unwrap())?;

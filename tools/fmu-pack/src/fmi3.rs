@@ -16,7 +16,10 @@ use crate::{archive_with_folders, compile, icon, licenses, read, write_atomicall
 /// archive's file name in `fmi3/`.
 pub const FMI3_FMUS: [(FmuSpec, &str); 2] = [
     (FmuSpec { model_identifier: "ema_fmi3", package: "fmu-ema-fmi3", carries_faults: true }, "ema"),
-    (FmuSpec { model_identifier: "ema_monitor_fmi3", package: "fmu-monitor-fmi3", carries_faults: false }, "ema_monitor"),
+    (
+        FmuSpec { model_identifier: "ema_monitor_fmi3", package: "fmu-monitor-fmi3", carries_faults: false },
+        "ema_monitor",
+    ),
 ];
 
 /// How many functions fmi3Functions.h declares: each FMI 3 binary exports exactly these.
@@ -53,7 +56,14 @@ fn specs() -> Vec<FmuSpec> {
 /// Builds the FMI 3 libraries for `platforms` (each as the FMI 2 ones were built: `native`
 /// platforms with this machine's toolchain, the others cross) and writes the archives to
 /// `<out>/fmi3/`.
-pub fn package(opts: &Options, root: &Path, target: &Path, tools: &Toolchains, platforms: &[(Platform, bool)], date: Option<&str>) -> Result<Vec<PathBuf>> {
+pub fn package(
+    opts: &Options,
+    root: &Path,
+    target: &Path,
+    tools: &Toolchains,
+    platforms: &[(Platform, bool)],
+    date: Option<&str>,
+) -> Result<Vec<PathBuf>> {
     let specs = specs();
     let mut built: Vec<(Platform, Vec<PathBuf>)> = Vec::new();
     for &(p, native_build) in platforms {
@@ -89,7 +99,8 @@ pub fn package(opts: &Options, root: &Path, target: &Path, tools: &Toolchains, p
         let mut libraries = Vec::new();
         for (p, files) in &built {
             let bytes = read(&files[i]).with_context(|| format!("the {p} FMI 3 library of {file_name} is missing"))?;
-            let report = crate::inspect::inspect(&bytes).with_context(|| format!("inspecting {}", files[i].display()))?;
+            let report =
+                crate::inspect::inspect(&bytes).with_context(|| format!("inspecting {}", files[i].display()))?;
             let problems = crate::inspect::problems_with(*p, &report, exports_problem);
             ensure!(problems.is_empty(), "{} is not fit to ship:\n  {}", files[i].display(), problems.join("\n  "));
             libraries.push((*p, bytes));
@@ -97,7 +108,8 @@ pub fn package(opts: &Options, root: &Path, target: &Path, tools: &Toolchains, p
         let platforms: Vec<Platform> = built.iter().map(|(p, _)| *p).collect();
         let license_files = licenses::collect(root, tools, spec.package, &platforms)?;
         let icon = icon::model_png(spec.carries_faults)?;
-        let contents = Contents { xml: xml.as_bytes(), icon: &icon, libraries: &libraries, html: &html, licenses: &license_files };
+        let contents =
+            Contents { xml: xml.as_bytes(), icon: &icon, libraries: &libraries, html: &html, licenses: &license_files };
         let bytes = archive_with_folders(spec, &contents, |p| folders(p).iter().map(|f| f.to_string()).collect())?;
         written.push(write_atomically(&opts.out.join("fmi3"), &format!("{file_name}.fmu"), &bytes)?);
     }

@@ -17,13 +17,40 @@ use crate::platform::{Platform, GLIBC_BASELINE, MACOS_MINIMUM};
 /// The functions of the FMI 2.0 common and Co-Simulation interfaces (FMI 2.0.4, sections 2.1
 /// and 4.2): a library must export all of them, and this project's export nothing else.
 pub const FMI2_CS_FUNCTIONS: [&str; 34] = [
-    "fmi2GetTypesPlatform", "fmi2GetVersion", "fmi2SetDebugLogging", "fmi2Instantiate", "fmi2FreeInstance",
-    "fmi2SetupExperiment", "fmi2EnterInitializationMode", "fmi2ExitInitializationMode", "fmi2Terminate", "fmi2Reset",
-    "fmi2GetReal", "fmi2GetInteger", "fmi2GetBoolean", "fmi2GetString", "fmi2SetReal", "fmi2SetInteger",
-    "fmi2SetBoolean", "fmi2SetString", "fmi2GetFMUstate", "fmi2SetFMUstate", "fmi2FreeFMUstate",
-    "fmi2SerializedFMUstateSize", "fmi2SerializeFMUstate", "fmi2DeSerializeFMUstate", "fmi2GetDirectionalDerivative",
-    "fmi2SetRealInputDerivatives", "fmi2GetRealOutputDerivatives", "fmi2DoStep", "fmi2CancelStep", "fmi2GetStatus",
-    "fmi2GetRealStatus", "fmi2GetIntegerStatus", "fmi2GetBooleanStatus", "fmi2GetStringStatus",
+    "fmi2GetTypesPlatform",
+    "fmi2GetVersion",
+    "fmi2SetDebugLogging",
+    "fmi2Instantiate",
+    "fmi2FreeInstance",
+    "fmi2SetupExperiment",
+    "fmi2EnterInitializationMode",
+    "fmi2ExitInitializationMode",
+    "fmi2Terminate",
+    "fmi2Reset",
+    "fmi2GetReal",
+    "fmi2GetInteger",
+    "fmi2GetBoolean",
+    "fmi2GetString",
+    "fmi2SetReal",
+    "fmi2SetInteger",
+    "fmi2SetBoolean",
+    "fmi2SetString",
+    "fmi2GetFMUstate",
+    "fmi2SetFMUstate",
+    "fmi2FreeFMUstate",
+    "fmi2SerializedFMUstateSize",
+    "fmi2SerializeFMUstate",
+    "fmi2DeSerializeFMUstate",
+    "fmi2GetDirectionalDerivative",
+    "fmi2SetRealInputDerivatives",
+    "fmi2GetRealOutputDerivatives",
+    "fmi2DoStep",
+    "fmi2CancelStep",
+    "fmi2GetStatus",
+    "fmi2GetRealStatus",
+    "fmi2GetIntegerStatus",
+    "fmi2GetBooleanStatus",
+    "fmi2GetStringStatus",
 ];
 
 /// Shared libraries a Linux host always has (glibc's own and the GCC unwinder).
@@ -33,8 +60,15 @@ const LINUX_SYSTEM_LIBRARIES: [&str; 7] =
 /// DLLs every 64-bit Windows since 8 has (Rust's std imports these; the api-ms-win sets are
 /// forwarders into kernel32 and are resolved by the loader itself).
 const WINDOWS_SYSTEM_DLLS: [&str; 9] = [
-    "kernel32.dll", "ntdll.dll", "msvcrt.dll", "userenv.dll", "ws2_32.dll", "bcrypt.dll", "bcryptprimitives.dll",
-    "advapi32.dll", "api-ms-win-core-synch-l1-2-0.dll",
+    "kernel32.dll",
+    "ntdll.dll",
+    "msvcrt.dll",
+    "userenv.dll",
+    "ws2_32.dll",
+    "bcrypt.dll",
+    "bcryptprimitives.dll",
+    "advapi32.dll",
+    "api-ms-win-core-synch-l1-2-0.dll",
 ];
 
 /// One library file, as a host sees it.
@@ -91,7 +125,8 @@ pub fn inspect(bytes: &[u8]) -> Result<Report> {
                     }
                 }
             }
-            let glibc_needed = versions.iter().filter_map(|v| glibc_version(v).map(|n| (n, v.clone()))).max().map(|(_, v)| v);
+            let glibc_needed =
+                versions.iter().filter_map(|v| glibc_version(v).map(|n| (n, v.clone()))).max().map(|(_, v)| v);
             Ok(Report {
                 format: "ELF".into(),
                 slices: vec![Slice {
@@ -117,7 +152,15 @@ pub fn inspect(bytes: &[u8]) -> Result<Report> {
             imports.sort();
             Ok(Report {
                 format: "PE".into(),
-                slices: vec![Slice { arch: arch.into(), exports, imports, glibc_needed: None, install_name: None, minimum_os: None, signed: None }],
+                slices: vec![Slice {
+                    arch: arch.into(),
+                    exports,
+                    imports,
+                    glibc_needed: None,
+                    install_name: None,
+                    minimum_os: None,
+                    signed: None,
+                }],
             })
         }
         Object::Mach(Mach::Fat(fat)) => {
@@ -152,8 +195,12 @@ fn macho_slice(m: &MachO) -> Result<Slice> {
     let mut signed = false;
     for lc in &m.load_commands {
         match &lc.command {
-            CommandVariant::BuildVersion(b) => minimum_os = Some(format!("{}.{}", b.minos >> 16, (b.minos >> 8) & 0xff)),
-            CommandVariant::VersionMinMacosx(v) => minimum_os = Some(format!("{}.{}", v.version >> 16, (v.version >> 8) & 0xff)),
+            CommandVariant::BuildVersion(b) => {
+                minimum_os = Some(format!("{}.{}", b.minos >> 16, (b.minos >> 8) & 0xff))
+            }
+            CommandVariant::VersionMinMacosx(v) => {
+                minimum_os = Some(format!("{}.{}", v.version >> 16, (v.version >> 8) & 0xff))
+            }
             CommandVariant::CodeSignature(_) => signed = true,
             _ => {}
         }
@@ -200,12 +247,19 @@ pub fn fmi2_exports_problem(exports: &[String]) -> Option<String> {
     }
     let extra: Vec<&&str> = exports.iter().filter(|e| !expected.contains(e)).take(5).collect();
     let missing: Vec<&&str> = expected.iter().filter(|e| !exports.contains(e)).collect();
-    Some(format!("exports {} symbols, expected the 34 fmi2 functions; missing {missing:?}, extra (first 5) {extra:?}", exports.len()))
+    Some(format!(
+        "exports {} symbols, expected the 34 fmi2 functions; missing {missing:?}, extra (first 5) {extra:?}",
+        exports.len()
+    ))
 }
 
 /// As [`problems`], with the rule for the exported symbols given (FMI 3 libraries export
 /// the fmi3 functions instead); everything else a host checks is the same.
-pub fn problems_with(platform: Platform, report: &Report, exports_problem: impl Fn(&[String]) -> Option<String>) -> Vec<String> {
+pub fn problems_with(
+    platform: Platform,
+    report: &Report,
+    exports_problem: impl Fn(&[String]) -> Option<String>,
+) -> Vec<String> {
     let mut out = Vec::new();
     let (format, arches): (&str, &[&str]) = match platform {
         Platform::Linux64 => ("ELF", &["x86_64"]),
@@ -280,7 +334,9 @@ mod tests {
         assert_eq!(glibc_version("GLIBC_2.17"), Some((2, 17)));
         assert!(glibc_version("GLIBC_2.17") > glibc_version("GLIBC_2.3"));
         assert_eq!(glibc_version("GLIBC_PRIVATE"), None);
-        assert!(version_at_most("10.12", (11, 0)) && version_at_most("11.0", (11, 0)) && !version_at_most("15.0", (11, 0)));
+        assert!(
+            version_at_most("10.12", (11, 0)) && version_at_most("11.0", (11, 0)) && !version_at_most("15.0", (11, 0))
+        );
     }
 
     fn slice(arch: &str, exports: &[&str]) -> Slice {

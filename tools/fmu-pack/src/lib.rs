@@ -155,7 +155,11 @@ pub fn archive(spec: &FmuSpec, c: &Contents) -> Result<Vec<u8>> {
 
 /// The same layout with the platform folders `folders` gives for each library (FMI 3.0
 /// names them differently, see [`fmi3`]).
-pub fn archive_with_folders(spec: &FmuSpec, c: &Contents, folders: impl Fn(Platform) -> Vec<String>) -> Result<Vec<u8>> {
+pub fn archive_with_folders(
+    spec: &FmuSpec,
+    c: &Contents,
+    folders: impl Fn(Platform) -> Vec<String>,
+) -> Result<Vec<u8>> {
     let text = std::str::from_utf8(c.xml).context("modelDescription.xml is not UTF-8")?;
     let needle = format!("modelIdentifier=\"{}\"", spec.model_identifier);
     ensure!(text.contains(&needle), "modelDescription.xml does not declare {needle}");
@@ -250,7 +254,8 @@ pub fn check_guid(library: &Path, guid: &str) -> Result<()> {
     // them against the standard's headers). A NULL logger is accepted by the layer.
     unsafe {
         let lib = libloading::Library::new(library).with_context(|| format!("loading {}", library.display()))?;
-        let inst: libloading::Symbol<Instantiate> = lib.get(b"fmi2Instantiate\0").context("fmi2Instantiate not exported")?;
+        let inst: libloading::Symbol<Instantiate> =
+            lib.get(b"fmi2Instantiate\0").context("fmi2Instantiate not exported")?;
         let free: libloading::Symbol<Free> = lib.get(b"fmi2FreeInstance\0").context("fmi2FreeInstance not exported")?;
         let c = inst(c"fmu-pack".as_ptr(), 1, g.as_ptr(), std::ptr::null(), &cb, 0, 0);
         if c.is_null() {
@@ -289,7 +294,9 @@ pub fn update_generated(root: &Path) -> Result<()> {
 /// git checkout; the archive then has no generationDateAndTime.
 pub fn source_date(root: &Path) -> Result<Option<String>> {
     let epoch = match std::env::var("SOURCE_DATE_EPOCH") {
-        Ok(v) => Some(v.trim().parse::<i64>().with_context(|| format!("SOURCE_DATE_EPOCH={v:?} is not a number of seconds"))?),
+        Ok(v) => Some(
+            v.trim().parse::<i64>().with_context(|| format!("SOURCE_DATE_EPOCH={v:?} is not a number of seconds"))?,
+        ),
         Err(_) => platform::run_text(Command::new("git").arg("-C").arg(root).args(["log", "-1", "--format=%ct"]))
             .ok()
             .and_then(|s| s.parse::<i64>().ok()),
@@ -316,12 +323,19 @@ pub fn run(opts: &Options) -> Result<Packaged> {
             if p == Platform::Linux64 && p.is_native() {
                 // Without zig, the archive still gets a linux64 library: this machine's own
                 // build, which needs this machine's glibc (stated in platforms.json).
-                eprintln!("fmu-pack: warning: linux64 built without the glibc {}.{} baseline: {reason}", platform::GLIBC_BASELINE.0, platform::GLIBC_BASELINE.1);
+                eprintln!(
+                    "fmu-pack: warning: linux64 built without the glibc {}.{} baseline: {reason}",
+                    platform::GLIBC_BASELINE.0,
+                    platform::GLIBC_BASELINE.1
+                );
                 if opts.build {
                     build_libraries(&root)?;
                 }
                 built.push((p, FMUS.iter().map(|f| library_path(&target, f)).collect()));
-                status.insert(p.folder().to_string(), PlatformStatus::Built { glibc_baseline: Some("this build machine's".into()) });
+                status.insert(
+                    p.folder().to_string(),
+                    PlatformStatus::Built { glibc_baseline: Some("this build machine's".into()) },
+                );
                 continue;
             }
             eprintln!("fmu-pack: warning: {p} left out: {reason}");
@@ -356,10 +370,13 @@ pub fn run(opts: &Options) -> Result<Packaged> {
         let mut libraries = Vec::new();
         for (p, files) in &built {
             let path = &files[i];
-            let bytes = read(path).with_context(|| format!("the {p} library of {} is missing (build it, or drop --no-build)", spec.model_identifier))?;
+            let bytes = read(path).with_context(|| {
+                format!("the {p} library of {} is missing (build it, or drop --no-build)", spec.model_identifier)
+            })?;
             let report = inspect::inspect(&bytes).with_context(|| format!("inspecting {}", path.display()))?;
             let mut problems = inspect::problems(*p, &report);
-            if matches!(status.get(p.folder()), Some(PlatformStatus::Built { glibc_baseline: Some(b) }) if b.starts_with("this")) {
+            if matches!(status.get(p.folder()), Some(PlatformStatus::Built { glibc_baseline: Some(b) }) if b.starts_with("this"))
+            {
                 problems.retain(|m| !m.contains("newer than the baseline"));
             }
             if !problems.is_empty() {
@@ -375,7 +392,16 @@ pub fn run(opts: &Options) -> Result<Packaged> {
         let platforms: Vec<Platform> = built.iter().map(|(p, _)| *p).collect();
         let license_files = licenses::collect(&root, &tools, spec.package, &platforms)?;
         let icon = icon::model_png(spec.carries_faults)?;
-        let bytes = archive(spec, &Contents { xml: xml.as_bytes(), icon: &icon, libraries: &libraries, html: &html, licenses: &license_files })?;
+        let bytes = archive(
+            spec,
+            &Contents {
+                xml: xml.as_bytes(),
+                icon: &icon,
+                libraries: &libraries,
+                html: &html,
+                licenses: &license_files,
+            },
+        )?;
         written.push(write_atomically(&opts.out, &format!("{}.fmu", spec.model_identifier), &bytes)?);
     }
     // The FMI 3.0 archives, for the same platforms (see `fmi3`).

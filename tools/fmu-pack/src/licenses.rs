@@ -137,13 +137,22 @@ fn license_files_in(dir: &Path) -> Result<Vec<(String, Vec<u8>)>> {
 /// transitively, itself included.
 fn linked_crates(root: &Path, tools: &Toolchains, package: &str, triple: &str) -> Result<Vec<Crate>> {
     let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
-    let text = run_text(
-        tools.command(cargo).current_dir(root).args(["metadata", "--format-version", "1", "--locked", "--filter-platform", triple]),
-    )
+    let text = run_text(tools.command(cargo).current_dir(root).args([
+        "metadata",
+        "--format-version",
+        "1",
+        "--locked",
+        "--filter-platform",
+        triple,
+    ]))
     .context("cargo metadata")?;
     let meta: serde_json::Value = serde_json::from_str(&text).context("parsing cargo metadata")?;
-    let members: BTreeSet<&str> =
-        meta["workspace_members"].as_array().context("no workspace_members")?.iter().filter_map(|v| v.as_str()).collect();
+    let members: BTreeSet<&str> = meta["workspace_members"]
+        .as_array()
+        .context("no workspace_members")?
+        .iter()
+        .filter_map(|v| v.as_str())
+        .collect();
     let mut packages = BTreeMap::new();
     for p in meta["packages"].as_array().context("no packages")? {
         packages.insert(p["id"].as_str().unwrap_or_default().to_string(), p);

@@ -70,7 +70,10 @@ fn inspect_archives(fmus: &[PathBuf]) -> Result<bool> {
             let problems = match platform {
                 Some(p) if fmi3_archive => inspect::problems_with(p, &report, fmi3::exports_problem),
                 Some(p) => inspect::problems(p, &report),
-                None => vec![format!("binaries/{folder} is not an FMI {} platform folder this project knows", if fmi3_archive { 3 } else { 2 })],
+                None => vec![format!(
+                    "binaries/{folder} is not an FMI {} platform folder this project knows",
+                    if fmi3_archive { 3 } else { 2 }
+                )],
             };
             all_clean &= problems.is_empty();
             let mut v = serde_json::to_value(&report)?;
@@ -86,9 +89,12 @@ fn inspect_archives(fmus: &[PathBuf]) -> Result<bool> {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match &cli.command {
-        Some(Cmd::Inspect { fmus }) => inspect_archives(fmus).map(|clean| if clean { ExitCode::SUCCESS } else { ExitCode::from(1) }),
+        Some(Cmd::Inspect { fmus }) => {
+            inspect_archives(fmus).map(|clean| if clean { ExitCode::SUCCESS } else { ExitCode::from(1) })
+        }
         None => platform::parse_list(&cli.platforms).and_then(|platforms| {
-            let opts = Options { out: cli.out.clone(), platforms, build: !cli.no_build, regenerate: cli.update_generated };
+            let opts =
+                Options { out: cli.out.clone(), platforms, build: !cli.no_build, regenerate: cli.update_generated };
             let packaged = fmu_pack::run(&opts)?;
             for f in packaged.files.iter().chain(&packaged.fmi3_files) {
                 println!("wrote {}", f.display());

@@ -109,7 +109,11 @@ pub fn parse_list(text: &str) -> Result<Vec<Platform>> {
             "all" => out.extend(Platform::ALL),
             "native" => match Platform::ALL.into_iter().find(|p| p.is_native()) {
                 Some(p) => out.push(p),
-                None => bail!("this machine ({}/{}) is none of the packaged platforms", std::env::consts::OS, std::env::consts::ARCH),
+                None => bail!(
+                    "this machine ({}/{}) is none of the packaged platforms",
+                    std::env::consts::OS,
+                    std::env::consts::ARCH
+                ),
             },
             other => match Platform::from_folder(other) {
                 Some(p) => out.push(p),
@@ -178,7 +182,10 @@ impl Toolchains {
         match platform {
             Platform::Linux64 | Platform::Aarch64Linux => {
                 if run_text(self.command("cargo-zigbuild").arg("--version")).is_err() {
-                    why.push("cargo-zigbuild is missing (PyPI package `cargo-zigbuild` in .venv: `bash scripts/setup.sh`)".into());
+                    why.push(
+                        "cargo-zigbuild is missing (PyPI package `cargo-zigbuild` in .venv: `bash scripts/setup.sh`)"
+                            .into(),
+                    );
                 }
             }
             Platform::Win64 => {
@@ -246,7 +253,11 @@ mod tests {
     fn a_missing_toolchain_is_named_with_its_package() {
         let empty = std::env::temp_dir().join(format!("fmu-pack-empty-path-{}", std::process::id()));
         std::fs::create_dir_all(&empty).unwrap();
-        let tools = Toolchains { path: empty.clone().into_os_string(), sysroot: empty.clone(), host: "x86_64-unknown-linux-gnu".into() };
+        let tools = Toolchains {
+            path: empty.clone().into_os_string(),
+            sysroot: empty.clone(),
+            host: "x86_64-unknown-linux-gnu".into(),
+        };
         let win = tools.missing(Platform::Win64).expect("no toolchain on an empty PATH");
         assert!(win.contains("rustup target add x86_64-pc-windows-gnu") && win.contains("mingw-w64"), "{win}");
         let linux = tools.missing(Platform::Linux64).unwrap();

@@ -18,7 +18,11 @@ fn archives_are_byte_identical_and_well_formed() {
     let (out, packaged) = common::packaged();
     let native = common::native();
     assert_eq!(packaged.files.len(), 2);
-    assert!(matches!(packaged.platforms.get(native.folder()), Some(PlatformStatus::Built { .. })), "{:?}", packaged.platforms);
+    assert!(
+        matches!(packaged.platforms.get(native.folder()), Some(PlatformStatus::Built { .. })),
+        "{:?}",
+        packaged.platforms
+    );
     let root = fmu_pack::workspace_root();
     // Package again from the same libraries into another directory (this re-zips; that a
     // clean rebuild gives the same libraries is checked by tests/test_platforms.py).
@@ -32,7 +36,16 @@ fn archives_are_byte_identical_and_well_formed() {
         let mut z = zip::ZipArchive::new(std::io::Cursor::new(first)).unwrap();
         let lib = format!("binaries/{}/{}", native.folder(), native.library_name(spec.model_identifier));
         let binaries_dir = format!("binaries/{}/", native.folder());
-        let head = ["modelDescription.xml", "model.png", "binaries/", binaries_dir.as_str(), lib.as_str(), "documentation/", "documentation/index.html", "documentation/licenses/"];
+        let head = [
+            "modelDescription.xml",
+            "model.png",
+            "binaries/",
+            binaries_dir.as_str(),
+            lib.as_str(),
+            "documentation/",
+            "documentation/index.html",
+            "documentation/licenses/",
+        ];
         let mut in_order = Vec::new();
         for i in 0..z.len() {
             let f = z.by_index(i).unwrap();
@@ -46,7 +59,10 @@ fn archives_are_byte_identical_and_well_formed() {
         assert!(in_order[head.len()..].iter().all(|n| n.starts_with("documentation/licenses/")), "{in_order:?}");
 
         let xml = String::from_utf8(read_entry(&mut z, "modelDescription.xml")).unwrap();
-        let committed = std::fs::read_to_string(root.join("modelDescription/generated").join(format!("{}.xml", spec.model_identifier))).unwrap();
+        let committed = std::fs::read_to_string(
+            root.join("modelDescription/generated").join(format!("{}.xml", spec.model_identifier)),
+        )
+        .unwrap();
         let date = fmu_pack::source_date(&root).unwrap().expect("the tests run in a git checkout");
         assert_eq!(xml, model_description::insert_generation_date_and_time(&committed, &date).unwrap());
         let html = String::from_utf8(read_entry(&mut z, "documentation/index.html")).unwrap();
@@ -61,14 +77,21 @@ fn archives_are_byte_identical_and_well_formed() {
         }
         assert!(index.contains("Rust standard library"));
         let names: Vec<&String> = in_order.iter().filter(|n| n.starts_with("documentation/licenses/serde-")).collect();
-        assert!(names.iter().any(|n| n.ends_with("LICENSE-MIT")) && names.iter().any(|n| n.ends_with("LICENSE-APACHE")), "{names:?}");
+        assert!(
+            names.iter().any(|n| n.ends_with("LICENSE-MIT")) && names.iter().any(|n| n.ends_with("LICENSE-APACHE")),
+            "{names:?}"
+        );
         assert!(in_order.contains(&"documentation/licenses/project/LICENSE-MIT".to_string()));
         // Build-only and dev-only crates are not linked, so not listed.
         for not_linked in ["cc ", "cbindgen ", "pytest"] {
-            assert!(!index.lines().any(|l| l.starts_with(not_linked)), "{not_linked} is listed but not linked:\n{index}");
+            assert!(
+                !index.lines().any(|l| l.starts_with(not_linked)),
+                "{not_linked} is listed but not linked:\n{index}"
+            );
         }
     }
-    let manifest: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("platforms.json")).unwrap()).unwrap();
+    let manifest: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("platforms.json")).unwrap()).unwrap();
     assert_eq!(manifest["platforms"][native.folder()]["status"], "built");
     drop(again);
 }

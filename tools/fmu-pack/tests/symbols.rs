@@ -27,7 +27,11 @@ fn libraries_export_exactly_the_fmi2_functions() {
         if !matches!(native, Platform::Linux64 | Platform::Aarch64Linux) {
             continue;
         }
-        let nm = std::process::Command::new("nm").args(["-D", "--defined-only"]).arg(&lib).output().expect("running nm (binutils)");
+        let nm = std::process::Command::new("nm")
+            .args(["-D", "--defined-only"])
+            .arg(&lib)
+            .output()
+            .expect("running nm (binutils)");
         assert!(nm.status.success(), "nm failed on {}", lib.display());
         let text = String::from_utf8_lossy(&nm.stdout);
         let mut names: Vec<&str> = text

@@ -5,8 +5,8 @@
 
 use anyhow::Result;
 use clap::Args;
-use ema_physics::{Command, StandardCommand};
 use ema_phm::scenario::StdCommand;
+use ema_physics::{Command, StandardCommand};
 use serde_json::{json, Value};
 
 use super::{print_json, Format, FormatArg};
@@ -44,12 +44,28 @@ pub fn run(a: CommandsArgs) -> Result<()> {
     match a.format.format {
         Format::Json => print_json(&json!({ "standard": standard, "tool": tool })),
         Format::Text => {
-            println!("{:<10} {:<6} {:>10} {:>9} {:>7} {:<6} {:>8}   ema-phm window", "name", "kind", "amplitude", "freq [Hz]", "start", "loop", "duration");
+            println!(
+                "{:<10} {:<6} {:>10} {:>9} {:>7} {:<6} {:>8}   ema-phm window",
+                "name", "kind", "amplitude", "freq [Hz]", "start", "loop", "duration"
+            );
             for r in &standard {
-                let window = tool.iter().find(|t| t["name"] == r["name"]).map(|t| format!("{} s", t["window"].as_f64().unwrap_or(f64::NAN))).unwrap_or_else(|| "-".into());
+                let window = tool
+                    .iter()
+                    .find(|t| t["name"] == r["name"])
+                    .map(|t| format!("{} s", t["window"].as_f64().unwrap_or(f64::NAN)))
+                    .unwrap_or_else(|| "-".into());
                 let lp = if r["closed_loop"] == true { "closed" } else { "open" };
                 let f = |k: &str| r[k].as_f64().unwrap_or(f64::NAN);
-                println!("{:<10} {:<6} {:>10} {:>9} {:>7} {:<6} {:>6} s   {window}", r["name"].as_str().unwrap_or(""), r["kind"].as_str().unwrap_or(""), f("amplitude"), f("frequency"), f("start"), lp, f("duration"));
+                println!(
+                    "{:<10} {:<6} {:>10} {:>9} {:>7} {:<6} {:>6} s   {window}",
+                    r["name"].as_str().unwrap_or(""),
+                    r["kind"].as_str().unwrap_or(""),
+                    f("amplitude"),
+                    f("frequency"),
+                    f("start"),
+                    lp,
+                    f("duration")
+                );
             }
             Ok(())
         }

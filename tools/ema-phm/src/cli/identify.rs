@@ -77,7 +77,12 @@ fn print_text(c: &Case) {
     for s in &id.stages {
         println!(
             "after {:<30} (P {:.6} +- {:.2e}): friction {:<18} coil {:<18} {:.1} % of the plane left",
-            s.parameter, s.measured, s.dispersion, iv(s.g1), iv(s.g2), 100.0 * s.area_fraction
+            s.parameter,
+            s.measured,
+            s.dispersion,
+            iv(s.g1),
+            iv(s.g2),
+            100.0 * s.area_fraction
         );
     }
     let show = |n: &str, i: &Interval| match (i.low, i.high) {

@@ -31,7 +31,10 @@ pub struct MapsArgs {
 /// `--out` used to be the file itself: refuse a .json path rather than make a folder of it.
 fn maps_file(out: &Path) -> Result<PathBuf> {
     if out.extension().is_some_and(|e| e == "json") {
-        bail!("--out is the folder that receives maps.json, not the file: give `--out {}`", out.parent().map(|p| p.display().to_string()).filter(|s| !s.is_empty()).unwrap_or_else(|| ".".into()));
+        bail!(
+            "--out is the folder that receives maps.json, not the file: give `--out {}`",
+            out.parent().map(|p| p.display().to_string()).filter(|s| !s.is_empty()).unwrap_or_else(|| ".".into())
+        );
     }
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
     Ok(out.join("maps.json"))
@@ -44,17 +47,26 @@ pub fn run(a: MapsArgs) -> Result<()> {
     let monitors = monitor_traces(&pair, &map_scenarios())?;
     let c = default_campaign(&pair, &monitors, &cfg)?;
     let maps: Vec<&FaultMap> = c.default_maps.iter().map(|m| &m.map).collect();
-    std::fs::write(&file, serde_json::to_string_pretty(&maps)?).with_context(|| format!("cannot write {}", file.display()))?;
+    std::fs::write(&file, serde_json::to_string_pretty(&maps)?)
+        .with_context(|| format!("cannot write {}", file.display()))?;
     match a.format.format {
         Format::Text => {
             for m in &c.default_maps {
-                println!("{:<40} usable {:<5} non-intersecting {:<5} spread {:.3e} {}", m.param.label(), m.quality.usable, m.quality.non_intersecting, m.quality.spread, m.quality.reason);
+                println!(
+                    "{:<40} usable {:<5} non-intersecting {:<5} spread {:.3e} {}",
+                    m.param.label(),
+                    m.quality.usable,
+                    m.quality.non_intersecting,
+                    m.quality.spread,
+                    m.quality.reason
+                );
             }
             println!("wrote {}", file.display());
             Ok(())
         }
         Format::Json => {
-            let q: Vec<_> = c.default_maps.iter().map(|m| json!({"parameter": m.param.label(), "quality": m.quality})).collect();
+            let q: Vec<_> =
+                c.default_maps.iter().map(|m| json!({"parameter": m.param.label(), "quality": m.quality})).collect();
             print_json(&json!({ "out": a.out, "file": file, "maps": q }))
         }
     }

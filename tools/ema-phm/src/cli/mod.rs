@@ -16,7 +16,11 @@ mod standard;
 mod study;
 
 #[derive(Parser)]
-#[command(name = "ema-phm", version, about = "Fault detection and identification for the EMA FMUs (correlation coefficient, FFT, fault maps)")]
+#[command(
+    name = "ema-phm",
+    version,
+    about = "Fault detection and identification for the EMA FMUs (correlation coefficient, FFT, fault maps)"
+)]
 pub struct Cli {
     #[command(subcommand)]
     cmd: Cmd,

@@ -47,7 +47,9 @@ fn scenario(a: &RunArgs) -> Result<Scenario> {
         }
         None => {
             let known = StdCommand::ALL.map(|c| c.name()).join(", ");
-            Ok(StdCommand::from_name(&a.command).ok_or_else(|| anyhow!("unknown command `{}` ({known})", a.command))?.scenario())
+            Ok(StdCommand::from_name(&a.command)
+                .ok_or_else(|| anyhow!("unknown command `{}` ({known})", a.command))?
+                .scenario())
         }
     }
 }
@@ -85,6 +87,8 @@ pub fn run(a: RunArgs) -> Result<()> {
     }
     match a.format.format {
         Format::Text => Ok(()),
-        Format::Json => print_json(&json!({ "scenario": sc.name, "closed_loop": sc.closed_loop, "analysis": an, "out": a.out })),
+        Format::Json => {
+            print_json(&json!({ "scenario": sc.name, "closed_loop": sc.closed_loop, "analysis": an, "out": a.out }))
+        }
     }
 }

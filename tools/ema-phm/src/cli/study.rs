@@ -38,7 +38,11 @@ pub struct StudyArgs {
 /// The study settings with the levels given on the command line (at least 2 each).
 fn config(a: &StudyArgs) -> Result<StudyConfig> {
     let mut cfg = if a.quick { StudyConfig::quick() } else { StudyConfig::default() };
-    for (v, slot) in [(a.single_levels, &mut cfg.single_levels), (a.friction_levels, &mut cfg.map_g1_levels), (a.coil_levels, &mut cfg.map_g2_levels)] {
+    for (v, slot) in [
+        (a.single_levels, &mut cfg.single_levels),
+        (a.friction_levels, &mut cfg.map_g1_levels),
+        (a.coil_levels, &mut cfg.map_g2_levels),
+    ] {
         if let Some(v) = v {
             if v < 2 {
                 bail!("a sweep needs at least 2 levels (got {v})");
@@ -59,7 +63,13 @@ pub fn run(a: StudyArgs) -> Result<()> {
     match a.format.format {
         Format::Text => {
             print!("{}", findings_text(&r));
-            println!("{agree} of {} findings agree; {} runs in {:.1} s; report in {}", r.findings.len(), r.timings.runs, r.timings.total_s, report.display());
+            println!(
+                "{agree} of {} findings agree; {} runs in {:.1} s; report in {}",
+                r.findings.len(),
+                r.timings.runs,
+                r.timings.total_s,
+                report.display()
+            );
             Ok(())
         }
         Format::Json => print_json(&json!({

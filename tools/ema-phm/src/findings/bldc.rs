@@ -22,9 +22,21 @@ pub(super) fn f9_coil_short_sub_harmonics(r: &StudyResults, out: &mut Vec<Findin
             format!("f_M/3: {} ({}); 2f_M/3: {} ({}) over coil short {}", seq(s3), s3.trend.label(), seq(s23), s23.trend.label(), seq_levels(s3)),
             Some(rise && s3.trend == Trend::Increasing),
             if rise { "the weaker phase lowers the torque in the two of six commutation sectors per electrical period where it conducts: ripple at 2 f_e = f_M/3 and its multiple 2 f_M/3".into() } else { "the sub-harmonics do not rise".into() }));
-        out.push(Finding::new("F9b", "Coil short: f_M/3 is the dominant sub-harmonic above a 0.02 fault ratio",
-            format!("f_M/3 largest of the sub-harmonics at levels {}: {}", lv.iter().map(|v| f3(*v)).collect::<Vec<_>>().join(", "), dom.iter().map(|d| if *d { "yes" } else { "no" }).collect::<Vec<_>>().join(", ")),
-            Some(dom_ok), if dom_ok { "as in the paper's Fig. 13".into() } else { "f_M/3 is not the largest sub-harmonic at every level above 0.02".into() }));
+        out.push(Finding::new(
+            "F9b",
+            "Coil short: f_M/3 is the dominant sub-harmonic above a 0.02 fault ratio",
+            format!(
+                "f_M/3 largest of the sub-harmonics at levels {}: {}",
+                lv.iter().map(|v| f3(*v)).collect::<Vec<_>>().join(", "),
+                dom.iter().map(|d| if *d { "yes" } else { "no" }).collect::<Vec<_>>().join(", ")
+            ),
+            Some(dom_ok),
+            if dom_ok {
+                "as in the paper's Fig. 13".into()
+            } else {
+                "f_M/3 is not the largest sub-harmonic at every level above 0.02".into()
+            },
+        ));
     }
 }
 
@@ -32,7 +44,8 @@ pub(super) fn f9_coil_short_sub_harmonics(r: &StudyResults, out: &mut Vec<Findin
 pub(super) fn f10_eccentricity_sub_harmonics(r: &StudyResults, out: &mut Vec<Finding>) {
     let tr = |f, c, q| r.trend(f, c, q);
     // F10: eccentricity f/6, f/2, f/6 dominant above 1 %
-    if let (Some(s6), Some(s2)) = (tr(Eccentricity, Ramp, Q::motor(L::Sub6)), tr(Eccentricity, Ramp, Q::motor(L::Sub2))) {
+    if let (Some(s6), Some(s2)) = (tr(Eccentricity, Ramp, Q::motor(L::Sub6)), tr(Eccentricity, Ramp, Q::motor(L::Sub2)))
+    {
         let rise = s6.values.last() > s6.values.first() && s2.values.last() > s2.values.first();
         let (lv, dom) = dominance(r, Eccentricity, L::Sub6, &[L::Sub3, L::Sub2, L::Sub23], 0.01);
         let dom_ok = !dom.is_empty() && dom.iter().all(|d| *d);
@@ -45,9 +58,21 @@ pub(super) fn f10_eccentricity_sub_harmonics(r: &StudyResults, out: &mut Vec<Fin
                 format!("f_M/6 grows monotonically, but f_M/2 only grows overall ({}): in this model it stays about {:.0} times smaller than f_M/6, a weak line whose amplitude does not follow the fault level step by step", s2.trend.label(), ratio)
             }
             else { "the sub-harmonics do not rise".into() }));
-        out.push(Finding::new("F10b", "Eccentricity: f_M/6 is the dominant sub-harmonic above 1 %",
-            format!("f_M/6 largest of the sub-harmonics at levels {}: {}", lv.iter().map(|v| f3(*v)).collect::<Vec<_>>().join(", "), dom.iter().map(|d| if *d { "yes" } else { "no" }).collect::<Vec<_>>().join(", ")),
-            Some(dom_ok), if dom_ok { "as in the paper's Fig. 14".into() } else { "f_M/6 is not the largest sub-harmonic at every level above 1 %".into() }));
+        out.push(Finding::new(
+            "F10b",
+            "Eccentricity: f_M/6 is the dominant sub-harmonic above 1 %",
+            format!(
+                "f_M/6 largest of the sub-harmonics at levels {}: {}",
+                lv.iter().map(|v| f3(*v)).collect::<Vec<_>>().join(", "),
+                dom.iter().map(|d| if *d { "yes" } else { "no" }).collect::<Vec<_>>().join(", ")
+            ),
+            Some(dom_ok),
+            if dom_ok {
+                "as in the paper's Fig. 14".into()
+            } else {
+                "f_M/6 is not the largest sub-harmonic at every level above 1 %".into()
+            },
+        ));
     }
 }
 
@@ -59,15 +84,27 @@ pub(super) fn f12_ramp_only_torque_for_bldc(r: &StudyResults, out: &mut Vec<Find
         let mono: Vec<String> = [CoilShort, Eccentricity]
             .iter()
             .map(|&f| {
-                let m: Vec<&str> = COMMON_OUTPUTS.iter().filter(|s| tr(f, Ramp, Q::C(s)).map(|t| t.trend.is_monotonic()).unwrap_or(false)).map(|s| short_label(s)).collect();
+                let m: Vec<&str> = COMMON_OUTPUTS
+                    .iter()
+                    .filter(|s| tr(f, Ramp, Q::C(s)).map(|t| t.trend.is_monotonic()).unwrap_or(false))
+                    .map(|s| short_label(s))
+                    .collect();
                 format!("{}: {}", f.key(), if m.is_empty() { "none".to_string() } else { m.join(", ") })
             })
             .collect();
-        let torque_mono = [CoilShort, Eccentricity].iter().all(|&f| tr(f, Ramp, Q::C(MOTOR_TORQUE)).map(|t| t.trend.is_monotonic()).unwrap_or(false));
+        let torque_mono = [CoilShort, Eccentricity]
+            .iter()
+            .all(|&f| tr(f, Ramp, Q::C(MOTOR_TORQUE)).map(|t| t.trend.is_monotonic()).unwrap_or(false));
         // "only": the other signals' C must be no usable precursor (not monotonic or span < 1 %)
         let others_usable: Vec<String> = [CoilShort, Eccentricity]
             .iter()
-            .flat_map(|&f| COMMON_OUTPUTS.iter().filter(|s| **s != MOTOR_TORQUE).filter_map(move |s| tr(f, Ramp, Q::C(s)).filter(|t| t.usable_precursor).map(|t| format!("{} under {} ({:.1} %)", short_label(s), f.key(), 100.0 * t.relative_span))))
+            .flat_map(|&f| {
+                COMMON_OUTPUTS.iter().filter(|s| **s != MOTOR_TORQUE).filter_map(move |s| {
+                    tr(f, Ramp, Q::C(s))
+                        .filter(|t| t.usable_precursor)
+                        .map(|t| format!("{} under {} ({:.1} %)", short_label(s), f.key(), 100.0 * t.relative_span))
+                })
+            })
             .collect();
         let ok = torque_mono && others_usable.is_empty();
         out.push(Finding::new("F12", "Ramp, BLDC faults: in terms of C, only motor torque shows monotonic trends for both faults", format!("monotonic C: {}", mono.join("; ")), Some(ok),
@@ -108,7 +145,13 @@ pub(super) fn f16_ol_step_bldc_too_small(r: &StudyResults, out: &mut Vec<Finding
 
 /// The levels above `above` and, at each, whether `line` is larger than every one of
 /// `others` in the motor-velocity spectrum under the ramp.
-fn dominance(r: &StudyResults, f: crate::faults::FaultKind, line: L, others: &[L], above: f64) -> (Vec<f64>, Vec<bool>) {
+fn dominance(
+    r: &StudyResults,
+    f: crate::faults::FaultKind,
+    line: L,
+    others: &[L],
+    above: f64,
+) -> (Vec<f64>, Vec<bool>) {
     let mut levels = Vec::new();
     let mut dom = Vec::new();
     let Some(t) = r.trend(f, Ramp, Q::motor(line)) else { return (levels, dom) };

@@ -11,9 +11,35 @@ pub(super) fn f13_default_maps(r: &StudyResults, out: &mut Vec<Finding>) {
     if !r.default_maps.is_empty() {
         let ok = r.default_maps.iter().all(|m| m.quality.non_intersecting);
         let usable = r.default_maps.iter().all(|m| m.quality.usable);
-        out.push(Finding::new("F13", "Friction x coil short: the three maps (Figs. 15-17) have non-intersecting curves",
-            r.default_maps.iter().map(|m| format!("{}: {}{}", m.param.label(), if m.quality.non_intersecting { "non-intersecting" } else { "curves intersect" }, if m.quality.usable { ", usable" } else { "" }.to_string() + &if m.quality.usable { String::new() } else { format!(", not usable ({})", m.quality.reason) })).collect::<Vec<_>>().join("; "),
-            Some(ok), if usable { "all three maps pass every check".into() } else if ok { "the curves do not cross but a map fails a sensitivity check".into() } else { "at least one map has crossing curves in this model".into() }));
+        out.push(Finding::new(
+            "F13",
+            "Friction x coil short: the three maps (Figs. 15-17) have non-intersecting curves",
+            r.default_maps
+                .iter()
+                .map(|m| {
+                    format!(
+                        "{}: {}{}",
+                        m.param.label(),
+                        if m.quality.non_intersecting { "non-intersecting" } else { "curves intersect" },
+                        if m.quality.usable { ", usable" } else { "" }.to_string()
+                            + &if m.quality.usable {
+                                String::new()
+                            } else {
+                                format!(", not usable ({})", m.quality.reason)
+                            }
+                    )
+                })
+                .collect::<Vec<_>>()
+                .join("; "),
+            Some(ok),
+            if usable {
+                "all three maps pass every check".into()
+            } else if ok {
+                "the curves do not cross but a map fails a sensitivity check".into()
+            } else {
+                "at least one map has crossing curves in this model".into()
+            },
+        ));
     }
 }
 
@@ -21,15 +47,46 @@ pub(super) fn f13_default_maps(r: &StudyResults, out: &mut Vec<Finding>) {
 pub(super) fn f14_pair_search(r: &StudyResults, out: &mut Vec<Finding>) {
     // F14: pair search
     if r.pairs.len() > 1 {
-        let fc = r.pairs.iter().find(|p| p.g1 == Friction && p.g2 == CoilShort).map(|p| p.three_independent).unwrap_or(false);
+        let fc = r
+            .pairs
+            .iter()
+            .find(|p| p.g1 == Friction && p.g2 == CoilShort)
+            .map(|p| p.three_independent)
+            .unwrap_or(false);
         let ce = r.pairs.iter().find(|p| p.g1 == CoilShort && p.g2 == Eccentricity);
-        let three: Vec<String> = r.pairs.iter().filter(|p| p.three_independent).map(|p| format!("{} x {}", p.g1.key(), p.g2.key())).collect();
-        out.push(Finding::new("F14a", "Friction x coil short has (at least) three independent usable maps", format!("pairs with three independent usable maps: {}", if three.is_empty() { "none".into() } else { three.join(", ") }), Some(fc),
-            if fc { "usable maps exist under all three commands".into() } else { "fewer than three commands give a usable friction x coil map".into() }));
+        let three: Vec<String> = r
+            .pairs
+            .iter()
+            .filter(|p| p.three_independent)
+            .map(|p| format!("{} x {}", p.g1.key(), p.g2.key()))
+            .collect();
+        out.push(Finding::new(
+            "F14a",
+            "Friction x coil short has (at least) three independent usable maps",
+            format!(
+                "pairs with three independent usable maps: {}",
+                if three.is_empty() { "none".into() } else { three.join(", ") }
+            ),
+            Some(fc),
+            if fc {
+                "usable maps exist under all three commands".into()
+            } else {
+                "fewer than three commands give a usable friction x coil map".into()
+            },
+        ));
         if let Some(ce) = ce {
             let ok = ce.independent == 2;
-            out.push(Finding::new("F14b", "Coil short x eccentricity has only two employable maps", format!("{} usable candidate maps over {} independent commands", ce.usable.len(), ce.independent), Some(ok),
-                if ok { "as in the paper".into() } else { "the number of independent usable maps differs from the paper's two".into() }));
+            out.push(Finding::new(
+                "F14b",
+                "Coil short x eccentricity has only two employable maps",
+                format!("{} usable candidate maps over {} independent commands", ce.usable.len(), ce.independent),
+                Some(ok),
+                if ok {
+                    "as in the paper".into()
+                } else {
+                    "the number of independent usable maps differs from the paper's two".into()
+                },
+            ));
         }
     }
 }
@@ -45,7 +102,11 @@ pub(super) fn f15_fig18(r: &StudyResults, out: &mut Vec<Finding>) {
         };
         let ok = f.friction_in_interval && f.coil_in_interval;
         let alt = &f.alternative;
-        let alt_txt = format!("; with the dispersion read as 5 % of the curve separation: friction {}, coil {}", iv(&alt.g1), iv(&alt.g2));
+        let alt_txt = format!(
+            "; with the dispersion read as 5 % of the curve separation: friction {}, coil {}",
+            iv(&alt.g1),
+            iv(&alt.g2)
+        );
         let ctl = &f.control;
         let alt_txt = format!("{alt_txt}; control case without eccentricity (friction 4, coil 0.04, eccentricity 0): friction {}, coil {}", iv(&ctl.g1), iv(&ctl.g2));
         out.push(Finding::new("F15", "Fig. 18: friction 4 x nominal, coil short 4 %, eccentricity 0.05 identified within intervals that contain it",

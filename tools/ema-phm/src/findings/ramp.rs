@@ -20,9 +20,21 @@ pub(super) fn f1_nominal_fundamental(r: &StudyResults, out: &mut Vec<Finding>) {
         out.push(Finding::new(
             "F1",
             "Nominal high-slope ramp: fundamental of the velocity spectrum near 2040 Hz",
-            format!("{} Hz (motor velocity, resolution {} Hz)", f3(f0), f3(r.single.iter().filter(|s| s.command == Ramp).find_map(|s| s.run.motor_lines.as_ref().map(|l| l.resolution)).unwrap_or(f64::NAN))),
+            format!(
+                "{} Hz (motor velocity, resolution {} Hz)",
+                f3(f0),
+                f3(r.single
+                    .iter()
+                    .filter(|s| s.command == Ramp)
+                    .find_map(|s| s.run.motor_lines.as_ref().map(|l| l.resolution))
+                    .unwrap_or(f64::NAN))
+            ),
             Some(ok),
-            if ok { "within 5 % of 2040 Hz: the motor runs at its speed limit, f_M = 2 p n f_wM (eq. 7)".into() } else { "more than 5 % from 2040 Hz: the model's speed limit differs from the paper's calibration".into() },
+            if ok {
+                "within 5 % of 2040 Hz: the motor runs at its speed limit, f_M = 2 p n f_wM (eq. 7)".into()
+            } else {
+                "more than 5 % from 2040 Hz: the model's speed limit differs from the paper's calibration".into()
+            },
         ));
     }
 }
@@ -31,15 +43,29 @@ pub(super) fn f1_nominal_fundamental(r: &StudyResults, out: &mut Vec<Finding>) {
 pub(super) fn f2_fundamental_vs_friction(r: &StudyResults, out: &mut Vec<Finding>) {
     let tr = |f, c, q| r.trend(f, c, q);
     // F2: f_M falls slightly with friction, amplitude rises
-    if let (Some(tf), Some(ta)) = (tr(Friction, Ramp, Q::FundamentalFreq), tr(Friction, Ramp, Q::motor(L::Fundamental))) {
+    if let (Some(tf), Some(ta)) = (tr(Friction, Ramp, Q::FundamentalFreq), tr(Friction, Ramp, Q::motor(L::Fundamental)))
+    {
         let drop = (tf.values[0] - tf.values.last().unwrap()) / tf.values[0];
-        let ok_f = drop > 0.0 && drop < 0.15 && matches!(tf.trend, Trend::Decreasing | Trend::Constant | Trend::NonMonotonic) && tf.values.last() < tf.values.first();
+        let ok_f = drop > 0.0
+            && drop < 0.15
+            && matches!(tf.trend, Trend::Decreasing | Trend::Constant | Trend::NonMonotonic)
+            && tf.values.last() < tf.values.first();
         out.push(Finding::new(
             "F2a",
             "Ramp: the fundamental slightly decreases as friction grows",
-            format!("f_M over friction {}: {} Hz ({}; drop {:.2} %)", seq_levels(tf), seq(tf), tf.trend.label(), 100.0 * drop),
+            format!(
+                "f_M over friction {}: {} Hz ({}; drop {:.2} %)",
+                seq_levels(tf),
+                seq(tf),
+                tf.trend.label(),
+                100.0 * drop
+            ),
             Some(ok_f),
-            if ok_f { "friction lowers the saturated motor speed, so f_M = 2 p n f_wM falls a little".into() } else { "f_M does not fall slightly with friction in this model".into() },
+            if ok_f {
+                "friction lowers the saturated motor speed, so f_M = 2 p n f_wM falls a little".into()
+            } else {
+                "f_M does not fall slightly with friction in this model".into()
+            },
         ));
         let ok_a = ta.trend == Trend::Increasing;
         out.push(Finding::new(
@@ -80,7 +106,9 @@ pub(super) fn f3_backlash_invisible_to_fft(r: &StudyResults, out: &mut Vec<Findi
         // largest change of any of the seven lines, relative to the nominal f_M line of the
         // same spectrum
         let change = |sig: Side| -> (f64, String) {
-            let Some(reference) = tr(Backlash, Ramp, Q::LineAmp(sig, L::Fundamental)).map(|t| t.values[0]) else { return (f64::NAN, String::new()) };
+            let Some(reference) = tr(Backlash, Ramp, Q::LineAmp(sig, L::Fundamental)).map(|t| t.values[0]) else {
+                return (f64::NAN, String::new());
+            };
             let mut worst = (0.0, String::new());
             for l in L::ALL {
                 let n = l.name();
@@ -88,7 +116,15 @@ pub(super) fn f3_backlash_invisible_to_fft(r: &StudyResults, out: &mut Vec<Findi
                     for (k, v) in t.values.iter().enumerate() {
                         let c = (v - t.values[0]).abs() / reference;
                         if c > worst.0 {
-                            worst = (c, format!("{n} at backlash {} ({} vs {} nominal)", f3(t.levels[k]), f3(*v), f3(t.values[0])));
+                            worst = (
+                                c,
+                                format!(
+                                    "{n} at backlash {} ({} vs {} nominal)",
+                                    f3(t.levels[k]),
+                                    f3(*v),
+                                    f3(t.values[0])
+                                ),
+                            );
                         }
                     }
                 }
@@ -119,8 +155,18 @@ pub(super) fn f4_torque_c_vs_friction(r: &StudyResults, out: &mut Vec<Finding>) 
     // F4: ramp, C motor torque decreasing with friction; F5: C current ref = 1
     if let Some(t) = tr(Friction, Ramp, Q::C(MOTOR_TORQUE)) {
         let ok = t.trend == Trend::Decreasing;
-        out.push(Finding::new("F4", "Ramp: C of motor torque falls monotonically with friction", format!("{} ({})", seq(t), t.trend.label()), Some(ok),
-            if ok { "the EMA needs more torque than the frictionless monitor: x_T grows, C = int x_T x_M / int x_T^2 falls".into() } else { format!("trend is {}", t.trend.label()) }));
+        out.push(Finding::new(
+            "F4",
+            "Ramp: C of motor torque falls monotonically with friction",
+            format!("{} ({})", seq(t), t.trend.label()),
+            Some(ok),
+            if ok {
+                "the EMA needs more torque than the frictionless monitor: x_T grows, C = int x_T x_M / int x_T^2 falls"
+                    .into()
+            } else {
+                format!("trend is {}", t.trend.label())
+            },
+        ));
     }
 }
 

@@ -46,7 +46,11 @@ pub(super) fn f7_sine_torque_and_current_only(r: &StudyResults, out: &mut Vec<Fi
 pub(super) fn f7b_sine_backlash_like_friction(r: &StudyResults, out: &mut Vec<Finding>) {
     let tr = |f, c, q| r.trend(f, c, q);
     // F7b: sine, backlash acts like friction on motor torque and reference current
-    if let (Some(mt), Some(cr), Some(fmt)) = (tr(Backlash, Sine, Q::C(MOTOR_TORQUE)), tr(Backlash, Sine, Q::C(CURRENT_REFERENCE)), tr(Friction, Sine, Q::C(MOTOR_TORQUE))) {
+    if let (Some(mt), Some(cr), Some(fmt)) = (
+        tr(Backlash, Sine, Q::C(MOTOR_TORQUE)),
+        tr(Backlash, Sine, Q::C(CURRENT_REFERENCE)),
+        tr(Friction, Sine, Q::C(MOTOR_TORQUE)),
+    ) {
         let ok = mt.trend == Trend::Decreasing && cr.trend == Trend::Decreasing;
         let weaker = mt.relative_span < fmt.relative_span;
         out.push(Finding::new("F7b", "Sine: backlash gives the same monotonic decrease of motor torque and reference current C as friction, less marked",
@@ -62,16 +66,26 @@ pub(super) fn f7b_sine_backlash_like_friction(r: &StudyResults, out: &mut Vec<Fi
 pub(super) fn f8_sine_command_frequency_prevails(r: &StudyResults, out: &mut Vec<Finding>) {
     // F8: sine FFT shows only the command frequency
     {
-        let rows: Vec<_> = r.single.iter().filter(|s| (s.fault == Friction || s.fault == Backlash) && s.command == Sine).collect();
+        let rows: Vec<_> =
+            r.single.iter().filter(|s| (s.fault == Friction || s.fault == Backlash) && s.command == Sine).collect();
         if !rows.is_empty() {
             let res = rows.iter().find_map(|s| s.run.user_lines.as_ref().map(|l| l.resolution)).unwrap_or(f64::NAN);
-            let at_cmd = |l: &Option<crate::spectrum::Line>| l.map(|l| (l.freq - 20.0).abs() <= 1.5 * res).unwrap_or(false);
+            let at_cmd =
+                |l: &Option<crate::spectrum::Line>| l.map(|l| (l.freq - 20.0).abs() <= 1.5 * res).unwrap_or(false);
             let bad: Vec<String> = rows
                 .iter()
                 .filter(|s| !(at_cmd(&s.run.user_dominant) && at_cmd(&s.run.motor_dominant)))
                 .map(|s| {
-                    let d = |l: &Option<crate::spectrum::Line>| l.map(|l| format!("{:.0} Hz", l.freq)).unwrap_or("none".into());
-                    format!("{} {} (user {}, motor {})", s.fault.key(), f3(s.level), d(&s.run.user_dominant), d(&s.run.motor_dominant))
+                    let d = |l: &Option<crate::spectrum::Line>| {
+                        l.map(|l| format!("{:.0} Hz", l.freq)).unwrap_or("none".into())
+                    };
+                    format!(
+                        "{} {} (user {}, motor {})",
+                        s.fault.key(),
+                        f3(s.level),
+                        d(&s.run.user_dominant),
+                        d(&s.run.motor_dominant)
+                    )
                 })
                 .collect();
             let ok = bad.is_empty();
@@ -88,7 +102,16 @@ pub(super) fn f11_sine_current_vs_coil_short(r: &StudyResults, out: &mut Vec<Fin
     // F11: sine, C ref current decreasing with coil short
     if let Some(t) = tr(CoilShort, Sine, Q::C(CURRENT_REFERENCE)) {
         let ok = t.trend == Trend::Decreasing;
-        out.push(Finding::new("F11", "Sine: C of reference current falls monotonically with coil short", format!("{} ({}, span {:.2} %)", seq(t), t.trend.label(), 100.0 * t.relative_span), Some(ok),
-            if ok { "a shorted phase gives less torque per ampere: the loop asks for more current than the monitor".into() } else { format!("trend is {}", t.trend.label()) }));
+        out.push(Finding::new(
+            "F11",
+            "Sine: C of reference current falls monotonically with coil short",
+            format!("{} ({}, span {:.2} %)", seq(t), t.trend.label(), 100.0 * t.relative_span),
+            Some(ok),
+            if ok {
+                "a shorted phase gives less torque per ampere: the loop asks for more current than the monitor".into()
+            } else {
+                format!("trend is {}", t.trend.label())
+            },
+        ));
     }
 }

@@ -28,7 +28,8 @@ pub fn figure_trend(r: &StudyResults, f: FaultKind, c: StdCommand, path: &Path) 
 }
 
 pub fn figure_lines(r: &StudyResults, f: FaultKind, path: &Path) -> Result<()> {
-    let mut fig = Figure::new(&format!("motor velocity lines vs {} (ramp)", f.key()), f.label(), "line amplitude [rad/s]");
+    let mut fig =
+        Figure::new(&format!("motor velocity lines vs {} (ramp)", f.key()), f.label(), "line amplitude [rad/s]");
     fig.log_y = true;
     for (k, l) in LineId::ALL.into_iter().enumerate() {
         if let Some(t) = r.trend(f, StdCommand::Ramp, Quantity::motor(l)) {
@@ -40,12 +41,23 @@ pub fn figure_lines(r: &StudyResults, f: FaultKind, path: &Path) -> Result<()> {
 
 /// Spectrum of `signal` over the steady part, EMA against monitor, with the seven lines marked;
 /// false if the run has no steady part or no fundamental to mark.
-pub fn spectrum_figure(sc: &Scenario, ema: &Trace, mon: &Trace, signal: &str, label: &str, path: &Path) -> Result<bool> {
+pub fn spectrum_figure(
+    sc: &Scenario,
+    ema: &Trace,
+    mon: &Trace,
+    signal: &str,
+    label: &str,
+    path: &Path,
+) -> Result<bool> {
     let Some(spec) = steady_spectrum(sc, ema, signal) else { return Ok(false) };
     let (guess, _) = fundamental_guess(sc, ema, Default::default());
     let Some(lines) = spec.lines(guess) else { return Ok(false) };
     let f = lines.fundamental.freq;
-    let mut fig = Figure::new(&format!("{} spectrum - {label} (resolution {} Hz)", short_label(signal), f3(spec.resolution)), "frequency [Hz]", "amplitude");
+    let mut fig = Figure::new(
+        &format!("{} spectrum - {label} (resolution {} Hz)", short_label(signal), f3(spec.resolution)),
+        "frequency [Hz]",
+        "amplitude",
+    );
     fig = fig.line("EMA", &spec.freq, &spec.amp, 1);
     if let Some(ms) = steady_spectrum(sc, mon, signal) {
         fig = fig.line("monitor", &ms.freq, &ms.amp, 0);

@@ -141,7 +141,8 @@ mod tests {
 
     #[test]
     fn html_of_our_markdown() {
-        let md = "# T\n\n- a `x`\n\n| a | b \\| c |\n|---|---|\n| 1 | **2** |\n\n![f](figures/f.svg)\n```\nA < B\n```\n";
+        let md =
+            "# T\n\n- a `x`\n\n| a | b \\| c |\n|---|---|\n| 1 | **2** |\n\n![f](figures/f.svg)\n```\nA < B\n```\n";
         let h = markdown_to_html(md, "t");
         assert!(h.contains("<h1>T</h1>") && h.contains("<li>a <code>x</code></li>"));
         assert!(h.contains("<th>b | c</th>") && h.contains("<td><b>2</b></td>"));

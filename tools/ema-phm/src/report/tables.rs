@@ -24,8 +24,16 @@ pub fn write_tables(r: &StudyResults, out: &Path) -> Result<()> {
     let mut w = csv::Writer::from_path(out.join("trends.csv"))?;
     w.write_record(["fault", "command", "quantity", "trend", "relative_span", "usable_precursor", "levels", "values"])?;
     for t in &r.trends {
-        w.write_record([t.fault.key().to_string(), t.command.name().into(), t.quantity.to_string(), t.trend.label().into(), format!("{}", t.relative_span), format!("{}", t.usable_precursor),
-            t.levels.iter().map(|v| v.to_string()).collect::<Vec<_>>().join(" "), t.values.iter().map(|v| v.to_string()).collect::<Vec<_>>().join(" ")])?;
+        w.write_record([
+            t.fault.key().to_string(),
+            t.command.name().into(),
+            t.quantity.to_string(),
+            t.trend.label().into(),
+            format!("{}", t.relative_span),
+            format!("{}", t.usable_precursor),
+            t.levels.iter().map(|v| v.to_string()).collect::<Vec<_>>().join(" "),
+            t.values.iter().map(|v| v.to_string()).collect::<Vec<_>>().join(" "),
+        ])?;
     }
     w.flush()?;
     let mut w = csv::Writer::from_path(out.join("fault_maps.csv"))?;
@@ -33,7 +41,14 @@ pub fn write_tables(r: &StudyResults, out: &Path) -> Result<()> {
     for m in &r.friction_coil_candidates {
         for (j, b) in m.map.g2_levels.iter().enumerate() {
             for (i, a) in m.map.g1_levels.iter().enumerate() {
-                w.write_record([m.param.label(), m.map.g1.clone(), a.to_string(), m.map.g2.clone(), b.to_string(), m.map.values[j][i].to_string()])?;
+                w.write_record([
+                    m.param.label(),
+                    m.map.g1.clone(),
+                    a.to_string(),
+                    m.map.g2.clone(),
+                    b.to_string(),
+                    m.map.values[j][i].to_string(),
+                ])?;
             }
         }
     }
@@ -41,7 +56,13 @@ pub fn write_tables(r: &StudyResults, out: &Path) -> Result<()> {
     let mut w = csv::Writer::from_path(out.join("findings.csv"))?;
     w.write_record(["id", "paper", "this_implementation", "agrees", "why"])?;
     for f in &r.findings {
-        w.write_record([f.id.clone(), f.paper.clone(), f.this_implementation.clone(), f.agrees.map(|a| a.to_string()).unwrap_or("n/a".into()), f.why.clone()])?;
+        w.write_record([
+            f.id.clone(),
+            f.paper.clone(),
+            f.this_implementation.clone(),
+            f.agrees.map(|a| a.to_string()).unwrap_or("n/a".into()),
+            f.why.clone(),
+        ])?;
     }
     w.flush()?;
     Ok(())

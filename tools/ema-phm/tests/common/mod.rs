@@ -38,4 +38,3 @@ pub fn bin() -> Command {
     c.env("EMA_PHM_NO_PROGRESS", "1");
     c
 }
-

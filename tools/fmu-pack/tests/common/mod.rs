@@ -18,7 +18,8 @@ pub fn packaged() -> &'static (PathBuf, Packaged) {
     P.get_or_init(|| {
         let root = fmu_pack::workspace_root();
         let out = fmu_pack::target_dir(&root).join("fmu-pack-tests").join(format!("dist-{}", std::process::id()));
-        let packaged = fmu_pack::run(&Options::new(&out, &[native()])).expect("packaging the FMUs (cargo build + zip) failed");
+        let packaged =
+            fmu_pack::run(&Options::new(&out, &[native()])).expect("packaging the FMUs (cargo build + zip) failed");
         (out, packaged)
     })
 }
