@@ -22,6 +22,8 @@ step "Rust tests: cargo test --workspace --release --no-fail-fast"
 timeout 45m cargo test --workspace --release --no-fail-fast || rc=$?
 
 # Lint gates, warnings as errors (release profile, so they reuse the test build).
+step "format: cargo fmt --all -- --check"
+cargo fmt --all -- --check || rc=$?
 step "lint: cargo clippy --workspace --all-targets --release -- -D warnings"
 timeout 20m cargo clippy --workspace --all-targets --release -- -D warnings || rc=$?
 step "docs: cargo doc --workspace --no-deps --release with RUSTDOCFLAGS=-D warnings"

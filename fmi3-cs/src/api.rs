@@ -11,7 +11,10 @@
 use std::ffi::c_char;
 
 use fmi_layer_common::call::{self, fail, out_ptr, slice, CallResult, InstantiateArgs};
-use fmi_layer_common::values::{check_integer_value, check_real_value, check_scalar_count, get_values, lookup, model_err, set_values, table_get, trace};
+use fmi_layer_common::values::{
+    check_integer_value, check_real_value, check_scalar_count, get_values, lookup, model_err, set_values, table_get,
+    trace,
+};
 use fmi_layer_common::{fmu_state, step};
 use model_description::fmi3::TIME_VALUE_REFERENCE;
 use model_description::{BaseType, Causality, Kind};
@@ -23,7 +26,12 @@ use crate::{Fmi3, Model};
 /// One fmi3 instance.
 pub type Instance<M> = fmi_layer_common::instance::Instance<M, Fmi3>;
 
-pub fn guard<M: Model>(c: fmi3Instance, func: &'static str, mask: u32, body: impl FnOnce(&mut Instance<M>) -> CallResult) -> fmi3Status {
+pub fn guard<M: Model>(
+    c: fmi3Instance,
+    func: &'static str,
+    mask: u32,
+    body: impl FnOnce(&mut Instance<M>) -> CallResult,
+) -> fmi3Status {
     call::guard::<M, Fmi3>(c, func, mask, body)
 }
 
@@ -64,7 +72,12 @@ pub fn get_version() -> *const c_char {
 
 /// # Safety
 /// FMI 3.0 calling conventions: `categories` NULL or `n` NUL-terminated strings.
-pub unsafe fn set_debug_logging<M: Model>(c: fmi3Instance, logging_on: fmi3Boolean, n: usize, categories: *const fmi3String) -> fmi3Status {
+pub unsafe fn set_debug_logging<M: Model>(
+    c: fmi3Instance,
+    logging_on: fmi3Boolean,
+    n: usize,
+    categories: *const fmi3String,
+) -> fmi3Status {
     guard::<M>(c, "fmi3SetDebugLogging", states::MASK_SET_DEBUG_LOGGING, |inst| {
         // SAFETY: the caller's contract.
         let names = unsafe { call::category_names(categories, n)? };
@@ -122,10 +135,16 @@ pub unsafe fn instantiate_co_simulation<M: Model>(
 ///
 /// # Safety
 /// `log_message` NULL or a valid fmi3LogMessageCallback for `environment`.
-pub unsafe fn instantiate_other(func: &str, environment: fmi3InstanceEnvironment, log_message: fmi3LogMessageCallback) -> fmi3Instance {
+pub unsafe fn instantiate_other(
+    func: &str,
+    environment: fmi3InstanceEnvironment,
+    log_message: fmi3LogMessageCallback,
+) -> fmi3Instance {
     let _ = std::panic::catch_unwind(|| {
         let Some(log) = log_message else { return };
-        let msg = fmi_layer_common::instance::c_text(&format!("{func}: this FMU supports only Co-Simulation (fmi3InstantiateCoSimulation)"));
+        let msg = fmi_layer_common::instance::c_text(&format!(
+            "{func}: this FMU supports only Co-Simulation (fmi3InstantiateCoSimulation)"
+        ));
         // SAFETY: the caller's contract; both strings NUL-terminated.
         unsafe { log(environment, FMI3_ERROR, c"logStatusError".as_ptr(), msg.as_ptr()) };
     });
@@ -193,7 +212,13 @@ const BOOLEAN: (BaseType, &str) = (BaseType::Boolean, "Boolean");
 
 /// # Safety
 /// `vr` NULL or valid for `nvr` elements, `value` for `n_values`.
-pub unsafe fn get_float64<M: Model>(c: fmi3Instance, vr: *const fmi3ValueReference, nvr: usize, value: *mut fmi3Float64, n_values: usize) -> fmi3Status {
+pub unsafe fn get_float64<M: Model>(
+    c: fmi3Instance,
+    vr: *const fmi3ValueReference,
+    nvr: usize,
+    value: *mut fmi3Float64,
+    n_values: usize,
+) -> fmi3Status {
     // SAFETY: as the body's, for the trace.
     let args = || unsafe { trace::<f64>(vr, nvr, None) };
     guard_args::<M>(c, "fmi3GetFloat64", states::MASK_GET, args, |inst| {
@@ -201,20 +226,34 @@ pub unsafe fn get_float64<M: Model>(c: fmi3Instance, vr: *const fmi3ValueReferen
         let table = table_get(FLOAT64, |m: &M, r, _| m.get_real(r).map_err(model_err));
         // SAFETY: the caller's contract.
         unsafe {
-            get_values(inst, vr, nvr, value, |i, r| if r == TIME_VALUE_REFERENCE { Ok(i.clock.time) } else { table(i, r) })
+            get_values(
+                inst,
+                vr,
+                nvr,
+                value,
+                |i, r| if r == TIME_VALUE_REFERENCE { Ok(i.clock.time) } else { table(i, r) },
+            )
         }
     })
 }
 
 /// # Safety
 /// `vr` NULL or valid for `nvr` elements, `value` for `n_values`.
-pub unsafe fn set_float64<M: Model>(c: fmi3Instance, vr: *const fmi3ValueReference, nvr: usize, value: *const fmi3Float64, n_values: usize) -> fmi3Status {
+pub unsafe fn set_float64<M: Model>(
+    c: fmi3Instance,
+    vr: *const fmi3ValueReference,
+    nvr: usize,
+    value: *const fmi3Float64,
+    n_values: usize,
+) -> fmi3Status {
     // SAFETY: as the body's, for the trace.
     let args = || unsafe { trace(vr, nvr, Some(value)) };
     guard_args::<M>(c, "fmi3SetFloat64", states::MASK_SET, args, |inst| {
         check_scalar_count(nvr, n_values)?;
         // SAFETY: the caller's contract.
-        unsafe { set_values(inst, FLOAT64, vr, nvr, value, check_real_value, |m, r, x| m.set_real(r, x).map_err(model_err)) }
+        unsafe {
+            set_values(inst, FLOAT64, vr, nvr, value, check_real_value, |m, r, x| m.set_real(r, x).map_err(model_err))
+        }
     })
 }
 
@@ -233,7 +272,13 @@ fn integer_kind(v: &model_description::Variable, enumeration: bool, type_name: &
 
 /// # Safety
 /// `vr` NULL or valid for `nvr` elements, `value` for `n_values`.
-pub unsafe fn get_int32<M: Model>(c: fmi3Instance, vr: *const fmi3ValueReference, nvr: usize, value: *mut fmi3Int32, n_values: usize) -> fmi3Status {
+pub unsafe fn get_int32<M: Model>(
+    c: fmi3Instance,
+    vr: *const fmi3ValueReference,
+    nvr: usize,
+    value: *mut fmi3Int32,
+    n_values: usize,
+) -> fmi3Status {
     guard::<M>(c, "fmi3GetInt32", states::MASK_GET, |inst| {
         check_scalar_count(nvr, n_values)?;
         let get = table_get((BaseType::Integer, "Int32"), |m: &M, r, v| {
@@ -247,18 +292,36 @@ pub unsafe fn get_int32<M: Model>(c: fmi3Instance, vr: *const fmi3ValueReference
 
 /// # Safety
 /// `vr` NULL or valid for `nvr` elements, `value` for `n_values`.
-pub unsafe fn set_int32<M: Model>(c: fmi3Instance, vr: *const fmi3ValueReference, nvr: usize, value: *const fmi3Int32, n_values: usize) -> fmi3Status {
+pub unsafe fn set_int32<M: Model>(
+    c: fmi3Instance,
+    vr: *const fmi3ValueReference,
+    nvr: usize,
+    value: *const fmi3Int32,
+    n_values: usize,
+) -> fmi3Status {
     guard::<M>(c, "fmi3SetInt32", states::MASK_SET, |inst| {
         check_scalar_count(nvr, n_values)?;
-        let check = |v: &model_description::Variable, x| integer_kind(v, false, "Int32").and_then(|_| check_integer_value(v, x));
+        let check = |v: &model_description::Variable, x| {
+            integer_kind(v, false, "Int32").and_then(|_| check_integer_value(v, x))
+        };
         // SAFETY: the caller's contract.
-        unsafe { set_values(inst, (BaseType::Integer, "Int32"), vr, nvr, value, check, |m, r, x| m.set_integer(r, x).map_err(model_err)) }
+        unsafe {
+            set_values(inst, (BaseType::Integer, "Int32"), vr, nvr, value, check, |m, r, x| {
+                m.set_integer(r, x).map_err(model_err)
+            })
+        }
     })
 }
 
 /// # Safety
 /// `vr` NULL or valid for `nvr` elements, `value` for `n_values`.
-pub unsafe fn get_int64<M: Model>(c: fmi3Instance, vr: *const fmi3ValueReference, nvr: usize, value: *mut fmi3Int64, n_values: usize) -> fmi3Status {
+pub unsafe fn get_int64<M: Model>(
+    c: fmi3Instance,
+    vr: *const fmi3ValueReference,
+    nvr: usize,
+    value: *mut fmi3Int64,
+    n_values: usize,
+) -> fmi3Status {
     guard::<M>(c, "fmi3GetInt64", states::MASK_GET, |inst| {
         check_scalar_count(nvr, n_values)?;
         let get = table_get((BaseType::Integer, "Int64"), |m: &M, r, v| {
@@ -272,13 +335,21 @@ pub unsafe fn get_int64<M: Model>(c: fmi3Instance, vr: *const fmi3ValueReference
 
 /// # Safety
 /// `vr` NULL or valid for `nvr` elements, `value` for `n_values`.
-pub unsafe fn set_int64<M: Model>(c: fmi3Instance, vr: *const fmi3ValueReference, nvr: usize, value: *const fmi3Int64, n_values: usize) -> fmi3Status {
+pub unsafe fn set_int64<M: Model>(
+    c: fmi3Instance,
+    vr: *const fmi3ValueReference,
+    nvr: usize,
+    value: *const fmi3Int64,
+    n_values: usize,
+) -> fmi3Status {
     guard::<M>(c, "fmi3SetInt64", states::MASK_SET, |inst| {
         check_scalar_count(nvr, n_values)?;
         let check = |v: &model_description::Variable, x: i64| {
             integer_kind(v, true, "Int64")?;
             // The binding checks the items; a value beyond i32 is none of them.
-            i32::try_from(x).map(|_| ()).map_err(|_| fail(format!("{} = {x} is not one of its items (value not applied)", v.name)))
+            i32::try_from(x)
+                .map(|_| ())
+                .map_err(|_| fail(format!("{} = {x} is not one of its items (value not applied)", v.name)))
         };
         // SAFETY: the caller's contract; every value was checked to fit an i32.
         unsafe {
@@ -291,21 +362,51 @@ pub unsafe fn set_int64<M: Model>(c: fmi3Instance, vr: *const fmi3ValueReference
 
 /// # Safety
 /// `vr` NULL or valid for `nvr` elements, `value` for `n_values`.
-pub unsafe fn get_boolean<M: Model>(c: fmi3Instance, vr: *const fmi3ValueReference, nvr: usize, value: *mut fmi3Boolean, n_values: usize) -> fmi3Status {
+pub unsafe fn get_boolean<M: Model>(
+    c: fmi3Instance,
+    vr: *const fmi3ValueReference,
+    nvr: usize,
+    value: *mut fmi3Boolean,
+    n_values: usize,
+) -> fmi3Status {
     guard::<M>(c, "fmi3GetBoolean", states::MASK_GET, |inst| {
         check_scalar_count(nvr, n_values)?;
         // SAFETY: the caller's contract.
-        unsafe { get_values(inst, vr, nvr, value, table_get(BOOLEAN, |m: &M, r, _| m.get_boolean(r).map(c_bool).map_err(model_err))) }
+        unsafe {
+            get_values(
+                inst,
+                vr,
+                nvr,
+                value,
+                table_get(BOOLEAN, |m: &M, r, _| m.get_boolean(r).map(c_bool).map_err(model_err)),
+            )
+        }
     })
 }
 
 /// # Safety
 /// `vr` NULL or valid for `nvr` elements, `value` for `n_values`.
-pub unsafe fn set_boolean<M: Model>(c: fmi3Instance, vr: *const fmi3ValueReference, nvr: usize, value: *const fmi3Boolean, n_values: usize) -> fmi3Status {
+pub unsafe fn set_boolean<M: Model>(
+    c: fmi3Instance,
+    vr: *const fmi3ValueReference,
+    nvr: usize,
+    value: *const fmi3Boolean,
+    n_values: usize,
+) -> fmi3Status {
     guard::<M>(c, "fmi3SetBoolean", states::MASK_SET, |inst| {
         check_scalar_count(nvr, n_values)?;
         // SAFETY: the caller's contract.
-        unsafe { set_values(inst, BOOLEAN, vr, nvr, value, |_, _| Ok(()), |m, r, x| m.set_boolean(r, bool_of(x)).map_err(model_err)) }
+        unsafe {
+            set_values(
+                inst,
+                BOOLEAN,
+                vr,
+                nvr,
+                value,
+                |_, _| Ok(()),
+                |m, r, x| m.set_boolean(r, bool_of(x)).map_err(model_err),
+            )
+        }
     })
 }
 
@@ -315,7 +416,14 @@ pub unsafe fn set_boolean<M: Model>(c: fmi3Instance, vr: *const fmi3ValueReferen
 ///
 /// # Safety
 /// `vr` NULL or valid for `nvr` elements.
-pub unsafe fn no_variables_of_type<M: Model>(c: fmi3Instance, func: &'static str, type_name: &'static str, get: bool, vr: *const fmi3ValueReference, nvr: usize) -> fmi3Status {
+pub unsafe fn no_variables_of_type<M: Model>(
+    c: fmi3Instance,
+    func: &'static str,
+    type_name: &'static str,
+    get: bool,
+    vr: *const fmi3ValueReference,
+    nvr: usize,
+) -> fmi3Status {
     let mask = if get { states::MASK_GET } else { states::MASK_SET };
     guard::<M>(c, func, mask, |_| {
         // SAFETY: the caller's contract.
@@ -335,14 +443,21 @@ pub unsafe fn no_variables_of_type<M: Model>(c: fmi3Instance, func: &'static str
 fn check_output<M: Model>(vr: u32) -> Result<(), call::Fail> {
     match M::description().any_variable(vr) {
         Some(v) if v.causality == Causality::Output => Ok(()),
-        Some(v) => Err(fail(format!("{} (value reference {vr}) is not an output; dependencies are declared for outputs", v.name))),
+        Some(v) => Err(fail(format!(
+            "{} (value reference {vr}) is not an output; dependencies are declared for outputs",
+            v.name
+        ))),
         None => Err(fail(format!("unknown value reference {vr}"))),
     }
 }
 
 /// # Safety
 /// `n` NULL or valid.
-pub unsafe fn get_number_of_variable_dependencies<M: Model>(c: fmi3Instance, vr: fmi3ValueReference, n: *mut usize) -> fmi3Status {
+pub unsafe fn get_number_of_variable_dependencies<M: Model>(
+    c: fmi3Instance,
+    vr: fmi3ValueReference,
+    n: *mut usize,
+) -> fmi3Status {
     guard::<M>(c, "fmi3GetNumberOfVariableDependencies", states::MASK_DEPENDENCIES, |_| {
         // SAFETY: the caller's contract.
         let out = unsafe { out_ptr(n, "nDependencies")? };
@@ -356,7 +471,9 @@ pub fn get_variable_dependencies<M: Model>(c: fmi3Instance, vr: fmi3ValueReferen
     guard::<M>(c, "fmi3GetVariableDependencies", states::MASK_DEPENDENCIES, |_| {
         check_output::<M>(vr)?;
         if n != 0 {
-            return Err(fail(format!("nDependencies = {n}, but {vr} depends on nothing (fmi3GetNumberOfVariableDependencies gives 0)")));
+            return Err(fail(format!(
+                "nDependencies = {n}, but {vr} depends on nothing (fmi3GetNumberOfVariableDependencies gives 0)"
+            )));
         }
         Ok(FMI3_OK)
     })
@@ -392,7 +509,11 @@ pub unsafe fn free_fmu_state<M: Model>(c: fmi3Instance, state: *mut fmi3FMUState
 
 /// # Safety
 /// `size` NULL or valid.
-pub unsafe fn serialized_fmu_state_size<M: Model>(c: fmi3Instance, state: fmi3FMUState, size: *mut usize) -> fmi3Status {
+pub unsafe fn serialized_fmu_state_size<M: Model>(
+    c: fmi3Instance,
+    state: fmi3FMUState,
+    size: *mut usize,
+) -> fmi3Status {
     guard::<M>(c, "fmi3SerializedFMUStateSize", states::MASK_FMU_STATE, |inst| {
         // SAFETY: the caller's contract.
         let out = unsafe { out_ptr(size, "size")? };
@@ -402,7 +523,12 @@ pub unsafe fn serialized_fmu_state_size<M: Model>(c: fmi3Instance, state: fmi3FM
 
 /// # Safety
 /// `bytes` NULL or valid for `size` bytes.
-pub unsafe fn serialize_fmu_state<M: Model>(c: fmi3Instance, state: fmi3FMUState, bytes: *mut fmi3Byte, size: usize) -> fmi3Status {
+pub unsafe fn serialize_fmu_state<M: Model>(
+    c: fmi3Instance,
+    state: fmi3FMUState,
+    bytes: *mut fmi3Byte,
+    size: usize,
+) -> fmi3Status {
     guard::<M>(c, "fmi3SerializeFMUState", states::MASK_FMU_STATE, |inst| {
         // SAFETY: the caller's contract.
         unsafe { fmu_state::serialize(inst, state, bytes, size, "fmi3SerializedFMUStateSize") }
@@ -411,7 +537,12 @@ pub unsafe fn serialize_fmu_state<M: Model>(c: fmi3Instance, state: fmi3FMUState
 
 /// # Safety
 /// `bytes` NULL or valid for `size` bytes; `state` NULL or valid.
-pub unsafe fn deserialize_fmu_state<M: Model>(c: fmi3Instance, bytes: *const fmi3Byte, size: usize, state: *mut fmi3FMUState) -> fmi3Status {
+pub unsafe fn deserialize_fmu_state<M: Model>(
+    c: fmi3Instance,
+    bytes: *const fmi3Byte,
+    size: usize,
+    state: *mut fmi3FMUState,
+) -> fmi3Status {
     guard::<M>(c, "fmi3DeserializeFMUState", states::MASK_FMU_STATE, |inst| {
         // SAFETY: the caller's contract.
         unsafe { fmu_state::deserialize(inst, bytes, size, state) }
@@ -450,7 +581,16 @@ impl StepOutputs {
 /// A step with intermediate update: what the pieces after the first call need.
 struct Pieces {
     accepted: step::Accepted,
-    callback: unsafe extern "C" fn(fmi3InstanceEnvironment, f64, fmi3Boolean, fmi3Boolean, fmi3Boolean, fmi3Boolean, *mut fmi3Boolean, *mut f64),
+    callback: unsafe extern "C" fn(
+        fmi3InstanceEnvironment,
+        f64,
+        fmi3Boolean,
+        fmi3Boolean,
+        fmi3Boolean,
+        fmi3Boolean,
+        *mut fmi3Boolean,
+        *mut f64,
+    ),
     environment: fmi3InstanceEnvironment,
     /// Model time and importer time at the step's start.
     start: f64,
@@ -485,7 +625,14 @@ pub unsafe fn do_step<M: Model>(c: fmi3Instance, current: fmi3Float64, h: fmi3Fl
         match (inst.callbacks.intermediate_update, inst.model.internal_step()) {
             (Some(callback), Some(internal_step)) if internal_step > 0.0 => {
                 let environment = inst.callbacks.environment;
-                pieces = Some(Pieces { accepted: a, callback, environment, start: inst.clock.elapsed, current, internal_step });
+                pieces = Some(Pieces {
+                    accepted: a,
+                    callback,
+                    environment,
+                    start: inst.clock.elapsed,
+                    current,
+                    internal_step,
+                });
             }
             _ => {
                 step::advance(inst, &a, a.elapsed)?;
@@ -519,7 +666,18 @@ pub unsafe fn do_step<M: Model>(c: fmi3Instance, current: fmi3Float64, h: fmi3Fl
         // SAFETY: the importer's fmi3IntermediateUpdateCallback with its environment, given
         // at instantiation and valid for the instance's lifetime; the out-pointers are locals.
         // No reference into the instance is alive across the call.
-        unsafe { (p.callback)(p.environment, p.current + (t - p.start), FMI3_TRUE, FMI3_FALSE, FMI3_TRUE, FMI3_FALSE, &mut early, &mut early_time) };
+        unsafe {
+            (p.callback)(
+                p.environment,
+                p.current + (t - p.start),
+                FMI3_TRUE,
+                FMI3_FALSE,
+                FMI3_TRUE,
+                FMI3_FALSE,
+                &mut early,
+                &mut early_time,
+            )
+        };
         let s = guard::<M>(c, FUNC, states::MASK_INTERMEDIATE_UPDATE, |inst| {
             inst.state = State::StepMode;
             Ok(FMI3_OK)

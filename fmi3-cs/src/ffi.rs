@@ -41,7 +41,8 @@ pub const FMI3_FATAL: fmi3Status = 4;
 pub type fmi3DependencyKind = i32;
 pub type fmi3IntervalQualifier = i32;
 
-pub type fmi3LogMessageCallback = Option<unsafe extern "C" fn(fmi3InstanceEnvironment, fmi3Status, fmi3String, fmi3String)>;
+pub type fmi3LogMessageCallback =
+    Option<unsafe extern "C" fn(fmi3InstanceEnvironment, fmi3Status, fmi3String, fmi3String)>;
 pub type fmi3ClockUpdateCallback = Option<unsafe extern "C" fn(fmi3InstanceEnvironment)>;
 pub type fmi3IntermediateUpdateCallback = Option<
     unsafe extern "C" fn(

@@ -51,7 +51,11 @@ impl fmi_layer_common::Layer for Fmi3 {
     fn set_mask(c: model_description::Causality, v: model_description::Variability) -> u32 {
         states::set_mask(c, v)
     }
-    unsafe fn deliver(callbacks: &ffi::Callbacks, _instance_name: &std::ffi::CStr, messages: Vec<fmi_layer_common::instance::Message>) {
+    unsafe fn deliver(
+        callbacks: &ffi::Callbacks,
+        _instance_name: &std::ffi::CStr,
+        messages: Vec<fmi_layer_common::instance::Message>,
+    ) {
         let Some(log) = callbacks.log_message else { return };
         for m in messages {
             let cat = fmi_layer_common::instance::c_text(m.category.name());

@@ -40,7 +40,12 @@ impl Model for Integrator {
                 generation_tool: "t".into(),
                 co_simulation: CoSimulation::fmi2_cs("integrator"),
                 log_categories: LOG_CATEGORIES.to_vec(),
-                default_experiment: DefaultExperiment { start_time: 0.0, stop_time: 1.0, tolerance: None, step_size: H },
+                default_experiment: DefaultExperiment {
+                    start_time: 0.0,
+                    stop_time: 1.0,
+                    tolerance: None,
+                    step_size: H,
+                },
                 variables: vec![
                     Variable::real_input("u", VR_U, None, "input", 0.0),
                     Variable::real_output("y", VR_Y, None, "output"),
@@ -114,7 +119,16 @@ struct Env {
     times: Vec<f64>,
 }
 
-unsafe extern "C" fn on_intermediate(env: *mut c_void, t: f64, set: u8, _get: u8, _finished: u8, _early: u8, _req: *mut u8, _rt: *mut f64) {
+unsafe extern "C" fn on_intermediate(
+    env: *mut c_void,
+    t: f64,
+    set: u8,
+    _get: u8,
+    _finished: u8,
+    _early: u8,
+    _req: *mut u8,
+    _rt: *mut f64,
+) {
     // SAFETY: the test passes a live `Env` as the environment.
     let env = unsafe { &mut *(env as *mut Env) };
     env.times.push(t);
@@ -131,7 +145,9 @@ fn token() -> std::ffi::CString {
 unsafe fn instantiate(env: *mut c_void, iu: fmi3IntermediateUpdateCallback) -> fmi3Instance {
     let t = token();
     // SAFETY: valid strings and callbacks.
-    unsafe { fmi3InstantiateCoSimulation(c"i".as_ptr(), t.as_ptr(), null(), 0, 0, 0, 0, null(), 0, env, Some(logger), iu) }
+    unsafe {
+        fmi3InstantiateCoSimulation(c"i".as_ptr(), t.as_ptr(), null(), 0, 0, 0, 0, null(), 0, env, Some(logger), iu)
+    }
 }
 
 unsafe fn step(c: fmi3Instance, t: f64, h: f64) -> fmi3Status {
@@ -142,17 +158,19 @@ unsafe fn step(c: fmi3Instance, t: f64, h: f64) -> fmi3Status {
 
 #[test]
 fn intermediate_update_at_each_internal_step_sets_inputs() {
-    let mut env = Box::new(Env { instance: null_mut(), times: Vec::new() });
-    let envp = &mut *env as *mut Env as *mut c_void;
+    // The environment is reached only through this raw pointer (the callback writes through
+    // it too), so no Rust reference to it is alive while the FMU calls back; freed at the end.
+    let envp: *mut Env = Box::into_raw(Box::new(Env { instance: null_mut(), times: Vec::new() }));
     // SAFETY: the layer's calling conventions, all pointers live.
     unsafe {
-        let c = instantiate(envp, Some(on_intermediate));
+        let c = instantiate(envp.cast(), Some(on_intermediate));
         assert!(!c.is_null());
-        env.instance = c;
+        (*envp).instance = c;
         assert_eq!(fmi3EnterInitializationMode(c, 0, 0.0, 0.0, 0, 0.0), FMI3_OK);
         assert_eq!(fmi3ExitInitializationMode(c), FMI3_OK);
         assert_eq!(step(c, 0.0, 0.01), FMI3_OK);
         // Nine grid points inside (0, 10 ms): 1 ms .. 9 ms.
+        let env = Box::from_raw(envp);
         assert_eq!(env.times.len(), 9);
         for (k, t) in env.times.iter().enumerate() {
             assert!((t - (k + 1) as f64 * H).abs() < 1e-12, "{t}");
@@ -178,7 +196,11 @@ fn state_table_types_and_time() {
     unsafe {
         let c = instantiate(null_mut(), None);
         assert_eq!(step(c, 0.0, 0.1), FMI3_ERROR);
-        assert!(last_log().contains("fmi3DoStep: illegal call in state Instantiated; allowed only in StepMode"), "{}", last_log());
+        assert!(
+            last_log().contains("fmi3DoStep: illegal call in state Instantiated; allowed only in StepMode"),
+            "{}",
+            last_log()
+        );
         let mut n64 = 0i64;
         assert_eq!(fmi3EnterInitializationMode(c, 0, 0.0, 2.0, 0, 0.0), FMI3_OK);
         assert_eq!(fmi3GetInt64(c, &VR_N, 1, &mut n64, 1), FMI3_ERROR);
@@ -221,7 +243,20 @@ fn state_table_types_and_time() {
         assert!(fmi3InstantiateModelExchange(c"m".as_ptr(), null(), null(), 0, 0, null_mut(), Some(logger)).is_null());
         assert!(last_log().contains("only Co-Simulation"));
         let bad = c"{wrong}";
-        let x = fmi3InstantiateCoSimulation(c"i".as_ptr(), bad.as_ptr(), null(), 0, 0, 0, 0, null(), 0, null_mut(), Some(logger), None);
+        let x = fmi3InstantiateCoSimulation(
+            c"i".as_ptr(),
+            bad.as_ptr(),
+            null(),
+            0,
+            0,
+            0,
+            0,
+            null(),
+            0,
+            null_mut(),
+            Some(logger),
+            None,
+        );
         assert!(x.is_null());
         assert!(last_log().contains("instantiationToken {wrong} does not match"), "{}", last_log());
         let _ = CStr::from_ptr(fmi3GetVersion() as *const c_char);

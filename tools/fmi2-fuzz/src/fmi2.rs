@@ -129,7 +129,14 @@ fns! {
 /// # Safety
 /// `env` is a `*const Logs`; the strings are NUL-terminated.
 #[no_mangle]
-unsafe extern "C" fn fmi2cs_test_sink(env: *mut c_void, _name: fmi2String, status: fmi2Status, category: fmi2String, _fmt: fmi2String, text: *const c_char) {
+unsafe extern "C" fn fmi2cs_test_sink(
+    env: *mut c_void,
+    _name: fmi2String,
+    status: fmi2Status,
+    category: fmi2String,
+    _fmt: fmi2String,
+    text: *const c_char,
+) {
     // SAFETY: the function's contract.
     let logs = unsafe { &*(env as *const Logs) };
     // SAFETY: NUL-terminated by the function's contract.
@@ -142,7 +149,14 @@ unsafe extern "C" fn fmi2cs_test_sink(env: *mut c_void, _name: fmi2String, statu
 
 #[link(name = "fmi2cs_test_logger", kind = "static")]
 extern "C" {
-    fn fmi2cs_test_logger(env: *mut c_void, name: fmi2String, status: fmi2Status, category: fmi2String, fmt: fmi2String, ...);
+    fn fmi2cs_test_logger(
+        env: *mut c_void,
+        name: fmi2String,
+        status: fmi2Status,
+        category: fmi2String,
+        fmt: fmi2String,
+        ...
+    );
 }
 
 struct Saved {
@@ -183,7 +197,18 @@ impl<'a> Runner<'a> {
             stepFinished: None,
             componentEnvironment: &*logs as *const Logs as *mut c_void,
         });
-        Runner { f, guid: CString::new(guid).unwrap(), logs, callbacks, inst: [None, None], gens: [0; 2], stale: Vec::new(), states: [None, None, None], bytes: [None, None], calls: 0 }
+        Runner {
+            f,
+            guid: CString::new(guid).unwrap(),
+            logs,
+            callbacks,
+            inst: [None, None],
+            gens: [0; 2],
+            stale: Vec::new(),
+            states: [None, None, None],
+            bytes: [None, None],
+            calls: 0,
+        }
     }
 
     fn check(&mut self, what: &str, got: fmi2Status, want: Want) -> Result<(), String> {
@@ -251,9 +276,19 @@ impl<'a> Runner<'a> {
     fn run_on_instance(&mut self, op: Op) -> Result<(), String> {
         let f = self.f;
         let slot = match op {
-            Op::Setup { slot, .. } | Op::Enter { slot } | Op::Exit { slot } | Op::Terminate { slot } | Op::Reset { slot } => slot,
-            Op::Logging { slot, .. } | Op::SetInput { slot, .. } | Op::SetLoop { slot, .. } | Op::GetOutputs { slot, .. } => slot,
-            Op::GetOther { slot, .. } | Op::Step { slot, .. } | Op::GetState { slot, .. } | Op::SetState { slot, .. } => slot,
+            Op::Setup { slot, .. }
+            | Op::Enter { slot }
+            | Op::Exit { slot }
+            | Op::Terminate { slot }
+            | Op::Reset { slot } => slot,
+            Op::Logging { slot, .. }
+            | Op::SetInput { slot, .. }
+            | Op::SetLoop { slot, .. }
+            | Op::GetOutputs { slot, .. } => slot,
+            Op::GetOther { slot, .. }
+            | Op::Step { slot, .. }
+            | Op::GetState { slot, .. }
+            | Op::SetState { slot, .. } => slot,
             Op::FreeState { slot, .. } | Op::Serialize { slot, .. } | Op::Deserialize { slot, .. } => slot,
             _ => unreachable!(),
         };
@@ -277,21 +312,33 @@ impl<'a> Runner<'a> {
                 }
                 Op::Enter { .. } => {
                     let got = (f.fmi2EnterInitializationMode)(c);
-                    self.check(&format!("fmi2EnterInitializationMode in {st:?}"), got, if st == St::Instantiated { Want::Ok } else { Want::Err })?;
+                    self.check(
+                        &format!("fmi2EnterInitializationMode in {st:?}"),
+                        got,
+                        if st == St::Instantiated { Want::Ok } else { Want::Err },
+                    )?;
                     if got == FMI2_OK {
                         sh.st = St::Init;
                     }
                 }
                 Op::Exit { .. } => {
                     let got = (f.fmi2ExitInitializationMode)(c);
-                    self.check(&format!("fmi2ExitInitializationMode in {st:?}"), got, if st == St::Init { Want::Ok } else { Want::Err })?;
+                    self.check(
+                        &format!("fmi2ExitInitializationMode in {st:?}"),
+                        got,
+                        if st == St::Init { Want::Ok } else { Want::Err },
+                    )?;
                     if got == FMI2_OK {
                         sh.st = St::StepComplete;
                     }
                 }
                 Op::Terminate { .. } => {
                     let got = (f.fmi2Terminate)(c);
-                    self.check(&format!("fmi2Terminate in {st:?}"), got, if st == St::StepComplete { Want::Ok } else { Want::Err })?;
+                    self.check(
+                        &format!("fmi2Terminate in {st:?}"),
+                        got,
+                        if st == St::StepComplete { Want::Ok } else { Want::Err },
+                    )?;
                     if got == FMI2_OK {
                         sh.st = St::Terminated;
                     }
@@ -333,7 +380,11 @@ impl<'a> Runner<'a> {
                     let out = if null_out { null_mut() } else { v.as_mut_ptr() };
                     let got = (f.fmi2GetReal)(c, vrs.as_ptr(), vrs.len(), out);
                     let gettable = st != St::Instantiated;
-                    self.check(&format!("fmi2GetReal in {st:?}"), got, if gettable && !null_out { Want::Ok } else { Want::Err })?;
+                    self.check(
+                        &format!("fmi2GetReal in {st:?}"),
+                        got,
+                        if gettable && !null_out { Want::Ok } else { Want::Err },
+                    )?;
                     if got == FMI2_OK && v.iter().any(|x| !x.is_finite()) {
                         return Err(format!("fmi2GetReal gave non-finite values {v:?}"));
                     }
@@ -351,7 +402,11 @@ impl<'a> Runner<'a> {
                         }
                         2 => {
                             let mut s = 0;
-                            ("fmi2GetStatus", (f.fmi2GetStatus)(c, FMI2_DO_STEP_STATUS, &mut s), if status_ok { Want::Ok } else { Want::Err })
+                            (
+                                "fmi2GetStatus",
+                                (f.fmi2GetStatus)(c, FMI2_DO_STEP_STATUS, &mut s),
+                                if status_ok { Want::Ok } else { Want::Err },
+                            )
                         }
                         3 => {
                             let mut t = f64::NAN;
@@ -391,17 +446,28 @@ impl<'a> Runner<'a> {
                     let past_stop = sh.stop.is_some_and(|s| t + step > s + 0.01 * unit);
                     let valid = st == St::StepComplete && step > 0.0 && in_tol && !past_stop;
                     let got = (f.fmi2DoStep)(c, t, step, 0);
-                    self.check(&format!("fmi2DoStep({t}, {step}) in {st:?}, expected point {}", sh.time), got, if valid { Want::Ok } else { Want::Err })?;
+                    self.check(
+                        &format!("fmi2DoStep({t}, {step}) in {st:?}, expected point {}", sh.time),
+                        got,
+                        if valid { Want::Ok } else { Want::Err },
+                    )?;
                     if got == FMI2_OK {
                         sh.time = t + step;
                         sh.last_h = step;
                     }
                 }
                 Op::GetState { s, .. } => {
-                    let reuse = self.states[s].as_ref().filter(|x| x.owner == slot && x.gen == self.gens[slot]).map(|x| x.handle);
+                    let reuse = self.states[s]
+                        .as_ref()
+                        .filter(|x| x.owner == slot && x.gen == self.gens[slot])
+                        .map(|x| x.handle);
                     let mut h = reuse.unwrap_or(null_mut());
                     let got = (f.fmi2GetFMUstate)(c, &mut h);
-                    self.check(&format!("fmi2GetFMUstate in {st:?}"), got, if RESTORABLE.contains(&st) { Want::Ok } else { Want::Err })?;
+                    self.check(
+                        &format!("fmi2GetFMUstate in {st:?}"),
+                        got,
+                        if RESTORABLE.contains(&st) { Want::Ok } else { Want::Err },
+                    )?;
                     if got == FMI2_OK {
                         if reuse.is_none() {
                             self.free_state_slot(s);
@@ -415,7 +481,11 @@ impl<'a> Runner<'a> {
                         None => (std::ptr::without_provenance_mut(0xbad0), false, None),
                     };
                     let got = (f.fmi2SetFMUstate)(c, h);
-                    self.check(&format!("fmi2SetFMUstate (own state: {mine}) in {st:?}"), got, if mine { Want::Ok } else { Want::Err })?;
+                    self.check(
+                        &format!("fmi2SetFMUstate (own state: {mine}) in {st:?}"),
+                        got,
+                        if mine { Want::Ok } else { Want::Err },
+                    )?;
                     if got == FMI2_OK {
                         sh = saved.expect("own state");
                     }
@@ -425,7 +495,11 @@ impl<'a> Runner<'a> {
                     let mine = x.owner == slot && x.gen == self.gens[slot];
                     let mut h = x.handle;
                     let got = (f.fmi2FreeFMUstate)(c, &mut h);
-                    self.check(&format!("fmi2FreeFMUstate (own state: {mine}) in {st:?}"), got, if mine { Want::Ok } else { Want::Err })?;
+                    self.check(
+                        &format!("fmi2FreeFMUstate (own state: {mine}) in {st:?}"),
+                        got,
+                        if mine { Want::Ok } else { Want::Err },
+                    )?;
                     if got == FMI2_OK {
                         if !h.is_null() {
                             return Err("fmi2FreeFMUstate left the pointer set".into());
@@ -461,7 +535,11 @@ impl<'a> Runner<'a> {
                     self.free_state_slot(s);
                     let mut h: fmi2FMUstate = null_mut();
                     let got = (f.fmi2DeSerializeFMUstate)(c, data.as_ptr() as *const fmi2Byte, data.len(), &mut h);
-                    self.check(&format!("fmi2DeSerializeFMUstate (corrupted: {changed})"), got, if changed { Want::Err } else { Want::Ok })?;
+                    self.check(
+                        &format!("fmi2DeSerializeFMUstate (corrupted: {changed})"),
+                        got,
+                        if changed { Want::Err } else { Want::Ok },
+                    )?;
                     if got == FMI2_OK {
                         self.states[s] = Some(Saved { owner: slot, gen: self.gens[slot], handle: h, shadow });
                     }
@@ -486,6 +564,5 @@ impl<'a> Runner<'a> {
         }
     }
 }
-
 
 crate::version!("2");

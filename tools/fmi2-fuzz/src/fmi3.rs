@@ -49,7 +49,12 @@ pub fn generate(seed: u64) -> Vec<Op> {
         let s = r.below(3) as usize;
         let b = r.below(2) as usize;
         let op = match r.below(100) {
-            0..=3 => Op::Instantiate { slot, name: r.pick(&[0, 0, 0, 1, 2, 3]), token_ok: r.below(8) != 0, callback: r.below(2) == 0 },
+            0..=3 => Op::Instantiate {
+                slot,
+                name: r.pick(&[0, 0, 0, 1, 2, 3]),
+                token_ok: r.below(8) != 0,
+                callback: r.below(2) == 0,
+            },
             4..=5 => Op::Free { slot },
             6..=12 => Op::Enter { slot, start: r.below(5) as u8, stop: r.below(4) as u8 },
             13..=18 => Op::Exit { slot },
@@ -149,7 +154,12 @@ struct Env {
 ///
 /// # Safety
 /// `env` is a live `*const Env`; the strings NUL-terminated or NULL.
-unsafe extern "C" fn logger(env: fmi3InstanceEnvironment, status: fmi3Status, category: fmi3String, message: fmi3String) {
+unsafe extern "C" fn logger(
+    env: fmi3InstanceEnvironment,
+    status: fmi3Status,
+    category: fmi3String,
+    message: fmi3String,
+) {
     // SAFETY: the function's contract.
     let logs = unsafe { &*(*(env as *const Env)).logs };
     logs.count.set(logs.count.get() + 1);
@@ -166,7 +176,16 @@ unsafe extern "C" fn logger(env: fmi3InstanceEnvironment, status: fmi3Status, ca
 ///
 /// # Safety
 /// `env` is a live `*const Env` whose instance is the one calling back.
-unsafe extern "C" fn on_intermediate(env: fmi3InstanceEnvironment, _t: f64, set: fmi3Boolean, get: fmi3Boolean, _finished: fmi3Boolean, _early_ok: fmi3Boolean, _early: *mut fmi3Boolean, _early_t: *mut f64) {
+unsafe extern "C" fn on_intermediate(
+    env: fmi3InstanceEnvironment,
+    _t: f64,
+    set: fmi3Boolean,
+    get: fmi3Boolean,
+    _finished: fmi3Boolean,
+    _early_ok: fmi3Boolean,
+    _early: *mut fmi3Boolean,
+    _early_t: *mut f64,
+) {
     // SAFETY: the function's contract.
     let e = unsafe { &*(env as *const Env) };
     // SAFETY: the table outlives the runner that made the instance.
@@ -182,7 +201,12 @@ unsafe extern "C" fn on_intermediate(env: fmi3InstanceEnvironment, _t: f64, set:
         let x = 0.01 * (k % 7) as f64;
         // SAFETY: a live instance, one value each, out-pointers local.
         unsafe {
-            check(&mut calls, "fmi3SetFloat64(command.position) in IntermediateUpdateMode", (f.fmi3SetFloat64)(c, &1, 1, &x, 1), Want::Ok)?;
+            check(
+                &mut calls,
+                "fmi3SetFloat64(command.position) in IntermediateUpdateMode",
+                (f.fmi3SetFloat64)(c, &1, 1, &x, 1),
+                Want::Ok,
+            )?;
             let (what, got) = match k % 6 {
                 0 => {
                     let mut v = 0.0;
@@ -239,9 +263,29 @@ pub struct Runner<'a> {
 impl<'a> Runner<'a> {
     pub fn new(f: &'a Fns, token: &str) -> Runner<'a> {
         let logs = Box::new(Logs::default());
-        let env = || Box::new(Env { logs: &*logs, f, inst: Cell::new(null_mut()), points: Cell::new(0), calls: Cell::new(0), fail: RefCell::new(None) });
+        let env = || {
+            Box::new(Env {
+                logs: &*logs,
+                f,
+                inst: Cell::new(null_mut()),
+                points: Cell::new(0),
+                calls: Cell::new(0),
+                fail: RefCell::new(None),
+            })
+        };
         let envs = [env(), env()];
-        Runner { f, token: CString::new(token).unwrap(), logs, envs, inst: [None, None], gens: [0; 2], stale: Vec::new(), states: [None, None, None], bytes: [None, None], calls: 0 }
+        Runner {
+            f,
+            token: CString::new(token).unwrap(),
+            logs,
+            envs,
+            inst: [None, None],
+            gens: [0; 2],
+            stale: Vec::new(),
+            states: [None, None, None],
+            bytes: [None, None],
+            calls: 0,
+        }
     }
 
     fn check(&mut self, what: &str, got: fmi3Status, want: Want) -> Result<(), String> {
@@ -268,7 +312,9 @@ impl<'a> Runner<'a> {
                     self.calls += 1;
                     let want_ok = name == 0 && token_ok;
                     if want_ok == c.is_null() {
-                        return Err(format!("fmi3InstantiateCoSimulation(name {name}, token_ok {token_ok}) gave {c:p}"));
+                        return Err(format!(
+                            "fmi3InstantiateCoSimulation(name {name}, token_ok {token_ok}) gave {c:p}"
+                        ));
                     }
                     if !c.is_null() {
                         self.envs[slot].inst.set(c);
@@ -315,9 +361,19 @@ impl<'a> Runner<'a> {
     fn run_on_instance(&mut self, op: Op) -> Result<(), String> {
         let f = self.f;
         let slot = match op {
-            Op::Enter { slot, .. } | Op::Exit { slot } | Op::Terminate { slot } | Op::Reset { slot } | Op::Logging { slot, .. } => slot,
-            Op::SetInput { slot, .. } | Op::SetLoop { slot, .. } | Op::SetBuiltin { slot, .. } | Op::GetOutputs { slot, .. } => slot,
-            Op::GetOther { slot, .. } | Op::Step { slot, .. } | Op::GetState { slot, .. } | Op::SetState { slot, .. } => slot,
+            Op::Enter { slot, .. }
+            | Op::Exit { slot }
+            | Op::Terminate { slot }
+            | Op::Reset { slot }
+            | Op::Logging { slot, .. } => slot,
+            Op::SetInput { slot, .. }
+            | Op::SetLoop { slot, .. }
+            | Op::SetBuiltin { slot, .. }
+            | Op::GetOutputs { slot, .. } => slot,
+            Op::GetOther { slot, .. }
+            | Op::Step { slot, .. }
+            | Op::GetState { slot, .. }
+            | Op::SetState { slot, .. } => slot,
             Op::FreeState { slot, .. } | Op::Serialize { slot, .. } | Op::Deserialize { slot, .. } => slot,
             _ => unreachable!(),
         };
@@ -337,19 +393,32 @@ impl<'a> Runner<'a> {
                     let got = (f.fmi3EnterInitializationMode)(c, 0, 0.0, t0, defined, t1);
                     self.check(&format!("fmi3EnterInitializationMode({t0}, {defined}, {t1}) in {st:?}"), got, want)?;
                     if got == FMI3_OK {
-                        sh = Shadow { st: St::Init, time: t0, last_h: 0.0, stop: if defined == 1 && t1.is_finite() { Some(t1) } else { None } };
+                        sh = Shadow {
+                            st: St::Init,
+                            time: t0,
+                            last_h: 0.0,
+                            stop: if defined == 1 && t1.is_finite() { Some(t1) } else { None },
+                        };
                     }
                 }
                 Op::Exit { .. } => {
                     let got = (f.fmi3ExitInitializationMode)(c);
-                    self.check(&format!("fmi3ExitInitializationMode in {st:?}"), got, if st == St::Init { Want::Ok } else { Want::Err })?;
+                    self.check(
+                        &format!("fmi3ExitInitializationMode in {st:?}"),
+                        got,
+                        if st == St::Init { Want::Ok } else { Want::Err },
+                    )?;
                     if got == FMI3_OK {
                         sh.st = St::Step;
                     }
                 }
                 Op::Terminate { .. } => {
                     let got = (f.fmi3Terminate)(c);
-                    self.check(&format!("fmi3Terminate in {st:?}"), got, if st == St::Step { Want::Ok } else { Want::Err })?;
+                    self.check(
+                        &format!("fmi3Terminate in {st:?}"),
+                        got,
+                        if st == St::Step { Want::Ok } else { Want::Err },
+                    )?;
                     if got == FMI3_OK {
                         sh.st = St::Terminated;
                     }
@@ -381,7 +450,11 @@ impl<'a> Runner<'a> {
                 Op::SetLoop { on, .. } => {
                     let b = on as fmi3Boolean;
                     let got = (f.fmi3SetBoolean)(c, &100, 1, &b, 1);
-                    self.check(&format!("fmi3SetBoolean(control.closed_loop) in {st:?}"), got, if settable_fixed { Want::Ok } else { Want::Err })?;
+                    self.check(
+                        &format!("fmi3SetBoolean(control.closed_loop) in {st:?}"),
+                        got,
+                        if settable_fixed { Want::Ok } else { Want::Err },
+                    )?;
                 }
                 Op::SetBuiltin { value, .. } => {
                     let got = (f.fmi3SetInt64)(c, &101, 1, &value, 1);
@@ -393,13 +466,20 @@ impl<'a> Runner<'a> {
                     let mut v = [f64::NAN; 9];
                     let out = if null_out { null_mut() } else { v.as_mut_ptr() };
                     let got = (f.fmi3GetFloat64)(c, vrs.as_ptr(), vrs.len(), out, vrs.len());
-                    self.check(&format!("fmi3GetFloat64 in {st:?}"), got, if gettable && !null_out { Want::Ok } else { Want::Err })?;
+                    self.check(
+                        &format!("fmi3GetFloat64 in {st:?}"),
+                        got,
+                        if gettable && !null_out { Want::Ok } else { Want::Err },
+                    )?;
                     if got == FMI3_OK {
                         if v.iter().any(|x| !x.is_finite()) {
                             return Err(format!("fmi3GetFloat64 gave non-finite values {v:?}"));
                         }
                         if v[0] != sh.time {
-                            return Err(format!("time = {}, expected {} (the last communication point)", v[0], sh.time));
+                            return Err(format!(
+                                "time = {}, expected {} (the last communication point)",
+                                v[0], sh.time
+                            ));
                         }
                     }
                 }
@@ -415,12 +495,20 @@ impl<'a> Runner<'a> {
                         }
                         2 => {
                             let mut v = [0.0; 2];
-                            ("fmi3GetFloat64 with nValues 2 for 1", (f.fmi3GetFloat64)(c, &10, 1, v.as_mut_ptr(), 2), Want::Err)
+                            (
+                                "fmi3GetFloat64 with nValues 2 for 1",
+                                (f.fmi3GetFloat64)(c, &10, 1, v.as_mut_ptr(), 2),
+                                Want::Err,
+                            )
                         }
                         3 => ("fmi3EnterEventMode", (f.fmi3EnterEventMode)(c), Want::Err),
                         4 => {
                             let (mut a, mut b, mut d, mut e, mut g, mut t) = (0, 0, 0, 0, 0, 0.0);
-                            ("fmi3UpdateDiscreteStates", (f.fmi3UpdateDiscreteStates)(c, &mut a, &mut b, &mut d, &mut e, &mut g, &mut t), Want::Err)
+                            (
+                                "fmi3UpdateDiscreteStates",
+                                (f.fmi3UpdateDiscreteStates)(c, &mut a, &mut b, &mut d, &mut e, &mut g, &mut t),
+                                Want::Err,
+                            )
                         }
                         5 => ("fmi3EnterContinuousTimeMode", (f.fmi3EnterContinuousTimeMode)(c), Want::Err),
                         6 => {
@@ -437,7 +525,11 @@ impl<'a> Runner<'a> {
                         }
                         _ => {
                             let mut i = -7i64;
-                            ("fmi3GetInt64(command.builtin)", (f.fmi3GetInt64)(c, &101, 1, &mut i, 1), if gettable { Want::Ok } else { Want::Err })
+                            (
+                                "fmi3GetInt64(command.builtin)",
+                                (f.fmi3GetInt64)(c, &101, 1, &mut i, 1),
+                                if gettable { Want::Ok } else { Want::Err },
+                            )
                         }
                     };
                     self.check(&format!("{what} in {st:?}"), got, want)?;
@@ -460,7 +552,11 @@ impl<'a> Runner<'a> {
                     if let Some(e) = self.envs[slot].fail.take() {
                         return Err(format!("in the intermediate-update callback of fmi3DoStep({t}, {step}): {e}"));
                     }
-                    self.check(&format!("fmi3DoStep({t}, {step}) in {st:?}, expected point {}", sh.time), got, if valid { Want::Ok } else { Want::Err })?;
+                    self.check(
+                        &format!("fmi3DoStep({t}, {step}) in {st:?}, expected point {}", sh.time),
+                        got,
+                        if valid { Want::Ok } else { Want::Err },
+                    )?;
                     if got == FMI3_OK {
                         if (ev, term, early, last) != (FMI3_FALSE, FMI3_FALSE, FMI3_FALSE, t + step) {
                             return Err(format!("fmi3DoStep out-parameters: eventHandlingNeeded {ev}, terminateSimulation {term}, earlyReturn {early}, lastSuccessfulTime {last} (expected 0, 0, 0, {})", t + step));
@@ -470,7 +566,10 @@ impl<'a> Runner<'a> {
                     }
                 }
                 Op::GetState { s, .. } => {
-                    let reuse = self.states[s].as_ref().filter(|x| x.owner == slot && x.gen == self.gens[slot]).map(|x| x.handle);
+                    let reuse = self.states[s]
+                        .as_ref()
+                        .filter(|x| x.owner == slot && x.gen == self.gens[slot])
+                        .map(|x| x.handle);
                     let mut h = reuse.unwrap_or(null_mut());
                     let got = (f.fmi3GetFMUState)(c, &mut h);
                     self.check(&format!("fmi3GetFMUState in {st:?}"), got, Want::Ok)?;
@@ -487,7 +586,11 @@ impl<'a> Runner<'a> {
                         None => (std::ptr::without_provenance_mut(0xbad0), false, None),
                     };
                     let got = (f.fmi3SetFMUState)(c, h);
-                    self.check(&format!("fmi3SetFMUState (own state: {mine}) in {st:?}"), got, if mine { Want::Ok } else { Want::Err })?;
+                    self.check(
+                        &format!("fmi3SetFMUState (own state: {mine}) in {st:?}"),
+                        got,
+                        if mine { Want::Ok } else { Want::Err },
+                    )?;
                     if got == FMI3_OK {
                         sh = saved.expect("own state");
                     }
@@ -497,7 +600,11 @@ impl<'a> Runner<'a> {
                     let mine = x.owner == slot && x.gen == self.gens[slot];
                     let mut h = x.handle;
                     let got = (f.fmi3FreeFMUState)(c, &mut h);
-                    self.check(&format!("fmi3FreeFMUState (own state: {mine}) in {st:?}"), got, if mine { Want::Ok } else { Want::Err })?;
+                    self.check(
+                        &format!("fmi3FreeFMUState (own state: {mine}) in {st:?}"),
+                        got,
+                        if mine { Want::Ok } else { Want::Err },
+                    )?;
                     if got == FMI3_OK {
                         if !h.is_null() {
                             return Err("fmi3FreeFMUState left the pointer set".into());
@@ -533,7 +640,11 @@ impl<'a> Runner<'a> {
                     self.free_state_slot(s);
                     let mut h: fmi3FMUState = null_mut();
                     let got = (f.fmi3DeserializeFMUState)(c, data.as_ptr(), data.len(), &mut h);
-                    self.check(&format!("fmi3DeserializeFMUState (corrupted: {changed})"), got, if changed { Want::Err } else { Want::Ok })?;
+                    self.check(
+                        &format!("fmi3DeserializeFMUState (corrupted: {changed})"),
+                        got,
+                        if changed { Want::Err } else { Want::Ok },
+                    )?;
                     if got == FMI3_OK {
                         self.states[s] = Some(Saved { owner: slot, gen: self.gens[slot], handle: h, shadow });
                     }

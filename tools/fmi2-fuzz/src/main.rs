@@ -198,7 +198,12 @@ fn load<F: Load>(lib: &str) -> Lib<F> {
 
 /// A child run: Ok(stdout) or what went wrong with the process.
 fn child(args: &[String], timeout: Duration) -> Result<String, String> {
-    let mut ch = Command::new(std::env::current_exe().unwrap()).args(args).stdout(Stdio::piped()).stderr(Stdio::null()).spawn().map_err(|e| e.to_string())?;
+    let mut ch = Command::new(std::env::current_exe().unwrap())
+        .args(args)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::null())
+        .spawn()
+        .map_err(|e| e.to_string())?;
     let t0 = Instant::now();
     loop {
         match ch.try_wait().map_err(|e| e.to_string())? {
@@ -315,7 +320,8 @@ fn command<V: Version>(args: &[String]) -> ExitCode {
             let mut first = seed0;
             while first < seed0 + total {
                 let count = batch.min(seed0 + total - first);
-                let a = vec!["batch".into(), V::NAME.into(), lib.into(), guid.into(), first.to_string(), count.to_string()];
+                let a =
+                    vec!["batch".into(), V::NAME.into(), lib.into(), guid.into(), first.to_string(), count.to_string()];
                 match child(&a, timeout) {
                     Ok(out) => {
                         for line in out.lines() {
@@ -334,7 +340,17 @@ fn command<V: Version>(args: &[String]) -> ExitCode {
                     Err(e) => {
                         // Find the sequences that crash or hang, one child each.
                         for seed in first..first + count {
-                            match child(&["replay".into(), V::NAME.into(), lib.into(), guid.into(), seed.to_string(), "all".into()], Duration::from_secs(10)) {
+                            match child(
+                                &[
+                                    "replay".into(),
+                                    V::NAME.into(),
+                                    lib.into(),
+                                    guid.into(),
+                                    seed.to_string(),
+                                    "all".into(),
+                                ],
+                                Duration::from_secs(10),
+                            ) {
                                 Ok(out) if out.starts_with("FAIL") => failing.push(seed),
                                 Ok(_) => {}
                                 Err(e2) => {

@@ -23,7 +23,19 @@ fn random_call_sequences_conform_to_the_standard() {
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     let st = Command::new(cargo)
         .current_dir(root())
-        .args(["build", "--release", "-p", "fmu-ema", "-p", "fmu-monitor", "-p", "fmu-ema-fmi3", "-p", "fmu-monitor-fmi3", "--lib"])
+        .args([
+            "build",
+            "--release",
+            "-p",
+            "fmu-ema",
+            "-p",
+            "fmu-monitor",
+            "-p",
+            "fmu-ema-fmi3",
+            "-p",
+            "fmu-monitor-fmi3",
+            "--lib",
+        ])
         .status()
         .unwrap();
     assert!(st.success(), "building the FMU libraries");
@@ -38,7 +50,17 @@ fn random_call_sequences_conform_to_the_standard() {
     for (fmi, lib, xml, attr) in runs {
         let lib = target.join("release").join(format!("lib{lib}.so"));
         let out = Command::new(env!("CARGO_BIN_EXE_fmi2-fuzz"))
-            .args(["run", "--fmi", fmi, "--lib", lib.to_str().unwrap(), "--guid", &attribute(xml, attr), "--sequences", &n])
+            .args([
+                "run",
+                "--fmi",
+                fmi,
+                "--lib",
+                lib.to_str().unwrap(),
+                "--guid",
+                &attribute(xml, attr),
+                "--sequences",
+                &n,
+            ])
             .output()
             .unwrap();
         let text = String::from_utf8_lossy(&out.stdout);
