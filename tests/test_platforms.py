@@ -280,7 +280,8 @@ def test_the_linux64_host_reproduces_the_fmpy_run(hosts, tmp_path):
 
 def test_archives_reproduce_from_a_clean_build(tmp_path):
     """A second build of every platform in a fresh target directory gives byte-identical
-    archives: nothing of the build machine's paths or clock gets into the binaries."""
+    archives, FMI 2 and FMI 3: nothing of the build machine's paths or clock gets into the
+    binaries."""
     if not FMU_PACK.is_file():
         pytest.fail(f"{FMU_PACK} is missing", pytrace=False)
     built = [p for p, s in manifest().items() if s["status"] == "built"]
@@ -290,3 +291,6 @@ def test_archives_reproduce_from_a_clean_build(tmp_path):
     assert res.returncode == 0, res.stderr[-4000:]
     for key, path in FMU_FILES.items():
         assert (tmp_path / "dist" / path.name).read_bytes() == path.read_bytes(), f"{path.name} differs after a clean build"
+    for key, path in FMI3_FILES.items():
+        again = tmp_path / "dist" / "fmi3" / path.name
+        assert again.read_bytes() == path.read_bytes(), f"fmi3/{path.name} differs after a clean build"
