@@ -115,37 +115,65 @@ def _output_vr(s):
 
 
 ILLEGAL = {
-    # name: (prepare, illegal call)
-    "doStep before initialization": (lambda s: None, lambda s: s.s.doStep(0.0, COMM_STEP)),
+    # name: (prepare, illegal call, what the layer's log message must say)
+    "doStep before initialization": (
+        lambda s: None, lambda s: s.s.doStep(0.0, COMM_STEP),
+        "fmi2DoStep: illegal call in state Instantiated; allowed only in StepComplete"),
     "doStep after setupExperiment only": (
-        lambda s: s.s.setupExperiment(startTime=0.0), lambda s: s.s.doStep(0.0, COMM_STEP)),
+        lambda s: s.s.setupExperiment(startTime=0.0), lambda s: s.s.doStep(0.0, COMM_STEP),
+        "fmi2DoStep: illegal call in state Instantiated; allowed only in StepComplete"),
     "doStep in initialization mode": (
         lambda s: (s.s.setupExperiment(startTime=0.0), s.s.enterInitializationMode()),
-        lambda s: s.s.doStep(0.0, COMM_STEP)),
+        lambda s: s.s.doStep(0.0, COMM_STEP),
+        "fmi2DoStep: illegal call in state InitializationMode; allowed only in StepComplete"),
     "exitInitializationMode without enter": (
-        lambda s: s.s.setupExperiment(startTime=0.0), lambda s: s.s.exitInitializationMode()),
+        lambda s: s.s.setupExperiment(startTime=0.0), lambda s: s.s.exitInitializationMode(),
+        "fmi2ExitInitializationMode: illegal call in state Instantiated; allowed only in InitializationMode"),
     "enterInitializationMode twice": (
         lambda s: (s.s.setupExperiment(startTime=0.0), s.s.enterInitializationMode()),
-        lambda s: s.s.enterInitializationMode()),
-    "wrong currentCommunicationPoint (ahead)": (_stepped, lambda s: s.s.doStep(s.t + 0.5, COMM_STEP)),
-    "wrong currentCommunicationPoint (behind)": (_stepped, lambda s: s.s.doStep(0.0, COMM_STEP)),
-    "step size zero": (_initialised, lambda s: s.s.doStep(0.0, 0.0)),
-    "step size negative": (_initialised, lambda s: s.s.doStep(0.0, -COMM_STEP)),
-    "step size NaN": (_initialised, lambda s: s.s.doStep(0.0, math.nan)),
-    "step size infinite": (_initialised, lambda s: s.s.doStep(0.0, math.inf)),
+        lambda s: s.s.enterInitializationMode(),
+        "fmi2EnterInitializationMode: illegal call in state InitializationMode; allowed only in Instantiated"),
+    "wrong currentCommunicationPoint (ahead)": (
+        _stepped, lambda s: s.s.doStep(s.t + 0.5, COMM_STEP),
+        "fmi2DoStep: currentCommunicationPoint = 0.5001, expected 0.0001"),
+    "wrong currentCommunicationPoint (behind)": (
+        _stepped, lambda s: s.s.doStep(0.0, COMM_STEP), "fmi2DoStep: currentCommunicationPoint = 0, expected 0.0001"),
+    "step size zero": (
+        _initialised, lambda s: s.s.doStep(0.0, 0.0), "fmi2DoStep: communicationStepSize = 0, expected a finite value > 0"),
+    "step size negative": (
+        _initialised, lambda s: s.s.doStep(0.0, -COMM_STEP),
+        "fmi2DoStep: communicationStepSize = -0.0001, expected a finite value > 0"),
+    "step size NaN": (
+        _initialised, lambda s: s.s.doStep(0.0, math.nan),
+        "fmi2DoStep: communicationStepSize = NaN, expected a finite value > 0"),
+    "step size infinite": (
+        _initialised, lambda s: s.s.doStep(0.0, math.inf),
+        "fmi2DoStep: communicationStepSize = inf, expected a finite value > 0"),
     "set a fixed parameter after initialization": (
-        _initialised, lambda s: s.set(_fixed_parameter(s.fmu).name, float(_fixed_parameter(s.fmu).start))),
-    "set an output": (_initialised, lambda s: s.s.setReal([_output_vr(s)], [0.0])),
-    "get an unknown value reference": (_initialised, lambda s: s.s.getReal([10_000_000])),
+        _initialised, lambda s: s.set(_fixed_parameter(s.fmu).name, float(_fixed_parameter(s.fmu).start)),
+        "(parameter fixed) cannot be set in state StepComplete; settable only in Instantiated|InitializationMode"),
+    "set an output": (
+        _initialised, lambda s: s.s.setReal([_output_vr(s)], [0.0]),
+        "fmi2SetReal: variable user.position (output continuous) cannot be set in state StepComplete"),
+    "get an unknown value reference": (
+        _initialised, lambda s: s.s.getReal([10_000_000]),
+        "fmi2GetReal: unknown value reference 10000000 (no Real variable has it)"),
     "doStep after terminate": (
-        lambda s: (_stepped(s), s.s.terminate()), lambda s: s.s.doStep(s.t, COMM_STEP)),
+        lambda s: (_stepped(s), s.s.terminate()), lambda s: s.s.doStep(s.t, COMM_STEP),
+        "fmi2DoStep: illegal call in state Terminated; allowed only in StepComplete"),
 }
 
 
 @pytest.mark.parametrize("case", list(ILLEGAL))
 def test_illegal_call_sequence_refused(model, case):
-    prepare, illegal = ILLEGAL[case]
-    with Slave(model) as s:
+    """Refused, and refused by the layer for the reason the case is about (its log message
+    names the function, the state or value, and what was expected), so that a broken state
+    table cannot hide behind another error; the instance then still recovers."""
+    prepare, illegal, expected = ILLEGAL[case]
+    with Slave(model, f"illegal-{model.key}", capture_log=True) as s:
         prepare(s)
+        s.log.clear()
         assert raises_fmi_error(lambda: illegal(s)), f"{case}: accepted"
+        errors = [m for st, cat, m in s.log if cat == "logStatusError"]
+        assert errors and expected in errors[-1], f"{case}: logged {errors}"
         recovers(s)
