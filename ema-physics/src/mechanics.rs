@@ -210,11 +210,20 @@ mod tests {
         // transmission (its energy is returned by the shaft spring), never passing the stop.
         let c = coeffs(0.0);
         let mut s = MechState::default();
-        for _ in 0..300_000 {
+        let mut impact = None; // (step, surface speed just before the stop)
+        for i in 0..300_000 {
+            let before = s.user_velocity;
             c.step(&mut s, torque(1.5), 0.0);
             assert!(s.user_position <= c.stop_max && s.user_position >= c.stop_min);
             assert!(s.user_position < c.stop_max || s.user_velocity <= 0.0);
+            if impact.is_none() && s.user_position == c.stop_max {
+                impact = Some((i, before));
+            }
         }
+        let (i, speed) = impact.expect("the surface never reached the stop");
+        // At speed, not creeping: 1.5 N.m x 500 accelerates the 1 kg.m2 surface to the stop
+        // 0.5 rad away in 0.137 s (step 137 014), arriving at 7.15 rad/s.
+        assert!(speed > 1.0, "the surface crept into the stop ({speed} rad/s at step {i})");
     }
 
     #[test]
