@@ -299,6 +299,19 @@ mod tests {
     }
 
     #[test]
+    fn a_state_cut_anywhere_is_refused_without_a_panic() {
+        // Cut inside the header, the GUID, the payload-length field, the payload and the
+        // checksum: every prefix is an error value, and decoding never panics (a panic would
+        // only surface as fmi2Fatal through the layer's guard).
+        let b = encode("{guid}", 3, &(0.25f64, vec![1u32, 2, 3], String::from("x"))).unwrap();
+        for n in 0..b.len() {
+            let cut = &b[..n];
+            let r = std::panic::catch_unwind(|| decode::<(f64, Vec<u32>, String)>("{guid}", 3, cut));
+            assert!(matches!(r, Ok(Err(_))), "a state cut to {n} of {} bytes: {r:?}", b.len());
+        }
+    }
+
+    #[test]
     fn all_finite_finds_a_nan_anywhere() {
         #[derive(Serialize)]
         struct Inner {
