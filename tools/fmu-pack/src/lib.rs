@@ -223,30 +223,24 @@ fn stale_guid_message(library: &Path, guid: &str) -> String {
 /// with, so a committed XML that no longer matches the table (say, after a physics
 /// parameter changed) is caught here instead of in the importer.
 pub fn check_guid(library: &Path, guid: &str) -> Result<()> {
-    #[repr(C)]
-    struct Callbacks {
-        logger: *const std::ffi::c_void,
-        allocate: *const std::ffi::c_void,
-        free: *const std::ffi::c_void,
-        step_finished: *const std::ffi::c_void,
-        env: *const std::ffi::c_void,
-    }
+    use fmi2_cs::ffi::{fmi2Boolean, fmi2CallbackFunctions, fmi2Component, fmi2String, fmi2Type};
+    // The standard's signatures, spelled with the layer's own C types.
     type Instantiate = unsafe extern "C" fn(
-        *const std::ffi::c_char,
-        i32,
-        *const std::ffi::c_char,
-        *const std::ffi::c_char,
-        *const Callbacks,
-        i32,
-        i32,
-    ) -> *mut std::ffi::c_void;
-    type Free = unsafe extern "C" fn(*mut std::ffi::c_void);
-    let cb = Callbacks {
-        logger: std::ptr::null(),
-        allocate: std::ptr::null(),
-        free: std::ptr::null(),
-        step_finished: std::ptr::null(),
-        env: std::ptr::null(),
+        fmi2String,
+        fmi2Type,
+        fmi2String,
+        fmi2String,
+        *const fmi2CallbackFunctions,
+        fmi2Boolean,
+        fmi2Boolean,
+    ) -> fmi2Component;
+    type Free = unsafe extern "C" fn(fmi2Component);
+    let cb = fmi2CallbackFunctions {
+        logger: None,
+        allocateMemory: None,
+        freeMemory: None,
+        stepFinished: None,
+        componentEnvironment: std::ptr::null_mut(),
     };
     let g = std::ffi::CString::new(guid).context("GUID with a NUL byte")?;
     // SAFETY: the library is one of this project's FMU binaries for this machine, which
