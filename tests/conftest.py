@@ -60,7 +60,7 @@ BUILTIN_COMMAND = "command.builtin"  # Enumeration BuiltinCommand: 0 none, then 
 INTEGER_PARAMETERS = ("motor.pole_pairs", "sensor.noise_seed")
 SOLVER_STEP = {"ema": "solver.step", "ema_monitor": "solver.monitor_step"}  # one per FMU
 
-# Reference physics used by the assertions (docs: /work/shared/ema-reference.md, paper eq. 7).
+# Reference physics used by the assertions (the project's reference notes, shared/ema-reference.md, and paper eq. 7).
 POLE_PAIRS = 4
 PHASES = 3
 F_M_TARGET = 2040.0  # Hz, motor-velocity fundamental under the high-slope ramp, nominal

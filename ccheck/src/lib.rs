@@ -69,7 +69,7 @@ pub fn official_headers() -> Result<PathBuf, String> {
             }
         }
     }
-    for venv in [workspace_root().join(".venv"), PathBuf::from("/work/venv-fmi")] {
+    for venv in [workspace_root().join(".venv")] {
         if let Ok(libs) = std::fs::read_dir(venv.join("lib")) {
             for py in libs.flatten() {
                 candidates.push(py.path().join("site-packages/fmpy/c-code"));
