@@ -409,7 +409,13 @@ fn state_table_rejects_illegal_calls_with_a_message() {
     assert_eq!(unsafe { fmi2GetReal(f.c, &VR_Y, 1, &mut v) }, FMI2_ERROR);
     // ExitInitializationMode without Enter.
     assert_eq!(unsafe { fmi2ExitInitializationMode(f.c) }, FMI2_ERROR);
-    assert!(f.log().last().contains("expected") || f.log().last().contains("allowed only in"));
+    let m = f.log().last();
+    assert!(
+        m.contains(
+            "fmi2ExitInitializationMode: illegal call in state Instantiated; allowed only in InitializationMode"
+        ),
+        "{m}"
+    );
     f.init();
     // SetupExperiment after initialization.
     assert_eq!(unsafe { fmi2SetupExperiment(f.c, 0, 0.0, 0.0, 0, 0.0) }, FMI2_ERROR);
@@ -627,7 +633,8 @@ fn fmu_state_round_trip_is_bit_exact() {
         bad[size / 2] ^= 1;
         let mut s3: fmi2FMUstate = null_mut();
         assert_eq!(fmi2DeSerializeFMUstate(g.c, bad.as_ptr(), size, &mut s3), FMI2_ERROR);
-        assert!(g.log().last().contains("corrupt") || g.log().last().contains("decode"), "{}", g.log().last());
+        // A flipped payload bit is caught by the checksum, before any decoding.
+        assert!(g.log().last().contains("is corrupt (checksum mismatch)"), "{}", g.log().last());
         assert!(s3.is_null());
         assert_eq!(fmi2DeSerializeFMUstate(g.c, bytes.as_ptr(), size - 3, &mut s3), FMI2_ERROR);
         let junk = [7 as c_char; 64];
@@ -709,7 +716,9 @@ fn time_stays_exact_over_long_runs() {
     for n in 0..1_000_000u64 {
         assert_eq!(g.step(n as f64 * h, h), FMI2_OK);
     }
-    assert!((t - 100.0).abs() > 1e-12, "accumulated time drifted as expected: {t}");
+    // A precondition of this test, not evidence about the FMU (it holds by the arithmetic of
+    // binary floating point): the accumulating master really did drift from n * h.
+    assert!((t - 100.0).abs() > 1e-12, "the accumulated time did not drift ({t}): the test would prove nothing");
     let steps = |x: &Fmu| x.model().steps;
     assert_eq!(steps(&f), 100_000);
     assert_eq!(steps(&g), 100_000);
