@@ -87,19 +87,30 @@ fn faults_are_tunable_between_steps_and_fixed_parameters_are_not() {
 }
 
 #[test]
-fn open_loop_configuration_differs_from_closed_loop() {
+fn open_loop_runs_away_where_closed_loop_settles() {
+    // A 5 mrad step for 100 ms. Closed loop: the surface settles on the command (measured
+    // 4.99 mrad at 50 and at 100 ms). Open loop (position feedback removed): the speed loop
+    // drives at a constant speed (measured 0.749 rad/s; 32.7 then 70.2 mrad).
     let run = |closed: bool| {
         let mut s = Slave::new(&guid());
         s.enter_init();
         assert_eq!(s.set_bool(VR_CLOSED_LOOP, closed), FMI2_OK);
         s.exit_init();
         s.set(VR_COMMAND_POSITION, 0.005);
-        for _ in 0..300 {
+        let mut at = Vec::new();
+        for i in 1..=1000 {
             assert_eq!(s.step(1e-4), FMI2_OK);
+            if i == 500 || i == 1000 {
+                at.push(s.get(VR_USER_POSITION));
+            }
         }
-        s.get(VR_USER_POSITION)
+        (at[0], at[1])
     };
-    assert_ne!(run(true).to_bits(), run(false).to_bits());
+    let (c50, c100) = run(true);
+    assert!((c50 - 0.005).abs() < 1e-4 && (c100 - 0.005).abs() < 1e-4, "closed loop: {c50}, {c100} rad");
+    let (o50, o100) = run(false);
+    let speed = (o100 - o50) / 0.05;
+    assert!(o100 > 10.0 * 0.005 && (0.6..0.9).contains(&speed), "open loop: {o50}, {o100} rad, {speed} rad/s");
 }
 
 #[test]
@@ -111,13 +122,13 @@ fn invalid_physical_parameter_combination_is_reported_at_initialization() {
     // Static friction below dynamic: each value is in range, the pair is not.
     assert_eq!(s.set(vr_param(fs.name), fs.min), FMI2_OK);
     assert_eq!(s.set(vr_param(fd.name), fd.max), FMI2_OK);
-    if fd.max > fs.min {
-        assert_eq!(unsafe { exports::fmi2ExitInitializationMode(s.c) }, FMI2_ERROR);
-        assert!(s.last_log().contains("friction"), "{}", s.last_log());
-        // Fix it and go on.
-        assert_eq!(s.set(vr_param(fd.name), fd.reference), FMI2_OK);
-        assert_eq!(s.set(vr_param(fs.name), fs.reference), FMI2_OK);
-    }
+    // A precondition of the table, not of the FMU: the ranges overlap, so the pair can be wrong.
+    assert!(fd.max > fs.min, "the friction ranges no longer overlap: this test needs another pair");
+    assert_eq!(unsafe { exports::fmi2ExitInitializationMode(s.c) }, FMI2_ERROR);
+    assert!(s.last_log().contains("friction"), "{}", s.last_log());
+    // Fix it and go on.
+    assert_eq!(s.set(vr_param(fd.name), fd.reference), FMI2_OK);
+    assert_eq!(s.set(vr_param(fs.name), fs.reference), FMI2_OK);
     s.exit_init();
 }
 
