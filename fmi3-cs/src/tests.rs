@@ -4,7 +4,7 @@
 
 use std::ffi::{c_char, c_void, CStr};
 use std::ptr::{null, null_mut};
-use std::sync::{Mutex, OnceLock};
+use std::sync::OnceLock;
 
 use model_description::{CoSimulation, DefaultExperiment, ModelDescription, Variability, Variable, LOG_CATEGORIES};
 
@@ -102,15 +102,20 @@ impl Model for Integrator {
 export_fmi3!(Integrator);
 use fmi3_exports::*;
 
-static LOG: Mutex<Vec<String>> = Mutex::new(Vec::new());
+thread_local! {
+    // Per test thread: the layer calls the logger on the calling thread, and the tests run
+    // in parallel, so a process-wide log would show one test another test's message.
+    static LOG: std::cell::RefCell<Vec<String>> = const { std::cell::RefCell::new(Vec::new()) };
+}
 
 unsafe extern "C" fn logger(_env: *mut c_void, _status: fmi3Status, _cat: fmi3String, msg: fmi3String) {
     // SAFETY: the layer passes NUL-terminated text.
-    LOG.lock().unwrap().push(unsafe { CStr::from_ptr(msg) }.to_string_lossy().into_owned());
+    let text = unsafe { CStr::from_ptr(msg) }.to_string_lossy().into_owned();
+    LOG.with(|l| l.borrow_mut().push(text));
 }
 
 fn last_log() -> String {
-    LOG.lock().unwrap().last().cloned().unwrap_or_default()
+    LOG.with(|l| l.borrow().last().cloned().unwrap_or_default())
 }
 
 /// The environment of the intermediate-update test: the instance and the times seen.
