@@ -172,6 +172,52 @@ impl Default for ElecState {
     }
 }
 
+/// What a step with relay events ends with (see `ElecCoeffs::events`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct EventStep {
+    pub torque: StepTorque,
+    pub line_current: [f64; 3],
+    pub relay: [f64; 3],
+    /// `phase_currents(&line_current)`, which the event loop has computed already.
+    pub phase_current: [f64; 3],
+}
+
+/// The electrical state as the detailed model's inner loop carries it from step to step, in
+/// registers (a local value, never behind a reference that escapes): the `ElecState` plus two
+/// values a step would otherwise recompute from it. Both are the same expressions on the same
+/// operands as `ElecCoeffs::step` evaluates, so the results are the same bit for bit:
+/// - the phase currents of the line currents: the previous step's end-of-step phase currents;
+/// - each line's supply drive, gain ((r_i - r_i+1) V_dc/2), which changes only when a relay
+///   flips (on the event path).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct CarriedElec {
+    pub line_current: [f64; 3],
+    pub relay: [f64; 3],
+    pub angle: f64,
+    pub sector: u8,
+    phase_current: [f64; 3],
+    drive: [f64; 3],
+}
+
+impl CarriedElec {
+    #[inline(always)]
+    pub fn new(c: &ElecCoeffs, s: &ElecState) -> CarriedElec {
+        CarriedElec {
+            line_current: s.line_current,
+            relay: s.relay,
+            angle: s.angle,
+            sector: s.sector,
+            phase_current: phase_currents(&s.line_current),
+            drive: c.drive(&s.relay),
+        }
+    }
+
+    #[inline(always)]
+    pub fn state(&self) -> ElecState {
+        ElecState { line_current: self.line_current, relay: self.relay, angle: self.angle, sector: self.sector }
+    }
+}
+
 /// Electrical coefficients, with the BLDC faults folded in.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ElecCoeffs {
@@ -189,6 +235,25 @@ pub struct ElecCoeffs {
     pub ke: [f64; 3],
     pub eccentricity: f64,
     pub torque_max: f64,
+}
+
+/// `ElecCoeffs::advance_angle` on the angle and sector fields of either state form.
+#[inline(always)]
+fn advance_sector_angle(angle: &mut f64, sector: &mut u8, d: f64) {
+    let mut a = *angle + d;
+    if a >= 12.0 {
+        a -= 12.0;
+    } else if a < 0.0 {
+        a += 12.0;
+        if a >= 12.0 {
+            a = 0.0;
+        }
+    }
+    *angle = a;
+    let k = *sector as f64;
+    if a < k || a >= k + 1.0 {
+        *sector = self::sector(a) as u8;
+    }
 }
 
 impl ElecCoeffs {
@@ -211,20 +276,17 @@ impl ElecCoeffs {
     /// branch, which keeps the float-to-integer conversion out of the loop's critical path.
     #[inline(always)]
     pub fn advance_angle(s: &mut ElecState, d: f64) {
-        let mut a = s.angle + d;
-        if a >= 12.0 {
-            a -= 12.0;
-        } else if a < 0.0 {
-            a += 12.0;
-            if a >= 12.0 {
-                a = 0.0;
-            }
-        }
-        s.angle = a;
-        let k = s.sector as f64;
-        if a < k || a >= k + 1.0 {
-            s.sector = sector(a) as u8;
-        }
+        advance_sector_angle(&mut s.angle, &mut s.sector, d);
+    }
+
+    /// The line voltages' part of the end-of-step line currents: gain ((r_i - r_i+1) V_dc/2).
+    #[inline(always)]
+    fn drive(&self, r: &[f64; 3]) -> [f64; 3] {
+        [
+            self.gain * ((r[0] - r[1]) * self.half_vdc),
+            self.gain * ((r[1] - r[2]) * self.half_vdc),
+            self.gain * ((r[2] - r[0]) * self.half_vdc),
+        ]
     }
 
     /// Advances the electrical state by one step at motor speed `w` with reference current
@@ -270,8 +332,66 @@ impl ElecCoeffs {
         self.step_with_events(s, &kf, &ir, &end)
     }
 
+    /// `step` on the carried state form (see `CarriedElec`): the same values bit for bit, with
+    /// the phase currents at the start and the supply drive taken from the previous step rather
+    /// than recomputed, and, for `ECCENTRIC = false` (no eccentricity fault), the k_e,i used as
+    /// they are (`ke_at` multiplies them by exactly 1.0). Kept as the same sequence of
+    /// statements as `step` so the two read side by side; a test runs both on random states.
+    #[inline(always)]
+    pub(crate) fn step_carried<const ECCENTRIC: bool>(&self, s: &mut CarriedElec, w: f64, iref: f64) -> StepTorque {
+        let k = s.sector as usize;
+        let (sa, sb) = (&SHAPE_A[k], &SHAPE_B[k]);
+        let x = s.angle;
+        let f = [sa[0] + sb[0] * x, sa[1] + sb[1] * x, sa[2] + sb[2] * x];
+        let ke = if ECCENTRIC { self.ke_at(x) } else { self.ke };
+        let kf = [ke[0] * f[0], ke[1] * f[1], ke[2] * f[2]];
+        let sg = &REFERENCE_SIGNS[k];
+        let ir = [sg[0] * iref, sg[1] * iref, sg[2] * iref];
+        let ku = [kf[0] - kf[1], kf[1] - kf[2], kf[2] - kf[0]];
+        let el = [ku[0] * w, ku[1] * w, ku[2] * w];
+        let line = s.line_current;
+        let r = s.relay;
+        let d = s.drive;
+        let base = [self.decay * line[0] + d[0], self.decay * line[1] + d[1], self.decay * line[2] + d[2]];
+        let end = [base[0] - self.gain * el[0], base[1] - self.gain * el[1], base[2] - self.gain * el[2]];
+        let p0 = s.phase_current;
+        let p1 = phase_currents(&end);
+        let m = fmin(fmin(r[0] * (ir[0] - p1[0]), r[1] * (ir[1] - p1[1])), r[2] * (ir[2] - p1[2]));
+        if m >= -self.band {
+            s.line_current = end;
+            s.phase_current = p1;
+            let t0 = kf[0] * p0[0] + kf[1] * p0[1] + kf[2] * p0[2];
+            let t1 = kf[0] * p1[0] + kf[1] * p1[1] + kf[2] * p1[2];
+            return self.saturate(0.5 * (t0 + t1), fmin(t0, t1), fmax(t0, t1));
+        }
+        let e = self.events(&line, &r, &kf, &ir, &end);
+        s.line_current = e.line_current;
+        s.relay = e.relay;
+        s.phase_current = e.phase_current;
+        s.drive = self.drive(&e.relay);
+        e.torque
+    }
+
+    /// `advance_angle` on the carried state form.
+    #[inline(always)]
+    pub(crate) fn advance_carried_angle(s: &mut CarriedElec, d: f64) {
+        advance_sector_angle(&mut s.angle, &mut s.sector, d);
+    }
+
+    /// A step in which at least one relay switches (the `ElecState` form of `events`).
+    #[cold]
+    #[inline(never)]
+    fn step_with_events(&self, s: &mut ElecState, kf: &[f64; 3], ir: &[f64; 3], end: &[f64; 3]) -> StepTorque {
+        let e = self.events(&s.line_current, &s.relay, kf, ir, end);
+        s.line_current = e.line_current;
+        s.relay = e.relay;
+        e.torque
+    }
+
     /// A step in which at least one relay switches: the step is split at each located
-    /// threshold crossing, in time order.
+    /// threshold crossing, in time order. Takes the step's start (line currents and relays)
+    /// and returns its end by value, so the caller's state can stay in registers
+    /// (`CarriedElec`).
     ///
     /// Within one step the exact R-L solution is linear in time to a relative 1e-8 (h R/L is
     /// about 4e-4 at the reference step), so the crossing instants come from linear
@@ -280,11 +400,18 @@ impl ElecCoeffs {
     /// and one division per crossing phase.
     #[cold]
     #[inline(never)]
-    fn step_with_events(&self, s: &mut ElecState, kf: &[f64; 3], ir: &[f64; 3], end: &[f64; 3]) -> StepTorque {
+    pub(crate) fn events(
+        &self,
+        line_current: &[f64; 3],
+        relay: &[f64; 3],
+        kf: &[f64; 3],
+        ir: &[f64; 3],
+        end: &[f64; 3],
+    ) -> EventStep {
         let inst = |p: &[f64; 3]| kf[0] * p[0] + kf[1] * p[1] + kf[2] * p[2];
-        let mut start = s.line_current;
+        let mut start = *line_current;
         let mut end = *end;
-        let mut relay = s.relay;
+        let mut relay = *relay;
         let mut p_start = phase_currents(&start);
         // End-of-step phase currents, recomputed after each flip; the last ones give the end
         // torque.
@@ -342,9 +469,7 @@ impl ElecCoeffs {
         tq += (1.0 - tau0) * 0.5 * (t_start + t_end);
         lo = fmin(lo, t_end);
         hi = fmax(hi, t_end);
-        s.line_current = end;
-        s.relay = relay;
-        self.saturate(tq, lo, hi)
+        EventStep { torque: self.saturate(tq, lo, hi), line_current: end, relay, phase_current: p_end }
     }
 
     #[inline(always)]

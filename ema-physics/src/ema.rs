@@ -12,7 +12,7 @@
 //! the discrete parts (sensor sampling and noise, controller, relays) act on the internal
 //! grid only, and a call that ends between grid points shows a preview computed on a copy.
 
-use crate::bldc::{self, ElecCoeffs, ElecState};
+use crate::bldc::{self, CarriedElec, ElecCoeffs, ElecState};
 use crate::controller::Controller;
 use crate::error::{check, ModelError};
 use crate::faults::{Fault, Faults};
@@ -600,20 +600,49 @@ pub(crate) fn check_sub_grid<M: OnGrid>(m: &M) -> Result<(), ModelError> {
     Ok(())
 }
 
-/// Whole steps until `s.steps == target` (> `s.steps`), then the interval means. The state is
-/// updated in place through a reference that aliases nothing else (no copy of the state in and
-/// out per call, which cost two `memcpy` calls per `advance_to`).
+/// Whole steps until `s.steps == target` (> `s.steps`), then the interval means.
+///
+/// Monomorphised on whether the eccentricity fault is active: it is the one fault that costs a
+/// libm call per step, and without it the loop carries neither the call nor its branch.
 #[inline(never)]
 fn run_steps(c: &Coeffs, inp: &Inputs, s: &mut EmaState, target: u64) {
+    if c.elec.eccentricity != 0.0 {
+        run_steps_carried::<true>(c, inp, s, target)
+    } else {
+        run_steps_carried::<false>(c, inp, s, target)
+    }
+}
+
+/// The loop of `run_steps`. For speed the whole state lives in locals for the duration of the
+/// loop (the electrical part in its carried form, `CarriedElec`) and is written back once:
+/// through `&mut EmaState` the compiler kept storing and reloading every field each step,
+/// because the out-of-line relay-event path and the libm call could otherwise see it. Each
+/// step is `step`'s sequence, bit for bit (test `the_carried_loop_is_the_plain_step_bit_for_bit`).
+#[inline(always)]
+fn run_steps_carried<const ECCENTRIC: bool>(c: &Coeffs, inp: &Inputs, s: &mut EmaState, target: u64) {
     let n = target - s.steps;
     let (mut tq, mut ir) = (0.0, 0.0);
     let (mut last_tq, mut last_ir) = (0.0, 0.0);
-    // The step counter and the last step's values are written once per call, not per step.
+    let mut elec = CarriedElec::new(&c.elec, &s.elec);
+    let mut mech = s.mech;
+    let mut rng = s.rng;
+    let (command, load) = (inp.command_position, inp.load_torque);
     for _ in 0..n {
-        (last_tq, last_ir) = step(c, inp, s);
+        // `step`, on the locals.
+        let pos = c.sens.position(mech.user_position, &mut rng);
+        let spd = c.sens.speed(mech.motor_velocity, &mut rng);
+        let iref = c.ctrl.reference_current(command, pos, spd, c.feedback);
+        let w0 = mech.motor_velocity;
+        let tm = c.elec.step_carried::<ECCENTRIC>(&mut elec, w0, iref);
+        c.mech.step(&mut mech, tm, load);
+        ElecCoeffs::advance_carried_angle(&mut elec, c.angle_gain * w0 * c.mech.h);
+        (last_tq, last_ir) = (tm.mean, iref);
         tq += last_tq;
         ir += last_ir;
     }
+    s.elec = elec.state();
+    s.mech = mech;
+    s.rng = rng;
     s.steps = target;
     s.motor_torque = last_tq;
     s.current_reference = last_ir;

@@ -314,19 +314,24 @@ impl Monitor {
             return;
         }
         let hd = Held::new(c, &self.inputs);
-        let mut s = self.state;
+        let s = &mut self.state;
+        // The state in locals for the loop, carried with its reference current (`Carried`).
+        let mut cs = Carried::new(c, &hd, s);
         let (mut tq, mut ir) = (0.0, 0.0);
-        while s.steps < target {
-            monitor_step(c, &hd, &mut s);
-            tq += s.motor_torque;
-            ir += s.current_reference;
+        let (mut last_tq, mut last_ir) = (0.0, 0.0);
+        for _ in 0..n {
+            (last_tq, last_ir) = step_carried(c, &hd, &mut cs);
+            tq += last_tq;
+            ir += last_ir;
         }
+        (s.current, s.motor_position, s.motor_velocity) = (cs.current, cs.motor_position, cs.motor_velocity);
+        (s.motor_torque, s.current_reference) = (last_tq, last_ir);
+        s.steps = target;
         // Means over the communication interval, with the same meaning as the detailed
         // model's outputs.
         let inv_n = 1.0 / n as f64;
         s.mean_motor_torque = tq * inv_n;
         s.mean_current_reference = ir * inv_n;
-        self.state = s;
     }
 
     /// Simulated time = steps * h + the part of a step past the last grid point \[s\].
@@ -588,23 +593,77 @@ fn supply_limited_negative(c: &MonitorCoeffs, z: f64, w: f64, x: f64, u: &[f64; 
     supply_limited(c, z, w, x, u)
 }
 
+/// The monitor's state as `run_whole`'s loop carries it from step to step, in locals: the
+/// continuous state plus the raw and the saturated reference current of that state. Each step
+/// computes the reference at its end anyway (for the trapezoid mean), and with the inputs held
+/// over the loop that is, expression for expression, the next step's reference at its start:
+/// carrying it saves the next step computing it again (the same bits; test
+/// `the_carried_loop_is_the_plain_step_bit_for_bit`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Carried {
+    current: f64,
+    motor_position: f64,
+    motor_velocity: f64,
+    /// K_v (K_p tau theta_c - K_p tau theta_U - omega_M) of this state, before saturation.
+    raw: f64,
+    /// `raw` saturated at +-I_max: I_ref.
+    iref: f64,
+}
+
+impl Carried {
+    #[inline(always)]
+    fn new<H: Terms>(c: &MonitorCoeffs, hd: &H, s: &MonitorState) -> Carried {
+        let raw = raw_reference(c, hd, s.motor_position, s.motor_velocity);
+        Carried {
+            current: s.current,
+            motor_position: s.motor_position,
+            motor_velocity: s.motor_velocity,
+            raw,
+            iref: c.ctrl.saturate(raw),
+        }
+    }
+}
+
+/// The unsaturated reference current at motor angle `x` and speed `w`.
+#[inline(always)]
+fn raw_reference<H: Terms>(c: &MonitorCoeffs, hd: &H, x: f64, w: f64) -> f64 {
+    hd.raw_cmd() - c.law.per_user_position * x - c.law.per_motor_speed * w
+}
+
+/// One step from the plain state (`Carried` built from it, then `step_carried`).
 #[inline(always)]
 fn monitor_step<H: Terms>(c: &MonitorCoeffs, hd: &H, s: &mut MonitorState) {
-    let w = s.motor_velocity;
-    let x = s.motor_position;
+    let mut cs = Carried::new(c, hd, s);
+    let (tq, ir) = step_carried(c, hd, &mut cs);
+    s.motor_torque = tq;
+    s.current_reference = ir;
+    s.current = cs.current;
+    s.motor_velocity = cs.motor_velocity;
+    s.motor_position = cs.motor_position;
+    s.steps += 1;
+}
+
+/// One step on the carried state; returns the step means of motor torque and reference current.
+#[inline(always)]
+fn step_carried<H: Terms>(c: &MonitorCoeffs, hd: &H, cs: &mut Carried) -> (f64, f64) {
+    let w = cs.motor_velocity;
+    let x = cs.motor_position;
+    let current = cs.current;
     let ctrl = &c.ctrl;
-    let raw = hd.raw_cmd() - c.law.per_user_position * x - c.law.per_motor_speed * w;
-    let iref = ctrl.saturate(raw);
+    let raw = cs.raw;
+    let iref = cs.iref;
     let emf = c.ke_eq * w;
     // Voltage that lands the exact R-L solution on I_ref at the end of the step (Filippov).
-    let v_req = (iref - c.decay * s.current) * c.inv_gain + emf;
+    let v_req = (iref - c.decay * current) * c.inv_gain + emf;
     let sat = c.v_acm;
     // The applied voltage is a constant on each supply-limited path (two branches rather
     // than a sign select), so the state update does not wait for the sign test.
+    // `None` as the end current: the sliding regime's, the reference at the end of the step
+    // (computed below, with the end reference the trapezoid mean needs anyway).
     let r = if v_req > sat {
-        supply_limited(c, s.current, w, x, &hd.sup_pos())
+        supply_limited(c, current, w, x, &hd.sup_pos()).map(|(i0, i, wn, xn)| (i0, Some(i), wn, xn))
     } else if v_req < -sat {
-        supply_limited_negative(c, s.current, w, x, &hd.sup_neg())
+        supply_limited_negative(c, current, w, x, &hd.sup_neg()).map(|(i0, i, wn, xn)| (i0, Some(i), wn, xn))
     } else if raw.abs() < ctrl.current_max && (c.g_m * iref).abs() < c.torque_max {
         // Sliding with the loops unsaturated: a linear system in (theta_M, omega_M), advanced
         // by its exact discretisation; the current is the reference at the end of the step.
@@ -612,8 +671,7 @@ fn monitor_step<H: Terms>(c: &MonitorCoeffs, hd: &H, s: &mut MonitorState) {
         let u = hd.lin_u();
         let xn = (p[0][0] * x + p[0][1] * w) + u[0];
         let wn = (p[1][0] * x + p[1][1] * w) + u[1];
-        let r = hd.raw_cmd() - c.law.per_user_position * xn - c.law.per_motor_speed * wn;
-        Some((iref, ctrl.saturate(r), wn, xn))
+        Some((iref, None, wn, xn))
     } else {
         None
     };
@@ -624,36 +682,42 @@ fn monitor_step<H: Terms>(c: &MonitorCoeffs, hd: &H, s: &mut MonitorState) {
             // torque saturated the mechanics see a constant torque, a linear system advanced
             // exactly; otherwise (current limit below the torque limit) semi-implicit Euler.
             let v = crate::bldc::clamp(v_req, -c.v_acm, c.v_acm);
-            let i = c.decay * s.current + c.gain * (v - emf);
+            let i = c.decay * current + c.gain * (v - emf);
             let t = c.g_m * i;
             let p = &c.sat_phi;
             if t >= c.torque_max {
                 let u = &hd.sat_pos();
-                (s.current, i, (p[1][0] * x + p[1][1] * w) + u[1], (p[0][0] * x + p[0][1] * w) + u[0])
+                (current, Some(i), (p[1][0] * x + p[1][1] * w) + u[1], (p[0][0] * x + p[0][1] * w) + u[0])
             } else if t <= -c.torque_max {
                 let u = &hd.sat_neg();
-                (s.current, i, (p[1][0] * x + p[1][1] * w) + u[1], (p[0][0] * x + p[0][1] * w) + u[0])
+                (current, Some(i), (p[1][0] * x + p[1][1] * w) + u[1], (p[0][0] * x + p[0][1] * w) + u[0])
             } else {
                 let ld = (hd.load() + c.hinge_stiffness * x * c.inv_ratio) * c.inv_ratio;
                 let wn = w + c.h_over_j * (t - c.damping * w - ld);
-                (s.current, i, wn, x + wn * c.h)
+                (current, Some(i), wn, x + wn * c.h)
             }
         }
+    };
+    // The reference at the end of the step, before the stops: the sliding regime's current.
+    let mut raw_end = raw_reference(c, hd, xn, wn);
+    let i = match i {
+        Some(i) => i,
+        None => ctrl.saturate(raw_end),
     };
     if xn >= c.stop_max_motor {
         xn = c.stop_max_motor;
         wn = wn.min(0.0);
+        raw_end = raw_reference(c, hd, xn, wn);
     } else if xn <= c.stop_min_motor {
         xn = c.stop_min_motor;
         wn = wn.max(0.0);
+        raw_end = raw_reference(c, hd, xn, wn);
     }
     // Step means by the trapezoid rule (second order on the smooth monitor), so the interval
     // means do not lag by half a step.
-    let iref_end = ctrl.saturate(hd.raw_cmd() - c.law.per_user_position * xn - c.law.per_motor_speed * wn);
-    s.motor_torque = crate::bldc::clamp(c.g_m * 0.5 * (i0 + i), -c.torque_max, c.torque_max);
-    s.current_reference = 0.5 * (iref + iref_end);
-    s.current = i;
-    s.motor_velocity = wn;
-    s.motor_position = xn;
-    s.steps += 1;
+    let iref_end = ctrl.saturate(raw_end);
+    let torque = crate::bldc::clamp(c.g_m * 0.5 * (i0 + i), -c.torque_max, c.torque_max);
+    let current_reference = 0.5 * (iref + iref_end);
+    *cs = Carried { current: i, motor_position: xn, motor_velocity: wn, raw: raw_end, iref: iref_end };
+    (torque, current_reference)
 }
