@@ -1,0 +1,301 @@
+"""Campaigns on dask.distributed: fault levels x standard commands x parameter dispersion.
+
+A campaign is a plan of runs (one row per run: the command, every study fault's level, the
+Monte Carlo sample and the physical parameters it sets), cut into batches; each batch is one
+dask task that runs in Rust (`ema_phm._core.run_batch`, GIL released) on a worker. Results come
+back as rows of the same table (C of every common signal, spectral lines), written as Parquet.
+
+- Resumable: a run is identified by its inputs (`run_id`, a hash of the command and the exact
+  bits of every value it sets); a rerun skips the runs already in the table. Each finished
+  batch is written at once to `<out>.parts/`, so an interrupted campaign keeps what it did;
+  the parts are folded into `<out>` at the end.
+- Dispersion: a seeded Monte Carlo over the physical parameters: sample s of seed S draws each
+  parameter uniformly within +-`dispersion` (a fraction: 0.05 is the paper's +-5 %) of its
+  reference value, from `numpy.random.default_rng([S, s])`, so sample s is the same physical
+  unit under every command and fault level (a map per sample). The monitor stays nominal: it
+  is the ideal model the EMA is compared with.
+- Where: an embedded `LocalCluster` (one single-threaded worker process per core) by default,
+  `scheduler="tcp://HOST:PORT"` for an existing cluster, or `client=` a `distributed.Client`.
+  Workers read the FMUs at the same path as the client (a shared file system).
+- Progress: the dask dashboard's address is printed, and a progress bar on stderr.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import sys
+import time
+from pathlib import Path
+from typing import Mapping, Sequence
+
+import numpy as np
+import pandas as pd
+
+from . import FaultMap, _fmus, dispersion_parameters, map_levels, nominal_faults, paper_map_parameters, study_faults
+
+INPUT_COLUMNS = ("run_id", "command", "sample", "seed", "dispersion")
+MAP_COMMANDS = ("sine", "ol_step", "ramp")  # the CLI's map commands, in its order
+
+
+def _fault_var(name: str) -> str:
+    for f in study_faults():
+        if name in (f["key"], f["var"]):
+            return f["var"]
+    raise ValueError(f"unknown fault `{name}` ({', '.join(f['key'] for f in study_faults())})")
+
+
+def _run_id(command: str, faults: Sequence[tuple[str, float]], params: Sequence[tuple[str, float]]) -> str:
+    """The identity of a run: its command and the exact bits of every value it sets."""
+    h = hashlib.sha256(command.encode())
+    for name, v in sorted(faults) + sorted(params):
+        h.update(b"\0" + name.encode() + b"=" + float(v).hex().encode())
+    return h.hexdigest()[:20]
+
+
+def dispersed_values(parameters: Sequence[str], dispersion: float, seed: int, sample: int) -> list[tuple[str, float]]:
+    """Sample `sample` of the Monte Carlo: each parameter uniform within +-dispersion of its reference."""
+    if dispersion == 0.0 or not parameters:
+        return []
+    ref = {p["name"]: p["reference"] for p in __import__("ema_phm").physical_parameters()}
+    unknown = [p for p in parameters if p not in ref]
+    if unknown:
+        raise ValueError(f"unknown physical parameters {unknown}")
+    u = np.random.default_rng([seed, sample]).uniform(-1.0, 1.0, len(parameters))
+    return [(p, float(ref[p] * (1.0 + dispersion * x))) for p, x in zip(parameters, u)]
+
+
+def plan(
+    *,
+    ema=None,
+    monitor=None,
+    commands: Sequence[str] = MAP_COMMANDS,
+    faults: Mapping[str, Sequence[float]] | None = None,
+    dispersion: float = 0.0,
+    samples: int = 1,
+    seed: int = 0,
+    parameters: Sequence[str] | None = None,
+) -> pd.DataFrame:
+    """The runs of a campaign, one row each, inputs only (see the module comment).
+
+    `faults` maps a fault (key `friction_factor`, `coil_short`... or FMU variable) to its
+    levels; the others stay at their nominal values. Default: the CLI's default map grid,
+    friction 8 levels x coil short 6 levels. The runs come in the CLI's order: command, then
+    the last fault's level, then the first's, then the sample."""
+    if not 0.0 <= dispersion < 1.0:
+        raise ValueError(f"dispersion is a fraction in [0, 1) (0.05 = +-5 %), got {dispersion}")
+    if faults is None:
+        faults = {
+            "friction_factor": map_levels("friction_factor", 8, ema=ema, monitor=monitor),
+            "coil_short": map_levels("coil_short", 6, ema=ema, monitor=monitor),
+        }
+    grid = [(_fault_var(k), [float(x) for x in v]) for k, v in faults.items()]
+    nominal = nominal_faults(ema=ema, monitor=monitor)
+    params = list(dispersion_parameters() if parameters is None else parameters) if dispersion else []
+    draws = [dispersed_values(params, dispersion, seed, s) for s in range(samples)]
+    rows = []
+    for command in commands:
+        for point in _grid_points(grid):
+            fs = [(var, point.get(var, v)) for var, v in nominal.items()]
+            for s, ps in enumerate(draws):
+                row = {"run_id": _run_id(command, fs, ps), "command": command, "sample": s, "seed": seed,
+                       "dispersion": float(dispersion)}
+                row.update(dict(fs))
+                row.update({f"param.{n}": v for n, v in ps})
+                rows.append(row)
+    df = pd.DataFrame(rows)
+    return df.drop_duplicates("run_id", ignore_index=True)
+
+
+def _grid_points(grid):
+    """Every combination of levels, the last fault varying slowest (the CLI's order)."""
+    if not grid:
+        yield {}
+        return
+    (var, levels), rest = grid[0], grid[1:]
+    for tail in _grid_points(rest):
+        for v in levels:
+            yield {var: v, **tail}
+
+
+def _batch_runs(rows: pd.DataFrame, fault_vars: Sequence[str], param_cols: Sequence[str]):
+    runs = []
+    for d in rows.to_dict("records"):
+        runs.append(
+            (
+                d["command"],
+                [(v, float(d[v])) for v in fault_vars],
+                [(c[len("param."):], float(d[c])) for c in param_cols if not pd.isna(d[c])],
+            )
+        )
+    return runs
+
+
+def run_batch_task(ema: str, monitor: str, run_ids: list[str], runs: list) -> list[dict]:
+    """The dask task: one batch of runs in Rust; each record keyed by its run_id."""
+    from . import _core
+
+    records = _core.run_batch(ema, monitor, runs)
+    for rid, rec in zip(run_ids, records):
+        rec["run_id"] = rid
+    return records
+
+
+class _Progress:
+    """A one-line progress bar on stderr (runs done, rate, eta)."""
+
+    def __init__(self, total: int, enabled: bool):
+        self.total, self.done, self.t0 = total, 0, time.perf_counter()
+        self.enabled = enabled and total > 0
+        self._last = 0.0
+
+    def update(self, n: int):
+        self.done += n
+        now = time.perf_counter()
+        if self.enabled and (now - self._last > 0.2 or self.done == self.total):
+            self._last = now
+            el = now - self.t0
+            rate = self.done / el if el > 0 else 0.0
+            eta = (self.total - self.done) / rate if rate > 0 else float("nan")
+            w = 30
+            fill = int(w * self.done / self.total)
+            bar = "=" * fill + (">" if fill < w else "") + " " * (w - fill - 1)
+            sys.stderr.write(f"\rcampaign [{bar}] {self.done}/{self.total} runs, {rate:.1f} runs/s, "
+                             f"{el:.0f} s elapsed, eta {eta:.0f} s ")
+            sys.stderr.flush()
+
+    def close(self):
+        if self.enabled:
+            sys.stderr.write("\n")
+
+
+def _parts_dir(out: Path) -> Path:
+    return out.with_name(out.name + ".parts")
+
+
+def _read_table(out: Path | None) -> pd.DataFrame:
+    """The table so far: `<out>` and the batches of an interrupted run in `<out>.parts/`."""
+    if out is None:
+        return pd.DataFrame()
+    frames = []
+    if out.exists():
+        frames.append(pd.read_parquet(out))
+    parts = _parts_dir(out)
+    if parts.is_dir():
+        frames += [pd.read_parquet(p) for p in sorted(parts.glob("*.parquet"))]
+    if not frames:
+        return pd.DataFrame()
+    return pd.concat(frames, ignore_index=True).drop_duplicates("run_id", keep="first", ignore_index=True)
+
+
+def _write_atomic(df: pd.DataFrame, path: Path):
+    tmp = path.with_name(path.name + ".tmp")
+    df.to_parquet(tmp, index=False)
+    os.replace(tmp, path)
+
+
+def campaign(
+    out: str | os.PathLike | None = None,
+    *,
+    ema=None,
+    monitor=None,
+    commands: Sequence[str] = MAP_COMMANDS,
+    faults: Mapping[str, Sequence[float]] | None = None,
+    dispersion: float = 0.0,
+    samples: int = 1,
+    seed: int = 0,
+    parameters: Sequence[str] | None = None,
+    client=None,
+    scheduler: str | None = None,
+    n_workers: int | None = None,
+    batch_size: int = 16,
+    progress: bool = True,
+) -> pd.DataFrame:
+    """Run a campaign (see the module comment and `plan`) and return its table: the inputs
+    and results of every run of the plan, in plan order. With `out`, the table is read first
+    (runs already there are skipped) and written as Parquet (all its runs, this plan's and
+    earlier ones'). `df.attrs["executed"]` is the number of runs made by this call."""
+    from distributed import Client, LocalCluster, as_completed
+
+    ema, monitor = _fmus(ema, monitor)
+    runs = plan(ema=ema, monitor=monitor, commands=commands, faults=faults, dispersion=dispersion,
+                samples=samples, seed=seed, parameters=parameters)
+    out = Path(out) if out is not None else None
+    table = _read_table(out)
+    done = set(table["run_id"]) if "run_id" in table else set()
+    todo = runs[~runs["run_id"].isin(done)]
+    fault_vars = [c for c in runs.columns if c.startswith("fault.")]
+    param_cols = [c for c in runs.columns if c.startswith("param.")]
+    new_frames = []
+    if len(todo):
+        if batch_size < 1:
+            raise ValueError("batch_size must be >= 1")
+        own_cluster = None
+        if client is None:
+            if scheduler:
+                client = Client(scheduler)
+            else:
+                own_cluster = LocalCluster(n_workers=n_workers or os.cpu_count() or 1, threads_per_worker=1,
+                                           processes=True, dashboard_address="127.0.0.1:0")
+                client = Client(own_cluster)
+        owns_client = own_cluster is not None or scheduler is not None
+        try:
+            if progress:
+                print(f"dask dashboard: {client.dashboard_link}", file=sys.stderr)
+            parts = _parts_dir(out) if out is not None else None
+            if parts is not None:
+                parts.mkdir(parents=True, exist_ok=True)
+            batches = [todo.iloc[i:i + batch_size] for i in range(0, len(todo), batch_size)]
+            futures = []
+            for b in batches:
+                ids = list(b["run_id"])
+                key = "ema-phm-batch-" + hashlib.sha256("".join(ids).encode()).hexdigest()[:24]
+                futures.append(client.submit(run_batch_task, ema, monitor, ids, _batch_runs(b, fault_vars, param_cols),
+                                             key=key, pure=False))
+            inputs = {k: b for k, b in zip((f.key for f in futures), batches)}
+            bar = _Progress(len(todo), progress)
+            try:
+                for fut, records in as_completed(futures, with_results=True):
+                    res = pd.DataFrame(records)
+                    frame = inputs[fut.key].merge(res, on="run_id", how="inner", validate="one_to_one")
+                    if parts is not None:
+                        _write_atomic(frame, parts / f"{fut.key}.parquet")
+                    new_frames.append(frame)
+                    bar.update(len(frame))
+            finally:
+                bar.close()
+        finally:
+            if owns_client:
+                client.close()
+            if own_cluster is not None:
+                own_cluster.close()
+    table = pd.concat([t for t in [table, *new_frames] if len(t)], ignore_index=True) if (len(table) or new_frames) \
+        else pd.DataFrame(columns=runs.columns)
+    if out is not None and new_frames:
+        _write_atomic(table, out)
+        parts = _parts_dir(out)
+        for p in parts.glob("*.parquet"):
+            p.unlink()
+        parts.rmdir()
+    result = runs[["run_id"]].merge(table, on="run_id", how="left", validate="one_to_one")
+    result.attrs["executed"] = sum(len(f) for f in new_frames)
+    return result
+
+
+def maps_from_table(table: pd.DataFrame, g1: str = "friction_factor", g2: str = "coil_short",
+                    parameters: Sequence[tuple[str, str, str]] | None = None, sample: int | None = None) -> list[FaultMap]:
+    """Fault maps from a campaign table: for each (command, signal, label) (default: the
+    paper's three), C of the signal at every (g1, g2) level, with the library's quality checks.
+    `sample` picks one Monte Carlo sample (a dispersion map); a grid point without a run is an error."""
+    v1, v2 = _fault_var(g1), _fault_var(g2)
+    t = table if sample is None else table[table["sample"] == sample]
+    maps = []
+    for command, signal, label in parameters or paper_map_parameters():
+        sub = t[t["command"] == command]
+        l1, l2 = np.sort(sub[v1].unique()), np.sort(sub[v2].unique())
+        grid = sub.pivot_table(index=v2, columns=v1, values=f"c.{signal}", aggfunc="count")
+        if (grid.reindex(index=l2, columns=l1).fillna(0).to_numpy() != 1).any():
+            raise ValueError(f"map {label}: every grid point needs exactly one run (filter by sample?)")
+        values = sub.pivot(index=v2, columns=v1, values=f"c.{signal}").reindex(index=l2, columns=l1).to_numpy()
+        maps.append(FaultMap(v1, l1, v2, l2, label, values).with_quality())
+    return maps
