@@ -8,9 +8,9 @@
 # The benchmark `ema-physics/benches/step.rs` uses only the public API that the baseline
 # already had, so it is copied into the baseline tree (scripts/bench-baseline.sh, commit
 # f23432b unless EMA_BENCH_BASELINE says otherwise) and built there with its own target
-# directory. The two binaries then run alternately, N rounds each (a busy shared machine
-# then disturbs both alike); each row keeps the best ns/step over the rounds (each round is
-# itself the best of --reps runs). With valgrind installed, the instructions per step are
+# directory. The two binaries then run alternately, row by row, N rounds (a busy shared
+# machine then disturbs both alike); each row keeps the best ns/step over the rounds (each
+# round is itself the best of --reps runs, 3x that for the monitor). With valgrind installed, the instructions per step are
 # counted too (load-independent): callgrind's total of a 2-run process minus a 1-run one,
 # over the steps of one run.
 #
@@ -19,8 +19,8 @@
 # usage or build error.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
-rounds=5
-reps=15
+rounds=10
+reps=5
 instructions=auto
 while [ $# -gt 0 ]; do
     case "$1" in
@@ -57,10 +57,16 @@ new="$(build "$PWD" "${CARGO_TARGET_DIR:-$PWD/target}")"
 
 tmp="$(mktemp -d)"
 trap 'rm -rf "$tmp"' EXIT
+# Digests from one pass of each; then the timing, row by row, old and new alternately, so the
+# two see the same load (the machine is shared: a neighbour's build moves both alike).
+"$old" --reps 1 | grep '^row' >"$tmp/old.digest"
+"$new" --reps 1 | grep '^row' >"$tmp/new.digest"
 for r in $(seq 1 "$rounds"); do
     echo "round $r/$rounds" >&2
-    "$old" --reps "$reps" | grep '^row' >"$tmp/old.$r"
-    "$new" --reps "$reps" | grep '^row' >"$tmp/new.$r"
+    while read -r _ cmd model _; do
+        "$old" --reps "$reps" --time-only --only "$cmd:$model" | grep '^row' >>"$tmp/old.time"
+        "$new" --reps "$reps" --time-only --only "$cmd:$model" | grep '^row' >>"$tmp/new.time"
+    done <"$tmp/old.digest"
 done
 
 # Instructions per step: callgrind's count of a process timing 2 runs minus one timing 1.
@@ -80,8 +86,8 @@ printf '%-10s %-11s %12s %12s %8s' command model "old ns/step" "new ns/step" spe
 printf ' %s\n' "digest equal"
 status=0
 while read -r _ cmd model _; do
-    best() { awk -v c="$cmd" -v m="$model" '$2==c && $3==m {print $4}' "$tmp"/"$1".* | sort -g | head -1; }
-    digest() { awk -v c="$cmd" -v m="$model" '$2==c && $3==m {print $5}' "$tmp"/"$1".* | sort -u; }
+    best() { awk -v c="$cmd" -v m="$model" '$2==c && $3==m {print $4}' "$tmp/$1.time" | sort -g | head -1; }
+    digest() { awk -v c="$cmd" -v m="$model" '$2==c && $3==m {print $5}' "$tmp/$1.digest" | sort -u; }
     o="$(best old)"
     n="$(best new)"
     if [ "$(digest old)" = "$(digest new)" ] && [ "$(digest old | wc -l)" = 1 ]; then same=yes; else same=NO; status=1; fi
@@ -90,7 +96,7 @@ while read -r _ cmd model _; do
         printf ' %10s %10s' "$(count "$old" "$cmd:$model")" "$(count "$new" "$cmd:$model")"
     fi
     printf ' %s\n' "$same"
-done <"$tmp/old.1"
+done <"$tmp/old.digest"
 if [ "$status" != 0 ]; then
     echo "bench-physics.sh: a digest differs: the current tree's trajectories are not the baseline's bit for bit" >&2
 fi

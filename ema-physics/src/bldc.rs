@@ -364,7 +364,7 @@ impl ElecCoeffs {
             let t1 = kf[0] * p1[0] + kf[1] * p1[1] + kf[2] * p1[2];
             return self.saturate(0.5 * (t0 + t1), fmin(t0, t1), fmax(t0, t1));
         }
-        let e = self.events(&line, &r, &kf, &ir, &end);
+        let e = self.events_inline(&line, &r, &kf, &ir, &end);
         s.line_current = e.line_current;
         s.relay = e.relay;
         s.phase_current = e.phase_current;
@@ -401,6 +401,21 @@ impl ElecCoeffs {
     #[cold]
     #[inline(never)]
     pub(crate) fn events(
+        &self,
+        line_current: &[f64; 3],
+        relay: &[f64; 3],
+        kf: &[f64; 3],
+        ir: &[f64; 3],
+        end: &[f64; 3],
+    ) -> EventStep {
+        self.events_inline(line_current, relay, kf, ir, end)
+    }
+
+    /// `events`, inlined into the detailed model's loop: there a call would make the compiler
+    /// save and restore every live floating-point register (none survives a call on x86-64),
+    /// the whole carried state, on each of the many steps with a relay flip.
+    #[inline(always)]
+    pub(crate) fn events_inline(
         &self,
         line_current: &[f64; 3],
         relay: &[f64; 3],

@@ -63,14 +63,30 @@ pub struct MechCoeffs {
 
 impl MechCoeffs {
     /// Transmission reaction torque T_reaz at the user side.
+    ///
+    /// The value is, bit for bit, `stiffness * db + contact * transmission_damping * dv` with
+    /// `db = dead_band(delta, half_backlash)` and `contact = 1` where `db != 0` (test
+    /// `reaction_is_the_dead_band_formula_bit_for_bit`), but written as one branch per flank:
+    /// the torque feeds the next step's velocities, so its dependency chain is the
+    /// integration loop's, and the clamp (two dependent min/max), the subtraction after it and
+    /// the contact test on the result lengthened that chain; which flank is in contact changes
+    /// rarely, so the branches cost nothing. Per case: beyond the upper flank
+    /// `delta - clamp = delta - b` with `db > 0` (exact subtraction of unequal values is never
+    /// zero); beyond the lower flank `delta - (-b)`; inside the play `delta - delta = +0`, and
+    /// with `contact = 0` the sum is `+0 + (+-0) = +0` (NaN stays NaN in every form).
     #[inline(always)]
     pub fn reaction(&self, s: &MechState) -> f64 {
         let delta = s.motor_position * self.inv_ratio - s.user_position;
-        let db = dead_band(delta, self.half_backlash);
+        let b = self.half_backlash;
+        let dv = s.motor_velocity * self.inv_ratio - s.user_velocity;
         // Structural damping acts only while the flanks are in contact.
-        let contact = if db != 0.0 { 1.0 } else { 0.0 };
-        self.stiffness * db
-            + contact * self.transmission_damping * (s.motor_velocity * self.inv_ratio - s.user_velocity)
+        if delta > b {
+            self.stiffness * (delta - b) + self.transmission_damping * dv
+        } else if delta < -b {
+            self.stiffness * (delta - -b) + self.transmission_damping * dv
+        } else {
+            self.stiffness * (delta - delta) + 0.0 * self.transmission_damping * dv
+        }
     }
 
     /// One step under motor torque `tm` and external load torque `load` (positive load opposes
@@ -148,6 +164,51 @@ mod tests {
 
     fn torque(t: f64) -> StepTorque {
         StepTorque { mean: t, lo: t, hi: t }
+    }
+
+    /// The form `reaction` had before its branches (see there).
+    fn reaction_by_dead_band(c: &MechCoeffs, s: &MechState) -> f64 {
+        let delta = s.motor_position * c.inv_ratio - s.user_position;
+        let db = dead_band(delta, c.half_backlash);
+        let contact = if db != 0.0 { 1.0 } else { 0.0 };
+        c.stiffness * db + contact * c.transmission_damping * (s.motor_velocity * c.inv_ratio - s.user_velocity)
+    }
+
+    #[test]
+    fn reaction_is_the_dead_band_formula_bit_for_bit() {
+        let mut rng = crate::sensors::Rng::new(11);
+        let mut u = |scale: f64| scale * rng.symmetric();
+        let mut cases = 0;
+        for backlash in [0.0, 1e-5, 1e-3] {
+            let c = coeffs(backlash);
+            let b = c.half_backlash;
+            for k in 0..200_000 {
+                let user = u(0.5);
+                // Around the flanks: inside the play, beyond either flank, exactly on one, and
+                // the motor exactly at the surface (delta = 0).
+                let delta = match k % 5 {
+                    0 => u(b),
+                    1 => b + u(3.0 * b + 1e-9),
+                    2 => -b + u(3.0 * b + 1e-9),
+                    3 => [b, -b][k % 2],
+                    _ => 0.0,
+                };
+                let s = MechState {
+                    motor_position: (user + delta) * 500.0,
+                    motor_velocity: u(600.0),
+                    user_position: user,
+                    user_velocity: u(1.2),
+                    ..MechState::default()
+                };
+                let (fast, plain) = (c.reaction(&s), reaction_by_dead_band(&c, &s));
+                assert_eq!(fast.to_bits(), plain.to_bits(), "{s:?}, backlash {backlash}: {fast} vs {plain}");
+                cases += 1;
+            }
+        }
+        assert_eq!(cases, 600_000);
+        // NaN in, NaN out in both forms.
+        let s = MechState { motor_position: f64::NAN, ..MechState::default() };
+        assert!(coeffs(1e-5).reaction(&s).is_nan() && reaction_by_dead_band(&coeffs(1e-5), &s).is_nan());
     }
 
     #[test]
