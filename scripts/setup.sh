@@ -6,6 +6,7 @@
 #    run the win64 and ARM binaries in the tests), zig and cargo-zigbuild (PyPI, in .venv)
 #  - the FMI 3 test hosts: libtbb12 (for ecospy) and fmi-sim (cargo install into .tools)
 #  - the Python virtual environment .venv with tests/requirements.txt
+#  - the ema_phm Python package (python/, built with maturin) installed into .venv
 # Re-running is cheap: each step is skipped when already done. A cross toolchain that cannot
 # be had is reported (which one, and why) without failing the set-up: the packager builds
 # the other platforms and the tests report the missing one as skipped with the reason.
@@ -115,6 +116,20 @@ if [ "$(cat "$BUILD_STAMP" 2>/dev/null || true)" != "$want_build" ]; then
         warn_missing "pip install -r $BUILD_REQ failed ($(tail -1 /tmp/setup-pip-build.log)): linux64 is built without the old-glibc baseline, darwin64 and aarch64-linux are skipped"
     fi
 fi
+
+# --- the ema_phm Python package (python/, PyO3 + maturin) ---------------------
+# Built in release into the workspace's target/ (so it shares the ema-phm build with cargo),
+# then installed into .venv; cargo makes a rebuild of unchanged sources a no-op (a few
+# seconds) and the install replaces the package, so re-running stays cheap and picks up changes.
+PY_PKG_LOG=/tmp/setup-ema-phm-py.log
+[ -x "$VENV/bin/maturin" ] || fail "maturin is missing from $VENV ($BUILD_REQ did not install: /tmp/setup-pip-build.log)"
+echo "setup.sh: building the ema_phm Python package (python/; log: $PY_PKG_LOG)"
+rm -f target/wheels/ema_phm-*.whl
+( cd python && "../$VENV/bin/maturin" build --release --out ../target/wheels ) >"$PY_PKG_LOG" 2>&1 \
+    || { tail -30 "$PY_PKG_LOG" >&2; fail "maturin build of python/ failed (log: $PY_PKG_LOG)"; }
+"$VENV/bin/python" -m pip install -q --no-deps --force-reinstall target/wheels/ema_phm-*.whl >>"$PY_PKG_LOG" 2>&1 \
+    || { tail -30 "$PY_PKG_LOG" >&2; fail "pip install of the ema_phm wheel failed (log: $PY_PKG_LOG)"; }
+"$VENV/bin/python" -c 'import ema_phm' || fail "the installed ema_phm package does not import"
 
 if [ "${#MISSING[@]}" -gt 0 ]; then
     echo "setup.sh: done, with ${#MISSING[@]} toolchain(s) missing:" >&2
