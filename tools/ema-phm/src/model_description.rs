@@ -1,15 +1,32 @@
-//! What the tool knows of an FMU before running it: the variables of its
+//! What the tool knows of an FMU before running it: its FMI version, the variables of its
 //! modelDescription.xml found by name (value references, causality, the min/max ranges that
 //! bound fault levels, start values that give the nominal levels), and the checks of a
-//! parameter value against them. Nothing here knows the model behind the FMU, so another
-//! vendor's EMA FMU with the same variable names works as well.
+//! parameter value against them. FMI 2.0 and FMI 3.0 descriptions give the same `VarInfo`s, so
+//! everything above this module is the same for both versions. Nothing here knows the model
+//! behind the FMU, so another vendor's EMA FMU with the same variable names works as well.
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
 use anyhow::{anyhow, bail, Context, Result};
-use fmi::fmi2::import::Fmi2Import;
-use fmi::traits::FmiImport;
+use std::io::Read;
+
+/// The FMI version of an FMU, from the `fmiVersion` of its description.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FmiVersion {
+    V2,
+    V3,
+}
+
+impl FmiVersion {
+    /// Prefix of the function names in this version's C API ("fmi2", "fmi3"), for messages.
+    pub fn prefix(self) -> &'static str {
+        match self {
+            FmiVersion::V2 => "fmi2",
+            FmiVersion::V3 => "fmi3",
+        }
+    }
+}
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum VarType {
@@ -36,6 +53,7 @@ pub struct VarInfo {
 #[derive(Debug, Clone)]
 pub struct FmuSpec {
     pub path: PathBuf,
+    pub fmi_version: FmiVersion,
     pub model_name: String,
     pub model_identifier: String,
     pub vars: HashMap<String, VarInfo>,
@@ -48,84 +66,168 @@ fn attr_f64(node: &roxmltree::Node, name: &str) -> Option<f64> {
     node.attribute(name).and_then(|s| s.trim().parse::<f64>().ok())
 }
 
-/// Parse the variables of an FMI 2.0 modelDescription.xml (min/max from the variable or its
-/// declared type).
-pub fn parse_model_description(xml: &str) -> Result<(String, String, HashMap<String, VarInfo>)> {
+/// A parsed modelDescription.xml: what [`FmuSpec`] holds besides the path.
+#[derive(Debug, Clone)]
+pub struct Description {
+    pub fmi_version: FmiVersion,
+    pub model_name: String,
+    pub model_identifier: String,
+    pub vars: HashMap<String, VarInfo>,
+}
+
+/// Parse the variables of an FMI 2.0 or FMI 3.0 modelDescription.xml (min/max from the
+/// variable or its declared type). The version is read from `fmiVersion`.
+pub fn parse_model_description(xml: &str) -> Result<Description> {
     let doc = roxmltree::Document::parse(xml).context("modelDescription.xml is not valid XML")?;
     let root = doc.root_element();
+    let fmi_version = match root.attribute("fmiVersion") {
+        Some("2.0") => FmiVersion::V2,
+        Some(v) if v.starts_with("3.") => FmiVersion::V3,
+        Some(v) => bail!("fmiVersion \"{v}\" is not supported (FMI 2.0 and 3.x are)"),
+        None => bail!("modelDescription.xml has no fmiVersion attribute"),
+    };
     let model_name = root.attribute("modelName").unwrap_or("").to_string();
-    let ident = root
+    let model_identifier = root
         .children()
         .find(|n| n.has_tag_name("CoSimulation"))
         .and_then(|n| n.attribute("modelIdentifier"))
         .ok_or_else(|| anyhow!("the FMU has no CoSimulation interface"))?
         .to_string();
-    let mut types: HashMap<String, DeclaredType> = HashMap::new();
-    if let Some(td) = root.children().find(|n| n.has_tag_name("TypeDefinitions")) {
-        for st in td.children().filter(|n| n.has_tag_name("SimpleType")) {
-            if let (Some(name), Some(real)) = (st.attribute("name"), st.children().find(|n| n.is_element())) {
-                types.insert(
-                    name.to_string(),
-                    (attr_f64(&real, "min"), attr_f64(&real, "max"), real.attribute("unit").map(String::from)),
-                );
-            }
-        }
-    }
-    let mut vars = HashMap::new();
     let mv = root
         .children()
         .find(|n| n.has_tag_name("ModelVariables"))
         .ok_or_else(|| anyhow!("modelDescription.xml has no ModelVariables"))?;
-    for sv in mv.children().filter(|n| n.has_tag_name("ScalarVariable")) {
-        let name = sv.attribute("name").unwrap_or("").to_string();
-        let vr: u32 = sv
-            .attribute("valueReference")
-            .and_then(|s| s.parse().ok())
-            .ok_or_else(|| anyhow!("variable `{name}` has no valid valueReference"))?;
-        let elem = sv.children().find(|n| n.is_element());
-        let (kind, mut min, mut max, start, mut unit) = match elem {
-            Some(e) => {
-                let kind = match e.tag_name().name() {
-                    "Real" => VarType::Real,
-                    "Integer" => VarType::Integer,
-                    "Boolean" => VarType::Boolean,
-                    _ => VarType::Other,
-                };
-                let start = match kind {
-                    VarType::Boolean => e.attribute("start").map(|s| if s == "true" || s == "1" { 1.0 } else { 0.0 }),
-                    _ => attr_f64(&e, "start"),
-                };
-                (kind, attr_f64(&e, "min"), attr_f64(&e, "max"), start, e.attribute("unit").map(String::from))
-            }
-            None => (VarType::Other, None, None, None, None),
-        };
-        if let Some(dt) = elem.and_then(|e| e.attribute("declaredType")) {
-            if let Some((tmin, tmax, tunit)) = types.get(dt) {
-                min = min.or(*tmin);
-                max = max.or(*tmax);
-                unit = unit.or(tunit.clone());
-            }
+    let types = declared_types(&root);
+    let vars = match fmi_version {
+        FmiVersion::V2 => fmi2_variables(&mv, &types)?,
+        FmiVersion::V3 => fmi3_variables(&mv, &types)?,
+    };
+    Ok(Description { fmi_version, model_name, model_identifier, vars })
+}
+
+/// The min, max and unit of every declared type: FMI 2 `<SimpleType name><Real .../>`, FMI 3
+/// `<Float64Type name .../>` (and the other `...Type` elements).
+fn declared_types(root: &roxmltree::Node) -> HashMap<String, DeclaredType> {
+    let mut types = HashMap::new();
+    let Some(td) = root.children().find(|n| n.has_tag_name("TypeDefinitions")) else {
+        return types;
+    };
+    for t in td.children().filter(|n| n.is_element()) {
+        let attrs = if t.has_tag_name("SimpleType") { t.children().find(|n| n.is_element()) } else { Some(t) };
+        if let (Some(name), Some(a)) = (t.attribute("name"), attrs) {
+            types.insert(
+                name.to_string(),
+                (attr_f64(&a, "min"), attr_f64(&a, "max"), a.attribute("unit").map(String::from)),
+            );
         }
-        vars.insert(
-            name.clone(),
-            VarInfo {
-                name,
-                vr,
-                causality: sv.attribute("causality").unwrap_or("local").to_string(),
-                variability: sv.attribute("variability").unwrap_or("continuous").to_string(),
-                kind,
-                min,
-                max,
-                start,
-                unit,
-            },
-        );
     }
-    Ok((model_name, ident, vars))
+    types
+}
+
+/// A Boolean start value in either version's spelling.
+fn bool_start(s: &str) -> f64 {
+    if s == "true" || s == "1" {
+        1.0
+    } else {
+        0.0
+    }
+}
+
+/// The variable described by `attrs` (the element carrying type, start, min, max, unit:
+/// FMI 2's `<Real>` child, FMI 3's variable element itself) on `sv` (the element carrying
+/// name, valueReference, causality, variability).
+fn var_info(
+    sv: &roxmltree::Node,
+    attrs: Option<roxmltree::Node>,
+    kind: VarType,
+    types: &HashMap<String, DeclaredType>,
+) -> Result<VarInfo> {
+    let name = sv.attribute("name").unwrap_or("").to_string();
+    let vr: u32 = sv
+        .attribute("valueReference")
+        .and_then(|s| s.parse().ok())
+        .ok_or_else(|| anyhow!("variable `{name}` has no valid valueReference"))?;
+    let (mut min, mut max, start, mut unit) = match attrs {
+        Some(e) => {
+            let start = match kind {
+                VarType::Boolean => e.attribute("start").map(bool_start),
+                _ => attr_f64(&e, "start"),
+            };
+            (attr_f64(&e, "min"), attr_f64(&e, "max"), start, e.attribute("unit").map(String::from))
+        }
+        None => (None, None, None, None),
+    };
+    if let Some((tmin, tmax, tunit)) = attrs.and_then(|e| e.attribute("declaredType")).and_then(|dt| types.get(dt)) {
+        min = min.or(*tmin);
+        max = max.or(*tmax);
+        unit = unit.or(tunit.clone());
+    }
+    Ok(VarInfo {
+        name,
+        vr,
+        causality: sv.attribute("causality").unwrap_or("local").to_string(),
+        variability: sv.attribute("variability").unwrap_or("continuous").to_string(),
+        kind,
+        min,
+        max,
+        start,
+        unit,
+    })
+}
+
+fn fmi2_variables(mv: &roxmltree::Node, types: &HashMap<String, DeclaredType>) -> Result<HashMap<String, VarInfo>> {
+    let mut vars = HashMap::new();
+    for sv in mv.children().filter(|n| n.has_tag_name("ScalarVariable")) {
+        let elem = sv.children().find(|n| n.is_element());
+        let kind = match elem.map(|e| e.tag_name().name()) {
+            Some("Real") => VarType::Real,
+            Some("Integer") => VarType::Integer,
+            Some("Boolean") => VarType::Boolean,
+            _ => VarType::Other,
+        };
+        let v = var_info(&sv, elem, kind, types)?;
+        vars.insert(v.name.clone(), v);
+    }
+    Ok(vars)
+}
+
+/// FMI 3 variables are elements named by their type. Float64 plays FMI 2's Real; the integer
+/// types play Integer (the EMA's are Int32/UInt32). An array variable (a `<Dimension>` child)
+/// has no scalar value this tool could set or read, so it is kept as `Other`.
+fn fmi3_variables(mv: &roxmltree::Node, types: &HashMap<String, DeclaredType>) -> Result<HashMap<String, VarInfo>> {
+    let mut vars = HashMap::new();
+    for sv in mv.children().filter(|n| n.is_element()) {
+        let array = sv.children().any(|n| n.has_tag_name("Dimension"));
+        let kind = match sv.tag_name().name() {
+            _ if array => VarType::Other,
+            "Float64" => VarType::Real,
+            "Int8" | "Int16" | "Int32" | "Int64" | "UInt8" | "UInt16" | "UInt32" | "UInt64" => VarType::Integer,
+            "Boolean" => VarType::Boolean,
+            _ => VarType::Other,
+        };
+        let v = var_info(&sv, Some(sv), kind, types)?;
+        vars.insert(v.name.clone(), v);
+    }
+    Ok(vars)
+}
+
+/// The text of `modelDescription.xml` in the FMU archive at `path`.
+fn read_model_description(path: &Path) -> Result<String> {
+    let file = std::fs::File::open(path).with_context(|| format!("cannot open FMU {}", path.display()))?;
+    let mut zip = zip::ZipArchive::new(file).with_context(|| format!("FMU {} is not a zip archive", path.display()))?;
+    let mut entry = zip
+        .by_name("modelDescription.xml")
+        .with_context(|| format!("FMU {} has no modelDescription.xml", path.display()))?;
+    let mut xml = String::new();
+    entry
+        .read_to_string(&mut xml)
+        .with_context(|| format!("cannot read modelDescription.xml of {}", path.display()))?;
+    Ok(xml)
 }
 
 impl FmuSpec {
-    /// Open an FMU file and read its variables.
+    /// Open an FMU file (FMI 2.0 or 3.0) and read its variables. Only modelDescription.xml is
+    /// read from the archive; the instances unpack it again, each for itself.
     pub fn open(path: &Path) -> Result<FmuSpec> {
         if !path.is_file() {
             bail!(
@@ -134,14 +236,15 @@ impl FmuSpec {
                 path.display()
             );
         }
-        let import: Fmi2Import =
-            fmi::import::from_path(path).map_err(|e| anyhow!("cannot open FMU {}: {e}", path.display()))?;
-        let xml_path = import.archive_path().join("modelDescription.xml");
-        let xml = std::fs::read_to_string(&xml_path)
-            .with_context(|| format!("cannot read modelDescription.xml of {}", path.display()))?;
-        let (model_name, model_identifier, vars) =
-            parse_model_description(&xml).with_context(|| format!("in FMU {}", path.display()))?;
-        Ok(FmuSpec { path: path.to_path_buf(), model_name, model_identifier, vars })
+        let xml = read_model_description(path)?;
+        let d = parse_model_description(&xml).with_context(|| format!("in FMU {}", path.display()))?;
+        Ok(FmuSpec {
+            path: path.to_path_buf(),
+            fmi_version: d.fmi_version,
+            model_name: d.model_name,
+            model_identifier: d.model_identifier,
+            vars: d.vars,
+        })
     }
 
     pub fn var(&self, name: &str) -> Result<&VarInfo> {
@@ -207,11 +310,65 @@ mod tests {
   <ModelStructure/>
 </fmiModelDescription>"#;
 
+    fn spec_of(d: Description) -> FmuSpec {
+        FmuSpec {
+            path: "vendor.fmu".into(),
+            fmi_version: d.fmi_version,
+            model_name: d.model_name,
+            model_identifier: d.model_identifier,
+            vars: d.vars,
+        }
+    }
+
+    /// The same variables as [`XML`], written as FMI 3.0 writes them.
+    const XML3: &str = r#"<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="3.0" modelName="vendor_ema" instantiationToken="{x}">
+  <CoSimulation modelIdentifier="vendor_ema_fmi3"/>
+  <TypeDefinitions>
+    <Float64Type name="Ratio" unit="1" min="0" max="0.25"/>
+  </TypeDefinitions>
+  <ModelVariables>
+    <Float64 name="time" valueReference="0" causality="independent" variability="continuous"/>
+    <Float64 name="command.position" valueReference="1" causality="input" start="0"/>
+    <Float64 name="fault.coil_short_a" valueReference="7" causality="parameter" variability="tunable" declaredType="Ratio" start="0"/>
+    <Float64 name="fault.friction_factor" valueReference="5" causality="parameter" variability="tunable" min="0" max="10" start="1"/>
+    <UInt32 name="sensor.adc_bits" valueReference="11" causality="parameter" variability="fixed" start="0" max="24"/>
+    <Boolean name="control.closed_loop" valueReference="9" causality="parameter" variability="fixed" start="true"/>
+    <Float64 name="user.position" valueReference="20" causality="output"/>
+    <Float64 name="motor.current" valueReference="30" causality="output"><Dimension start="3"/></Float64>
+  </ModelVariables>
+  <ModelStructure/>
+</fmiModelDescription>"#;
+
+    #[test]
+    fn fmi3_description_gives_the_same_variables_as_fmi2() {
+        let d3 = parse_model_description(XML3).unwrap();
+        assert_eq!(d3.fmi_version, FmiVersion::V3);
+        assert_eq!(d3.model_identifier, "vendor_ema_fmi3");
+        let (s2, s3) = (spec_of(parse_model_description(XML).unwrap()), spec_of(d3));
+        for name in
+            ["command.position", "fault.coil_short_a", "fault.friction_factor", "control.closed_loop", "user.position"]
+        {
+            let (a, b) = (s2.var(name).unwrap(), s3.var(name).unwrap());
+            assert_eq!(
+                (a.vr, &a.causality, &a.variability, a.kind, a.min, a.max, a.start),
+                (b.vr, &b.causality, &b.variability, b.kind, b.min, b.max, b.start),
+                "{name}"
+            );
+        }
+        assert_eq!(s3.range("fault.coil_short_a").unwrap(), (0.0, 0.25), "min/max from the Float64Type");
+        assert_eq!(s3.var("sensor.adc_bits").unwrap().kind, VarType::Integer);
+        assert_eq!(s3.var("motor.current").unwrap().kind, VarType::Other, "an array is no scalar Real");
+        let e = parse_model_description(&XML3.replace("fmiVersion=\"3.0\"", "fmiVersion=\"1.0\"")).unwrap_err();
+        assert!(e.to_string().contains("fmiVersion \"1.0\" is not supported"), "{e}");
+    }
+
     #[test]
     fn variables_and_ranges_from_model_description() {
-        let (name, ident, vars) = parse_model_description(XML).unwrap();
-        assert_eq!((name.as_str(), ident.as_str()), ("vendor_ema", "vendor_ema"));
-        let spec = FmuSpec { path: "vendor.fmu".into(), model_name: name, model_identifier: ident, vars };
+        let d = parse_model_description(XML).unwrap();
+        assert_eq!((d.model_name.as_str(), d.model_identifier.as_str()), ("vendor_ema", "vendor_ema"));
+        assert_eq!(d.fmi_version, FmiVersion::V2);
+        let spec = spec_of(d);
         // range from the variable, and from its declared type
         assert_eq!(spec.range("fault.friction_factor").unwrap(), (0.0, 10.0));
         assert_eq!(spec.range("fault.coil_short_a").unwrap(), (0.0, 0.25));
