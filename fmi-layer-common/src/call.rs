@@ -8,6 +8,10 @@
 //! state as it was, so the importer can carry on, reset or free it. A panic becomes Fatal
 //! with a log message, and the instance only accepts freeing afterwards. Log messages reach
 //! the importer's logger after the layer has let go of the instance.
+//!
+//! Cost: a host calls three of these per communication step, so the path of a call that
+//! succeeds is kept inline (`#[inline(always)]` on the guard, small values out of the
+//! `catch_unwind` closures) and everything that builds a message is out of line and cold.
 
 use std::ffi::{c_char, c_void, CStr};
 use std::panic::{catch_unwind, AssertUnwindSafe};
@@ -23,11 +27,13 @@ pub struct Fail {
 }
 
 /// An Error with this message.
+#[cold]
 pub fn fail(msg: impl Into<String>) -> Fail {
     Fail { status: status::ERROR, msg: msg.into() }
 }
 
 /// A Discard with this message (status queries the FMU cannot answer).
+#[cold]
 pub fn discard(msg: impl Into<String>) -> Fail {
     Fail { status: status::DISCARD, msg: msg.into() }
 }
@@ -52,6 +58,7 @@ pub fn handle_ptr(handle: usize) -> *mut c_void {
 
 /// Runs one call: finds the instance, checks the state table, then the body behind
 /// catch_unwind; delivers the call's log messages last. See the module documentation.
+#[inline(always)]
 pub fn guard<M: Model, L: Layer>(
     c: *mut c_void,
     func: &'static str,
@@ -63,6 +70,7 @@ pub fn guard<M: Model, L: Layer>(
 
 /// As [`guard`], with the call's arguments for the `logCalls` trace (formatted only when
 /// that category is on).
+#[inline(always)]
 pub fn guard_args<M: Model, L: Layer>(
     c: *mut c_void,
     func: &'static str,
@@ -80,16 +88,14 @@ pub fn guard_args<M: Model, L: Layer>(
         // delivered below, after this borrow ends.
         let inst = unsafe { &mut *p };
         let status = checked_call(inst, func, mask, args, body);
-        Some((status, inst.take_messages()))
+        Some((status, !inst.pending.is_empty(), p))
     }));
     match run {
-        Ok(Some((status, mail))) => {
-            if let Some((callbacks, name, messages)) = mail {
-                // SAFETY: the callbacks the importer gave at instantiation, valid for the
-                // instance's lifetime; copied out, so a logger that calls back (or frees the
-                // instance) aliases nothing.
-                unsafe { L::deliver(&callbacks, &name, messages) };
-            }
+        Ok(Some((status, false, _))) => status,
+        Ok(Some((status, true, p))) => {
+            // SAFETY: the instance found above; the call's borrow has ended, and nothing
+            // can have freed it since (freeing is a call of its own).
+            deliver_pending(unsafe { &mut *p });
             status
         }
         // Nothing to log with: no instance, so no logger.
@@ -98,6 +104,21 @@ pub fn guard_args<M: Model, L: Layer>(
     }
 }
 
+/// Hands a call's log messages to the importer's logger, after the instance is let go.
+#[cold]
+#[inline(never)]
+fn deliver_pending<M: Model, L: Layer>(inst: &mut Instance<M, L>) {
+    let _ = catch_unwind(AssertUnwindSafe(|| {
+        if let Some((callbacks, name, messages)) = inst.take_messages() {
+            // SAFETY: the callbacks the importer gave at instantiation, valid for the
+            // instance's lifetime; copied out, so a logger that calls back (or frees the
+            // instance) aliases nothing: `inst` is not used after this.
+            unsafe { L::deliver(&callbacks, &name, messages) };
+        }
+    }));
+}
+
+#[inline(always)]
 fn checked_call<M: Model, L: Layer>(
     inst: &mut Instance<M, L>,
     func: &'static str,
@@ -106,30 +127,55 @@ fn checked_call<M: Model, L: Layer>(
     body: impl FnOnce(&mut Instance<M, L>) -> CallResult,
 ) -> i32 {
     if L::bit(inst.state) & mask == 0 {
-        let msg =
-            format!("{func}: illegal call in state {}; allowed only in {}", L::name(inst.state), L::mask_names(mask));
-        inst.log_error(&msg);
-        return status::ERROR;
+        return illegal_state(inst, func, mask);
     }
-    inst.log_call(|| format!("{func}({})", args()));
+    if inst.enabled(Category::Calls) {
+        log_call_args(inst, func, args);
+    }
     match catch_unwind(AssertUnwindSafe(|| body(&mut *inst))) {
         Ok(Ok(s)) => s,
-        Ok(Err(f)) => {
-            let cat = if f.status >= status::ERROR { Category::Error } else { Category::Warning };
-            inst.log(f.status, cat, &format!("{func}: {}", f.msg));
-            f.status
-        }
-        Err(p) => {
-            inst.state = L::FATAL;
-            let text = panic_text(&*p);
-            inst.log(
-                status::FATAL,
-                Category::Fatal,
-                &format!("{func}: internal error (panic: {text}); only {}FreeInstance is allowed now", L::PREFIX),
-            );
-            status::FATAL
-        }
+        Ok(Err(f)) => log_failure(inst, func, f),
+        Err(p) => log_panic(inst, func, p),
     }
+}
+
+#[cold]
+#[inline(never)]
+fn illegal_state<M: Model, L: Layer>(inst: &mut Instance<M, L>, func: &'static str, mask: u32) -> i32 {
+    let msg = format!("{func}: illegal call in state {}; allowed only in {}", L::name(inst.state), L::mask_names(mask));
+    inst.log_error(&msg);
+    status::ERROR
+}
+
+#[cold]
+#[inline(never)]
+fn log_call_args<M: Model, L: Layer>(inst: &mut Instance<M, L>, func: &'static str, args: impl FnOnce() -> String) {
+    inst.log_call(|| format!("{func}({})", args()));
+}
+
+#[cold]
+#[inline(never)]
+fn log_failure<M: Model, L: Layer>(inst: &mut Instance<M, L>, func: &'static str, f: Fail) -> i32 {
+    let cat = if f.status >= status::ERROR { Category::Error } else { Category::Warning };
+    inst.log(f.status, cat, &format!("{func}: {}", f.msg));
+    f.status
+}
+
+#[cold]
+#[inline(never)]
+fn log_panic<M: Model, L: Layer>(
+    inst: &mut Instance<M, L>,
+    func: &'static str,
+    p: Box<dyn std::any::Any + Send>,
+) -> i32 {
+    inst.state = L::FATAL;
+    let text = panic_text(&*p);
+    inst.log(
+        status::FATAL,
+        Category::Fatal,
+        &format!("{func}: internal error (panic: {text}); only {}FreeInstance is allowed now", L::PREFIX),
+    );
+    status::FATAL
 }
 
 /// What instantiation checks of its string arguments: the instance name (not NULL, not
@@ -230,17 +276,25 @@ pub fn free_instance<M: Model, L: Layer>(c: *mut c_void, func: &'static str) {
 
 /// Checks what can be checked of an importer's array before it is read: NULL with a
 /// length, misalignment, a length no allocation can have.
+#[inline(always)]
 pub fn check_array<T>(p: *const T, n: usize, what: &str) -> Result<(), Fail> {
-    if p.is_null() {
-        return Err(fail(format!("{what} is NULL but its length is {n}")));
-    }
-    if !p.is_aligned() {
-        return Err(fail(format!("{what} = {p:p} is not aligned for {}", std::any::type_name::<T>())));
-    }
-    if n > isize::MAX as usize / std::mem::size_of::<T>().max(1) {
-        return Err(fail(format!("{what} has length {n}, more than any array can hold")));
+    if p.is_null() || !p.is_aligned() || n > isize::MAX as usize / std::mem::size_of::<T>().max(1) {
+        return Err(bad_array(p, n, what));
     }
     Ok(())
+}
+
+/// What is wrong with an array [`check_array`] refuses.
+#[cold]
+#[inline(never)]
+fn bad_array<T>(p: *const T, n: usize, what: &str) -> Fail {
+    if p.is_null() {
+        return fail(format!("{what} is NULL but its length is {n}"));
+    }
+    if !p.is_aligned() {
+        return fail(format!("{what} = {p:p} is not aligned for {}", std::any::type_name::<T>()));
+    }
+    fail(format!("{what} has length {n}, more than any array can hold"))
 }
 
 /// The importer's input array.
@@ -248,6 +302,7 @@ pub fn check_array<T>(p: *const T, n: usize, what: &str) -> Result<(), Fail> {
 /// # Safety
 /// If `p` is not NULL, it must point to `n` initialised elements that nothing writes to
 /// during the call (the FMI calling conventions for arrays of length `nvr`).
+#[inline(always)]
 pub unsafe fn slice<'a, T>(p: *const T, n: usize, what: &str) -> Result<&'a [T], Fail> {
     if n == 0 {
         return Ok(&[]);
@@ -263,6 +318,7 @@ pub unsafe fn slice<'a, T>(p: *const T, n: usize, what: &str) -> Result<&'a [T],
 /// # Safety
 /// If `p` is not NULL, it must point to `n` writable elements that nothing else accesses
 /// during the call.
+#[inline(always)]
 pub unsafe fn slice_mut<'a, T>(p: *mut T, n: usize, what: &str) -> Result<&'a mut [T], Fail> {
     if n == 0 {
         return Ok(&mut []);
@@ -274,6 +330,7 @@ pub unsafe fn slice_mut<'a, T>(p: *mut T, n: usize, what: &str) -> Result<&'a mu
 
 /// Refuses an output array that overlaps an input array (it would be aliased as `&` and
 /// `&mut` at once).
+#[inline(always)]
 pub fn check_disjoint<A, B>(a: *const A, na: usize, b: *const B, nb: usize) -> Result<(), Fail> {
     let (a0, b0) = (a.addr(), b.addr());
     let a1 = a0.saturating_add(na.saturating_mul(std::mem::size_of::<A>()));

@@ -12,7 +12,7 @@ use std::ffi::CString;
 use model_description::LOG_CATEGORIES;
 
 use crate::status;
-use crate::{Layer, Model};
+use crate::{Description, Layer, Model};
 
 /// Index of a log category in [`LOG_CATEGORIES`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -68,6 +68,7 @@ impl Clock {
 
     /// The model time after a step of `h`: `elapsed + h` by Knuth's two-sum, the rounding
     /// error carried in `elapsed_error`.
+    #[inline]
     pub fn elapsed_after(&self, h: f64) -> (f64, f64) {
         let s = self.elapsed + h;
         let bp = s - self.elapsed;
@@ -102,6 +103,8 @@ pub struct Message {
 /// One FMU instance of layer `L`. The fields are the layers' to use; an importer only ever
 /// holds the registry handle.
 pub struct Instance<M: Model, L: Layer> {
+    /// `M::description()`, at hand for the per-value lookups of the get and set calls.
+    pub description: &'static Description,
     pub name: CString,
     pub callbacks: L::Callbacks,
     pub logging_on: bool,
@@ -124,6 +127,7 @@ pub fn c_text(text: &str) -> CString {
 impl<M: Model, L: Layer> Instance<M, L> {
     pub fn new(name: CString, callbacks: L::Callbacks, logging_on: bool) -> Self {
         Instance {
+            description: M::description(),
             name,
             callbacks,
             logging_on,
@@ -154,6 +158,7 @@ impl<M: Model, L: Layer> Instance<M, L> {
 
     /// Whether a message of this category reaches the logger. Errors and fatal errors are
     /// not debug output: they are always passed on, so a failing call is never silent.
+    #[inline]
     pub fn enabled(&self, cat: Category) -> bool {
         match cat {
             Category::Error | Category::Fatal => true,
@@ -171,6 +176,7 @@ impl<M: Model, L: Layer> Instance<M, L> {
         self.log(status::ERROR, Category::Error, text);
     }
 
+    #[inline]
     pub fn log_call(&mut self, text: impl FnOnce() -> String) {
         if self.enabled(Category::Calls) {
             self.log(status::OK, Category::Calls, &text());
@@ -208,6 +214,7 @@ impl<M: Model, L: Layer> Instance<M, L> {
 
     /// The messages of this call with what delivering them needs, so that the caller can
     /// let go of the instance first.
+    #[inline]
     pub fn take_messages(&mut self) -> Option<(L::Callbacks, CString, Vec<Message>)> {
         if self.pending.is_empty() {
             return None;

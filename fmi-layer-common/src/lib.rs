@@ -12,6 +12,7 @@
 //!   error with function, state and expectation) and the checks of the importer's arrays;
 //! - [`values`]: value-reference lookup and the value checks of the set functions, and the
 //!   generic bodies of the get/set functions;
+//! - [`vr_index`]: the table from value reference to variable those lookups read;
 //! - [`fmu_state`]: FMU-state get/set/free and (de)serialisation with the layout hash;
 //! - [`step`]: the acceptance of a communication step and the advance of the clock;
 //! - [`serial`]: the versioned, checksummed byte format of a serialised FMU state.
@@ -27,6 +28,7 @@ pub mod registry;
 pub mod serial;
 pub mod step;
 pub mod values;
+pub mod vr_index;
 
 pub use model_description;
 use model_description::{BaseType, Causality, ModelDescription, Variability, Variable};
@@ -43,7 +45,8 @@ impl ModelError {
 }
 
 /// The static description of a model: the model description, its GUID and a lookup from
-/// value reference to variable. Built once per process by the binding (immutable).
+/// value reference to variable. Built once per process by the binding (immutable: the index
+/// is built from `model` here, so `model` is only read afterwards).
 #[derive(Debug)]
 pub struct Description {
     pub model: ModelDescription,
@@ -52,18 +55,20 @@ pub struct Description {
     pub guid: String,
     /// Hash of the GUID ([`registry::tag_of`]): marks this model's handles.
     pub tag: u64,
+    index: vr_index::VrIndex,
 }
 
 impl Description {
     pub fn new(model: ModelDescription) -> Self {
         let guid = model.guid();
-        Description { model, tag: registry::tag_of(&guid), guid }
+        Self::with_guid(model, &guid)
     }
 
     /// With a GUID (or instantiation token) computed at build time (the FMU crates'
     /// `build.rs` derives it from the same table, so it is a constant of the binary).
     pub fn with_guid(model: ModelDescription, guid: &str) -> Self {
-        Description { model, guid: guid.to_string(), tag: registry::tag_of(guid) }
+        let index = vr_index::VrIndex::new(&model.variables);
+        Description { model, guid: guid.to_string(), tag: registry::tag_of(guid), index }
     }
 
     pub fn variables(&self) -> &[Variable] {
@@ -72,8 +77,14 @@ impl Description {
 
     /// The variable of a base type with this value reference. In FMI 2.0 value references
     /// are unique per base type (in FMI 3.0 they are unique, which this also serves).
+    #[inline]
     pub fn variable(&self, vr: u32, ty: BaseType) -> Option<&Variable> {
-        self.model.variables.iter().find(|v| v.value_reference == vr && v.base_type() == ty)
+        self.index.position(vr, ty).map(|p| &self.model.variables[p])
+    }
+
+    /// The index the lookups read (for the tests that compare it with the linear search).
+    pub fn index(&self) -> &vr_index::VrIndex {
+        &self.index
     }
 
     /// Any variable with this value reference, for error messages about a type mismatch.

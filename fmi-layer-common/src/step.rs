@@ -49,9 +49,10 @@ pub struct Accepted {
 }
 
 /// Checks a step of `h` from `current` against the clock and the model's work limit.
+#[inline(always)]
 pub fn accept<M: Model, L: Layer>(inst: &Instance<M, L>, current: f64, h: f64) -> Result<Accepted, Fail> {
     if !(h.is_finite() && h > 0.0) {
-        return Err(fail(format!("communicationStepSize = {h}, expected a finite value > 0")));
+        return Err(bad_step_size(h));
     }
     let clock = &inst.clock;
     let expected = clock.time;
@@ -59,37 +60,72 @@ pub fn accept<M: Model, L: Layer>(inst: &Instance<M, L>, current: f64, h: f64) -
     let tol = COMMUNICATION_POINT_TOLERANCE * unit;
     let offset = (current - expected).abs();
     if offset.is_nan() || offset >= tol {
-        return Err(fail(format!(
-            "currentCommunicationPoint = {current}, expected {expected} (the last point plus its step; accepted within {tol:e} s, 1 % of the step {unit:e} s)"
-        )));
+        return Err(bad_point(current, expected, tol, unit));
     }
     let t_end = current + h;
     if let Some(stop) = clock.stop_time {
         if t_end > stop + tol {
-            return Err(fail(format!("step to {t_end} goes past stopTime = {stop}")));
+            return Err(past_stop(t_end, stop));
         }
     }
     let (elapsed, elapsed_error) = clock.elapsed_after(h);
-    inst.model.check_step(elapsed).map_err(|e| fail(format!("communicationStepSize = {h} refused: {e}")))?;
+    if let Err(e) = inst.model.check_step(elapsed) {
+        return Err(refused(h, e));
+    }
     Ok(Accepted { h, t_end, elapsed, elapsed_error })
+}
+
+#[cold]
+#[inline(never)]
+fn bad_step_size(h: f64) -> Fail {
+    fail(format!("communicationStepSize = {h}, expected a finite value > 0"))
+}
+
+#[cold]
+#[inline(never)]
+fn bad_point(current: f64, expected: f64, tol: f64, unit: f64) -> Fail {
+    fail(format!(
+        "currentCommunicationPoint = {current}, expected {expected} (the last point plus its step; accepted within {tol:e} s, 1 % of the step {unit:e} s)"
+    ))
+}
+
+#[cold]
+#[inline(never)]
+fn past_stop(t_end: f64, stop: f64) -> Fail {
+    fail(format!("step to {t_end} goes past stopTime = {stop}"))
+}
+
+#[cold]
+#[inline(never)]
+fn refused(h: f64, e: crate::ModelError) -> Fail {
+    fail(format!("communicationStepSize = {h} refused: {e}"))
 }
 
 /// Advances the model to `t` (model time) within the accepted step `a`. A model error puts
 /// the instance into the layer's Error state: the model may be half-way through the step,
 /// so only a reset or restoring a saved state can make it consistent again.
+#[inline(always)]
 pub fn advance<M: Model, L: Layer>(inst: &mut Instance<M, L>, a: &Accepted, t: f64) -> Result<(), Fail> {
-    inst.model.do_step(t).map_err(|e| {
-        inst.state = L::ERROR;
-        fail(format!(
-            "{e} at t = {}; the instance is in state {} ({}Reset or restoring an FMU state to continue)",
-            a.t_end,
-            L::name(L::ERROR),
-            L::PREFIX
-        ))
-    })
+    match inst.model.do_step(t) {
+        Ok(()) => Ok(()),
+        Err(e) => Err(step_failed(inst, a, e)),
+    }
+}
+
+#[cold]
+#[inline(never)]
+fn step_failed<M: Model, L: Layer>(inst: &mut Instance<M, L>, a: &Accepted, e: crate::ModelError) -> Fail {
+    inst.state = L::ERROR;
+    fail(format!(
+        "{e} at t = {}; the instance is in state {} ({}Reset or restoring an FMU state to continue)",
+        a.t_end,
+        L::name(L::ERROR),
+        L::PREFIX
+    ))
 }
 
 /// The clock after the accepted step `a` completed.
+#[inline(always)]
 pub fn complete<M: Model, L: Layer>(inst: &mut Instance<M, L>, a: &Accepted) {
     inst.clock.time = a.t_end;
     inst.clock.last_step = a.h;
@@ -98,6 +134,7 @@ pub fn complete<M: Model, L: Layer>(inst: &mut Instance<M, L>, a: &Accepted) {
 }
 
 /// A whole step at once: accept, advance to its end, complete.
+#[inline(always)]
 pub fn run<M: Model, L: Layer>(inst: &mut Instance<M, L>, current: f64, h: f64) -> CallResult {
     let a = accept(inst, current, h)?;
     advance(inst, &a, a.elapsed)?;

@@ -1,46 +1,79 @@
 //! Value references and values: the lookup in the variable table, the checks every set
 //! function runs before the binding sees a value (settable in this state, finite, within
 //! min/max), and the generic bodies of the get and set functions.
+//!
+//! Each check is a comparison on the path of a value that passes; the message of a value
+//! that fails is built out of line (`#[cold]`), so the checks cost the get and set calls a
+//! few instructions per value.
 
 use model_description::{BaseType, Variable};
 
 use crate::call::{check_disjoint, fail, slice, slice_mut, CallResult, Fail};
 use crate::instance::Instance;
-use crate::{status, Layer, Model};
+use crate::{status, Description, Layer, Model};
 
 /// The variable of base type `ty` with this value reference, or an error naming what it is.
 /// `type_name` is the layer's name for the type (e.g. "Real" or "Float64").
+#[inline(always)]
 pub fn lookup<M: Model>(vr: u32, ty: BaseType, type_name: &str) -> Result<&'static Variable, Fail> {
-    let d = M::description();
+    lookup_in(M::description(), vr, ty, type_name)
+}
+
+/// As [`lookup`], in a description already at hand (the get and set bodies fetch it once
+/// per call, not once per value).
+#[inline(always)]
+pub fn lookup_in<'d>(d: &'d Description, vr: u32, ty: BaseType, type_name: &str) -> Result<&'d Variable, Fail> {
     match d.variable(vr, ty) {
         Some(v) => Ok(v),
-        None => match d.any_variable(vr) {
-            Some(v) => {
-                Err(fail(format!("value reference {vr} is {} {}, not {type_name}", v.base_type().as_str(), v.name)))
-            }
-            None => Err(fail(format!("unknown value reference {vr} (no {type_name} variable has it)"))),
-        },
+        None => Err(not_found(d, vr, type_name)),
     }
 }
 
+#[cold]
+#[inline(never)]
+fn not_found(d: &Description, vr: u32, type_name: &str) -> Fail {
+    match d.any_variable(vr) {
+        Some(v) => fail(format!("value reference {vr} is {} {}, not {type_name}", v.base_type().as_str(), v.name)),
+        None => fail(format!("unknown value reference {vr} (no {type_name} variable has it)")),
+    }
+}
+
+#[inline(always)]
 pub fn check_settable<M: Model, L: Layer>(inst: &Instance<M, L>, v: &Variable) -> Result<(), Fail> {
     let mask = L::set_mask(v.causality, v.variability);
     if L::bit(inst.state) & mask == 0 {
-        return Err(fail(format!(
-            "variable {} ({} {}) cannot be set in state {}; settable only in {}",
-            v.name,
-            v.causality.as_str(),
-            v.variability.as_str(),
-            L::name(inst.state),
-            L::mask_names(mask)
-        )));
+        return Err(not_settable(inst, v, mask));
     }
     Ok(())
 }
 
+#[cold]
+#[inline(never)]
+fn not_settable<M: Model, L: Layer>(inst: &Instance<M, L>, v: &Variable, mask: u32) -> Fail {
+    fail(format!(
+        "variable {} ({} {}) cannot be set in state {}; settable only in {}",
+        v.name,
+        v.causality.as_str(),
+        v.variability.as_str(),
+        L::name(inst.state),
+        L::mask_names(mask)
+    ))
+}
+
 /// The value checks of setting a Real / Float64, also applied to every value of a restored state.
+#[inline(always)]
 pub fn check_real_value(v: &Variable, x: f64) -> Result<(), Fail> {
     let (lo, hi) = v.real_range();
+    // One test for the three refusals below (NaN fails every comparison).
+    if x.is_finite() && lo <= x && x <= hi {
+        return Ok(());
+    }
+    bad_real(v, x, lo, hi)
+}
+
+#[cold]
+#[inline(never)]
+fn bad_real(v: &Variable, x: f64, lo: f64, hi: f64) -> Result<(), Fail> {
     if x.is_nan() {
         return Err(fail(format!("{} = NaN rejected (value not applied)", v.name)));
     }
@@ -54,6 +87,7 @@ pub fn check_real_value(v: &Variable, x: f64) -> Result<(), Fail> {
 }
 
 /// The value checks of setting an Integer / Int32, also applied to a restored state.
+#[inline]
 pub fn check_integer_value(v: &Variable, x: i32) -> Result<(), Fail> {
     if let model_description::Kind::Integer { min, max, .. } = v.kind {
         let (lo, hi) = (min.unwrap_or(i32::MIN), max.unwrap_or(i32::MAX));
@@ -84,6 +118,7 @@ pub fn check_scalar_count(nvr: usize, n_values: usize) -> Result<(), Fail> {
 ///
 /// # Safety
 /// `vr` and `value` NULL or valid for `nvr` elements.
+#[inline(always)]
 pub unsafe fn get_values<M: Model, L: Layer, T>(
     inst: &mut Instance<M, L>,
     vr: *const u32,
@@ -101,12 +136,13 @@ pub unsafe fn get_values<M: Model, L: Layer, T>(
 }
 
 /// A getter for [`get_values`] that reads variables of base type `ty` from the table.
+#[inline(always)]
 pub fn table_get<M: Model, L: Layer, T>(
     (ty, type_name): (BaseType, &'static str),
     get: impl Fn(&M, u32, &'static Variable) -> Result<T, Fail>,
 ) -> impl Fn(&Instance<M, L>, u32) -> Result<T, Fail> {
     move |inst, r| {
-        let v = lookup::<M>(r, ty, type_name)?;
+        let v = lookup_in(inst.description, r, ty, type_name)?;
         get(&inst.model, r, v)
     }
 }
@@ -116,6 +152,7 @@ pub fn table_get<M: Model, L: Layer, T>(
 ///
 /// # Safety
 /// `vr` and `value` NULL or valid for `nvr` elements.
+#[inline(always)]
 pub unsafe fn set_values<M: Model, L: Layer, T: Copy>(
     inst: &mut Instance<M, L>,
     (ty, type_name): (BaseType, &'static str),
@@ -127,8 +164,9 @@ pub unsafe fn set_values<M: Model, L: Layer, T: Copy>(
 ) -> CallResult {
     // SAFETY: `nvr` elements each by the caller's contract; both are only read.
     let (vrs, vals) = unsafe { (slice(vr, nvr, "vr")?, slice(value, nvr, "value")?) };
+    let d = inst.description;
     for (&r, &x) in vrs.iter().zip(vals) {
-        let v = lookup::<M>(r, ty, type_name)?;
+        let v = lookup_in(d, r, ty, type_name)?;
         check_settable(inst, v)?;
         check(v, x)?;
     }

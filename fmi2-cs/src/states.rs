@@ -33,6 +33,7 @@ pub const ALL_STATES: [State; 10] = [
 ];
 
 impl State {
+    #[inline]
     pub fn bit(self) -> u32 {
         self as u32
     }
@@ -113,6 +114,7 @@ pub const RESTORABLE: u32 = m(&[Instantiated, InitializationMode, StepComplete, 
 /// States a variable of a causality/variability may be set in (the FMI 2.0 CS table of
 /// fmi2Set* conditions): fixed parameters only before initialization ends, tunable
 /// parameters and inputs also between steps.
+#[inline]
 pub fn set_mask(causality: model_description::Causality, variability: model_description::Variability) -> u32 {
     use model_description::{Causality as C, Variability as V};
     match (causality, variability) {

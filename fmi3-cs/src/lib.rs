@@ -39,6 +39,7 @@ impl fmi_layer_common::Layer for Fmi3 {
     const FATAL: states::State = states::State::Fatal;
     const RESTORABLE: u32 = states::RESTORABLE;
 
+    #[inline]
     fn bit(s: states::State) -> u32 {
         s.bit()
     }
@@ -48,6 +49,7 @@ impl fmi_layer_common::Layer for Fmi3 {
     fn mask_names(mask: u32) -> String {
         states::mask_names(mask)
     }
+    #[inline]
     fn set_mask(c: model_description::Causality, v: model_description::Variability) -> u32 {
         states::set_mask(c, v)
     }

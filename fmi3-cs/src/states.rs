@@ -32,6 +32,7 @@ pub const ALL_STATES: [State; 8] = [
 ];
 
 impl State {
+    #[inline]
     pub fn bit(self) -> u32 {
         self as u32
     }
@@ -98,6 +99,7 @@ pub const RESTORABLE: u32 = m(&[Instantiated, InitializationMode, StepMode, Term
 /// States a variable may be set in (FMI 3.0, the table of fmi3Set{VariableType}): fixed
 /// parameters before initialization ends, tunable parameters and inputs also in step mode,
 /// inputs (declared intermediateUpdate="true") also inside the intermediate-update callback.
+#[inline]
 pub fn set_mask(causality: C, variability: V) -> u32 {
     match (causality, variability) {
         (C::Input, _) => m(&[Instantiated, InitializationMode, StepMode, IntermediateUpdateMode]),

@@ -310,12 +310,20 @@ pub fn usage_section() -> DocSection {
 }
 
 /// Refuses a step whose outputs are not finite, so a diverged model reports fmi2Error
-/// instead of handing NaN to the master.
+/// instead of handing NaN to the master. One branch for all values (no early exit: the
+/// outputs are finite on every step but a failing one).
+#[inline]
 pub fn check_finite_outputs(values: &[f64]) -> Result<(), ModelError> {
-    if values.iter().any(|x| !x.is_finite()) {
-        return Err(ModelError("the model diverged (non-finite output)".into()));
+    if !values.iter().fold(true, |all, x| all & x.is_finite()) {
+        return Err(diverged());
     }
     Ok(())
+}
+
+#[cold]
+#[inline(never)]
+fn diverged() -> ModelError {
+    ModelError("the model diverged (non-finite output)".into())
 }
 
 /// Checks that the committed `modelDescription/generated/<modelIdentifier>.xml` and `.html`
@@ -330,6 +338,12 @@ pub fn check_generated_files(md: &ModelDescription, documentation_html: &str) ->
 /// A physics error as the layer's error; its text already names the parameter, value and range.
 pub fn phys(e: ema_physics::ModelError) -> ModelError {
     ModelError(e.to_string())
+}
+
+#[cold]
+#[inline(never)]
+fn phys_cold(e: ema_physics::ModelError) -> ModelError {
+    phys(e)
 }
 
 /// What the binding needs of a physics model; both `Ema` and `Monitor` offer it.
@@ -432,13 +446,14 @@ impl<M: Actuator> Binding<M> {
     }
 
     /// A common Real variable (output, input or physical parameter), or None if `vr` is
-    /// not one. Before initialization the model is at rest.
+    /// not one. Before initialization the model is at rest. The model's outputs are
+    /// computed only for an output's value reference.
+    #[inline]
     pub fn get_real(&self, vr: u32) -> Option<f64> {
-        let o = self.model.as_ref().map(|m| m.outputs()).unwrap_or_default();
-        if let Some(v) = common_output(&o, vr) {
-            return Some(v);
-        }
         match vr {
+            VR_USER_POSITION..=VR_CURRENT_REFERENCE => {
+                common_output(&self.model.as_ref().map(|m| m.outputs()).unwrap_or_default(), vr)
+            }
             VR_COMMAND_POSITION => Some(self.inputs.command_position),
             VR_LOAD_TORQUE => Some(self.inputs.load_torque),
             _ => ParamValues::index(vr).map(|k| self.params.0[k]),
@@ -447,6 +462,7 @@ impl<M: Actuator> Binding<M> {
 
     /// Sets a common Real variable, or returns None if `vr` is not one. An input refused by
     /// the model is not kept.
+    #[inline]
     pub fn set_real(&mut self, vr: u32, v: f64) -> Option<Result<(), ModelError>> {
         let mut inputs = self.inputs;
         match vr {
@@ -460,7 +476,7 @@ impl<M: Actuator> Binding<M> {
         }
         if let Some(m) = &mut self.model {
             if let Err(e) = m.set_inputs(inputs) {
-                return Some(Err(phys(e)));
+                return Some(Err(phys_cold(e)));
             }
         }
         self.inputs = inputs;
@@ -592,25 +608,38 @@ impl<M: Actuator> Binding<M> {
     }
 
     /// Refuses a step to `t_end` that would take more than [`MAX_INTERNAL_STEPS`].
+    #[inline]
     pub fn check_step(&self, t_end: f64) -> Result<(), ModelError> {
         let Some(m) = &self.model else { return Ok(()) };
         let h = m.step_size();
-        let n = (t_end - m.time()) / h;
-        if n > MAX_INTERNAL_STEPS {
-            return Err(ModelError(format!(
-                "it needs {n:.3e} internal steps of {h:e} s; at most {MAX_INTERNAL_STEPS:e} per fmi2DoStep ({:e} s of model time)",
-                MAX_INTERNAL_STEPS * h
-            )));
+        let span = t_end - m.time();
+        // The division only for a step near the limit: half the limit's span is far below
+        // the rounding of either form, and the refusal is the quotient's.
+        if span > 0.5 * MAX_INTERNAL_STEPS * h {
+            let n = span / h;
+            if n > MAX_INTERNAL_STEPS {
+                return Err(too_long(n, h));
+            }
         }
         Ok(())
     }
 
     /// Advances the model to `t_end` and hands it back for the FMU crate's output check.
+    #[inline]
     pub fn advance(&mut self, t_end: f64) -> Result<&M, ModelError> {
         let m = self.model.as_mut().ok_or_else(|| ModelError("model not initialized".into()))?;
         m.advance_to(t_end);
         Ok(m)
     }
+}
+
+#[cold]
+#[inline(never)]
+fn too_long(n: f64, h: f64) -> ModelError {
+    ModelError(format!(
+        "it needs {n:.3e} internal steps of {h:e} s; at most {MAX_INTERNAL_STEPS:e} per fmi2DoStep ({:e} s of model time)",
+        MAX_INTERNAL_STEPS * h
+    ))
 }
 
 /// For an FMU crate's build script: writes the GUID of `md` to `$OUT_DIR/guid.txt`, which

@@ -1,0 +1,158 @@
+//! The lookup from value reference to variable that every get and set call makes, once per
+//! value: a table per base type built with the [`Description`](crate::Description), so the
+//! lookup is one bounds-checked load instead of a walk through the variable list (the
+//! models' tables hold some fifty variables, the parameters last).
+//!
+//! Value references of these models are small and nearly dense (inputs 1.., outputs 10..,
+//! switches 100.., faults 200.., parameters 1000 + index), so a table indexed by the value
+//! reference itself serves them; a model whose value references are sparse (the largest far
+//! above the count) gets sorted pairs searched by bisection instead. Either answers exactly
+//! what the linear search answers, the first variable of that base type with that value
+//! reference ([`VrIndex::search`], which the tests compare it with).
+
+use model_description::{BaseType, Variable};
+
+const TYPES: [BaseType; 4] = [BaseType::Real, BaseType::Integer, BaseType::Boolean, BaseType::String];
+
+/// The direct table's largest affordable length beyond the variable count: 4 bytes a slot,
+/// so at most about 16 KiB of empty slots per base type.
+const SLACK: usize = 4096;
+
+fn type_slot(ty: BaseType) -> usize {
+    match ty {
+        BaseType::Real => 0,
+        BaseType::Integer => 1,
+        BaseType::Boolean => 2,
+        BaseType::String => 3,
+    }
+}
+
+#[derive(Debug, Clone, PartialEq)]
+enum Table {
+    /// Position + 1 in the variable list at index `vr`; 0 where no variable has it.
+    Direct(Vec<u32>),
+    /// (value reference, position), sorted by value reference, first variable kept.
+    Sorted(Vec<(u32, u32)>),
+}
+
+/// Value reference to position in the variable list, per base type.
+#[derive(Debug, Clone, PartialEq)]
+pub struct VrIndex {
+    tables: [Table; 4],
+}
+
+impl VrIndex {
+    pub fn new(variables: &[Variable]) -> VrIndex {
+        let tables = TYPES.map(|ty| {
+            let mut pairs: Vec<(u32, u32)> = Vec::new();
+            for (pos, v) in variables.iter().enumerate().filter(|(_, v)| v.base_type() == ty) {
+                pairs.push((v.value_reference, pos as u32));
+            }
+            // Stable: among equal value references the first variable stays first.
+            pairs.sort_by_key(|&(vr, _)| vr);
+            pairs.dedup_by_key(|&mut (vr, _)| vr);
+            let max = pairs.last().map_or(0, |&(vr, _)| vr as usize);
+            if max < pairs.len() + SLACK {
+                let mut direct = vec![0u32; if pairs.is_empty() { 0 } else { max + 1 }];
+                for &(vr, pos) in &pairs {
+                    direct[vr as usize] = pos + 1;
+                }
+                Table::Direct(direct)
+            } else {
+                Table::Sorted(pairs)
+            }
+        });
+        VrIndex { tables }
+    }
+
+    /// Position in the variable list of the first variable of base type `ty` with this
+    /// value reference.
+    #[inline]
+    pub fn position(&self, vr: u32, ty: BaseType) -> Option<usize> {
+        match &self.tables[type_slot(ty)] {
+            Table::Direct(t) => match t.get(vr as usize) {
+                Some(&p) if p != 0 => Some(p as usize - 1),
+                _ => None,
+            },
+            Table::Sorted(t) => t.binary_search_by_key(&vr, |&(r, _)| r).ok().map(|i| t[i].1 as usize),
+        }
+    }
+
+    /// Whether the table of `ty` is the direct one (for the tests of both kinds).
+    pub fn is_direct(&self, ty: BaseType) -> bool {
+        matches!(self.tables[type_slot(ty)], Table::Direct(_))
+    }
+
+    /// The linear search the index replaces: the reference it is tested against.
+    pub fn search(variables: &[Variable], vr: u32, ty: BaseType) -> Option<usize> {
+        variables.iter().position(|v| v.value_reference == vr && v.base_type() == ty)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use model_description::Variability;
+
+    fn real(vr: u32) -> Variable {
+        Variable::real_input(&format!("r{vr}"), vr, None, "", 0.0)
+    }
+
+    fn boolean(vr: u32) -> Variable {
+        Variable::boolean_parameter(&format!("b{vr}"), vr, Variability::Fixed, "", false)
+    }
+
+    fn integer(vr: u32) -> Variable {
+        Variable::integer_parameter(&format!("i{vr}"), vr, Variability::Fixed, "", 0, 0, 1)
+    }
+
+    /// Every value reference of the variables, their neighbours and the extremes, in every
+    /// base type: the index answers what the search answers.
+    fn agrees(vars: &[Variable]) -> VrIndex {
+        let index = VrIndex::new(vars);
+        let mut probes: Vec<u32> = vec![0, 1, u32::MAX, u32::MAX - 1];
+        for v in vars {
+            let r = v.value_reference;
+            probes.extend([r, r.wrapping_add(1), r.wrapping_sub(1)]);
+        }
+        for &vr in &probes {
+            for ty in TYPES {
+                assert_eq!(index.position(vr, ty), VrIndex::search(vars, vr, ty), "vr {vr}, {}", ty.as_str());
+            }
+        }
+        index
+    }
+
+    #[test]
+    fn dense_references_get_the_direct_table_and_agree_with_the_search() {
+        let vars = vec![real(1), real(2), real(10), boolean(100), integer(101), real(1000), integer(1001)];
+        let index = agrees(&vars);
+        assert!(index.is_direct(BaseType::Real) && index.is_direct(BaseType::String));
+        assert_eq!(index.position(1000, BaseType::Real), Some(5));
+        assert_eq!(index.position(1000, BaseType::Integer), None, "a Real is not an Integer");
+        assert_eq!(index.position(3, BaseType::Real), None, "a gap");
+    }
+
+    #[test]
+    fn sparse_references_get_the_sorted_table_and_agree_with_the_search() {
+        let vars = vec![real(u32::MAX), real(7), real(3_000_000_000), integer(1 << 20), real(0)];
+        let index = agrees(&vars);
+        assert!(!index.is_direct(BaseType::Real) && !index.is_direct(BaseType::Integer));
+        assert_eq!(index.position(u32::MAX, BaseType::Real), Some(0));
+    }
+
+    #[test]
+    fn a_repeated_reference_finds_the_first_variable_like_the_search() {
+        let vars = vec![real(5), boolean(5), real(5), real(u32::MAX), real(u32::MAX)];
+        let index = agrees(&vars);
+        assert_eq!(index.position(5, BaseType::Real), Some(0));
+        assert_eq!(index.position(5, BaseType::Boolean), Some(1));
+        assert_eq!(index.position(u32::MAX, BaseType::Real), Some(3));
+    }
+
+    #[test]
+    fn no_variables_no_answers() {
+        let index = agrees(&[]);
+        assert_eq!(index.position(0, BaseType::Real), None);
+    }
+}
