@@ -161,9 +161,13 @@ class FaultMap:
             quality or {},
         )
 
+    def _args(self):
+        d = self.to_json_obj()
+        return (d["g1"], d["g1_levels"], d["g2"], d["g2_levels"], d["parameter"], d["values"])
+
     def with_quality(self, min_sensitivity: float | None = None) -> "FaultMap":
         """This map with the library's quality checks (curves not crossing, monotonic, spread)."""
-        self.quality = json.loads(_core.map_quality(json.dumps(self.to_json_obj()), min_sensitivity))
+        self.quality = json.loads(_core.map_quality(self._args(), min_sensitivity))
         return self
 
 
@@ -194,8 +198,7 @@ def paper_map_parameters() -> list[tuple[str, str, str]]:
 def identify(maps: Sequence[FaultMap], measured: Sequence[float], resolution: int | None = None) -> dict:
     """Identification (paper section 6): the region of (G1, G2) consistent with the measured
     parameters (one per map), intervals and point estimate (the library's JSON as a dict)."""
-    js = json.dumps([m.to_json_obj() for m in maps])
-    return json.loads(_core.identify(js, [float(x) for x in measured], resolution))
+    return json.loads(_core.identify([m._args() for m in maps], [float(x) for x in measured], resolution))
 
 
 def standard_commands() -> list[dict]:

@@ -383,22 +383,30 @@ fn paper_map_parameters() -> Vec<(String, String, String)> {
     MapParam::paper_default().iter().map(|p| (p.command.name().to_string(), p.signal.clone(), p.label())).collect()
 }
 
-/// The quality of a map given as the JSON of a `FaultMap` (the checks `ema-phm maps`
-/// prints); returns the JSON of its `MapQuality`.
-#[pyfunction]
-#[pyo3(signature = (map_json, min_sensitivity=None))]
-fn map_quality(map_json: &str, min_sensitivity: Option<f64>) -> PyResult<String> {
-    let map: FaultMap = serde_json::from_str(map_json).map_err(|e| PyValueError::new_err(format!("not a map: {e}")))?;
-    to_json(&map.quality(min_sensitivity.unwrap_or(StudyConfig::default().min_map_sensitivity)))
+/// A fault map as Python passes it: `(g1, g1_levels, g2, g2_levels, parameter, values)`,
+/// `values[j][i]` at (g1_levels\[i\], g2_levels\[j\]). Native floats, not JSON: serde_json's
+/// default float parsing is not correctly rounded (one ulp off on some values), and a map
+/// must reach the library with its exact bits.
+type MapArgs = (String, Vec<f64>, String, Vec<f64>, String, Vec<Vec<f64>>);
+
+fn fault_map((g1, g1_levels, g2, g2_levels, parameter, values): MapArgs) -> FaultMap {
+    FaultMap { g1, g1_levels, g2, g2_levels, parameter, values }
 }
 
-/// Identification (paper section 6) from maps (JSON list of `FaultMap`) and one measured
-/// parameter per map; returns the JSON of the `Identification`.
+/// The quality of a map (the checks `ema-phm maps` prints); returns the JSON of its
+/// `MapQuality`.
 #[pyfunction]
-#[pyo3(signature = (maps_json, measured, resolution=None))]
-fn identify(maps_json: &str, measured: Vec<f64>, resolution: Option<usize>) -> PyResult<String> {
-    let maps: Vec<FaultMap> =
-        serde_json::from_str(maps_json).map_err(|e| PyValueError::new_err(format!("not a list of maps: {e}")))?;
+#[pyo3(signature = (map, min_sensitivity=None))]
+fn map_quality(map: MapArgs, min_sensitivity: Option<f64>) -> PyResult<String> {
+    to_json(&fault_map(map).quality(min_sensitivity.unwrap_or(StudyConfig::default().min_map_sensitivity)))
+}
+
+/// Identification (paper section 6) from maps and one measured parameter per map; returns
+/// the JSON of the `Identification`.
+#[pyfunction]
+#[pyo3(signature = (maps, measured, resolution=None))]
+fn identify(maps: Vec<MapArgs>, measured: Vec<f64>, resolution: Option<usize>) -> PyResult<String> {
+    let maps: Vec<FaultMap> = maps.into_iter().map(fault_map).collect();
     let res = resolution.unwrap_or(StudyConfig::default().identify_resolution);
     let id = ema_phm::identify::identify(&maps, &measured, res).map_err(|e| PyValueError::new_err(e.to_string()))?;
     to_json(&id)
