@@ -160,3 +160,23 @@ def test_two_instances_are_independent(model):
             out_b[i] = b.get_outputs()
     assert np.array_equal(out_a, alone_a), "instance a was disturbed by instance b"
     assert np.array_equal(out_b, alone_b), "instance b was disturbed by instance a"
+
+
+@pytest.mark.parametrize("source_key", ["ema", "ema_monitor"])
+def test_a_state_of_the_other_model_is_refused(ema, monitor, source_key):
+    """A serialized state of the monitor given to the EMA (and the reverse) is refused with the
+    message that names both models, and the refusing instance goes on running."""
+    source, target = (ema, monitor) if source_key == "ema" else (monitor, ema)
+    with Slave(source, "source") as s:
+        s.init()
+        s.run(standard_command("sine"), 10)
+        blob = s.s.serializeFMUstate(s.s.getFMUstate())
+    with Slave(target, "target", capture_log=True) as t:
+        t.init()
+        t.run(standard_command("sine"), 10)
+        with pytest.raises(FMICallException):
+            t.s.deSerializeFMUstate(blob)
+        messages = [m for _, _, m in t.log]
+        assert any("belongs to model" in m for m in messages), messages
+        t.step(0.0)
+        assert np.all(np.isfinite(t.get_outputs()))

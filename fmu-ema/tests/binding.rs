@@ -1,6 +1,6 @@
 //! The EMA binding through its exported functions: faults tunable between steps, fixed
-//! parameters only before initialization, the open-loop switch, communication steps of any
-//! size giving the same trajectory, state restore bit for bit, instances in threads.
+//! parameters only before initialization, the open-loop switch, state restore bit for bit
+//! with faults set, and the grid discipline both FMU crates share (`harness::shared`).
 
 use ema::common::*;
 use ema::fmi2_exports as exports;
@@ -9,6 +9,7 @@ use fmi2_cs::ffi::*;
 use fmi2_cs::Model;
 
 mod harness;
+use harness::shared::{self, Subject};
 use harness::Slave;
 
 fn guid() -> String {
@@ -21,14 +22,6 @@ fn vr_param(name: &str) -> u32 {
 
 const VR_FRICTION: u32 = VR_FAULT0;
 const VR_BACKLASH: u32 = VR_FAULT0 + 1;
-
-/// The state-like outputs (instantaneous values).
-fn states(s: &Slave) -> Vec<u64> {
-    [VR_USER_POSITION, VR_USER_VELOCITY, VR_MOTOR_POSITION, VR_MOTOR_VELOCITY, VR_CURRENT_A]
-        .iter()
-        .map(|&vr| s.get(vr).to_bits())
-        .collect()
-}
 
 fn outputs(s: &Slave) -> Vec<u64> {
     [
@@ -43,26 +36,6 @@ fn outputs(s: &Slave) -> Vec<u64> {
     .iter()
     .map(|&vr| s.get(vr).to_bits())
     .collect()
-}
-
-#[test]
-fn communication_step_size_does_not_change_the_trajectory() {
-    let run = |steps: &[f64]| {
-        let mut s = Slave::new(&guid());
-        s.init();
-        assert_eq!(s.set(VR_COMMAND_POSITION, 0.003), FMI2_OK);
-        for &h in steps {
-            assert_eq!(s.step(h), FMI2_OK, "{}", s.last_log());
-        }
-        // motor.torque and control.current_reference are means over the last
-        // communication step, so only the instantaneous outputs are compared.
-        states(&s)
-    };
-    let one = run(&[0.004]);
-    let many = run(&[1e-4; 40]);
-    let uneven = run(&[0.0013, 0.00007, 0.00063, 0.002]);
-    assert_eq!(one, many);
-    assert_eq!(one, uneven);
 }
 
 #[test]
@@ -159,7 +132,8 @@ fn restoring_a_serialised_state_reproduces_the_run_bit_for_bit() {
         again.push(outputs(&b));
     }
     assert_eq!(reference, again);
-    // A monitor state is foreign to the EMA.
+    // A state whose model GUID differs (here by one byte) belongs to another model and is
+    // refused (a genuine monitor state into the EMA: tests/test_state.py).
     let mut foreign = saved.clone();
     let g = guid();
     let pos = foreign.windows(g.len()).position(|w| w == g.as_bytes()).unwrap();
@@ -168,45 +142,28 @@ fn restoring_a_serialised_state_reproduces_the_run_bit_for_bit() {
     assert!(b.last_log().contains("belongs to model"), "{}", b.last_log());
 }
 
+fn subject(guid: &str) -> Subject<'_> {
+    Subject { guid, command_vr: VR_COMMAND_POSITION, state_vrs: &STATE_VRS, command: 0.005 }
+}
+
+const STATE_VRS: [u32; 5] = [VR_USER_POSITION, VR_USER_VELOCITY, VR_MOTOR_POSITION, VR_MOTOR_VELOCITY, VR_CURRENT_A];
+
 #[test]
-fn instances_in_threads_are_independent() {
-    let g = guid();
-    let run = move |amp: f64| {
-        let mut s = Slave::new(&g);
-        s.init();
-        s.set(VR_COMMAND_POSITION, amp);
-        for _ in 0..30 {
-            assert_eq!(s.step(1e-4), FMI2_OK);
-        }
-        outputs(&s)
-    };
-    let solo: Vec<_> = [0.001, 0.004].iter().map(|&a| run(a)).collect();
-    let threads: Vec<_> = [0.001, 0.004, 0.001, 0.004]
-        .iter()
-        .map(|&a| {
-            let r = run.clone();
-            std::thread::spawn(move || r(a))
-        })
-        .collect();
-    let res: Vec<_> = threads.into_iter().map(|h| h.join().unwrap()).collect();
-    assert_eq!(res[0], solo[0]);
-    assert_eq!(res[1], solo[1]);
-    assert_eq!(res[2], solo[0]);
-    assert_eq!(res[3], solo[1]);
+fn communication_steps_do_not_change_the_trajectory() {
+    shared::communication_steps_do_not_change_the_trajectory(&subject(&guid()));
 }
 
 #[test]
-fn steps_shorter_than_the_internal_step_are_accepted() {
-    let mut s = Slave::new(&guid());
-    s.init();
-    s.set(VR_COMMAND_POSITION, 0.003);
-    assert_eq!(s.step(1e-4), FMI2_OK);
-    // Communication steps far below the internal step: the model advances only when the
-    // next whole internal step is reached, and the outputs stay finite.
-    for _ in 0..50 {
-        assert_eq!(s.step(1e-8), FMI2_OK, "{}", s.last_log());
-        for vr in [VR_USER_POSITION, VR_MOTOR_TORQUE, VR_CURRENT_REFERENCE, VR_CURRENT_A] {
-            assert!(s.get(vr).is_finite());
-        }
-    }
+fn sub_grid_steps_give_the_bits_of_1_ms_steps() {
+    shared::sub_grid_steps_give_the_bits_of_1_ms_steps(&subject(&guid()));
+}
+
+#[test]
+fn a_state_saved_between_grid_points_continues_bit_for_bit() {
+    shared::a_state_saved_between_grid_points_continues_bit_for_bit(&subject(&guid()));
+}
+
+#[test]
+fn instances_in_threads_are_independent() {
+    shared::instances_in_threads_are_independent(&subject(&guid()));
 }

@@ -1,5 +1,6 @@
-//! The monitor binding through its exported functions: shared signals, no faults, state
-//! restore bit for bit, step-size independence of the trajectory.
+//! The monitor binding through its exported functions: no faults, and the grid discipline
+//! both FMU crates share (`harness::shared`: communication steps of any size, sub-grid steps,
+//! states saved between grid points, instances in threads).
 
 use ema_monitor::common::*;
 use ema_monitor::fmi2_exports as exports;
@@ -8,45 +9,11 @@ use fmi2_cs::Model;
 
 #[path = "../../fmu-ema/tests/harness/mod.rs"]
 mod harness;
+use harness::shared::{self, Subject};
 use harness::Slave;
 
 fn guid() -> String {
     ema_monitor::MonitorFmu::description().guid.clone()
-}
-
-fn states(s: &Slave) -> Vec<u64> {
-    [VR_USER_POSITION, VR_USER_VELOCITY, VR_MOTOR_POSITION, VR_MOTOR_VELOCITY]
-        .iter()
-        .map(|&vr| s.get(vr).to_bits())
-        .collect()
-}
-
-#[test]
-fn trajectory_independent_of_communication_steps_and_state_restore_exact() {
-    let run = |steps: &[f64]| {
-        let mut s = Slave::new(&guid());
-        s.init();
-        s.set(VR_COMMAND_POSITION, 0.003);
-        for &h in steps {
-            assert_eq!(s.step(h), FMI2_OK, "{}", s.last_log());
-        }
-        states(&s)
-    };
-    assert_eq!(run(&[0.004]), run(&[1e-4; 40]));
-
-    let mut a = Slave::new(&guid());
-    a.init();
-    a.set(VR_COMMAND_POSITION, 0.002);
-    a.step(0.001);
-    let saved = a.get_state();
-    let t0 = a.t;
-    a.step(0.003);
-    let reference = states(&a);
-    let mut b = Slave::new(&guid());
-    assert_eq!(b.set_state(&saved), FMI2_OK);
-    b.t = t0;
-    assert_eq!(b.step(0.003), FMI2_OK);
-    assert_eq!(states(&b), reference);
 }
 
 #[test]
@@ -57,16 +24,31 @@ fn the_monitor_has_no_fault_parameters() {
     assert_eq!(unsafe { exports::fmi2SetupExperiment(s.c, 0, 0.0, 0.0, 0, 0.0) }, FMI2_OK);
 }
 
-#[test]
-fn steps_shorter_than_the_internal_step_are_accepted() {
-    let mut s = Slave::new(&guid());
-    s.init();
-    s.set(VR_COMMAND_POSITION, 0.003);
-    assert_eq!(s.step(1e-4), FMI2_OK);
-    for _ in 0..50 {
-        assert_eq!(s.step(1e-9), FMI2_OK, "{}", s.last_log());
-        for vr in [VR_USER_POSITION, VR_MOTOR_TORQUE, VR_CURRENT_REFERENCE] {
-            assert!(s.get(vr).is_finite());
-        }
+fn subject(guid: &str) -> Subject<'_> {
+    Subject {
+        guid,
+        command_vr: VR_COMMAND_POSITION,
+        state_vrs: &[VR_USER_POSITION, VR_USER_VELOCITY, VR_MOTOR_POSITION, VR_MOTOR_VELOCITY],
+        command: 0.005,
     }
+}
+
+#[test]
+fn communication_steps_do_not_change_the_trajectory() {
+    shared::communication_steps_do_not_change_the_trajectory(&subject(&guid()));
+}
+
+#[test]
+fn sub_grid_steps_give_the_bits_of_1_ms_steps() {
+    shared::sub_grid_steps_give_the_bits_of_1_ms_steps(&subject(&guid()));
+}
+
+#[test]
+fn a_state_saved_between_grid_points_continues_bit_for_bit() {
+    shared::a_state_saved_between_grid_points_continues_bit_for_bit(&subject(&guid()));
+}
+
+#[test]
+fn instances_in_threads_are_independent() {
+    shared::instances_in_threads_are_independent(&subject(&guid()));
 }

@@ -12,6 +12,8 @@ use fmi2_cs::ffi::*;
 
 use super::exports as f;
 
+pub mod shared;
+
 #[derive(Default)]
 pub struct Log(pub Mutex<Vec<String>>);
 
