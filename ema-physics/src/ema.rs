@@ -779,6 +779,111 @@ mod tests {
         m
     }
 
+    /// `run_steps` as it was before the state was carried in locals: `step` on the state in
+    /// place, the straightforward form (`preview` still uses `step`).
+    fn run_steps_plain(c: &Coeffs, inp: &Inputs, s: &mut EmaState, target: u64) {
+        let n = target - s.steps;
+        let (mut tq, mut ir) = (0.0, 0.0);
+        let (mut last_tq, mut last_ir) = (0.0, 0.0);
+        for _ in 0..n {
+            (last_tq, last_ir) = step(c, inp, s);
+            tq += last_tq;
+            ir += last_ir;
+        }
+        s.steps = target;
+        s.motor_torque = last_tq;
+        s.current_reference = last_ir;
+        let inv_n = 1.0 / n as f64;
+        s.mean_motor_torque = tq * inv_n;
+        s.mean_current_reference = ir * inv_n;
+    }
+
+    /// Every bit of a state (`{:?}` prints each f64 exactly, -0.0 apart from 0.0).
+    fn bits(s: &EmaState) -> String {
+        format!("{s:?}")
+    }
+
+    /// A random state around the operating range: line currents within the current limit,
+    /// either relay position, any electrical angle, moving or stuck bodies near each other
+    /// (backlash contact on either flank or inside the play).
+    fn random_state(r: &mut Rng, p: &Params) -> EmaState {
+        let mut u = |scale: f64| scale * r.symmetric();
+        let angle = 6.0 + u(6.0);
+        let user = u(0.3);
+        let mut s = EmaState {
+            steps: 0,
+            past_grid: 0.0,
+            elec: ElecState {
+                line_current: [u(20.0), u(20.0), u(20.0)],
+                relay: [1.0f64.copysign(u(1.0)), 1.0f64.copysign(u(1.0)), 1.0f64.copysign(u(1.0))],
+                angle,
+                sector: bldc::sector(angle) as u8,
+            },
+            mech: MechState {
+                motor_position: (user + u(2e-4)) * p.gear_ratio,
+                motor_velocity: u(600.0),
+                motor_stuck: u(1.0) > 0.5,
+                user_position: user,
+                user_velocity: u(1.2),
+                user_stuck: u(1.0) > 0.5,
+            },
+            rng: Rng::new(7),
+            motor_torque: 0.0,
+            current_reference: 0.0,
+            mean_motor_torque: 0.0,
+            mean_current_reference: 0.0,
+        };
+        if s.mech.motor_stuck {
+            s.mech.motor_velocity = 0.0;
+        }
+        if s.mech.user_stuck {
+            s.mech.user_velocity = 0.0;
+        }
+        s
+    }
+
+    #[test]
+    fn the_carried_loop_is_the_plain_step_bit_for_bit() {
+        // Nominal; every fault with noisy sensors (the eccentric loop and the noise draws);
+        // open loop; each from random states for 1 to 600 steps under random inputs.
+        let mut noisy = Params::reference();
+        noisy.position_noise = 2e-6;
+        noisy.speed_noise = 0.05;
+        let mut faulty = Faults::nominal();
+        for (f, v) in [
+            (Fault::FrictionFactor, 3.0),
+            (Fault::Backlash, 2e-4),
+            (Fault::CoilShortA, 0.15),
+            (Fault::CoilShortC, 0.05),
+            (Fault::Eccentricity, 0.2),
+        ] {
+            faulty.set(f, v).unwrap();
+        }
+        let cases = [
+            (Params::reference(), Faults::nominal(), true),
+            (noisy, faulty, true),
+            (Params::reference(), Faults::nominal(), false),
+        ];
+        let mut r = Rng::new(2024);
+        let (mut steps, mut events) = (0u64, 0u64);
+        for (p, f, closed) in &cases {
+            let c = Coeffs::new(p, f, *closed);
+            for _ in 0..400 {
+                let start = random_state(&mut r, p);
+                let inp = Inputs { command_position: 0.06 * r.symmetric(), load_torque: 200.0 * r.symmetric() };
+                let n = 1 + (r.next_u64() % 600);
+                let (mut fast, mut plain) = (start, start);
+                run_steps(&c, &inp, &mut fast, n);
+                run_steps_plain(&c, &inp, &mut plain, n);
+                assert_eq!(bits(&fast), bits(&plain), "from {start:?} under {inp:?}, {n} steps");
+                steps += n;
+                events += (0..3).filter(|&i| fast.elec.relay[i] != start.elec.relay[i]).count() as u64;
+            }
+        }
+        // The comparison covered the relay-event path, not only the common step.
+        assert!(steps > 300_000 && events > 500, "{steps} steps, {events} relays changed");
+    }
+
     #[test]
     fn a_preview_at_r_h_is_the_full_step_and_at_r_0_the_grid_state() {
         let mut p = Params::reference();

@@ -75,6 +75,7 @@ impl MechCoeffs {
     /// zero); beyond the lower flank `delta - (-b)`; inside the play `delta - delta = +0`, and
     /// with `contact = 0` the sum is `+0 + (+-0) = +0` (NaN stays NaN in every form).
     #[inline(always)]
+    #[allow(clippy::eq_op)] // `delta - delta`: the clamp's result inside the play, NaN included
     pub fn reaction(&self, s: &MechState) -> f64 {
         let delta = s.motor_position * self.inv_ratio - s.user_position;
         let b = self.half_backlash;

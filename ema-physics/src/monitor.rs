@@ -594,19 +594,17 @@ fn supply_limited_negative(c: &MonitorCoeffs, z: f64, w: f64, x: f64, u: &[f64; 
 }
 
 /// The monitor's state as `run_whole`'s loop carries it from step to step, in locals: the
-/// continuous state plus the raw and the saturated reference current of that state. Each step
-/// computes the reference at its end anyway (for the trapezoid mean), and with the inputs held
-/// over the loop that is, expression for expression, the next step's reference at its start:
-/// carrying it saves the next step computing it again (the same bits; test
+/// continuous state plus the reference current of that state. Each step computes the
+/// reference at its end anyway (for the trapezoid mean), and with the inputs held over the
+/// loop that is, expression for expression, the next step's reference at its start: carrying
+/// it saves the next step computing it again (the same bits; test
 /// `the_carried_loop_is_the_plain_step_bit_for_bit`).
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct Carried {
     current: f64,
     motor_position: f64,
     motor_velocity: f64,
-    /// K_v (K_p tau theta_c - K_p tau theta_U - omega_M) of this state, before saturation.
-    raw: f64,
-    /// `raw` saturated at +-I_max: I_ref.
+    /// The reference current I_ref of this state (saturated at +-I_max).
     iref: f64,
 }
 
@@ -618,7 +616,6 @@ impl Carried {
             current: s.current,
             motor_position: s.motor_position,
             motor_velocity: s.motor_velocity,
-            raw,
             iref: c.ctrl.saturate(raw),
         }
     }
@@ -645,37 +642,41 @@ fn monitor_step<H: Terms>(c: &MonitorCoeffs, hd: &H, s: &mut MonitorState) {
 
 /// One step on the carried state; returns the step means of motor torque and reference current.
 #[inline(always)]
+#[allow(clippy::neg_cmp_op_on_partial_ord)] // `!(v > s)`: the regime order's own test, NaN included
 fn step_carried<H: Terms>(c: &MonitorCoeffs, hd: &H, cs: &mut Carried) -> (f64, f64) {
     let w = cs.motor_velocity;
     let x = cs.motor_position;
     let current = cs.current;
     let ctrl = &c.ctrl;
-    let raw = cs.raw;
     let iref = cs.iref;
     let emf = c.ke_eq * w;
     // Voltage that lands the exact R-L solution on I_ref at the end of the step (Filippov).
     let v_req = (iref - c.decay * current) * c.inv_gain + emf;
     let sat = c.v_acm;
-    // The applied voltage is a constant on each supply-limited path (two branches rather
-    // than a sign select), so the state update does not wait for the sign test.
-    // `None` as the end current: the sliding regime's, the reference at the end of the step
-    // (computed below, with the end reference the trapezoid mean needs anyway).
-    let r = if v_req > sat {
-        supply_limited(c, current, w, x, &hd.sup_pos()).map(|(i0, i, wn, xn)| (i0, Some(i), wn, xn))
-    } else if v_req < -sat {
-        supply_limited_negative(c, current, w, x, &hd.sup_neg()).map(|(i0, i, wn, xn)| (i0, Some(i), wn, xn))
-    } else if raw.abs() < ctrl.current_max && (c.g_m * iref).abs() < c.torque_max {
+    // The regimes in the order: +V_acm, -V_acm, sliding, saturation transients. The common
+    // one, sliding, is tested first (the same decision: neither supply limit, in the negated
+    // form, so that a NaN decides as before) and has its own copy of the step's end (`finish`),
+    // so the loop's usual path is straight-line code without the other regimes' merges.
+    if !(v_req > sat) && !(v_req < -sat) && iref.abs() < ctrl.current_max && (c.g_m * iref).abs() < c.torque_max {
+        // (|I_ref| < I_max is |raw| < I_max: a saturated reference is exactly +-I_max.)
         // Sliding with the loops unsaturated: a linear system in (theta_M, omega_M), advanced
         // by its exact discretisation; the current is the reference at the end of the step.
         let p = &c.lin_phi;
         let u = hd.lin_u();
         let xn = (p[0][0] * x + p[0][1] * w) + u[0];
         let wn = (p[1][0] * x + p[1][1] * w) + u[1];
-        Some((iref, None, wn, xn))
+        return finish::<true, H>(c, hd, cs, iref, 0.0, wn, xn);
+    }
+    // The applied voltage is a constant on each supply-limited path (two branches rather
+    // than a sign select), so the state update does not wait for the sign test.
+    let r = if v_req > sat {
+        supply_limited(c, current, w, x, &hd.sup_pos())
+    } else if v_req < -sat {
+        supply_limited_negative(c, current, w, x, &hd.sup_neg())
     } else {
         None
     };
-    let (i0, i, mut wn, mut xn) = match r {
+    let (i0, i, wn, xn) = match r {
         Some(v) => v,
         None => {
             // Saturation transients: Filippov current (exact for the held speed). With the
@@ -687,37 +688,180 @@ fn step_carried<H: Terms>(c: &MonitorCoeffs, hd: &H, cs: &mut Carried) -> (f64, 
             let p = &c.sat_phi;
             if t >= c.torque_max {
                 let u = &hd.sat_pos();
-                (current, Some(i), (p[1][0] * x + p[1][1] * w) + u[1], (p[0][0] * x + p[0][1] * w) + u[0])
+                (current, i, (p[1][0] * x + p[1][1] * w) + u[1], (p[0][0] * x + p[0][1] * w) + u[0])
             } else if t <= -c.torque_max {
                 let u = &hd.sat_neg();
-                (current, Some(i), (p[1][0] * x + p[1][1] * w) + u[1], (p[0][0] * x + p[0][1] * w) + u[0])
+                (current, i, (p[1][0] * x + p[1][1] * w) + u[1], (p[0][0] * x + p[0][1] * w) + u[0])
             } else {
                 let ld = (hd.load() + c.hinge_stiffness * x * c.inv_ratio) * c.inv_ratio;
                 let wn = w + c.h_over_j * (t - c.damping * w - ld);
-                (current, Some(i), wn, x + wn * c.h)
+                (current, i, wn, x + wn * c.h)
             }
         }
     };
+    finish::<false, H>(c, hd, cs, i0, i, wn, xn)
+}
+
+/// The end of a step from its regime's result: the stops, the reference at the end, the step
+/// means; the new carried state. `SLIDING`: the end current is the end reference (before the
+/// stops), and `i` is not used.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn finish<const SLIDING: bool, H: Terms>(
+    c: &MonitorCoeffs,
+    hd: &H,
+    cs: &mut Carried,
+    i0: f64,
+    i: f64,
+    wn: f64,
+    xn: f64,
+) -> (f64, f64) {
+    let ctrl = &c.ctrl;
+    let (mut wn, mut xn) = (wn, xn);
+    let iref = cs.iref;
     // The reference at the end of the step, before the stops: the sliding regime's current.
-    let mut raw_end = raw_reference(c, hd, xn, wn);
-    let i = match i {
-        Some(i) => i,
-        None => ctrl.saturate(raw_end),
-    };
+    let mut iref_end = ctrl.saturate(raw_reference(c, hd, xn, wn));
+    let i = if SLIDING { iref_end } else { i };
     if xn >= c.stop_max_motor {
         xn = c.stop_max_motor;
         wn = wn.min(0.0);
-        raw_end = raw_reference(c, hd, xn, wn);
+        iref_end = ctrl.saturate(raw_reference(c, hd, xn, wn));
     } else if xn <= c.stop_min_motor {
         xn = c.stop_min_motor;
         wn = wn.max(0.0);
-        raw_end = raw_reference(c, hd, xn, wn);
+        iref_end = ctrl.saturate(raw_reference(c, hd, xn, wn));
     }
     // Step means by the trapezoid rule (second order on the smooth monitor), so the interval
     // means do not lag by half a step.
-    let iref_end = ctrl.saturate(raw_end);
     let torque = crate::bldc::clamp(c.g_m * 0.5 * (i0 + i), -c.torque_max, c.torque_max);
     let current_reference = 0.5 * (iref + iref_end);
-    *cs = Carried { current: i, motor_position: xn, motor_velocity: wn, raw: raw_end, iref: iref_end };
+    *cs = Carried { current: i, motor_position: xn, motor_velocity: wn, iref: iref_end };
     (torque, current_reference)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sensors::Rng;
+
+    /// The monitor's step as it was before the carried form (commit f23432b, verbatim): the
+    /// straightforward form the fast loop must equal bit for bit.
+    fn plain_step<H: Terms>(c: &MonitorCoeffs, hd: &H, s: &mut MonitorState) {
+        let w = s.motor_velocity;
+        let x = s.motor_position;
+        let ctrl = &c.ctrl;
+        let raw = hd.raw_cmd() - c.law.per_user_position * x - c.law.per_motor_speed * w;
+        let iref = ctrl.saturate(raw);
+        let emf = c.ke_eq * w;
+        // Voltage that lands the exact R-L solution on I_ref at the end of the step (Filippov).
+        let v_req = (iref - c.decay * s.current) * c.inv_gain + emf;
+        let sat = c.v_acm;
+        // The applied voltage is a constant on each supply-limited path (two branches rather
+        // than a sign select), so the state update does not wait for the sign test.
+        let r = if v_req > sat {
+            supply_limited(c, s.current, w, x, &hd.sup_pos())
+        } else if v_req < -sat {
+            supply_limited_negative(c, s.current, w, x, &hd.sup_neg())
+        } else if raw.abs() < ctrl.current_max && (c.g_m * iref).abs() < c.torque_max {
+            // Sliding with the loops unsaturated: a linear system in (theta_M, omega_M), advanced
+            // by its exact discretisation; the current is the reference at the end of the step.
+            let p = &c.lin_phi;
+            let u = hd.lin_u();
+            let xn = (p[0][0] * x + p[0][1] * w) + u[0];
+            let wn = (p[1][0] * x + p[1][1] * w) + u[1];
+            let r = hd.raw_cmd() - c.law.per_user_position * xn - c.law.per_motor_speed * wn;
+            Some((iref, ctrl.saturate(r), wn, xn))
+        } else {
+            None
+        };
+        let (i0, i, mut wn, mut xn) = match r {
+            Some(v) => v,
+            None => {
+                // Saturation transients: Filippov current (exact for the held speed). With the
+                // torque saturated the mechanics see a constant torque, a linear system advanced
+                // exactly; otherwise (current limit below the torque limit) semi-implicit Euler.
+                let v = crate::bldc::clamp(v_req, -c.v_acm, c.v_acm);
+                let i = c.decay * s.current + c.gain * (v - emf);
+                let t = c.g_m * i;
+                let p = &c.sat_phi;
+                if t >= c.torque_max {
+                    let u = &hd.sat_pos();
+                    (s.current, i, (p[1][0] * x + p[1][1] * w) + u[1], (p[0][0] * x + p[0][1] * w) + u[0])
+                } else if t <= -c.torque_max {
+                    let u = &hd.sat_neg();
+                    (s.current, i, (p[1][0] * x + p[1][1] * w) + u[1], (p[0][0] * x + p[0][1] * w) + u[0])
+                } else {
+                    let ld = (hd.load() + c.hinge_stiffness * x * c.inv_ratio) * c.inv_ratio;
+                    let wn = w + c.h_over_j * (t - c.damping * w - ld);
+                    (s.current, i, wn, x + wn * c.h)
+                }
+            }
+        };
+        if xn >= c.stop_max_motor {
+            xn = c.stop_max_motor;
+            wn = wn.min(0.0);
+        } else if xn <= c.stop_min_motor {
+            xn = c.stop_min_motor;
+            wn = wn.max(0.0);
+        }
+        // Step means by the trapezoid rule (second order on the smooth monitor), so the interval
+        // means do not lag by half a step.
+        let iref_end = ctrl.saturate(hd.raw_cmd() - c.law.per_user_position * xn - c.law.per_motor_speed * wn);
+        s.motor_torque = crate::bldc::clamp(c.g_m * 0.5 * (i0 + i), -c.torque_max, c.torque_max);
+        s.current_reference = 0.5 * (iref + iref_end);
+        s.current = i;
+        s.motor_velocity = wn;
+        s.motor_position = xn;
+        s.steps += 1;
+    }
+
+    #[test]
+    fn the_carried_loop_is_the_plain_step_bit_for_bit() {
+        // Random states in every regime: sliding, supply-limited either way (speeds up to and
+        // beyond the speed limit), torque-saturated and current-limited transients, the stops;
+        // each run for 1 to 300 steps under random inputs, closed and open loop.
+        let p = Params::reference();
+        let mut r = Rng::new(99);
+        let mut regimes = [0u32; 2];
+        for closed in [true, false] {
+            let mut m = Monitor::new(p.clone()).unwrap();
+            m.set_closed_loop(closed);
+            let c = m.coeffs;
+            let stop = c.stop_max_motor;
+            for k in 0..4000 {
+                let mut u = |scale: f64| scale * r.symmetric();
+                // One run in four starts next to a stop, commanded to it (slowly: sliding into
+                // the stop), the others anywhere.
+                let near = k % 4 == 0;
+                let x = if near { stop.copysign(u(1.0)) - u(0.05) } else { u(stop) };
+                let start = MonitorState {
+                    current: u(30.0),
+                    motor_position: x,
+                    motor_velocity: if near { u(5.0) } else { u(700.0) },
+                    ..MonitorState::default()
+                };
+                let command_position = if near { x * c.inv_ratio + u(2e-4) } else { u(0.6) };
+                let inp = Inputs { command_position, load_torque: u(300.0) };
+                let n = 1 + (r.next_u64() % 300);
+                m.state = start;
+                m.inputs = inp;
+                m.run_whole(n);
+                let hd = Held::new(&c, &inp);
+                let mut s = start;
+                let (mut tq, mut ir) = (0.0, 0.0);
+                for _ in 0..n {
+                    plain_step(&c, &hd, &mut s);
+                    tq += s.motor_torque;
+                    ir += s.current_reference;
+                }
+                // The means as `run_whole` has always formed them.
+                let inv_n = 1.0 / n as f64;
+                s.mean_motor_torque = tq * inv_n;
+                s.mean_current_reference = ir * inv_n;
+                assert_eq!(format!("{:?}", m.state), format!("{s:?}"), "from {start:?} under {inp:?}, {n} steps");
+                regimes[usize::from(s.motor_position.abs() == stop)] += 1;
+            }
+        }
+        assert!(regimes[1] > 100, "runs that ended on a stop: {}", regimes[1]);
+    }
 }
