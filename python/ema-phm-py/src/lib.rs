@@ -30,7 +30,9 @@ use ema_phm::fmu_runner::FmuInstance;
 use ema_phm::levels::{map_levels as lib_map_levels, nominal_faults as lib_nominal_faults};
 use ema_phm::model_description::FmuSpec;
 use ema_phm::scenario::{Scenario, StdCommand, DEFAULT_DT};
-use ema_phm::spectrum::{amplitude_spectrum, expected_fundamental as lib_expected_fundamental, Line, Lines, LINE_NAMES};
+use ema_phm::spectrum::{
+    amplitude_spectrum, expected_fundamental as lib_expected_fundamental, Line, Lines, LINE_NAMES,
+};
 use ema_phm::sweep::{monitor_traces, Pair};
 use ema_phm::trace::Trace;
 use numpy::{PyArray1, PyReadonlyArray1};
@@ -414,19 +416,26 @@ fn identify(maps: Vec<MapArgs>, measured: Vec<f64>, resolution: Option<usize>) -
 
 /// C of eq. 2 (trapezoidal rule) of an EMA signal against the monitor's on grid `t`.
 #[pyfunction]
-fn correlation(x_t: PyReadonlyArray1<'_, f64>, x_m: PyReadonlyArray1<'_, f64>, t: PyReadonlyArray1<'_, f64>) -> PyResult<f64> {
+fn correlation(
+    x_t: PyReadonlyArray1<'_, f64>,
+    x_m: PyReadonlyArray1<'_, f64>,
+    t: PyReadonlyArray1<'_, f64>,
+) -> PyResult<f64> {
     corr_eq2(&slice(&x_t)?, &slice(&x_m)?, &slice(&t)?).map_err(|e| PyValueError::new_err(e.to_string()))
 }
 
+/// `(freq, amp, resolution)` of a spectrum.
+type SpectrumArrays<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>, f64);
+/// `(name, expected, freq, amp)` of a spectral line.
+type LineRow = (String, f64, f64, f64);
+/// `(name, unit, reference, min, max, integer, ema, monitor)` of a physical parameter.
+type ParamRow = (String, String, f64, f64, f64, bool, bool, bool);
+
 /// Amplitude spectrum (Hann window, coherent gain corrected): `(freq, amp, resolution)`.
 #[pyfunction]
-fn spectrum<'py>(
-    py: Python<'py>,
-    x: PyReadonlyArray1<'py, f64>,
-    dt: f64,
-) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>, f64)> {
+fn spectrum<'py>(py: Python<'py>, x: PyReadonlyArray1<'py, f64>, dt: f64) -> PyResult<SpectrumArrays<'py>> {
     let x = slice(&x)?;
-    if x.len() < 4 || !(dt > 0.0) {
+    if x.len() < 4 || dt.is_nan() || dt <= 0.0 {
         return Err(PyValueError::new_err("a spectrum needs at least 4 samples and dt > 0"));
     }
     let s = amplitude_spectrum(&x, dt);
@@ -436,9 +445,9 @@ fn spectrum<'py>(
 /// The seven precursor lines of a signal (fundamental searched within +-8 % of `f_guess`):
 /// `{name: (expected, freq, amp)}`, or None if no fundamental is found.
 #[pyfunction]
-fn spectral_lines(x: PyReadonlyArray1<'_, f64>, dt: f64, f_guess: f64) -> PyResult<Option<Vec<(String, f64, f64, f64)>>> {
+fn spectral_lines(x: PyReadonlyArray1<'_, f64>, dt: f64, f_guess: f64) -> PyResult<Option<Vec<LineRow>>> {
     let x = slice(&x)?;
-    if x.len() < 4 || !(dt > 0.0) {
+    if x.len() < 4 || dt.is_nan() || dt <= 0.0 {
         return Err(PyValueError::new_err("a spectrum needs at least 4 samples and dt > 0"));
     }
     let s = amplitude_spectrum(&x, dt);
@@ -475,7 +484,7 @@ fn study_faults() -> Vec<(String, String, String)> {
 /// Every physical parameter of `ema_physics::PARAMS`:
 /// `[(name, unit, reference, min, max, integer, ema, monitor)]`.
 #[pyfunction]
-fn physical_parameters() -> Vec<(String, String, f64, f64, f64, bool, bool, bool)> {
+fn physical_parameters() -> Vec<ParamRow> {
     ema_physics::PARAMS
         .iter()
         .map(|p| {
