@@ -58,7 +58,11 @@ fn check_source(pair: &Pair, source: &Source) -> Result<()> {
             }
             let has = |n: &str| f.iter().any(|(m, _)| m == n);
             if !has("fault.friction_factor") || !has("fault.coil_short_a") {
-                bail!("identify needs --friction-factor and --coil-short-a (the measured case), or --measured-sine/--measured-ol-step/--measured-ramp CSV files");
+                bail!(
+                    "identify needs --friction-factor and --coil-short-a (the \
+                    measured case), or \
+                    --measured-sine/--measured-ol-step/--measured-ramp CSV files"
+                );
             }
         }
         Source::Csv { sine, ol_step, ramp } => {

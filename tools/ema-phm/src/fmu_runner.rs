@@ -212,7 +212,11 @@ fn description_for_fmi_crate(xml: &str) -> Result<String> {
     };
     let cs = root.children().find(|n| n.has_tag_name("CoSimulation")).ok_or_else(|| anyhow!("no CoSimulation"))?;
     Ok(format!(
-        r#"<?xml version="1.0" encoding="UTF-8"?><fmiModelDescription fmiVersion="{}" modelName="{}" instantiationToken="{}"><CoSimulation modelIdentifier="{}"/><ModelVariables/><ModelStructure/></fmiModelDescription>"#,
+        concat!(
+            r#"<?xml version="1.0" encoding="UTF-8"?>"#,
+            r#"<fmiModelDescription fmiVersion="{}" modelName="{}" instantiationToken="{}">"#,
+            r#"<CoSimulation modelIdentifier="{}"/><ModelVariables/><ModelStructure/></fmiModelDescription>"#,
+        ),
         attr(root, "fmiVersion")?,
         attr(root, "modelName")?,
         attr(root, "instantiationToken")?,
@@ -332,7 +336,13 @@ mod tests {
 
     #[test]
     fn the_fmi_crate_gets_identifier_and_token() {
-        let xml = r#"<?xml version="1.0"?><fmiModelDescription fmiVersion="3.0" modelName="e&amp;m" instantiationToken="{1-2}"><UnitDefinitions><Unit name="A"><BaseUnit A="1"/></Unit></UnitDefinitions><CoSimulation modelIdentifier="ema_fmi3" hasEventMode="false"/><ModelVariables><Float64 name="x" valueReference="1" unit="A"/></ModelVariables></fmiModelDescription>"#;
+        let xml = concat!(
+            r#"<?xml version="1.0"?>"#,
+            r#"<fmiModelDescription fmiVersion="3.0" modelName="e&amp;m" instantiationToken="{1-2}">"#,
+            r#"<UnitDefinitions><Unit name="A"><BaseUnit A="1"/></Unit></UnitDefinitions>"#,
+            r#"<CoSimulation modelIdentifier="ema_fmi3" hasEventMode="false"/>"#,
+            r#"<ModelVariables><Float64 name="x" valueReference="1" unit="A"/></ModelVariables></fmiModelDescription>"#,
+        );
         let d = description_for_fmi_crate(xml).unwrap();
         assert!(
             d.contains(r#"modelName="e&amp;m" instantiationToken="{1-2}"><CoSimulation modelIdentifier="ema_fmi3"/>"#),

@@ -302,9 +302,12 @@ mod tests {
   </TypeDefinitions>
   <ModelVariables>
     <ScalarVariable name="command.position" valueReference="1" causality="input"><Real start="0"/></ScalarVariable>
-    <ScalarVariable name="fault.coil_short_a" valueReference="7" causality="parameter" variability="tunable"><Real declaredType="Ratio" start="0"/></ScalarVariable>
-    <ScalarVariable name="fault.friction_factor" valueReference="5" causality="parameter" variability="tunable"><Real min="0" max="10" start="1"/></ScalarVariable>
-    <ScalarVariable name="control.closed_loop" valueReference="9" causality="parameter" variability="fixed"><Boolean start="true"/></ScalarVariable>
+    <ScalarVariable name="fault.coil_short_a" valueReference="7"
+        causality="parameter" variability="tunable"><Real declaredType="Ratio" start="0"/></ScalarVariable>
+    <ScalarVariable name="fault.friction_factor" valueReference="5"
+        causality="parameter" variability="tunable"><Real min="0" max="10" start="1"/></ScalarVariable>
+    <ScalarVariable name="control.closed_loop" valueReference="9"
+        causality="parameter" variability="fixed"><Boolean start="true"/></ScalarVariable>
     <ScalarVariable name="user.position" valueReference="20" causality="output"><Real/></ScalarVariable>
   </ModelVariables>
   <ModelStructure/>
@@ -330,8 +333,10 @@ mod tests {
   <ModelVariables>
     <Float64 name="time" valueReference="0" causality="independent" variability="continuous"/>
     <Float64 name="command.position" valueReference="1" causality="input" start="0"/>
-    <Float64 name="fault.coil_short_a" valueReference="7" causality="parameter" variability="tunable" declaredType="Ratio" start="0"/>
-    <Float64 name="fault.friction_factor" valueReference="5" causality="parameter" variability="tunable" min="0" max="10" start="1"/>
+    <Float64 name="fault.coil_short_a" valueReference="7"
+        causality="parameter" variability="tunable" declaredType="Ratio" start="0"/>
+    <Float64 name="fault.friction_factor" valueReference="5"
+        causality="parameter" variability="tunable" min="0" max="10" start="1"/>
     <UInt32 name="sensor.adc_bits" valueReference="11" causality="parameter" variability="fixed" start="0" max="24"/>
     <Boolean name="control.closed_loop" valueReference="9" causality="parameter" variability="fixed" start="true"/>
     <Float64 name="user.position" valueReference="20" causality="output"/>

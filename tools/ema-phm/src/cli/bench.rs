@@ -35,8 +35,12 @@ pub fn run(a: BenchArgs) -> Result<()> {
     let campaign_s = t.elapsed().as_secs_f64();
     if a.format.format == Format::Text {
         println!(
-            "default three-map campaign: {} x {} fault levels x 3 commands = {} EMA runs + 3 monitor runs: {campaign_s:.2} s wall ({threads} threads)",
-            c.g1_levels.len(), c.g2_levels.len(), c.runs.len()
+            "default three-map campaign: {} x {} fault levels x 3 commands = \
+                {} EMA runs + 3 monitor runs: {campaign_s:.2} s wall ({threads} \
+                threads)",
+            c.g1_levels.len(),
+            c.g2_levels.len(),
+            c.runs.len()
         );
     }
     let t = Instant::now();
@@ -51,7 +55,13 @@ pub fn run(a: BenchArgs) -> Result<()> {
             Ok(())
         }
         Format::Json => print_json(&json!({
-            "campaign": { "friction_levels": c.g1_levels.len(), "coil_levels": c.g2_levels.len(), "ema_runs": c.runs.len(), "monitor_runs": 3, "wall_s": campaign_s },
+            "campaign": {
+                "friction_levels": c.g1_levels.len(),
+                "coil_levels": c.g2_levels.len(),
+                "ema_runs": c.runs.len(),
+                "monitor_runs": 3,
+                "wall_s": campaign_s,
+            },
             "study": { "runs": r.timings.runs, "wall_s": study_s },
             "threads": threads,
         })),

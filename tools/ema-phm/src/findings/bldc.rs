@@ -18,10 +18,27 @@ pub(super) fn f9_coil_short_sub_harmonics(r: &StudyResults, out: &mut Vec<Findin
         let rise = s3.values.last() > s3.values.first() && s23.values.last() > s23.values.first();
         let (lv, dom) = dominance(r, CoilShort, L::Sub3, &[L::Sub6, L::Sub2, L::Sub23], 0.02);
         let dom_ok = !dom.is_empty() && dom.iter().all(|d| *d);
-        out.push(Finding::new("F9a", "Coil short brings the f_M/3 and 2 f_M/3 sub-harmonics (monotonic)",
-            format!("f_M/3: {} ({}); 2f_M/3: {} ({}) over coil short {}", seq(s3), s3.trend.label(), seq(s23), s23.trend.label(), seq_levels(s3)),
+        out.push(Finding::new(
+            "F9a",
+            "Coil short brings the f_M/3 and 2 f_M/3 sub-harmonics (monotonic)",
+            format!(
+                "f_M/3: {} ({}); 2f_M/3: {} ({}) over coil short {}",
+                seq(s3),
+                s3.trend.label(),
+                seq(s23),
+                s23.trend.label(),
+                seq_levels(s3)
+            ),
             Some(rise && s3.trend == Trend::Increasing),
-            if rise { "the weaker phase lowers the torque in the two of six commutation sectors per electrical period where it conducts: ripple at 2 f_e = f_M/3 and its multiple 2 f_M/3".into() } else { "the sub-harmonics do not rise".into() }));
+            if rise {
+                "the weaker phase lowers the torque in the two of six \
+                commutation sectors per electrical period where it conducts: \
+                ripple at 2 f_e = f_M/3 and its multiple 2 f_M/3"
+                    .into()
+            } else {
+                "the sub-harmonics do not rise".into()
+            },
+        ));
         out.push(Finding::new(
             "F9b",
             "Coil short: f_M/3 is the dominant sub-harmonic above a 0.02 fault ratio",
@@ -49,15 +66,36 @@ pub(super) fn f10_eccentricity_sub_harmonics(r: &StudyResults, out: &mut Vec<Fin
         let rise = s6.values.last() > s6.values.first() && s2.values.last() > s2.values.first();
         let (lv, dom) = dominance(r, Eccentricity, L::Sub6, &[L::Sub3, L::Sub2, L::Sub23], 0.01);
         let dom_ok = !dom.is_empty() && dom.iter().all(|d| *d);
-        out.push(Finding::new("F10a", "Eccentricity brings the f_M/6 and f_M/2 sub-harmonics (monotonic)",
-            format!("f_M/6: {} ({}); f_M/2: {} ({}) over eccentricity {}", seq(s6), s6.trend.label(), seq(s2), s2.trend.label(), seq_levels(s6)),
+        out.push(Finding::new(
+            "F10a",
+            "Eccentricity brings the f_M/6 and f_M/2 sub-harmonics (monotonic)",
+            format!(
+                "f_M/6: {} ({}); f_M/2: {} ({}) over eccentricity {}",
+                seq(s6),
+                s6.trend.label(),
+                seq(s2),
+                s2.trend.label(),
+                seq_levels(s6)
+            ),
             Some(rise && s6.trend == Trend::Increasing && s2.trend == Trend::Increasing),
-            if rise && s6.trend == Trend::Increasing && s2.trend == Trend::Increasing { "k_e modulated by (1 + zeta cos theta_r) puts lines at f_M/6 and f_M/2, both growing with zeta".into() }
-            else if rise && s6.trend == Trend::Increasing {
+            if rise && s6.trend == Trend::Increasing && s2.trend == Trend::Increasing {
+                "k_e modulated by (1 + zeta cos theta_r) puts lines at f_M/6 and \
+                f_M/2, both growing with zeta"
+                    .into()
+            } else if rise && s6.trend == Trend::Increasing {
                 let ratio = s6.values.last().unwrap() / s2.values.last().unwrap().max(1e-300);
-                format!("f_M/6 grows monotonically, but f_M/2 only grows overall ({}): in this model it stays about {:.0} times smaller than f_M/6, a weak line whose amplitude does not follow the fault level step by step", s2.trend.label(), ratio)
-            }
-            else { "the sub-harmonics do not rise".into() }));
+                format!(
+                    "f_M/6 grows monotonically, but f_M/2 only grows overall ({}): \
+                    in this model it stays about {:.0} times smaller than f_M/6, a \
+                    weak line whose amplitude does not follow the fault level step \
+                    by step",
+                    s2.trend.label(),
+                    ratio
+                )
+            } else {
+                "the sub-harmonics do not rise".into()
+            },
+        ));
         out.push(Finding::new(
             "F10b",
             "Eccentricity: f_M/6 is the dominant sub-harmonic above 1 %",
@@ -107,10 +145,28 @@ pub(super) fn f12_ramp_only_torque_for_bldc(r: &StudyResults, out: &mut Vec<Find
             })
             .collect();
         let ok = torque_mono && others_usable.is_empty();
-        out.push(Finding::new("F12", "Ramp, BLDC faults: in terms of C, only motor torque shows monotonic trends for both faults", format!("monotonic C: {}", mono.join("; ")), Some(ok),
-            if ok { "the torque ripple of the faulty motor is what the monitor cannot reproduce; the other C move by less than 1 %".into() }
-            else if torque_mono { format!("motor torque C is monotonic for both faults, but so are other signals with a span of 1 % or more: {}; the BLDC faults lower the mean torque constant, so the saturated speed and with it the kinematic C change too", others_usable.join(", ")) }
-            else { "motor torque C is not monotonic for both BLDC faults".into() }));
+        out.push(Finding::new(
+            "F12",
+            "Ramp, BLDC faults: in terms of C, only motor torque shows \
+            monotonic trends for both faults",
+            format!("monotonic C: {}", mono.join("; ")),
+            Some(ok),
+            if ok {
+                "the torque ripple of the faulty motor is what the monitor \
+                cannot reproduce; the other C move by less than 1 %"
+                    .into()
+            } else if torque_mono {
+                format!(
+                    "motor torque C is monotonic for both faults, but so are other \
+                signals with a span of 1 % or more: {}; the BLDC faults lower \
+                the mean torque constant, so the saturated speed and with it \
+                the kinematic C change too",
+                    others_usable.join(", ")
+                )
+            } else {
+                "motor torque C is not monotonic for both BLDC faults".into()
+            },
+        ));
     }
 }
 
@@ -134,12 +190,24 @@ pub(super) fn f16_ol_step_bldc_too_small(r: &StudyResults, out: &mut Vec<Finding
             }
         }
         let small = max_span < 0.1;
-        out.push(Finding::new("F16", "Open-loop step, BLDC faults: all C show monotonic trends, but the variations are too small for prognostics",
-            format!("largest relative span {:.2} %; not monotonic: {}", 100.0 * max_span, if desc.is_empty() { "none".into() } else { desc.join(", ") }),
+        out.push(Finding::new(
+            "F16",
+            "Open-loop step, BLDC faults: all C show monotonic trends, but \
+            the variations are too small for prognostics",
+            format!(
+                "largest relative span {:.2} %; not monotonic: {}",
+                100.0 * max_span,
+                if desc.is_empty() { "none".into() } else { desc.join(", ") }
+            ),
             Some(all_mono && small),
-            if all_mono && small { "the open-loop response changes only slightly with the BLDC faults".into() }
-            else if !all_mono { "some C are not monotonic with the BLDC fault under the open-loop step".into() }
-            else { "some C vary by 10 % or more".into() }));
+            if all_mono && small {
+                "the open-loop response changes only slightly with the BLDC faults".into()
+            } else if !all_mono {
+                "some C are not monotonic with the BLDC fault under the open-loop step".into()
+            } else {
+                "some C vary by 10 % or more".into()
+            },
+        ));
     }
 }
 

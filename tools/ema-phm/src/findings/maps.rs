@@ -108,11 +108,31 @@ pub(super) fn f15_fig18(r: &StudyResults, out: &mut Vec<Finding>) {
             iv(&alt.g2)
         );
         let ctl = &f.control;
-        let alt_txt = format!("{alt_txt}; control case without eccentricity (friction 4, coil 0.04, eccentricity 0): friction {}, coil {}", iv(&ctl.g1), iv(&ctl.g2));
-        out.push(Finding::new("F15", "Fig. 18: friction 4 x nominal, coil short 4 %, eccentricity 0.05 identified within intervals that contain it",
-            format!("friction factor {}; coil short {}{}", iv(&id.g1), iv(&id.g2), alt_txt), Some(ok),
-            if ok { "the three maps intersect in a region containing the true levels; the eccentricity the maps do not model shifts P by less than the 5 % dispersion".into() }
-            else if id.empty { "the three bands have no common point: the unmodelled eccentricity (or map non-linearity) shifts a parameter by more than its 5 % dispersion".into() }
-            else { "the region misses the true level: a parameter is shifted by the unmodelled eccentricity".into() }));
+        let alt_txt = format!(
+            "{alt_txt}; control case without eccentricity (friction 4, coil \
+            0.04, eccentricity 0): friction {}, coil {}",
+            iv(&ctl.g1),
+            iv(&ctl.g2)
+        );
+        out.push(Finding::new(
+            "F15",
+            "Fig. 18: friction 4 x nominal, coil short 4 %, eccentricity \
+            0.05 identified within intervals that contain it",
+            format!("friction factor {}; coil short {}{}", iv(&id.g1), iv(&id.g2), alt_txt),
+            Some(ok),
+            if ok {
+                "the three maps intersect in a region containing the true \
+                levels; the eccentricity the maps do not model shifts P by less \
+                than the 5 % dispersion"
+                    .into()
+            } else if id.empty {
+                "the three bands have no common point: the unmodelled \
+                eccentricity (or map non-linearity) shifts a parameter by more \
+                than its 5 % dispersion"
+                    .into()
+            } else {
+                "the region misses the true level: a parameter is shifted by the unmodelled eccentricity".into()
+            },
+        ));
     }
 }

@@ -73,7 +73,15 @@ pub(super) fn f2_fundamental_vs_friction(r: &StudyResults, out: &mut Vec<Finding
             "Ramp: the amplitude of the fundamental increases monotonically with friction",
             format!("amplitude of f_M: {} rad/s ({})", seq(ta), ta.trend.label()),
             Some(ok_a),
-            if ok_a { "more friction, larger torque ripple at the commutation frequency".into() } else { format!("trend is {}: the ripple amplitude here is set by the relay current band, which friction does not widen monotonically", ta.trend.label()) },
+            if ok_a {
+                "more friction, larger torque ripple at the commutation frequency".into()
+            } else {
+                format!(
+                    "trend is {}: the ripple amplitude here is set by the relay \
+                current band, which friction does not widen monotonically",
+                    ta.trend.label()
+                )
+            },
         ));
     }
 }
@@ -90,9 +98,16 @@ pub(super) fn f2c_multiples_vs_friction(r: &StudyResults, out: &mut Vec<Finding>
             format!("2f_M: {} ({}); 3f_M: {} ({})", seq(h2), h2.trend.label(), seq(h3), h3.trend.label()),
             Some(ok),
             if ok {
-                if h2.trend == Trend::Increasing && h3.trend == Trend::Increasing { "both multiples grow with friction; here they grow monotonically, where the paper calls them non-monotonic".into() }
-                else { "both multiples are larger at the highest friction than at nominal".into() }
-            } else { "the multiples do not grow with friction here".into() },
+                if h2.trend == Trend::Increasing && h3.trend == Trend::Increasing {
+                    "both multiples grow with friction; here they grow \
+                    monotonically, where the paper calls them non-monotonic"
+                        .into()
+                } else {
+                    "both multiples are larger at the highest friction than at nominal".into()
+                }
+            } else {
+                "the multiples do not grow with friction here".into()
+            },
         ));
     }
 }
@@ -138,13 +153,33 @@ pub(super) fn f3_backlash_invisible_to_fft(r: &StudyResults, out: &mut Vec<Findi
             "F3",
             "Backlash is not detected by the FFT",
             format!(
-                "over backlash {}: f_M changes by {:.2} %; largest line change relative to the nominal f_M line: motor velocity {:.1} %{}, user velocity {:.1} %{}",
-                seq_levels(tf), 100.0 * df, 100.0 * cm, if wm.is_empty() { String::new() } else { format!(" ({wm})") }, 100.0 * cu, if wu.is_empty() { String::new() } else { format!(" ({wu})") }
+                "over backlash {}: f_M changes by {:.2} %; largest line change \
+                    relative to the nominal f_M line: motor velocity {:.1} %{}, \
+                    user velocity {:.1} %{}",
+                seq_levels(tf),
+                100.0 * df,
+                100.0 * cm,
+                if wm.is_empty() { String::new() } else { format!(" ({wm})") },
+                100.0 * cu,
+                if wu.is_empty() { String::new() } else { format!(" ({wu})") }
             ),
             Some(ok),
-            if ok { "the free play, downstream of the reducer, is taken up once at the start of the ramp and leaves the steady spectra unchanged".into() }
-            else if cm < 0.1 && df < 0.01 { format!("the motor-velocity spectrum is blind to backlash as in the paper, but in the user-velocity spectrum a sub-harmonic line grows past the f_M line at large backlash: {wu}; these user-side lines are tiny in absolute terms (the user f_M line is {} rad/s)", f3(tr(Backlash, Ramp, Q::user(L::Fundamental)).map(|t| t.values[0]).unwrap_or(f64::NAN))) }
-            else { "backlash changes the steady motor-velocity spectrum noticeably in this model".into() },
+            if ok {
+                "the free play, downstream of the reducer, is taken up once at \
+                the start of the ramp and leaves the steady spectra unchanged"
+                    .into()
+            } else if cm < 0.1 && df < 0.01 {
+                format!(
+                    "the motor-velocity spectrum is blind to backlash as in the \
+                paper, but in the user-velocity spectrum a sub-harmonic line \
+                grows past the f_M line at large backlash: {wu}; these \
+                user-side lines are tiny in absolute terms (the user f_M line \
+                is {} rad/s)",
+                    f3(tr(Backlash, Ramp, Q::user(L::Fundamental)).map(|t| t.values[0]).unwrap_or(f64::NAN))
+                )
+            } else {
+                "backlash changes the steady motor-velocity spectrum noticeably in this model".into()
+            },
         ));
     }
 }
@@ -176,8 +211,22 @@ pub(super) fn f5_current_reference_c_is_one(r: &StudyResults, out: &mut Vec<Find
     if let Some(t) = tr(Friction, Ramp, Q::C(CURRENT_REFERENCE)) {
         let dev = t.values.iter().map(|v| (v - 1.0).abs()).fold(0.0, f64::max);
         let ok = dev < 1e-3;
-        out.push(Finding::new("F5", "Ramp: C of reference current is always 1", format!("max |C - 1| = {} over friction {}", f3(dev), seq_levels(t)), Some(ok),
-            if ok { "both controllers saturate the current reference at I_max during the ramp (velocity regime)".into() } else { "the current reference is not saturated for the whole run in both models: the start transient and the approach to saturation differ".into() }));
+        out.push(Finding::new(
+            "F5",
+            "Ramp: C of reference current is always 1",
+            format!("max |C - 1| = {} over friction {}", f3(dev), seq_levels(t)),
+            Some(ok),
+            if ok {
+                "both controllers saturate the current reference at I_max during \
+                the ramp (velocity regime)"
+                    .into()
+            } else {
+                "the current reference is not saturated for the whole run in \
+                both models: the start transient and the approach to saturation \
+                differ"
+                    .into()
+            },
+        ));
     }
 }
 
@@ -189,10 +238,24 @@ pub(super) fn f6_kinematic_c_vs_friction(r: &StudyResults, out: &mut Vec<Finding
         let dp = p.values.last().unwrap() - p.values[0];
         let dv = v.values.last().unwrap() - v.values[0];
         let ok = dp >= -1e-4 && dv >= -1e-4 && dp.abs() < 0.05 && dv.abs() < 0.05;
-        out.push(Finding::new("F6", "Ramp: C of user position and velocity shows a negligible increase with friction",
-            format!("change over the friction range: user position {:+.4}, user velocity {:+.4}", dp, dv), Some(ok),
-            if ok { "friction slows the surface slightly: x_T shrinks and C rises a little".into() }
-            else if dp > 0.0 && dv > 0.0 { format!("C does rise with friction, but by more than a negligible amount over this FMU's friction range (up to {} x nominal): the saturated speed falls with friction (see F2a), so the EMA lags the monitor more and more during the ramp", f3(*p.levels.last().unwrap())) }
-            else { "C does not rise with friction in this model".into() }));
+        out.push(Finding::new(
+            "F6",
+            "Ramp: C of user position and velocity shows a negligible increase with friction",
+            format!("change over the friction range: user position {:+.4}, user velocity {:+.4}", dp, dv),
+            Some(ok),
+            if ok {
+                "friction slows the surface slightly: x_T shrinks and C rises a little".into()
+            } else if dp > 0.0 && dv > 0.0 {
+                format!(
+                    "C does rise with friction, but by more than a negligible amount \
+                over this FMU's friction range (up to {} x nominal): the \
+                saturated speed falls with friction (see F2a), so the EMA lags \
+                the monitor more and more during the ramp",
+                    f3(*p.levels.last().unwrap())
+                )
+            } else {
+                "C does not rise with friction in this model".into()
+            },
+        ));
     }
 }

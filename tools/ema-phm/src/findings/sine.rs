@@ -24,20 +24,44 @@ pub(super) fn f7_sine_torque_and_current_only(r: &StudyResults, out: &mut Vec<Fi
             let kin_ok = kin.iter().all(|(_, s)| *s <= 0.01);
             let mov = |t: &TrendRow| t.trend == Trend::Decreasing && t.relative_span > 0.01;
             let ok = kin_ok && mov(mt) && mov(cr);
-            out.push(Finding::new("F7", "Sine: only motor torque and reference current C move with friction (monotonic decrease); others vary <= 1 %",
-                format!("relative spans: {}; motor torque {} ({}), reference current {} ({})",
+            out.push(Finding::new(
+                "F7",
+                "Sine: only motor torque and reference current C move with \
+                friction (monotonic decrease); others vary <= 1 %",
+                format!(
+                    "relative spans: {}; motor torque {} ({}), reference current {} ({})",
                     kin.iter().map(|(n, s)| format!("{n} {:.2} %", 100.0 * s)).collect::<Vec<_>>().join(", "),
-                    seq(mt), mt.trend.label(), seq(cr), cr.trend.label()),
+                    seq(mt),
+                    mt.trend.label(),
+                    seq(cr),
+                    cr.trend.label()
+                ),
                 Some(ok),
-                if ok { "the position loop follows the small sine in both models; the EMA needs more torque (and current) to overcome friction".into() }
-                else {
-                    let big: Vec<String> = kin.iter().filter(|(_, s)| *s > 0.01).map(|(n, s)| format!("{n} ({:.1} %)", 100.0 * s)).collect();
+                if ok {
+                    "the position loop follows the small sine in both models; the \
+                    EMA needs more torque (and current) to overcome friction"
+                        .into()
+                } else {
+                    let big: Vec<String> = kin
+                        .iter()
+                        .filter(|(_, s)| *s > 0.01)
+                        .map(|(n, s)| format!("{n} ({:.1} %)", 100.0 * s))
+                        .collect();
                     if !big.is_empty() && mov(mt) && mov(cr) {
-                        format!("motor torque and reference current do fall monotonically, but {} also move by more than 1 %: with the 0.001 rad sine the motion is small and friction (up to {} x nominal here) delays the reversals of the surface, which changes its velocity waveform against the frictionless monitor", big.join(", "), f3(*mt.levels.last().unwrap()))
+                        format!(
+                            "motor torque and reference current do fall monotonically, but \
+                            {} also move by more than 1 %: with the 0.001 rad sine the \
+                            motion is small and friction (up to {} x nominal here) delays \
+                            the reversals of the surface, which changes its velocity \
+                            waveform against the frictionless monitor",
+                            big.join(", "),
+                            f3(*mt.levels.last().unwrap())
+                        )
                     } else {
                         "motor torque or reference current C is not monotonic decreasing with friction".into()
                     }
-                }));
+                },
+            ));
         }
     }
 }
@@ -53,12 +77,36 @@ pub(super) fn f7b_sine_backlash_like_friction(r: &StudyResults, out: &mut Vec<Fi
     ) {
         let ok = mt.trend == Trend::Decreasing && cr.trend == Trend::Decreasing;
         let weaker = mt.relative_span < fmt.relative_span;
-        out.push(Finding::new("F7b", "Sine: backlash gives the same monotonic decrease of motor torque and reference current C as friction, less marked",
-            format!("backlash {}: motor torque {} ({}), reference current {} ({}); span {:.1} % against {:.1} % for friction", seq_levels(mt), seq(mt), mt.trend.label(), seq(cr), cr.trend.label(), 100.0 * mt.relative_span, 100.0 * fmt.relative_span),
+        out.push(Finding::new(
+            "F7b",
+            "Sine: backlash gives the same monotonic decrease of motor \
+            torque and reference current C as friction, less marked",
+            format!(
+                "backlash {}: motor torque {} ({}), reference current {} ({}); \
+                span {:.1} % against {:.1} % for friction",
+                seq_levels(mt),
+                seq(mt),
+                mt.trend.label(),
+                seq(cr),
+                cr.trend.label(),
+                100.0 * mt.relative_span,
+                100.0 * fmt.relative_span
+            ),
             Some(ok && weaker),
-            if ok && weaker { "same direction as friction, smaller effect over the FMU's ranges".into() }
-            else if ok { format!("the trends are monotonic decreasing as in the paper, but over this FMU's backlash range (up to {} rad, as large as the 0.001 rad sine amplitude) the effect is stronger than friction's, not weaker", f3(*mt.levels.last().unwrap())) }
-            else { "motor torque or reference current C is not monotonic decreasing with backlash".into() }));
+            if ok && weaker {
+                "same direction as friction, smaller effect over the FMU's ranges".into()
+            } else if ok {
+                format!(
+                    "the trends are monotonic decreasing as in the paper, but over \
+                this FMU's backlash range (up to {} rad, as large as the 0.001 \
+                rad sine amplitude) the effect is stronger than friction's, not \
+                weaker",
+                    f3(*mt.levels.last().unwrap())
+                )
+            } else {
+                "motor torque or reference current C is not monotonic decreasing with backlash".into()
+            },
+        ));
     }
 }
 
@@ -89,9 +137,31 @@ pub(super) fn f8_sine_command_frequency_prevails(r: &StudyResults, out: &mut Vec
                 })
                 .collect();
             let ok = bad.is_empty();
-            out.push(Finding::new("F8", "Sine: the FFT cannot detect friction or backlash, the command frequency prevails",
-                format!("dominant line of the user- and motor-velocity spectra (resolution {} Hz) at the 20 Hz command for every friction and backlash level: {}", f3(res), if ok { "yes".to_string() } else { format!("no, at {}", bad.join(", ")) }), Some(ok),
-                if ok { "the command frequency is the largest line at every level".into() } else { "in this model the position loop with that much free play falls into a limit cycle (user velocity oscillating at about 100-120 Hz, growing through the run, see the time responses of `ema-phm run --command sine --backlash 4e-4`), a line that is not a multiple of the command overtakes the 20 Hz line: backlash is visible in the user-velocity spectrum, unlike in the paper; the motor-velocity spectrum keeps its 20 Hz line".into() }));
+            out.push(Finding::new(
+                "F8",
+                "Sine: the FFT cannot detect friction or backlash, the command \
+                frequency prevails",
+                format!(
+                    "dominant line of the user- and motor-velocity spectra \
+                    (resolution {} Hz) at the 20 Hz command for every friction and \
+                    backlash level: {}",
+                    f3(res),
+                    if ok { "yes".to_string() } else { format!("no, at {}", bad.join(", ")) }
+                ),
+                Some(ok),
+                if ok {
+                    "the command frequency is the largest line at every level".into()
+                } else {
+                    "in this model the position loop with that much free play falls \
+                    into a limit cycle (user velocity oscillating at about 100-120 \
+                    Hz, growing through the run, see the time responses of `ema-phm \
+                    run --command sine --backlash 4e-4`), a line that is not a \
+                    multiple of the command overtakes the 20 Hz line: backlash is \
+                    visible in the user-velocity spectrum, unlike in the paper; the \
+                    motor-velocity spectrum keeps its 20 Hz line"
+                        .into()
+                },
+            ));
         }
     }
 }

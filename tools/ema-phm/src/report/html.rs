@@ -54,11 +54,20 @@ fn table_cells(line: &str) -> Vec<String> {
     cells
 }
 
+/// The page's style sheet (a table-heavy report: compact cells, images scaled to the page).
+const STYLE: &str = concat!(
+    "body{font-family:sans-serif;max-width:1200px;margin:auto;padding:1em}",
+    "table{border-collapse:collapse;font-size:0.85em}",
+    "td,th{border:1px solid #bbb;padding:3px 6px;vertical-align:top}",
+    "img{max-width:100%}code{background:#f3f3f3}",
+    "pre{background:#f3f3f3;padding:0.5em;overflow-x:auto}",
+);
+
 /// Render the markdown this module writes (headings, lists, tables, images, code blocks,
 /// paragraphs) as a standalone HTML page.
 pub fn markdown_to_html(md: &str, title: &str) -> String {
     let mut h = format!(
-        "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>{}</title><style>body{{font-family:sans-serif;max-width:1200px;margin:auto;padding:1em}}table{{border-collapse:collapse;font-size:0.85em}}td,th{{border:1px solid #bbb;padding:3px 6px;vertical-align:top}}img{{max-width:100%}}code{{background:#f3f3f3}}pre{{background:#f3f3f3;padding:0.5em;overflow-x:auto}}</style></head><body>\n",
+        "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>{}</title><style>{STYLE}</style></head><body>\n",
         html_escape(title)
     );
     let mut in_table = false;

@@ -48,9 +48,26 @@ fn md_escape(s: &str) -> String {
 fn header_and_method(md: &mut String, r: &StudyResults, figs: &Path, scen: &[Scenario]) -> Result<()> {
     let _ = (figs, scen);
     writeln!(md, "# EMA prognostics study: reproduction of sections 5 and 6\n")?;
-    writeln!(md, "EMA FMU `{}`, monitor FMU `{}`. Every number below was computed by `ema-phm study` through FMI 2.0 Co-Simulation; the model was not tuned to the paper.\n", r.ema_fmu, r.monitor_fmu)?;
-    writeln!(md, "Runs: {} FMU simulations in {:.1} s (monitor {:.1} s, single-fault sweeps {:.1} s, three-map campaign {:.1} s, pair search {:.1} s, Fig. 18 case {:.1} s).\n",
-        r.timings.runs, r.timings.total_s, r.timings.monitor_s, r.timings.single_fault_s, r.timings.campaign_s, r.timings.pair_search_s, r.timings.fig18_s)?;
+    writeln!(
+        md,
+        "EMA FMU `{}`, monitor FMU `{}`. Every number below was computed \
+        by `ema-phm study` through FMI 2.0 Co-Simulation; the model was \
+        not tuned to the paper.\n",
+        r.ema_fmu, r.monitor_fmu
+    )?;
+    writeln!(
+        md,
+        "Runs: {} FMU simulations in {:.1} s (monitor {:.1} s, \
+        single-fault sweeps {:.1} s, three-map campaign {:.1} s, pair \
+        search {:.1} s, Fig. 18 case {:.1} s).\n",
+        r.timings.runs,
+        r.timings.total_s,
+        r.timings.monitor_s,
+        r.timings.single_fault_s,
+        r.timings.campaign_s,
+        r.timings.pair_search_s,
+        r.timings.fig18_s
+    )?;
     writeln!(md, "## Method\n")?;
     writeln!(
         md,
@@ -60,9 +77,21 @@ fn header_and_method(md: &mut String, r: &StudyResults, figs: &Path, scen: &[Sce
             .collect::<Vec<_>>()
             .join(", ")
     )?;
-    writeln!(md, "- C of eq. 2, C = int x_T x_M dt / int x_T^2 dt over the whole run (trapezoidal rule), x_T the EMA, x_M the monitor.")?;
-    writeln!(md, "- Spectra: mean removed, Hann window, over the steady part; frequency resolution 1/T = {} Hz for the ramp. f_M is located within +-8 % of 2 p n f_wM (eq. 7, p = 4, n = 3, f_wM from the mean motor speed) or at the command frequency for the sine; the multiples and sub-harmonics within +-3 % of their ratio to the located f_M.",
-        f3(1.0 / (scen[2].duration - scen[2].steady_from)))?;
+    writeln!(
+        md,
+        "- C of eq. 2, C = int x_T x_M dt / int x_T^2 dt over the whole \
+        run (trapezoidal rule), x_T the EMA, x_M the monitor."
+    )?;
+    writeln!(
+        md,
+        "- Spectra: mean removed, Hann window, over the steady part; \
+        frequency resolution 1/T = {} Hz for the ramp. f_M is located \
+        within +-8 % of 2 p n f_wM (eq. 7, p = 4, n = 3, f_wM from the \
+        mean motor speed) or at the command frequency for the sine; the \
+        multiples and sub-harmonics within +-3 % of their ratio to the \
+        located f_M.",
+        f3(1.0 / (scen[2].duration - scen[2].steady_from))
+    )?;
     writeln!(
         md,
         "- Fault levels from the FMU's modelDescription: nominal = start value, range = min/max. {}.",
@@ -73,9 +102,30 @@ fn header_and_method(md: &mut String, r: &StudyResults, figs: &Path, scen: &[Sce
             .collect::<Vec<_>>()
             .join("; ")
     )?;
-    writeln!(md, "- A trend is monotonic if every step between successive levels has the same sign (steps below 2e-5 for C, below 0.5 % of the largest value for spectral amplitudes, count as no change). A usable precursor is monotonic with a relative span of at least 1 %; a spectral line must also reach 1 % of the nominal fundamental of its spectrum (lines below that are noise-floor).")?;
-    writeln!(md, "- Fault maps: curves P = f(G1), one per G2 level; usable if the curves do not cross, every curve is monotonic in G1 and each fault moves P by at least {} over the map (the smallest change of C we count as measurable). Dispersion = 5 % of the map's largest variation (max - min of P over the map, our reading of the paper's \"maximum variation between the curves\"). Identification intersects the bands on a {}x{} grid with bilinear interpolation; the interval of each fault is the region's extent (widened by half a fine-grid cell); the point estimate minimises the sum of squared band-normalised residuals over the region.\n",
-        r.config.min_map_sensitivity, r.config.identify_resolution, r.config.identify_resolution)?;
+    writeln!(
+        md,
+        "- A trend is monotonic if every step between successive levels \
+        has the same sign (steps below 2e-5 for C, below 0.5 % of the \
+        largest value for spectral amplitudes, count as no change). A \
+        usable precursor is monotonic with a relative span of at least \
+        1 %; a spectral line must also reach 1 % of the nominal \
+        fundamental of its spectrum (lines below that are noise-floor)."
+    )?;
+    writeln!(
+        md,
+        "- Fault maps: curves P = f(G1), one per G2 level; usable if the \
+        curves do not cross, every curve is monotonic in G1 and each \
+        fault moves P by at least {} over the map (the smallest change \
+        of C we count as measurable). Dispersion = 5 % of the map's \
+        largest variation (max - min of P over the map, our reading of \
+        the paper's \"maximum variation between the curves\"). \
+        Identification intersects the bands on a {}x{} grid with \
+        bilinear interpolation; the interval of each fault is the \
+        region's extent (widened by half a fine-grid cell); the point \
+        estimate minimises the sum of squared band-normalised residuals \
+        over the region.\n",
+        r.config.min_map_sensitivity, r.config.identify_resolution, r.config.identify_resolution
+    )?;
 
     Ok(())
 }
@@ -177,8 +227,32 @@ fn single_fault(md: &mut String, r: &StudyResults, figs: &Path, scen: &[Scenario
                 100.0 * t.relative_span
             )?;
         }
-        writeln!(md, "\nUsable precursors of {} (monotonic, span >= 1 %, spectral lines above 1 % of the nominal fundamental), best first: {}\n", f.key(),
-            r.rankings.get(f.key()).map(|v| if v.is_empty() { "none".to_string() } else { v.iter().take(8).map(|t| format!("{} / {} ({:.1} %, {})", t.quantity, t.command.name(), 100.0 * t.relative_span, t.trend.label())).collect::<Vec<_>>().join("; ") }).unwrap_or_default())?;
+        writeln!(
+            md,
+            "\nUsable precursors of {} (monotonic, span >= 1 %, spectral \
+            lines above 1 % of the nominal fundamental), best first: {}\n",
+            f.key(),
+            r.rankings
+                .get(f.key())
+                .map(|v| if v.is_empty() {
+                    "none".to_string()
+                } else {
+                    v.iter()
+                        .take(8)
+                        .map(|t| {
+                            format!(
+                                "{} / {} ({:.1} %, {})",
+                                t.quantity,
+                                t.command.name(),
+                                100.0 * t.relative_span,
+                                t.trend.label()
+                            )
+                        })
+                        .collect::<Vec<_>>()
+                        .join("; ")
+                })
+                .unwrap_or_default()
+        )?;
     }
     Ok(())
 }
@@ -257,7 +331,11 @@ fn fig18_identification(md: &mut String, r: &StudyResults, figs: &Path, scen: &[
             f.truth.iter().map(|(k, v)| format!("{k} = {}", f3(*v))).collect::<Vec<_>>().join(", "),
             f.measured.iter().map(|(k, v)| format!("{k} = {:.6}", v)).collect::<Vec<_>>().join(", ")
         )?;
-        writeln!(md, "| after map | P measured | dispersion | friction interval | coil interval | area left |\n|---|---|---|---|---|---|")?;
+        writeln!(
+            md,
+            "| after map | P measured | dispersion | friction interval | \
+            coil interval | area left |\n|---|---|---|---|---|---|"
+        )?;
         for s in &id.stages {
             let iv =
                 |b: Option<(f64, f64)>| b.map(|(a, b)| format!("[{}, {}]", f3(a), f3(b))).unwrap_or("empty".into());
@@ -272,8 +350,19 @@ fn fig18_identification(md: &mut String, r: &StudyResults, figs: &Path, scen: &[
                 100.0 * s.area_fraction
             )?;
         }
-        writeln!(md, "\nResult: friction factor {:?} (estimate {}), coil short {:?} (estimate {}), region empty: {}. True values inside: friction {}, coil {}.\n",
-            (id.g1.low, id.g1.high), f3(id.g1.estimate), (id.g2.low, id.g2.high), f3(id.g2.estimate), id.empty, f.friction_in_interval, f.coil_in_interval)?;
+        writeln!(
+            md,
+            "\nResult: friction factor {:?} (estimate {}), coil short {:?} \
+            (estimate {}), region empty: {}. True values inside: friction \
+            {}, coil {}.\n",
+            (id.g1.low, id.g1.high),
+            f3(id.g1.estimate),
+            (id.g2.low, id.g2.high),
+            f3(id.g2.estimate),
+            id.empty,
+            f.friction_in_interval,
+            f.coil_in_interval
+        )?;
         writeln!(md, "![identified region](figures/identified_region.svg)\n")?;
     }
     Ok(())
@@ -282,7 +371,12 @@ fn fig18_identification(md: &mut String, r: &StudyResults, figs: &Path, scen: &[
 /// All friction x coil short candidate maps and the pair search.
 fn candidates_and_pairs(md: &mut String, r: &StudyResults, figs: &Path, scen: &[Scenario]) -> Result<()> {
     let _ = (figs, scen);
-    writeln!(md, "## All friction x coil short candidate maps\n\n| parameter | non-intersecting | monotonic in G1 | spread | usable | reason |\n|---|---|---|---|---|---|")?;
+    writeln!(
+        md,
+        "## All friction x coil short candidate maps\n\n| parameter | \
+        non-intersecting | monotonic in G1 | spread | usable | reason \
+        |\n|---|---|---|---|---|---|"
+    )?;
     for m in &r.friction_coil_candidates {
         writeln!(
             md,
@@ -295,7 +389,12 @@ fn candidates_and_pairs(md: &mut String, r: &StudyResults, figs: &Path, scen: &[
             md_escape(&m.quality.reason)
         )?;
     }
-    writeln!(md, "\n## Pair search: usable maps per fault pair\n\n| G1 | G2 | usable maps | independent commands | three independent |\n|---|---|---|---|---|")?;
+    writeln!(
+        md,
+        "\n## Pair search: usable maps per fault pair\n\n| G1 | G2 | \
+        usable maps | independent commands | three independent \
+        |\n|---|---|---|---|---|"
+    )?;
     for p in &r.pairs {
         writeln!(
             md,

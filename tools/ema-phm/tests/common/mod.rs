@@ -20,7 +20,9 @@ pub fn fmus() -> (PathBuf, PathBuf) {
     let (e, m) = (d.join("ema.fmu"), d.join("ema_monitor.fmu"));
     assert!(
         e.is_file() && m.is_file(),
-        "the FMUs are missing: expected {} and {} (package them with `cargo run --release -p fmu-pack -- --out dist`, or set EMA_DIST)",
+        "the FMUs are missing: expected {} and {} (package them with \
+            `cargo run --release -p fmu-pack -- --out dist`, or set \
+            EMA_DIST)",
         e.display(),
         m.display()
     );
