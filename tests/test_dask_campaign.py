@@ -61,14 +61,15 @@ def cluster(tmp_path_factory):
         yield address, client, procs
         client.close()
     finally:
-        for p in procs:
+        # workers first: a worker whose scheduler is gone keeps trying to reconnect
+        for p in procs[1:] + procs[:1]:
             if p.poll() is None:
                 os.killpg(p.pid, signal.SIGTERM)
-        for p in procs:
             try:
                 p.wait(timeout=20)
             except subprocess.TimeoutExpired:
                 os.killpg(p.pid, signal.SIGKILL)
+                p.wait()
 
 
 def _local(table):
