@@ -195,6 +195,10 @@ pub(crate) struct CarriedElec {
     pub relay: [f64; 3],
     pub angle: f64,
     pub sector: u8,
+    /// The sector's bounds in angle units, `sector` and `sector + 1` as f64: the sector test
+    /// of each step then needs no integer-to-float conversions.
+    sector_start: f64,
+    sector_end: f64,
     phase_current: [f64; 3],
     drive: [f64; 3],
 }
@@ -207,6 +211,8 @@ impl CarriedElec {
             relay: s.relay,
             angle: s.angle,
             sector: s.sector,
+            sector_start: s.sector as f64,
+            sector_end: s.sector as f64 + 1.0,
             phase_current: phase_currents(&s.line_current),
             drive: c.drive(&s.relay),
         }
@@ -237,10 +243,10 @@ pub struct ElecCoeffs {
     pub torque_max: f64,
 }
 
-/// `ElecCoeffs::advance_angle` on the angle and sector fields of either state form.
+/// An angle a little outside [0, 12) (by less than one step's advance) wrapped into it.
 #[inline(always)]
-fn advance_sector_angle(angle: &mut f64, sector: &mut u8, d: f64) {
-    let mut a = *angle + d;
+fn wrap_angle(a: f64) -> f64 {
+    let mut a = a;
     if a >= 12.0 {
         a -= 12.0;
     } else if a < 0.0 {
@@ -249,6 +255,13 @@ fn advance_sector_angle(angle: &mut f64, sector: &mut u8, d: f64) {
             a = 0.0;
         }
     }
+    a
+}
+
+/// `ElecCoeffs::advance_angle` on the fields of an `ElecState`.
+#[inline(always)]
+fn advance_sector_angle(angle: &mut f64, sector: &mut u8, d: f64) {
+    let a = wrap_angle(*angle + d);
     *angle = a;
     let k = *sector as f64;
     if a < k || a >= k + 1.0 {
@@ -375,7 +388,12 @@ impl ElecCoeffs {
     /// `advance_angle` on the carried state form.
     #[inline(always)]
     pub(crate) fn advance_carried_angle(s: &mut CarriedElec, d: f64) {
-        advance_sector_angle(&mut s.angle, &mut s.sector, d);
+        let a = wrap_angle(s.angle + d);
+        s.angle = a;
+        if a < s.sector_start || a >= s.sector_end {
+            s.sector = sector(a) as u8;
+            (s.sector_start, s.sector_end) = (s.sector as f64, s.sector as f64 + 1.0);
+        }
     }
 
     /// A step in which at least one relay switches (the `ElecState` form of `events`).

@@ -602,24 +602,32 @@ pub(crate) fn check_sub_grid<M: OnGrid>(m: &M) -> Result<(), ModelError> {
 
 /// Whole steps until `s.steps == target` (> `s.steps`), then the interval means.
 ///
-/// Monomorphised on whether the eccentricity fault is active: it is the one fault that costs a
-/// libm call per step, and without it the loop carries neither the call nor its branch.
+/// Monomorphised on whether the eccentricity fault is active (the one fault that costs a libm
+/// call per step) and whether sensor noise is on: without them the loop carries neither the
+/// call, nor the noise draws, nor their tests.
 #[inline(never)]
 fn run_steps(c: &Coeffs, inp: &Inputs, s: &mut EmaState, target: u64) {
-    if c.elec.eccentricity != 0.0 {
-        run_steps_carried::<true>(c, inp, s, target)
-    } else {
-        run_steps_carried::<false>(c, inp, s, target)
+    match (c.elec.eccentricity != 0.0, c.sens.noisy()) {
+        (false, false) => run_steps_carried::<false, false>(c, inp, s, target),
+        (false, true) => run_steps_carried::<false, true>(c, inp, s, target),
+        (true, false) => run_steps_carried::<true, false>(c, inp, s, target),
+        (true, true) => run_steps_carried::<true, true>(c, inp, s, target),
     }
 }
 
 /// The loop of `run_steps`. For speed the whole state lives in locals for the duration of the
 /// loop (the electrical part in its carried form, `CarriedElec`) and is written back once:
 /// through `&mut EmaState` the compiler kept storing and reloading every field each step,
-/// because the out-of-line relay-event path and the libm call could otherwise see it. Each
-/// step is `step`'s sequence, bit for bit (test `the_carried_loop_is_the_plain_step_bit_for_bit`).
+/// because the out-of-line relay-event path could see it (that path is now inlined here as
+/// well: a call saves and restores every live floating-point register). Each step is
+/// `step`'s sequence, bit for bit (test `the_carried_loop_is_the_plain_step_bit_for_bit`).
 #[inline(always)]
-fn run_steps_carried<const ECCENTRIC: bool>(c: &Coeffs, inp: &Inputs, s: &mut EmaState, target: u64) {
+fn run_steps_carried<const ECCENTRIC: bool, const NOISY: bool>(
+    c: &Coeffs,
+    inp: &Inputs,
+    s: &mut EmaState,
+    target: u64,
+) {
     let n = target - s.steps;
     let (mut tq, mut ir) = (0.0, 0.0);
     let (mut last_tq, mut last_ir) = (0.0, 0.0);
@@ -629,8 +637,8 @@ fn run_steps_carried<const ECCENTRIC: bool>(c: &Coeffs, inp: &Inputs, s: &mut Em
     let (command, load) = (inp.command_position, inp.load_torque);
     for _ in 0..n {
         // `step`, on the locals.
-        let pos = c.sens.position(mech.user_position, &mut rng);
-        let spd = c.sens.speed(mech.motor_velocity, &mut rng);
+        let pos = c.sens.position_with::<NOISY>(mech.user_position, &mut rng);
+        let spd = c.sens.speed_with::<NOISY>(mech.motor_velocity, &mut rng);
         let iref = c.ctrl.reference_current(command, pos, spd, c.feedback);
         let w0 = mech.motor_velocity;
         let tm = c.elec.step_carried::<ECCENTRIC>(&mut elec, w0, iref);

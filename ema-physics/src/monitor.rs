@@ -313,25 +313,7 @@ impl Monitor {
             s.mean_current_reference = s.current_reference;
             return;
         }
-        let hd = Held::new(c, &self.inputs);
-        let s = &mut self.state;
-        // The state in locals for the loop, carried with its reference current (`Carried`).
-        let mut cs = Carried::new(c, &hd, s);
-        let (mut tq, mut ir) = (0.0, 0.0);
-        let (mut last_tq, mut last_ir) = (0.0, 0.0);
-        for _ in 0..n {
-            (last_tq, last_ir) = step_carried(c, &hd, &mut cs);
-            tq += last_tq;
-            ir += last_ir;
-        }
-        (s.current, s.motor_position, s.motor_velocity) = (cs.current, cs.motor_position, cs.motor_velocity);
-        (s.motor_torque, s.current_reference) = (last_tq, last_ir);
-        s.steps = target;
-        // Means over the communication interval, with the same meaning as the detailed
-        // model's outputs.
-        let inv_n = 1.0 / n as f64;
-        s.mean_motor_torque = tq * inv_n;
-        s.mean_current_reference = ir * inv_n;
+        run_loop(c, &Held::new(c, &self.inputs), &mut self.state, n);
     }
 
     /// Simulated time = steps * h + the part of a step past the last grid point \[s\].
@@ -370,6 +352,28 @@ impl Monitor {
     pub fn sub_grid(&self) -> Option<&SubGrid<MonitorHeld, MonitorState>> {
         self.sub.as_ref()
     }
+}
+
+/// `n` (> 1) whole steps under the held input terms `hd`, then the interval means. The state
+/// lives in locals for the loop, carried with its reference current (`Carried`).
+#[inline(always)]
+fn run_loop(c: &MonitorCoeffs, hd: &Held, s: &mut MonitorState, n: u64) {
+    let mut cs = Carried::new(c, hd, s);
+    let (mut tq, mut ir) = (0.0, 0.0);
+    let (mut last_tq, mut last_ir) = (0.0, 0.0);
+    for _ in 0..n {
+        (last_tq, last_ir) = step_carried(c, hd, &mut cs);
+        tq += last_tq;
+        ir += last_ir;
+    }
+    (s.current, s.motor_position, s.motor_velocity) = (cs.current, cs.motor_position, cs.motor_velocity);
+    (s.motor_torque, s.current_reference) = (last_tq, last_ir);
+    s.steps += n;
+    // Means over the communication interval, with the same meaning as the detailed
+    // model's outputs.
+    let inv_n = 1.0 / n as f64;
+    s.mean_motor_torque = tq * inv_n;
+    s.mean_current_reference = ir * inv_n;
 }
 
 impl OnGrid for Monitor {

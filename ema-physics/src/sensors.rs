@@ -102,6 +102,33 @@ impl Sensors {
         quantise(m, self.position_quantum, self.inv_position_quantum)
     }
 
+    /// `position` where `NOISY` says whether any sensor noise is on (false: the generator is
+    /// not drawn, as `position` does with a zero amplitude; the same value bit for bit). The
+    /// detailed model's loop is monomorphised on it, so the noise-free loop has no noise test.
+    #[inline(always)]
+    pub fn position_with<const NOISY: bool>(&self, x: f64, rng: &mut Rng) -> f64 {
+        if NOISY {
+            self.position(x, rng)
+        } else {
+            quantise(x + self.position_offset, self.position_quantum, self.inv_position_quantum)
+        }
+    }
+
+    /// `speed` with the `NOISY` switch of `position_with`.
+    #[inline(always)]
+    pub fn speed_with<const NOISY: bool>(&self, w: f64, rng: &mut Rng) -> f64 {
+        if NOISY {
+            self.speed(w, rng)
+        } else {
+            quantise(w, self.speed_quantum, self.inv_speed_quantum)
+        }
+    }
+
+    /// Whether any sensor noise is on (see `position_with`).
+    pub fn noisy(&self) -> bool {
+        self.position_noise != 0.0 || self.speed_noise != 0.0
+    }
+
     /// Measured motor speed: noise, then ADC.
     #[inline(always)]
     pub fn speed(&self, w: f64, rng: &mut Rng) -> f64 {
