@@ -180,3 +180,18 @@ def test_the_gil_is_released_while_fmus_run():
     # the main thread only gets the GIL back at switch intervals (5 ms) while the worker holds
     # it for bytecode; one call holding it throughout would leave no tick inside at all
     assert len(inside) > 1000, f"{len(inside)} Python iterations during a {t1 - t0:.3f} s batch"
+
+
+def test_the_dispersion_map_example_runs(tmp_path):
+    """examples/dispersion_map.py with two dispersed EMAs: it draws the maps and says how far
+    the units spread."""
+    import sys
+
+    out = tmp_path / "map.png"
+    p = subprocess.run([sys.executable, str(REPO / "examples" / "dispersion_map.py"), "--dist", str(DIST),
+                        "--samples", "2", "--workers", "2", "--out", str(out)],
+                       capture_output=True, text=True, timeout=300, cwd=tmp_path)
+    assert p.returncode == 0, p.stderr
+    assert "288 runs (288 made now)" in p.stdout and f"wrote {out}" in p.stdout
+    assert p.stdout.count("units span up to") == 3
+    assert out.stat().st_size > 10_000 and out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
