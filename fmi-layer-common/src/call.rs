@@ -78,30 +78,40 @@ pub fn guard_args<M: Model, L: Layer>(
     args: impl FnOnce() -> String,
     body: impl FnOnce(&mut Instance<M, L>) -> CallResult,
 ) -> i32 {
-    // The description is built on first use, so it too runs behind the guard.
-    let run = catch_unwind(AssertUnwindSafe(|| {
-        let p = registry::lookup(c.addr(), M::description().tag)? as *mut Instance<M, L>;
+    // The instance once found: a panic after that makes it Fatal. One catch_unwind covers
+    // the lookup (the description is built on first use, so it too runs behind the guard),
+    // the checks and the body.
+    let mut found: *mut Instance<M, L> = std::ptr::null_mut();
+    let found_at = &mut found;
+    // `move`: the closure holds the arguments themselves, not their addresses.
+    let run = catch_unwind(AssertUnwindSafe(move || {
+        let Some(p) = registry::lookup(c.addr(), M::description().tag) else {
+            // Nothing to log with: no instance, so no logger.
+            return status::ERROR;
+        };
+        let found = p as *mut Instance<M, L>;
+        *found_at = found;
         // SAFETY: the registry holds exactly the `Box<Instance<M, L>>` pointers of this
         // model (checked by tag) that freeing has not released (each FMU library registers
         // instances of one layer only, see `instantiate`). FMI lets only one call run on an
         // instance at a time, and the layer keeps no other reference to it: log messages are
         // delivered below, after this borrow ends.
-        let inst = unsafe { &mut *p };
-        let status = checked_call(inst, func, mask, args, body);
-        Some((status, !inst.pending.is_empty(), p))
+        checked_call(unsafe { &mut *found }, func, mask, args, body)
     }));
-    match run {
-        Ok(Some((status, false, _))) => status,
-        Ok(Some((status, true, p))) => {
-            // SAFETY: the instance found above; the call's borrow has ended, and nothing
-            // can have freed it since (freeing is a call of its own).
-            deliver_pending(unsafe { &mut *p });
-            status
-        }
-        // Nothing to log with: no instance, so no logger.
-        Ok(None) => status::ERROR,
-        Err(_) => status::FATAL,
+    if found.is_null() {
+        return run.unwrap_or(status::FATAL);
     }
+    // SAFETY: the instance found above; the call's borrow has ended (returned or unwound),
+    // and nothing can have freed it since (freeing is a call of its own).
+    let inst = unsafe { &mut *found };
+    let status = match run {
+        Ok(s) => s,
+        Err(payload) => log_panic(inst, func, payload),
+    };
+    if !inst.pending.is_empty() {
+        deliver_pending(inst);
+    }
+    status
 }
 
 /// Hands a call's log messages to the importer's logger, after the instance is let go.
@@ -132,10 +142,9 @@ fn checked_call<M: Model, L: Layer>(
     if inst.enabled(Category::Calls) {
         log_call_args(inst, func, args);
     }
-    match catch_unwind(AssertUnwindSafe(|| body(&mut *inst))) {
-        Ok(Ok(s)) => s,
-        Ok(Err(f)) => log_failure(inst, func, f),
-        Err(p) => log_panic(inst, func, p),
+    match body(&mut *inst) {
+        Ok(s) => s,
+        Err(f) => log_failure(inst, func, f),
     }
 }
 

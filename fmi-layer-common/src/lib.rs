@@ -82,6 +82,14 @@ impl Description {
         self.index.position(vr, ty).map(|p| &self.model.variables[p])
     }
 
+    /// The position and checks of the first variable of base type `ty` with this value
+    /// reference: what the set functions read for a value that passes.
+    #[inline]
+    pub fn entry(&self, vr: u32, ty: BaseType) -> Option<(usize, &vr_index::Entry)> {
+        let p = self.index.position(vr, ty)?;
+        Some((p, self.index.entry(p)?))
+    }
+
     /// The index the lookups read (for the tests that compare it with the linear search).
     pub fn index(&self) -> &vr_index::VrIndex {
         &self.index

@@ -51,7 +51,8 @@ pub struct Accepted {
 /// Checks a step of `h` from `current` against the clock and the model's work limit.
 #[inline(always)]
 pub fn accept<M: Model, L: Layer>(inst: &Instance<M, L>, current: f64, h: f64) -> Result<Accepted, Fail> {
-    if !(h.is_finite() && h > 0.0) {
+    // Finite and positive in two comparisons (NaN fails both).
+    if !(h > 0.0 && h < f64::INFINITY) {
         return Err(bad_step_size(h));
     }
     let clock = &inst.clock;

@@ -10,6 +10,7 @@ use model_description::{BaseType, Variable};
 
 use crate::call::{check_disjoint, fail, slice, slice_mut, CallResult, Fail};
 use crate::instance::Instance;
+use crate::vr_index::Entry;
 use crate::{status, Description, Layer, Model};
 
 /// The variable of base type `ty` with this value reference, or an error naming what it is.
@@ -47,6 +48,25 @@ pub fn check_settable<M: Model, L: Layer>(inst: &Instance<M, L>, v: &Variable) -
     Ok(())
 }
 
+/// The variable's position and entry (its checks), or the lookup's error.
+#[inline(always)]
+fn find_entry<'d>(d: &'d Description, vr: u32, ty: BaseType, type_name: &str) -> Result<(usize, &'d Entry), Fail> {
+    match d.entry(vr, ty) {
+        Some(found) => Ok(found),
+        None => Err(not_found(d, vr, type_name)),
+    }
+}
+
+/// [`check_settable`] from the index entry; the variable's row only for the message.
+#[inline(always)]
+fn check_settable_entry<M: Model, L: Layer>(inst: &Instance<M, L>, position: usize, e: &Entry) -> Result<(), Fail> {
+    let mask = L::set_mask(e.causality, e.variability);
+    if L::bit(inst.state) & mask == 0 {
+        return Err(not_settable(inst, &inst.description.variables()[position], mask));
+    }
+    Ok(())
+}
+
 #[cold]
 #[inline(never)]
 fn not_settable<M: Model, L: Layer>(inst: &Instance<M, L>, v: &Variable, mask: u32) -> Fail {
@@ -64,26 +84,29 @@ fn not_settable<M: Model, L: Layer>(inst: &Instance<M, L>, v: &Variable, mask: u
 #[inline(always)]
 pub fn check_real_value(v: &Variable, x: f64) -> Result<(), Fail> {
     let (lo, hi) = v.real_range();
-    // One test for the three refusals below (NaN fails every comparison).
-    if x.is_finite() && lo <= x && x <= hi {
+    if real_passes(x, lo, hi) {
         return Ok(());
     }
-    bad_real(v, x, lo, hi)
+    Err(bad_real(v, x, lo, hi))
 }
 
+/// Finite and within [lo, hi], in one test for the three refusals (NaN fails every comparison).
+#[inline(always)]
+fn real_passes(x: f64, lo: f64, hi: f64) -> bool {
+    x.is_finite() && lo <= x && x <= hi
+}
+
+/// Why `x` does not pass [`real_passes`].
 #[cold]
 #[inline(never)]
-fn bad_real(v: &Variable, x: f64, lo: f64, hi: f64) -> Result<(), Fail> {
+fn bad_real(v: &Variable, x: f64, lo: f64, hi: f64) -> Fail {
     if x.is_nan() {
-        return Err(fail(format!("{} = NaN rejected (value not applied)", v.name)));
+        return fail(format!("{} = NaN rejected (value not applied)", v.name));
     }
     if x.is_infinite() {
-        return Err(fail(format!("{} = {x} is not finite (value not applied)", v.name)));
+        return fail(format!("{} = {x} is not finite (value not applied)", v.name));
     }
-    if !(lo..=hi).contains(&x) {
-        return Err(fail(format!("{} = {x} is outside its range [{lo}, {hi}] (value not applied)", v.name)));
-    }
-    Ok(())
+    fail(format!("{} = {x} is outside its range [{lo}, {hi}] (value not applied)", v.name))
 }
 
 /// The value checks of setting an Integer / Int32, also applied to a restored state.
@@ -169,6 +192,37 @@ pub unsafe fn set_values<M: Model, L: Layer, T: Copy>(
         let v = lookup_in(d, r, ty, type_name)?;
         check_settable(inst, v)?;
         check(v, x)?;
+    }
+    for (&r, &x) in vrs.iter().zip(vals) {
+        set(&mut inst.model, r, x)?;
+    }
+    Ok(status::OK)
+}
+
+/// [`set_values`] for Real / Float64 values, checked from the index entries (the same
+/// checks as [`check_real_value`], whose messages a refused value gets): the set call a host
+/// makes every step.
+///
+/// # Safety
+/// `vr` and `value` NULL or valid for `nvr` elements.
+#[inline(always)]
+pub unsafe fn set_reals<M: Model, L: Layer>(
+    inst: &mut Instance<M, L>,
+    (ty, type_name): (BaseType, &'static str),
+    vr: *const u32,
+    nvr: usize,
+    value: *const f64,
+    set: impl Fn(&mut M, u32, f64) -> Result<(), Fail>,
+) -> CallResult {
+    // SAFETY: `nvr` elements each by the caller's contract; both are only read.
+    let (vrs, vals) = unsafe { (slice(vr, nvr, "vr")?, slice(value, nvr, "value")?) };
+    let d = inst.description;
+    for (&r, &x) in vrs.iter().zip(vals) {
+        let (position, e) = find_entry(d, r, ty, type_name)?;
+        check_settable_entry(inst, position, e)?;
+        if !real_passes(x, e.lo, e.hi) {
+            return Err(bad_real(&d.variables()[position], x, e.lo, e.hi));
+        }
     }
     for (&r, &x) in vrs.iter().zip(vals) {
         set(&mut inst.model, r, x)?;

@@ -10,7 +10,7 @@
 //! what the linear search answers, the first variable of that base type with that value
 //! reference ([`VrIndex::search`], which the tests compare it with).
 
-use model_description::{BaseType, Variable};
+use model_description::{BaseType, Causality, Variability, Variable};
 
 const TYPES: [BaseType; 4] = [BaseType::Real, BaseType::Integer, BaseType::Boolean, BaseType::String];
 
@@ -35,10 +35,23 @@ enum Table {
     Sorted(Vec<(u32, u32)>),
 }
 
+/// What the set functions check of a variable, packed beside the index so that a value
+/// that passes never touches the variable's row (names, descriptions, units).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Entry {
+    pub causality: Causality,
+    pub variability: Variability,
+    /// [`Variable::real_range`]: min and max of a Real, infinite where not given.
+    pub lo: f64,
+    pub hi: f64,
+}
+
 /// Value reference to position in the variable list, per base type.
 #[derive(Debug, Clone, PartialEq)]
 pub struct VrIndex {
     tables: [Table; 4],
+    /// One per variable, in the variable list's order.
+    entries: Vec<Entry>,
 }
 
 impl VrIndex {
@@ -62,7 +75,20 @@ impl VrIndex {
                 Table::Sorted(pairs)
             }
         });
-        VrIndex { tables }
+        let entries = variables
+            .iter()
+            .map(|v| {
+                let (lo, hi) = v.real_range();
+                Entry { causality: v.causality, variability: v.variability, lo, hi }
+            })
+            .collect();
+        VrIndex { tables, entries }
+    }
+
+    /// The entry of the variable at `position` in the variable list.
+    #[inline]
+    pub fn entry(&self, position: usize) -> Option<&Entry> {
+        self.entries.get(position)
     }
 
     /// Position in the variable list of the first variable of base type `ty` with this

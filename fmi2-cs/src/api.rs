@@ -12,9 +12,7 @@
 use std::ffi::c_char;
 
 use fmi_layer_common::call::{self, discard, fail, out_ptr, CallResult, InstantiateArgs};
-use fmi_layer_common::values::{
-    check_integer_value, check_real_value, get_values, model_err, set_values, table_get, trace,
-};
+use fmi_layer_common::values::{check_integer_value, get_values, model_err, set_reals, set_values, table_get, trace};
 use fmi_layer_common::{fmu_state, step};
 use model_description::BaseType;
 
@@ -143,7 +141,7 @@ pub fn setup_experiment<M: Model>(
     stop_time_defined: fmi2Boolean,
     stop_time: fmi2Real,
 ) -> fmi2Status {
-    let args = || format!("startTime={start_time}, stopTimeDefined={stop_time_defined}, stopTime={stop_time}");
+    let args = move || format!("startTime={start_time}, stopTimeDefined={stop_time_defined}, stopTime={stop_time}");
     guard_args::<M>(c, "fmi2SetupExperiment", states::MASK_SETUP_EXPERIMENT, args, |inst| {
         step::setup(inst, start_time, bool_of(stop_time_defined), stop_time)?;
         Ok(FMI2_OK)
@@ -200,8 +198,8 @@ pub unsafe fn get_real<M: Model>(
     value: *mut fmi2Real,
 ) -> fmi2Status {
     // SAFETY: as the body's, for the trace.
-    let args = || unsafe { trace::<f64>(vr, nvr, None) };
-    guard_args::<M>(c, "fmi2GetReal", states::MASK_GET, args, |inst| {
+    let args = move || unsafe { trace::<f64>(vr, nvr, None) };
+    guard_args::<M>(c, "fmi2GetReal", states::MASK_GET, args, move |inst| {
         // SAFETY: the caller's contract.
         unsafe { get_values(inst, vr, nvr, value, table_get(REAL, |m: &M, r, _| m.get_real(r).map_err(model_err))) }
     })
@@ -278,12 +276,10 @@ pub unsafe fn set_real<M: Model>(
     value: *const fmi2Real,
 ) -> fmi2Status {
     // SAFETY: as the body's, for the trace.
-    let args = || unsafe { trace(vr, nvr, Some(value)) };
-    guard_args::<M>(c, "fmi2SetReal", states::MASK_SET_REAL, args, |inst| {
+    let args = move || unsafe { trace(vr, nvr, Some(value)) };
+    guard_args::<M>(c, "fmi2SetReal", states::MASK_SET_REAL, args, move |inst| {
         // SAFETY: the caller's contract.
-        unsafe {
-            set_values(inst, REAL, vr, nvr, value, check_real_value, |m, r, x| m.set_real(r, x).map_err(model_err))
-        }
+        unsafe { set_reals(inst, REAL, vr, nvr, value, |m, r, x| m.set_real(r, x).map_err(model_err)) }
     })
 }
 
@@ -459,8 +455,8 @@ pub fn cancel_step<M: Model>(c: fmi2Component) -> fmi2Status {
 // ---------------------------------------------------------------------------------------
 
 pub fn do_step<M: Model>(c: fmi2Component, current: fmi2Real, h: fmi2Real, _no_set_prior: fmi2Boolean) -> fmi2Status {
-    let args = || format!("currentCommunicationPoint={current}, communicationStepSize={h}");
-    guard_args::<M>(c, "fmi2DoStep", states::MASK_DO_STEP, args, |inst| step::run(inst, current, h))
+    let args = move || format!("currentCommunicationPoint={current}, communicationStepSize={h}");
+    guard_args::<M>(c, "fmi2DoStep", states::MASK_DO_STEP, args, move |inst| step::run(inst, current, h))
 }
 
 /// # Safety

@@ -12,8 +12,7 @@ use std::ffi::c_char;
 
 use fmi_layer_common::call::{self, fail, out_ptr, slice, CallResult, InstantiateArgs};
 use fmi_layer_common::values::{
-    check_integer_value, check_real_value, check_scalar_count, get_values, lookup, model_err, set_values, table_get,
-    trace,
+    check_integer_value, check_scalar_count, get_values, lookup, model_err, set_reals, set_values, table_get, trace,
 };
 use fmi_layer_common::{fmu_state, step};
 use model_description::fmi3::TIME_VALUE_REFERENCE;
@@ -220,8 +219,8 @@ pub unsafe fn get_float64<M: Model>(
     n_values: usize,
 ) -> fmi3Status {
     // SAFETY: as the body's, for the trace.
-    let args = || unsafe { trace::<f64>(vr, nvr, None) };
-    guard_args::<M>(c, "fmi3GetFloat64", states::MASK_GET, args, |inst| {
+    let args = move || unsafe { trace::<f64>(vr, nvr, None) };
+    guard_args::<M>(c, "fmi3GetFloat64", states::MASK_GET, args, move |inst| {
         check_scalar_count(nvr, n_values)?;
         let table = table_get(FLOAT64, |m: &M, r, _| m.get_real(r).map_err(model_err));
         // SAFETY: the caller's contract.
@@ -247,13 +246,11 @@ pub unsafe fn set_float64<M: Model>(
     n_values: usize,
 ) -> fmi3Status {
     // SAFETY: as the body's, for the trace.
-    let args = || unsafe { trace(vr, nvr, Some(value)) };
-    guard_args::<M>(c, "fmi3SetFloat64", states::MASK_SET, args, |inst| {
+    let args = move || unsafe { trace(vr, nvr, Some(value)) };
+    guard_args::<M>(c, "fmi3SetFloat64", states::MASK_SET, args, move |inst| {
         check_scalar_count(nvr, n_values)?;
         // SAFETY: the caller's contract.
-        unsafe {
-            set_values(inst, FLOAT64, vr, nvr, value, check_real_value, |m, r, x| m.set_real(r, x).map_err(model_err))
-        }
+        unsafe { set_reals(inst, FLOAT64, vr, nvr, value, |m, r, x| m.set_real(r, x).map_err(model_err)) }
     })
 }
 
@@ -618,7 +615,7 @@ fn next_grid_index(t: f64, dt: f64) -> u64 {
 /// The out-parameters NULL or valid for writing.
 pub unsafe fn do_step<M: Model>(c: fmi3Instance, current: fmi3Float64, h: fmi3Float64, out: StepOutputs) -> fmi3Status {
     const FUNC: &str = "fmi3DoStep";
-    let args = || format!("currentCommunicationPoint={current}, communicationStepSize={h}");
+    let args = move || format!("currentCommunicationPoint={current}, communicationStepSize={h}");
     let mut pieces = None;
     let status = guard_args::<M>(c, FUNC, states::MASK_DO_STEP, args, |inst| {
         let a = step::accept(inst, current, h)?;

@@ -562,23 +562,28 @@ impl<M: Actuator> Binding<M> {
     /// at the start of the step over the step (the zero-order hold a master applies when it
     /// sets an input at each communication point, so a stand-alone run equals a run with the
     /// same command supplied through command.position); the step's end is the next one's start.
+    #[inline]
     pub fn hold_builtin_command(&mut self, t_end: f64) -> Result<(), ModelError> {
         if self.builtin.is_some() {
-            // Every standard command starts at START, the step's jump included. A master
-            // that accumulates t += h reaches 10 ms as 0.009999999999999995: a step start
-            // within a millionth of the step of START counts as START, so the jump is not
-            // put off by a whole communication step (the continuous commands are 0 there).
-            let t = self.step_start;
-            let t = if (t - ema_physics::command::START).abs() <= 1e-6 * (t_end - t) {
-                ema_physics::command::START
-            } else {
-                t
-            };
-            let inputs = self.model_inputs(t);
-            let m = self.model.as_mut().ok_or_else(|| ModelError("model not initialized".into()))?;
-            m.set_inputs(inputs).map_err(phys)?;
+            self.hold_builtin_value(t_end)?;
         }
         self.step_start = t_end;
+        Ok(())
+    }
+
+    /// The part of [`Binding::hold_builtin_command`] a run with no built-in command skips.
+    #[inline(never)]
+    fn hold_builtin_value(&mut self, t_end: f64) -> Result<(), ModelError> {
+        // Every standard command starts at START, the step's jump included. A master
+        // that accumulates t += h reaches 10 ms as 0.009999999999999995: a step start
+        // within a millionth of the step of START counts as START, so the jump is not
+        // put off by a whole communication step (the continuous commands are 0 there).
+        let t = self.step_start;
+        let t =
+            if (t - ema_physics::command::START).abs() <= 1e-6 * (t_end - t) { ema_physics::command::START } else { t };
+        let inputs = self.model_inputs(t);
+        let m = self.model.as_mut().ok_or_else(|| ModelError("model not initialized".into()))?;
+        m.set_inputs(inputs).map_err(phys)?;
         Ok(())
     }
 
