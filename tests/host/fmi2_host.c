@@ -18,6 +18,10 @@
  * Environment (for measuring what logging costs): FMI2_HOST_LOGGING_ON=1 instantiates with
  * loggingOn; FMI2_HOST_CATEGORY=name also switches that log category on by name. With
  * FMI2_HOST_TIMING=1 the processor time of the stepping loop is printed on stderr.
+ * For benchmarks (scripts/bench-fmi.sh): FMI2_HOST_REPEAT=R runs the whole experiment
+ * (instantiate to free) R times and prints the fastest loop, which resists a busy machine;
+ * FMI2_HOST_PERIOD=P (1..N) makes INPUT hold P rows, step i taking row i % P, and OUTPUT the
+ * last P steps' rows in the same places, so that millions of steps need no large files.
  *
  * Exit status 0 on success; 2 on bad arguments; 3 when the library cannot be loaded; 4
  * when an fmi2 call fails (the call is named on stderr, with the FMU's log messages).
@@ -133,15 +137,23 @@ int main(int argc, char **argv) {
         fprintf(stderr, "fmi2_host: bad IN_VRS, OUT_VRS, H or N\n");
         return 2;
     }
+    const char *period_env = getenv("FMI2_HOST_PERIOD");
+    const char *repeat_env = getenv("FMI2_HOST_REPEAT");
+    long period = period_env ? strtol(period_env, NULL, 10) : n;
+    long repeat = repeat_env ? strtol(repeat_env, NULL, 10) : 1;
+    if (period < 1 || period > n || repeat < 1) {
+        fprintf(stderr, "fmi2_host: bad FMI2_HOST_PERIOD (1..N) or FMI2_HOST_REPEAT (>= 1)\n");
+        return 2;
+    }
     FILE *fin = fopen(argv[7], "rb");
     if (!fin) {
         fprintf(stderr, "fmi2_host: cannot open %s\n", argv[7]);
         return 2;
     }
-    double *inputs = malloc(sizeof(double) * (size_t)n * (size_t)n_in);
-    double *outputs = malloc(sizeof(double) * (size_t)n * (size_t)n_out);
-    if (!inputs || !outputs || fread(inputs, sizeof(double), (size_t)n * (size_t)n_in, fin) != (size_t)n * (size_t)n_in) {
-        fprintf(stderr, "fmi2_host: %s does not hold %ld x %d doubles\n", argv[7], n, n_in);
+    double *inputs = malloc(sizeof(double) * (size_t)period * (size_t)n_in);
+    double *outputs = malloc(sizeof(double) * (size_t)period * (size_t)n_out);
+    if (!inputs || !outputs || fread(inputs, sizeof(double), (size_t)period * (size_t)n_in, fin) != (size_t)period * (size_t)n_in) {
+        fprintf(stderr, "fmi2_host: %s does not hold %ld x %d doubles\n", argv[7], period, n_in);
         return 2;
     }
     fclose(fin);
@@ -171,56 +183,67 @@ int main(int argc, char **argv) {
     quiet_ok = timing;
 
     fmi2CallbackFunctions cb = {logger, calloc, free, NULL, NULL};
-    fmi2Component c = instantiate("host", 1 /* fmi2CoSimulation */, argv[2], NULL, &cb, 0, logging_on);
-    if (!c) {
-        fprintf(stderr, "fmi2_host: fmi2Instantiate returned NULL\n");
-        return 4;
-    }
-    if (category) CHECK(set_debug_logging(c, 1, 1, &category), "fmi2SetDebugLogging");
-    for (int a = 9; a < argc; a++) {
-        char kind;
-        unsigned int vr;
-        char value[64];
-        if (sscanf(argv[a], "%c:%u=%63s", &kind, &vr, value) != 3) {
-            fprintf(stderr, "fmi2_host: bad parameter %s\n", argv[a]);
-            return 2;
+    double best = -1.0;
+    long best_delivered = 0;
+    for (long rep = 0; rep < repeat; rep++) {
+        delivered = 0;
+        fmi2Component c = instantiate("host", 1 /* fmi2CoSimulation */, argv[2], NULL, &cb, 0, logging_on);
+        if (!c) {
+            fprintf(stderr, "fmi2_host: fmi2Instantiate returned NULL\n");
+            return 4;
         }
-        fmi2ValueReference ref = vr;
-        if (kind == 'r') {
-            uint64_t bits = strtoull(value, NULL, 16);
-            double x;
-            memcpy(&x, &bits, sizeof x);
-            CHECK(set_real(c, &ref, 1, &x), argv[a]);
-        } else if (kind == 'i') {
-            fmi2Integer x = (fmi2Integer)strtol(value, NULL, 10);
-            CHECK(set_integer(c, &ref, 1, &x), argv[a]);
-        } else if (kind == 'b') {
-            fmi2Boolean x = atoi(value) != 0;
-            CHECK(set_boolean(c, &ref, 1, &x), argv[a]);
-        } else {
-            fprintf(stderr, "fmi2_host: bad parameter kind in %s\n", argv[a]);
-            return 2;
+        if (category) CHECK(set_debug_logging(c, 1, 1, &category), "fmi2SetDebugLogging");
+        for (int a = 9; a < argc; a++) {
+            char kind;
+            unsigned int vr;
+            char value[64];
+            if (sscanf(argv[a], "%c:%u=%63s", &kind, &vr, value) != 3) {
+                fprintf(stderr, "fmi2_host: bad parameter %s\n", argv[a]);
+                return 2;
+            }
+            fmi2ValueReference ref = vr;
+            if (kind == 'r') {
+                uint64_t bits = strtoull(value, NULL, 16);
+                double x;
+                memcpy(&x, &bits, sizeof x);
+                CHECK(set_real(c, &ref, 1, &x), argv[a]);
+            } else if (kind == 'i') {
+                fmi2Integer x = (fmi2Integer)strtol(value, NULL, 10);
+                CHECK(set_integer(c, &ref, 1, &x), argv[a]);
+            } else if (kind == 'b') {
+                fmi2Boolean x = atoi(value) != 0;
+                CHECK(set_boolean(c, &ref, 1, &x), argv[a]);
+            } else {
+                fprintf(stderr, "fmi2_host: bad parameter kind in %s\n", argv[a]);
+                return 2;
+            }
         }
-    }
-    CHECK(setup(c, 0, 0.0, 0.0, 0, 0.0), "fmi2SetupExperiment");
-    CHECK(enter_init(c), "fmi2EnterInitializationMode");
-    CHECK(exit_init(c), "fmi2ExitInitializationMode");
-    clock_t t0 = clock(); /* processor time: the stepping is CPU-bound, and clock() exists everywhere */
-    for (long i = 0; i < n; i++) {
-        CHECK(set_real(c, in_vrs, (size_t)n_in, inputs + i * n_in), "fmi2SetReal (inputs)");
-        CHECK(do_step(c, (double)i * h, h, 1), "fmi2DoStep");
-        CHECK(get_real(c, out_vrs, (size_t)n_out, outputs + i * n_out), "fmi2GetReal (outputs)");
-    }
-    clock_t t1 = clock();
-    if (timing) {
+        CHECK(setup(c, 0, 0.0, 0.0, 0, 0.0), "fmi2SetupExperiment");
+        CHECK(enter_init(c), "fmi2EnterInitializationMode");
+        CHECK(exit_init(c), "fmi2ExitInitializationMode");
+        clock_t t0 = clock(); /* processor time: the stepping is CPU-bound, and clock() exists everywhere */
+        for (long i = 0, row = 0; i < n; i++, row = (row + 1 == period) ? 0 : row + 1) {
+            CHECK(set_real(c, in_vrs, (size_t)n_in, inputs + row * n_in), "fmi2SetReal (inputs)");
+            CHECK(do_step(c, (double)i * h, h, 1), "fmi2DoStep");
+            CHECK(get_real(c, out_vrs, (size_t)n_out, outputs + row * n_out), "fmi2GetReal (outputs)");
+        }
+        clock_t t1 = clock();
         double s = (double)(t1 - t0) / CLOCKS_PER_SEC;
-        fprintf(stderr, "fmi2_host: %ld steps in %.6f s (%.1f ns per SetReal+DoStep+GetReal), %ld log messages\n", n, s, 1e9 * s / (double)n, delivered);
+        if (best < 0 || s < best) {
+            best = s;
+            best_delivered = delivered;
+        }
+        CHECK(terminate(c), "fmi2Terminate");
+        free_instance(c);
     }
-    CHECK(terminate(c), "fmi2Terminate");
-    free_instance(c);
+    if (timing) {
+        fprintf(stderr, "fmi2_host: %ld steps in %.6f s (%.1f ns per SetReal+DoStep+GetReal), %ld log messages", n, best, 1e9 * best / (double)n, best_delivered);
+        if (repeat > 1) fprintf(stderr, " (fastest of %ld runs)", repeat);
+        fputc('\n', stderr);
+    }
 
     FILE *fout = fopen(argv[8], "wb");
-    if (!fout || fwrite(outputs, sizeof(double), (size_t)n * (size_t)n_out, fout) != (size_t)n * (size_t)n_out) {
+    if (!fout || fwrite(outputs, sizeof(double), (size_t)period * (size_t)n_out, fout) != (size_t)period * (size_t)n_out) {
         fprintf(stderr, "fmi2_host: cannot write %s\n", argv[8]);
         return 2;
     }

@@ -5,6 +5,9 @@
 //! [`Idle`], which holds its inputs and time and computes nothing. What a host measures on
 //! it per call is the layer's and the binding's cost (issue 12), with the C do-nothing FMU
 //! (`c/null_fmu.c`) as the floor.
+//!
+//! [`BareFmu`] is the layer alone: a minimal [`Model`] over the same inputs and outputs that
+//! stores what is set and returns it, with no binding in between (example `bare_fmu`).
 
 use std::sync::OnceLock;
 
@@ -140,5 +143,50 @@ impl Model for NullFmu {
 
     fn internal_step(&self) -> Option<f64> {
         self.base.model().map(Actuator::step_size)
+    }
+}
+
+/// Fixed, as [`GUID`].
+pub const BARE_GUID: &str = "{fmi-bench-bare-fmu-1}";
+
+/// The layer alone: the two inputs and six common outputs, values kept in an array.
+#[derive(Clone, serde::Serialize, serde::Deserialize)]
+pub struct BareFmu {
+    values: [f64; 16],
+}
+
+impl Model for BareFmu {
+    fn description() -> &'static Description {
+        static D: OnceLock<Description> = OnceLock::new();
+        D.get_or_init(|| {
+            let mut vars = inputs();
+            vars.extend(common_outputs());
+            Description::with_guid(
+                description("bare_fmu", "The FMI layer over a model that stores values", vars),
+                BARE_GUID,
+            )
+        })
+    }
+
+    fn new() -> Self {
+        BareFmu { values: [0.0; 16] }
+    }
+
+    fn get_real(&self, vr: u32) -> Result<f64, ModelError> {
+        // The layer has checked `vr` against the table: inputs 1, 2 and outputs 10..=15.
+        Ok(self.values[vr as usize & 15])
+    }
+
+    fn set_real(&mut self, vr: u32, v: f64) -> Result<(), ModelError> {
+        self.values[vr as usize & 15] = v;
+        Ok(())
+    }
+
+    fn exit_initialization(&mut self) -> Result<(), ModelError> {
+        Ok(())
+    }
+
+    fn do_step(&mut self, _t_end: f64) -> Result<(), ModelError> {
+        Ok(())
     }
 }
