@@ -13,7 +13,6 @@ import os
 import signal
 import subprocess
 import sys
-import threading
 import time
 from pathlib import Path
 
@@ -84,29 +83,29 @@ def test_a_killed_worker_loses_no_run(cluster, tmp_path):
     out = tmp_path / "campaign.parquet"
     parts = out.with_name(out.name + ".parts")
     n_runs = 3 * 2 * 2 * 25
-    result, killed = {}, {}
+    killed = {}
 
-    def run():
-        result["df"] = ema_phm.campaign(out, ema=EMA, monitor=MONITOR, samples=25, client=client, progress=False,
-                                        **CAMPAIGN)
-
-    th = threading.Thread(target=run)
-    th.start()
-    # kill worker w1 (SIGKILL: no goodbye to the scheduler) once a sixth of the batches are in
-    n_batches = n_runs // CAMPAIGN["batch_size"]
-    while th.is_alive() and "at" not in killed:
-        done = len(list(parts.glob("*.parquet"))) if parts.is_dir() else 0
-        if done >= n_batches // 6:
+    def kill_w1(done, total):
+        # kill worker w1 (SIGKILL: no goodbye to the scheduler) once a sixth of the runs are in
+        if "at" not in killed and done >= total // 6:
             os.killpg(procs[2].pid, signal.SIGKILL)
             killed["at"] = done
-        time.sleep(0.005)
-    th.join(timeout=300)
-    assert "at" in killed and killed["at"] < n_batches, "the campaign ended before the worker could be killed"
-    assert procs[2].wait(timeout=10) == -signal.SIGKILL
-    df = result["df"]
 
-    # the scheduler saw the worker go, and the campaign still has every run, exactly once
+    df = ema_phm.campaign(out, ema=EMA, monitor=MONITOR, samples=25, client=client, progress=False,
+                          on_progress=kill_w1, **CAMPAIGN)
+    assert "at" in killed and killed["at"] < n_runs
+    assert procs[2].wait(timeout=10) == -signal.SIGKILL
+
+    # the scheduler saw the worker go with a task in hand, and ran that task again elsewhere
     assert len(client.scheduler_info()["workers"]) == 1
+
+    def lost_tasks(dask_scheduler):
+        return sorted({str(k) for k, start, finish, *_ in dask_scheduler.transition_log
+                       if str(k).startswith("ema-phm-batch-") and start == "processing" and finish != "memory"})
+
+    lost = client.run_on_scheduler(lost_tasks)
+    assert lost, "no task was lost with the worker: nothing was rescheduled"
+    # and the campaign still has every run, exactly once
     assert len(df) == n_runs == df["run_id"].nunique()
     assert not df["c.user.position"].isna().any()
     assert df.attrs["executed"] == n_runs

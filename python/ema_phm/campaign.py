@@ -131,14 +131,22 @@ def _batch_runs(rows: pd.DataFrame, fault_vars: Sequence[str], param_cols: Seque
     return runs
 
 
-def run_batch_task(ema: str, monitor: str, run_ids: list[str], runs: list) -> list[dict]:
-    """The dask task: one batch of runs in Rust; each record keyed by its run_id."""
+def run_batch_task(ema: str, monitor: str, run_ids: list[str], runs: list):
+    """The dask task: one batch of runs in Rust. Returns `(run_ids, columns, values)`, the
+    records as one float64 matrix (one row per run): a matrix pickles at a fraction of the
+    cost of a list of dicts, and the scheduler and client handle every result."""
     from . import _core
 
     records = _core.run_batch(ema, monitor, runs)
-    for rid, rec in zip(run_ids, records):
-        rec["run_id"] = rid
-    return records
+    columns = list(records[0]) if records else []
+    values = np.array([[r[c] for c in columns] for r in records], dtype=np.float64).reshape(len(records), len(columns))
+    return run_ids, columns, values
+
+
+# An interrupted campaign keeps the batches finished up to this long before it stopped: the
+# client writes them to `<out>.parts/` in one file per interval, not one per batch (a Parquet
+# file per batch costs the client more CPU than a worker spends on a small batch).
+FLUSH_SECONDS = 2.0
 
 
 class _Progress:
@@ -210,11 +218,13 @@ def campaign(
     n_workers: int | None = None,
     batch_size: int = 16,
     progress: bool = True,
+    on_progress=None,
 ) -> pd.DataFrame:
     """Run a campaign (see the module comment and `plan`) and return its table: the inputs
     and results of every run of the plan, in plan order. With `out`, the table is read first
     (runs already there are skipped) and written as Parquet (all its runs, this plan's and
-    earlier ones'). `df.attrs["executed"]` is the number of runs made by this call."""
+    earlier ones'). `df.attrs["executed"]` is the number of runs made by this call.
+    `on_progress(done, total)` is called after each finished batch, in the calling thread."""
     from distributed import Client, LocalCluster, as_completed
 
     ema, monitor = _fmus(ema, monitor)
@@ -233,7 +243,8 @@ def campaign(
         own_cluster = None
         if client is None:
             if scheduler:
-                client = Client(scheduler)
+                # results straight from the workers, not relayed by the scheduler
+                client = Client(scheduler, direct_to_workers=True)
             else:
                 own_cluster = LocalCluster(n_workers=n_workers or os.cpu_count() or 1, threads_per_worker=1,
                                            processes=True, dashboard_address="127.0.0.1:0")
@@ -245,24 +256,39 @@ def campaign(
             parts = _parts_dir(out) if out is not None else None
             if parts is not None:
                 parts.mkdir(parents=True, exist_ok=True)
-            batches = [todo.iloc[i:i + batch_size] for i in range(0, len(todo), batch_size)]
+            batches = [todo.iloc[i:i + batch_size].reset_index(drop=True) for i in range(0, len(todo), batch_size)]
             futures = []
             for b in batches:
                 ids = list(b["run_id"])
                 key = "ema-phm-batch-" + hashlib.sha256("".join(ids).encode()).hexdigest()[:24]
                 futures.append(client.submit(run_batch_task, ema, monitor, ids, _batch_runs(b, fault_vars, param_cols),
                                              key=key, pure=False))
-            inputs = {k: b for k, b in zip((f.key for f in futures), batches)}
+            inputs = {f.key: b for f, b in zip(futures, batches)}
             bar = _Progress(len(todo), progress)
+            pending, last_flush = [], time.monotonic()
+
+            def flush():
+                nonlocal pending, last_flush
+                if parts is not None and pending:
+                    part = pd.concat(pending, ignore_index=True)
+                    _write_atomic(part, parts / f"part-{part['run_id'].iloc[0]}.parquet")
+                pending, last_flush = [], time.monotonic()
+
             try:
-                for fut, records in as_completed(futures, with_results=True):
-                    res = pd.DataFrame(records)
-                    frame = inputs[fut.key].merge(res, on="run_id", how="inner", validate="one_to_one")
-                    if parts is not None:
-                        _write_atomic(frame, parts / f"{fut.key}.parquet")
+                for fut, (ids, columns, values) in as_completed(futures, with_results=True):
+                    b = inputs[fut.key]
+                    if list(b["run_id"]) != list(ids):
+                        raise RuntimeError(f"task {fut.key} returned the results of other runs")
+                    frame = pd.concat([b, pd.DataFrame(values, columns=columns)], axis=1)
                     new_frames.append(frame)
+                    pending.append(frame)
+                    if time.monotonic() - last_flush >= FLUSH_SECONDS:
+                        flush()
                     bar.update(len(frame))
+                    if on_progress is not None:
+                        on_progress(bar.done, bar.total)
             finally:
+                flush()
                 bar.close()
         finally:
             if owns_client:
