@@ -21,8 +21,9 @@ import pytest
 
 from conftest import FMU_FILES, REPO
 
-ema_phm = pytest.importorskip("ema_phm", reason="run scripts/setup.sh: it builds and installs python/ into .venv")
-distributed = pytest.importorskip("distributed")
+# not importorskip: scripts/setup.sh builds and installs the package, so a missing one is an error
+import ema_phm  # noqa: E402
+import distributed  # noqa: E402
 
 EMA, MONITOR = str(FMU_FILES["ema"]), str(FMU_FILES["ema_monitor"])
 DASK = Path(sys.executable).with_name("dask")

@@ -19,7 +19,8 @@ import pytest
 
 from conftest import DIST, FMU_FILES, REPO
 
-ema_phm = pytest.importorskip("ema_phm", reason="run scripts/setup.sh: it builds and installs python/ into .venv")
+# not importorskip: scripts/setup.sh builds and installs the package, so a missing one is an error
+import ema_phm  # noqa: E402
 
 BIN = (REPO / os.environ.get("CARGO_TARGET_DIR", "target")) / "release" / "ema-phm"
 EMA, MONITOR = str(FMU_FILES["ema"]), str(FMU_FILES["ema_monitor"])
@@ -73,7 +74,7 @@ def test_dask_campaign_builds_the_cli_maps_bit_for_bit(cli_maps, tmp_path):
         assert_same_map(m, ref)
 
 
-def test_identification_equals_the_cli(cli_maps):
+def test_identification_equals_the_cli(cli_maps, tmp_path):
     """The Fig. 18 case: measured with run_batch, identified with the package's maps, against
     `ema-phm identify` on the CLI's maps.json."""
     faults = {"fault.friction_factor": 4.0, "fault.coil_short_a": 0.04, "fault.eccentricity": 0.05}
@@ -83,12 +84,9 @@ def test_identification_equals_the_cli(cli_maps):
     maps = [ema_phm.FaultMap.from_json_obj(m) for m in cli_maps]
     got = ema_phm.identify(maps, measured)
 
-    import tempfile
-    with tempfile.TemporaryDirectory() as d:
-        (open(os.path.join(d, "maps.json"), "w")).write(json.dumps([{k: v for k, v in m.items() if k != "quality"}
-                                                                     for m in cli_maps]))
-        want = cli("identify", "--friction-factor", "4", "--coil-short-a", "0.04", "--eccentricity", "0.05",
-                   "--maps", d)
+    (tmp_path / "maps.json").write_text(json.dumps([{k: v for k, v in m.items() if k != "quality"} for m in cli_maps]))
+    want = cli("identify", "--friction-factor", "4", "--coil-short-a", "0.04", "--eccentricity", "0.05",
+               "--maps", str(tmp_path))
     assert [want["measured"][label] for _, _, label in params] == measured
     assert got["empty"] == want["region_empty"] is False
     for key, g in (("friction_factor", got["g1"]), ("coil_short", got["g2"])):
@@ -134,6 +132,7 @@ def test_analysis_functions_on_synthetic_signals():
     freq, amp, res = ema_phm.spectrum(3.0 * np.sin(2 * np.pi * 1000 * t), 2e-5)
     assert res == pytest.approx(5.0) and freq[np.argmax(amp)] == pytest.approx(1000.0)
     # a bin-centred sine reads its amplitude (coherent gain corrected)
+    # (rel 1e-9: the FFT's rounding is ~1e-15 relative; the window's coherent gain is exact)
     assert amp.max() == pytest.approx(3.0, rel=1e-9)
     # 990 Hz and its third, 330 Hz, both on the 5 Hz bins: each reads its amplitude
     lines = ema_phm.spectral_lines(3.0 * np.sin(2 * np.pi * 990 * t) + np.sin(2 * np.pi * 330 * t), 2e-5, 1000.0)

@@ -48,7 +48,7 @@ class Cluster:
                                            "--no-dashboard", "--host", "127.0.0.1", "--name", f"w{i}"]))
         from distributed import Client
 
-        self.client = Client(self.address, timeout=60)
+        self.client = Client(self.address, timeout=60, direct_to_workers=True)
         self.client.wait_for_workers(workers, timeout=60)
 
     def _start(self, args):
