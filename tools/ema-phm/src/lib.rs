@@ -9,25 +9,27 @@
 //! Modules by layer (each uses only the layers above it):
 //! - signals and data: `signals` (FMU variable names), `scenario` (commands on a grid),
 //!   `trace` (sampled columns, CSV);
-//! - pure analysis: `correlation`, `spectrum`, `trend`, `fault_map`, `identify`, `analysis`;
+//! - pure analysis: `correlation`, `spectrum`, `trend`, `fault_map`, `identify` (from the
+//!   `phm` crate), `analysis` (one run pair's C and lines);
 //! - FMI: `model_description` (reading the FMU's variables), `fmu_runner` (driving one
 //!   instance), `fmu_log` (the FMU's messages), `sweep` (parallel campaigns);
 //! - the study: `faults`, `levels`, `config`, `precursors`, `campaign`, `results`,
 //!   `findings`, `measured`, `case`, `study`;
 //! - output: `format`, `plots`, `report`, `standard`.
 
+// The pure analysis lives in the `phm` crate (shared with the Python package and the health
+// FMU); re-exported under its old paths so `ema_phm::spectrum::...` keeps working.
+pub use phm::{correlation, fault_map, identify, spectrum, trend};
+
 pub mod analysis;
 pub mod campaign;
 pub mod case;
 pub mod config;
-pub mod correlation;
-pub mod fault_map;
 pub mod faults;
 pub mod findings;
 pub mod fmu_log;
 pub mod fmu_runner;
 pub mod format;
-pub mod identify;
 pub mod levels;
 pub mod measured;
 pub mod model_description;
@@ -37,9 +39,7 @@ pub mod report;
 pub mod results;
 pub mod scenario;
 pub mod signals;
-pub mod spectrum;
 pub mod standard;
 pub mod study;
 pub mod sweep;
 pub mod trace;
-pub mod trend;
