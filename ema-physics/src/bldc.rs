@@ -201,6 +201,22 @@ pub(crate) struct CarriedElec {
     sector_end: f64,
     phase_current: [f64; 3],
     drive: [f64; 3],
+    /// The sign bit of each relay output: for a relay at +-1, r e is e with this bit flipped
+    /// in, exactly (the carried form requires relays at +-1, `relays_at_unit`).
+    relay_sign: [u64; 3],
+}
+
+/// Whether every relay output is +1 or -1, as the model keeps them (they start at +1 and a
+/// switch negates them); `CarriedElec` relies on it.
+pub(crate) fn relays_at_unit(s: &ElecState) -> bool {
+    s.relay.iter().all(|&r| r == 1.0 || r == -1.0)
+}
+
+const SIGN: u64 = 1 << 63;
+
+#[inline(always)]
+fn relay_signs(r: &[f64; 3]) -> [u64; 3] {
+    [r[0].to_bits() & SIGN, r[1].to_bits() & SIGN, r[2].to_bits() & SIGN]
 }
 
 impl CarriedElec {
@@ -215,6 +231,7 @@ impl CarriedElec {
             sector_end: s.sector as f64 + 1.0,
             phase_current: phase_currents(&s.line_current),
             drive: c.drive(&s.relay),
+            relay_sign: relay_signs(&s.relay),
         }
     }
 
@@ -369,8 +386,17 @@ impl ElecCoeffs {
         let end = [base[0] - self.gain * el[0], base[1] - self.gain * el[1], base[2] - self.gain * el[2]];
         let p0 = s.phase_current;
         let p1 = phase_currents(&end);
-        let m = fmin(fmin(r[0] * (ir[0] - p1[0]), r[1] * (ir[1] - p1[1])), r[2] * (ir[2] - p1[2]));
-        if m >= -self.band {
+        // `step`'s test, fmin(fmin(m_a, m_b), m_c) >= -band with m_i = r_i (I_ref,i - I_i), on a
+        // shorter dependency chain: this branch is mispredicted whenever a relay switches, and
+        // then costs the time to its condition. m_i is the error with the relay's sign bit
+        // flipped in (exactly r_i times it, for r_i = +-1), and the minimum's test is one test
+        // per phase: the same decision for every value but NaN (a broken state; then the event
+        // path runs and finds no crossing in that phase).
+        let flip = |v: f64, sign: u64| f64::from_bits(v.to_bits() ^ sign);
+        let rs = s.relay_sign;
+        let m = [flip(ir[0] - p1[0], rs[0]), flip(ir[1] - p1[1], rs[1]), flip(ir[2] - p1[2], rs[2])];
+        let band = -self.band;
+        if m[0] >= band && m[1] >= band && m[2] >= band {
             s.line_current = end;
             s.phase_current = p1;
             let t0 = kf[0] * p0[0] + kf[1] * p0[1] + kf[2] * p0[2];
@@ -382,6 +408,7 @@ impl ElecCoeffs {
         s.relay = e.relay;
         s.phase_current = e.phase_current;
         s.drive = self.drive(&e.relay);
+        s.relay_sign = relay_signs(&e.relay);
         e.torque
     }
 

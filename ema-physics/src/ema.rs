@@ -605,8 +605,14 @@ pub(crate) fn check_sub_grid<M: OnGrid>(m: &M) -> Result<(), ModelError> {
 /// Monomorphised on whether the eccentricity fault is active (the one fault that costs a libm
 /// call per step) and whether sensor noise is on: without them the loop carries neither the
 /// call, nor the noise draws, nor their tests.
+///
+/// The carried loop requires the relays at +-1, as the model keeps them; a restored state
+/// with other relay values runs the plain loop.
 #[inline(never)]
 fn run_steps(c: &Coeffs, inp: &Inputs, s: &mut EmaState, target: u64) {
+    if !bldc::relays_at_unit(&s.elec) {
+        return run_steps_plain(c, inp, s, target);
+    }
     match (c.elec.eccentricity != 0.0, c.sens.noisy()) {
         (false, false) => run_steps_carried::<false, false>(c, inp, s, target),
         (false, true) => run_steps_carried::<false, true>(c, inp, s, target),
@@ -657,6 +663,27 @@ fn run_steps_carried<const ECCENTRIC: bool, const NOISY: bool>(
     // Integrate-and-dump over the communication interval: the relay chatter of the
     // electrical signals is averaged the way a sampled torque/current channel with
     // anti-aliasing would see it; positions and speeds stay instantaneous.
+    let inv_n = 1.0 / n as f64;
+    s.mean_motor_torque = tq * inv_n;
+    s.mean_current_reference = ir * inv_n;
+}
+
+/// `run_steps` in the straightforward form, `step` on the state in place (as before the state
+/// was carried in locals): the fallback for relays not at +-1 and the fast loop's reference in
+/// the tests.
+#[inline(never)]
+fn run_steps_plain(c: &Coeffs, inp: &Inputs, s: &mut EmaState, target: u64) {
+    let n = target - s.steps;
+    let (mut tq, mut ir) = (0.0, 0.0);
+    let (mut last_tq, mut last_ir) = (0.0, 0.0);
+    for _ in 0..n {
+        (last_tq, last_ir) = step(c, inp, s);
+        tq += last_tq;
+        ir += last_ir;
+    }
+    s.steps = target;
+    s.motor_torque = last_tq;
+    s.current_reference = last_ir;
     let inv_n = 1.0 / n as f64;
     s.mean_motor_torque = tq * inv_n;
     s.mean_current_reference = ir * inv_n;
@@ -785,25 +812,6 @@ mod tests {
         m.set_inputs(Inputs { command_position: 0.05, load_torque: 30.0 }).unwrap();
         m.advance_to(5e-3);
         m
-    }
-
-    /// `run_steps` as it was before the state was carried in locals: `step` on the state in
-    /// place, the straightforward form (`preview` still uses `step`).
-    fn run_steps_plain(c: &Coeffs, inp: &Inputs, s: &mut EmaState, target: u64) {
-        let n = target - s.steps;
-        let (mut tq, mut ir) = (0.0, 0.0);
-        let (mut last_tq, mut last_ir) = (0.0, 0.0);
-        for _ in 0..n {
-            (last_tq, last_ir) = step(c, inp, s);
-            tq += last_tq;
-            ir += last_ir;
-        }
-        s.steps = target;
-        s.motor_torque = last_tq;
-        s.current_reference = last_ir;
-        let inv_n = 1.0 / n as f64;
-        s.mean_motor_torque = tq * inv_n;
-        s.mean_current_reference = ir * inv_n;
     }
 
     /// Every bit of a state (`{:?}` prints each f64 exactly, -0.0 apart from 0.0).
