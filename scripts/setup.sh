@@ -122,14 +122,22 @@ fi
 # then installed into .venv; cargo makes a rebuild of unchanged sources a no-op (a few
 # seconds) and the install replaces the package, so re-running stays cheap and picks up changes.
 PY_PKG_LOG=/tmp/setup-ema-phm-py.log
-[ -x "$VENV/bin/maturin" ] || fail "maturin is missing from $VENV ($BUILD_REQ did not install: /tmp/setup-pip-build.log)"
+# A failure is reported, not fatal, so that the rest of the set-up (and the other tests) go
+# on; the old package is removed and tests/test_python_package.py, test_dask_campaign.py
+# then fail on the import.
+build_ema_phm_py() {
+    [ -x "$VENV/bin/maturin" ] || { echo "maturin is missing from $VENV (see /tmp/setup-pip-build.log)"; return 1; }
+    rm -f target/wheels/ema_phm-*.whl
+    ( cd python && "../$VENV/bin/maturin" build --release --out ../target/wheels ) || return 1
+    "$VENV/bin/python" -m pip install -q --no-deps --force-reinstall target/wheels/ema_phm-*.whl || return 1
+    "$VENV/bin/python" -c 'import ema_phm'
+}
 echo "setup.sh: building the ema_phm Python package (python/; log: $PY_PKG_LOG)"
-rm -f target/wheels/ema_phm-*.whl
-( cd python && "../$VENV/bin/maturin" build --release --out ../target/wheels ) >"$PY_PKG_LOG" 2>&1 \
-    || { tail -30 "$PY_PKG_LOG" >&2; fail "maturin build of python/ failed (log: $PY_PKG_LOG)"; }
-"$VENV/bin/python" -m pip install -q --no-deps --force-reinstall target/wheels/ema_phm-*.whl >>"$PY_PKG_LOG" 2>&1 \
-    || { tail -30 "$PY_PKG_LOG" >&2; fail "pip install of the ema_phm wheel failed (log: $PY_PKG_LOG)"; }
-"$VENV/bin/python" -c 'import ema_phm' || fail "the installed ema_phm package does not import"
+build_ema_phm_py >"$PY_PKG_LOG" 2>&1 \
+    || { tail -30 "$PY_PKG_LOG" >&2
+         # no stale package may stand in for the sources that did not build
+         "$VENV/bin/python" -m pip uninstall -y -q ema_phm >>"$PY_PKG_LOG" 2>&1 || true
+         warn_missing "the ema_phm Python package did not build or install (log: $PY_PKG_LOG): its tests fail on the import"; }
 
 if [ "${#MISSING[@]}" -gt 0 ]; then
     echo "setup.sh: done, with ${#MISSING[@]} toolchain(s) missing:" >&2

@@ -252,7 +252,11 @@ def campaign(
         owns_client = own_cluster is not None or scheduler is not None
         try:
             if progress:
-                print(f"dask dashboard: {client.dashboard_link}", file=sys.stderr)
+                try:
+                    link = client.dashboard_link or "none"
+                except KeyError:  # a scheduler started without one
+                    link = "none (the scheduler serves no dashboard)"
+                print(f"dask dashboard: {link}", file=sys.stderr)
             parts = _parts_dir(out) if out is not None else None
             if parts is not None:
                 parts.mkdir(parents=True, exist_ok=True)
