@@ -23,6 +23,7 @@ back as rows of the same table (C of every common signal, spectral lines), writt
 from __future__ import annotations
 
 import hashlib
+import json
 import os
 import sys
 import time
@@ -131,13 +132,15 @@ def _batch_runs(rows: pd.DataFrame, fault_vars: Sequence[str], param_cols: Seque
     return runs
 
 
-def run_batch_task(ema: str, monitor: str, run_ids: list[str], runs: list):
-    """The dask task: one batch of runs in Rust. Returns `(run_ids, columns, values)`, the
-    records as one float64 matrix (one row per run): a matrix pickles at a fraction of the
-    cost of a list of dicts, and the scheduler and client handle every result."""
+def run_batch_task(ema: str, monitor: str, run_ids: list[str], runs_json: str):
+    """The dask task: one batch of runs in Rust. The runs come as one JSON string (Python's
+    float repr round-trips exactly), not nested lists, which dask would walk element by element
+    looking for task references. Returns `(run_ids, columns, values)`, the records as one
+    float64 matrix (one row per run): it pickles at a fraction of the cost of a list of dicts."""
     from . import _core
 
-    records = _core.run_batch(ema, monitor, runs)
+    records = _core.run_batch(ema, monitor, [(c, [tuple(x) for x in f], [tuple(x) for x in p])
+                                             for c, f, p in json.loads(runs_json)])
     columns = list(records[0]) if records else []
     values = np.array([[r[c] for c in columns] for r in records], dtype=np.float64).reshape(len(records), len(columns))
     return run_ids, columns, values
@@ -265,7 +268,7 @@ def campaign(
             for b in batches:
                 ids = list(b["run_id"])
                 key = "ema-phm-batch-" + hashlib.sha256("".join(ids).encode()).hexdigest()[:24]
-                futures.append(client.submit(run_batch_task, ema, monitor, ids, _batch_runs(b, fault_vars, param_cols),
+                futures.append(client.submit(run_batch_task, ema, monitor, ids, json.dumps(_batch_runs(b, fault_vars, param_cols)),
                                              key=key, pure=False))
             inputs = {f.key: b for f, b in zip(futures, batches)}
             bar = _Progress(len(todo), progress)
