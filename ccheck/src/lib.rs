@@ -77,8 +77,9 @@ pub fn official_headers() -> Result<PathBuf, String> {
         }
     }
     candidates.sort();
-    candidates
-        .into_iter()
-        .find(|d| ok(d))
-        .ok_or_else(|| "no official FMI 2.0 headers found (set FMI2_HEADERS, or build the workspace so the fmi-sys crate is in the cargo registry)".into())
+    candidates.into_iter().find(|d| ok(d)).ok_or_else(|| {
+        "no official FMI 2.0 headers found (set FMI2_HEADERS, or build the workspace so the fmi-sys crate is in \
+             the cargo registry)"
+            .into()
+    })
 }

@@ -10,7 +10,8 @@ fn a_crate_outside_the_workspace_exports_an_fmu() {
     let dir = std::env::temp_dir().join(format!("fmi2-outside-{}", std::process::id()));
     std::fs::create_dir_all(dir.join("src")).unwrap();
     let manifest = format!(
-        "[package]\nname = \"outside-fmu\"\nversion = \"0.1.0\"\nedition = \"2021\"\n\n[workspace]\n\n[lib]\ncrate-type = [\"cdylib\"]\n\n\
+        "[package]\nname = \"outside-fmu\"\nversion = \"0.1.0\"\nedition = \"2021\"\n\n\
+         [workspace]\n\n[lib]\ncrate-type = [\"cdylib\"]\n\n\
          [dependencies]\nfmi2-cs = {{ path = \"{}\" }}\nserde = {{ version = \"1\", features = [\"derive\"] }}\n",
         root.join("fmi2-cs").display()
     );
@@ -40,7 +41,12 @@ impl Model for Zero {
                 generation_tool: "outside".into(),
                 co_simulation: CoSimulation::fmi2_cs("zero"),
                 log_categories: LOG_CATEGORIES.to_vec(),
-                default_experiment: DefaultExperiment { start_time: 0.0, stop_time: 1.0, tolerance: None, step_size: 0.1 },
+                default_experiment: DefaultExperiment {
+                    start_time: 0.0,
+                    stop_time: 1.0,
+                    tolerance: None,
+                    step_size: 0.1,
+                },
                 variables: vec![Variable::real_output("y", 1, None, "zero")],
             })
         })

@@ -1,6 +1,6 @@
 //! The FMU's `documentation/index.html`, generated from the same description as the XML:
-//! every variable with unit, range and meaning, the items of each Enumeration type, plus sections the FMU crate adds (faults,
-//! standard commands). Deterministic text, so the archive stays byte-identical.
+//! every variable with unit, range and meaning, the items of each Enumeration type, plus sections the FMU crate
+//! adds (faults, standard commands). Deterministic text, so the archive stays byte-identical.
 
 use crate::{Causality, Kind, ModelDescription};
 
@@ -25,7 +25,13 @@ pub fn render(md: &ModelDescription, sections: &[DocSection]) -> String {
     let mut h = String::new();
     h.push_str("<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n");
     h.push_str(&format!("<title>{}</title>\n", esc(&md.model_name)));
-    h.push_str("<style>body{font-family:sans-serif;max-width:72em;margin:auto}table{border-collapse:collapse}td,th{border:1px solid #999;padding:2px 6px;text-align:left}</style>\n");
+    h.push_str(concat!(
+        "<style>",
+        "body{font-family:sans-serif;max-width:72em;margin:auto}",
+        "table{border-collapse:collapse}",
+        "td,th{border:1px solid #999;padding:2px 6px;text-align:left}",
+        "</style>\n"
+    ));
     h.push_str("</head>\n<body>\n");
     h.push_str(&format!("<h1>{}</h1>\n<p>{}</p>\n", esc(&md.model_name), esc(&md.description)));
     h.push_str(&format!(
@@ -42,7 +48,10 @@ pub fn render(md: &ModelDescription, sections: &[DocSection]) -> String {
     for (title, pick) in
         [("Inputs", Causality::Input), ("Outputs", Causality::Output), ("Parameters", Causality::Parameter)]
     {
-        h.push_str(&format!("<h2>{title}</h2>\n<table>\n<tr><th>name</th><th>vr</th><th>type</th><th>variability</th><th>unit</th><th>start</th><th>min</th><th>max</th><th>description</th></tr>\n"));
+        h.push_str(&format!(
+            "<h2>{title}</h2>\n<table>\n<tr><th>name</th><th>vr</th><th>type</th><th>variability</th><th>unit</th>\
+             <th>start</th><th>min</th><th>max</th><th>description</th></tr>\n"
+        ));
         for v in md.variables.iter().filter(|v| v.causality == pick) {
             let (ty, unit, start, min, max) = match &v.kind {
                 Kind::Real { unit, start, min, max, .. } => {
@@ -79,7 +88,8 @@ pub fn render(md: &ModelDescription, sections: &[DocSection]) -> String {
                 ),
             };
             h.push_str(&format!(
-                "<tr><td><code>{}</code></td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
+                "<tr><td><code>{}</code></td><td>{}</td><td>{}</td><td>{}</td><td>{}</td>\
+                 <td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
                 esc(&v.name),
                 v.value_reference,
                 ty,

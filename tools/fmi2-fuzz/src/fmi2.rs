@@ -97,9 +97,12 @@ impl Shadow {
 }
 
 fns! {
-    fmi2Instantiate: unsafe extern "C" fn(fmi2String, fmi2Type, fmi2String, fmi2String, *const fmi2CallbackFunctions, fmi2Boolean, fmi2Boolean) -> fmi2Component;
+    fmi2Instantiate: unsafe extern "C" fn(
+        fmi2String, fmi2Type, fmi2String, fmi2String, *const fmi2CallbackFunctions, fmi2Boolean, fmi2Boolean,
+    ) -> fmi2Component;
     fmi2FreeInstance: unsafe extern "C" fn(fmi2Component);
-    fmi2SetupExperiment: unsafe extern "C" fn(fmi2Component, fmi2Boolean, fmi2Real, fmi2Real, fmi2Boolean, fmi2Real) -> fmi2Status;
+    fmi2SetupExperiment:
+        unsafe extern "C" fn(fmi2Component, fmi2Boolean, fmi2Real, fmi2Real, fmi2Boolean, fmi2Real) -> fmi2Status;
     fmi2EnterInitializationMode: unsafe extern "C" fn(fmi2Component) -> fmi2Status;
     fmi2ExitInitializationMode: unsafe extern "C" fn(fmi2Component) -> fmi2Status;
     fmi2Terminate: unsafe extern "C" fn(fmi2Component) -> fmi2Status;
@@ -120,7 +123,8 @@ fns! {
     fmi2FreeFMUstate: unsafe extern "C" fn(fmi2Component, *mut fmi2FMUstate) -> fmi2Status;
     fmi2SerializedFMUstateSize: unsafe extern "C" fn(fmi2Component, fmi2FMUstate, *mut usize) -> fmi2Status;
     fmi2SerializeFMUstate: unsafe extern "C" fn(fmi2Component, fmi2FMUstate, *mut fmi2Byte, usize) -> fmi2Status;
-    fmi2DeSerializeFMUstate: unsafe extern "C" fn(fmi2Component, *const fmi2Byte, usize, *mut fmi2FMUstate) -> fmi2Status;
+    fmi2DeSerializeFMUstate:
+        unsafe extern "C" fn(fmi2Component, *const fmi2Byte, usize, *mut fmi2FMUstate) -> fmi2Status;
 }
 
 /// Where the C logger (fmi2-cs/tests/c/logger.c) hands each formatted message: counted,

@@ -112,9 +112,13 @@ impl Shadow {
 type Vrs = *const fmi3ValueReference;
 
 fns! {
-    fmi3InstantiateCoSimulation: unsafe extern "C" fn(fmi3String, fmi3String, fmi3String, fmi3Boolean, fmi3Boolean, fmi3Boolean, fmi3Boolean, Vrs, usize, fmi3InstanceEnvironment, fmi3LogMessageCallback, fmi3IntermediateUpdateCallback) -> fmi3Instance;
+    fmi3InstantiateCoSimulation: unsafe extern "C" fn(
+        fmi3String, fmi3String, fmi3String, fmi3Boolean, fmi3Boolean, fmi3Boolean, fmi3Boolean, Vrs, usize,
+        fmi3InstanceEnvironment, fmi3LogMessageCallback, fmi3IntermediateUpdateCallback,
+    ) -> fmi3Instance;
     fmi3FreeInstance: unsafe extern "C" fn(fmi3Instance);
-    fmi3EnterInitializationMode: unsafe extern "C" fn(fmi3Instance, fmi3Boolean, f64, f64, fmi3Boolean, f64) -> fmi3Status;
+    fmi3EnterInitializationMode:
+        unsafe extern "C" fn(fmi3Instance, fmi3Boolean, f64, f64, fmi3Boolean, f64) -> fmi3Status;
     fmi3ExitInitializationMode: unsafe extern "C" fn(fmi3Instance) -> fmi3Status;
     fmi3Terminate: unsafe extern "C" fn(fmi3Instance) -> fmi3Status;
     fmi3Reset: unsafe extern "C" fn(fmi3Instance) -> fmi3Status;
@@ -126,17 +130,24 @@ fns! {
     fmi3SetInt64: unsafe extern "C" fn(fmi3Instance, Vrs, usize, *const i64, usize) -> fmi3Status;
     fmi3GetInt64: unsafe extern "C" fn(fmi3Instance, Vrs, usize, *mut i64, usize) -> fmi3Status;
     fmi3GetInt32: unsafe extern "C" fn(fmi3Instance, Vrs, usize, *mut i32, usize) -> fmi3Status;
-    fmi3GetNumberOfVariableDependencies: unsafe extern "C" fn(fmi3Instance, fmi3ValueReference, *mut usize) -> fmi3Status;
+    fmi3GetNumberOfVariableDependencies:
+        unsafe extern "C" fn(fmi3Instance, fmi3ValueReference, *mut usize) -> fmi3Status;
     fmi3EnterEventMode: unsafe extern "C" fn(fmi3Instance) -> fmi3Status;
     fmi3EnterContinuousTimeMode: unsafe extern "C" fn(fmi3Instance) -> fmi3Status;
-    fmi3UpdateDiscreteStates: unsafe extern "C" fn(fmi3Instance, *mut fmi3Boolean, *mut fmi3Boolean, *mut fmi3Boolean, *mut fmi3Boolean, *mut fmi3Boolean, *mut f64) -> fmi3Status;
-    fmi3DoStep: unsafe extern "C" fn(fmi3Instance, f64, f64, fmi3Boolean, *mut fmi3Boolean, *mut fmi3Boolean, *mut fmi3Boolean, *mut f64) -> fmi3Status;
+    fmi3UpdateDiscreteStates: unsafe extern "C" fn(
+        fmi3Instance, *mut fmi3Boolean, *mut fmi3Boolean, *mut fmi3Boolean, *mut fmi3Boolean, *mut fmi3Boolean,
+        *mut f64,
+    ) -> fmi3Status;
+    fmi3DoStep: unsafe extern "C" fn(
+        fmi3Instance, f64, f64, fmi3Boolean, *mut fmi3Boolean, *mut fmi3Boolean, *mut fmi3Boolean, *mut f64,
+    ) -> fmi3Status;
     fmi3GetFMUState: unsafe extern "C" fn(fmi3Instance, *mut fmi3FMUState) -> fmi3Status;
     fmi3SetFMUState: unsafe extern "C" fn(fmi3Instance, fmi3FMUState) -> fmi3Status;
     fmi3FreeFMUState: unsafe extern "C" fn(fmi3Instance, *mut fmi3FMUState) -> fmi3Status;
     fmi3SerializedFMUStateSize: unsafe extern "C" fn(fmi3Instance, fmi3FMUState, *mut usize) -> fmi3Status;
     fmi3SerializeFMUState: unsafe extern "C" fn(fmi3Instance, fmi3FMUState, *mut fmi3Byte, usize) -> fmi3Status;
-    fmi3DeserializeFMUState: unsafe extern "C" fn(fmi3Instance, *const fmi3Byte, usize, *mut fmi3FMUState) -> fmi3Status;
+    fmi3DeserializeFMUState:
+        unsafe extern "C" fn(fmi3Instance, *const fmi3Byte, usize, *mut fmi3FMUState) -> fmi3Status;
 }
 
 /// The instance environment: the sequence's logs, and what the intermediate-update callback
@@ -559,7 +570,11 @@ impl<'a> Runner<'a> {
                     )?;
                     if got == FMI3_OK {
                         if (ev, term, early, last) != (FMI3_FALSE, FMI3_FALSE, FMI3_FALSE, t + step) {
-                            return Err(format!("fmi3DoStep out-parameters: eventHandlingNeeded {ev}, terminateSimulation {term}, earlyReturn {early}, lastSuccessfulTime {last} (expected 0, 0, 0, {})", t + step));
+                            return Err(format!(
+                                "fmi3DoStep out-parameters: eventHandlingNeeded {ev}, terminateSimulation {term}, \
+                                 earlyReturn {early}, lastSuccessfulTime {last} (expected 0, 0, 0, {})",
+                                t + step
+                            ));
                         }
                         sh.time = t + step;
                         sh.last_h = step;

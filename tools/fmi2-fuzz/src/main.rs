@@ -96,7 +96,11 @@ macro_rules! fns {
         impl $crate::Load for Fns {
             unsafe fn load(lib: &libloading::Library) -> Result<Fns, String> {
                 // SAFETY: the types are the standard's function types.
-                unsafe { Ok(Fns { $($name: *lib.get::<$ty>(stringify!($name).as_bytes()).map_err(|e| e.to_string())?,)* }) }
+                unsafe {
+                    Ok(Fns {
+                        $($name: *lib.get::<$ty>(stringify!($name).as_bytes()).map_err(|e| e.to_string())?,)*
+                    })
+                }
             }
         }
     };
@@ -370,7 +374,8 @@ fn command<V: Version>(args: &[String]) -> ExitCode {
             }
             let secs = t0.elapsed().as_secs_f64();
             println!(
-                "fmi2-fuzz (FMI {}) {lib}: {total} sequences, {calls} checked calls, {msgs} log messages, {} failing sequences ({crashes} crashes, {hangs} hangs), {secs:.1} s",
+                "fmi2-fuzz (FMI {}) {lib}: {total} sequences, {calls} checked calls, {msgs} log messages, \
+                 {} failing sequences ({crashes} crashes, {hangs} hangs), {secs:.1} s",
                 V::NAME,
                 failing.len()
             );
@@ -386,7 +391,10 @@ fn command<V: Version>(args: &[String]) -> ExitCode {
             ExitCode::SUCCESS
         }
         _ => {
-            eprintln!("usage: fmi2-fuzz run [--fmi 2|3] --lib <path> --guid <guid> [--sequences N] [--seed S] [--batch B] [--timeout-s T]");
+            eprintln!(
+                "usage: fmi2-fuzz run [--fmi 2|3] --lib <path> --guid <guid> [--sequences N] [--seed S] [--batch B] \
+                 [--timeout-s T]"
+            );
             ExitCode::from(2)
         }
     }

@@ -40,7 +40,11 @@ pub fn exports_problem(exports: &[String]) -> Option<String> {
     let fmi3 = exports.iter().filter(|e| e.starts_with("fmi3")).count();
     (fmi3 != FMI3_FUNCTIONS || fmi3 != exports.len()).then(|| {
         let extra: Vec<&String> = exports.iter().filter(|e| !e.starts_with("fmi3")).take(5).collect();
-        format!("exports {} symbols, {fmi3} of them fmi3 functions, expected exactly the {FMI3_FUNCTIONS}; others (first 5) {extra:?}", exports.len())
+        format!(
+            "exports {} symbols, {fmi3} of them fmi3 functions, expected exactly the {FMI3_FUNCTIONS}; \
+             others (first 5) {extra:?}",
+            exports.len()
+        )
     })
 }
 

@@ -369,8 +369,7 @@ pub fn run(opts: &Options) -> Result<Packaged> {
             })?;
             let report = inspect::inspect(&bytes).with_context(|| format!("inspecting {}", path.display()))?;
             let mut problems = inspect::problems(*p, &report);
-            if matches!(status.get(p.folder()), Some(PlatformStatus::Built { glibc_baseline: Some(b) }) if b.starts_with("this"))
-            {
+            if host_glibc(&status, *p) {
                 problems.retain(|m| !m.contains("newer than the baseline"));
             }
             if !problems.is_empty() {
@@ -399,15 +398,17 @@ pub fn run(opts: &Options) -> Result<Packaged> {
         written.push(write_atomically(&opts.out, &format!("{}.fmu", spec.model_identifier), &bytes)?);
     }
     // The FMI 3.0 archives, for the same platforms (see `fmi3`).
-    let fmi3_platforms: Vec<(Platform, bool)> = built
-        .iter()
-        .map(|(p, _)| (*p, matches!(status.get(p.folder()), Some(PlatformStatus::Built { glibc_baseline: Some(b) }) if b.starts_with("this"))))
-        .collect();
+    let fmi3_platforms: Vec<(Platform, bool)> = built.iter().map(|(p, _)| (*p, host_glibc(&status, *p))).collect();
     let fmi3_files = fmi3::package(opts, &root, &target, &tools, &fmi3_platforms, date.as_deref())?;
     let packaged = Packaged { files: written, fmi3_files, platforms: status };
     let manifest = serde_json::to_string_pretty(&packaged)? + "\n";
     write_atomically(&opts.out, "platforms.json", manifest.as_bytes())?;
     Ok(packaged)
+}
+
+/// Whether `p` was built natively against this machine's glibc (recorded as "this build machine's ...").
+fn host_glibc(status: &BTreeMap<String, PlatformStatus>, p: Platform) -> bool {
+    matches!(status.get(p.folder()), Some(PlatformStatus::Built { glibc_baseline: Some(b) }) if b.starts_with("this"))
 }
 
 /// Writes then renames, so a reader never sees a half-written file.
