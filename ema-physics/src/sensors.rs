@@ -47,16 +47,28 @@ impl Rng {
 /// Adding and subtracting 1.5 * 2^52 rounds to an integer in the default rounding mode with two
 /// additions, where `f64::round` would be a libm call on baseline x86-64; beyond 2^51 levels
 /// the value is already an integer number of levels.
+///
+/// The many-levels case is an out-of-line call so that the compiler keeps a branch (always
+/// predicted: the model's signals are far below 2^51 levels) rather than computing both
+/// values and selecting: the measured speed feeds the relay test of the detailed model's
+/// step, whose mispredictions cost the length of that chain.
 #[inline(always)]
 pub fn quantise(x: f64, q: f64, inv_q: f64) -> f64 {
     const MAGIC: f64 = 6_755_399_441_055_744.0; // 1.5 * 2^52
     if q > 0.0 {
         let y = x * inv_q;
-        let r = if y.abs() < 2_251_799_813_685_248.0 { (y + MAGIC) - MAGIC } else { y };
+        let r = if y.abs() < 2_251_799_813_685_248.0 { (y + MAGIC) - MAGIC } else { already_integral(y) };
         r * q
     } else {
         x
     }
+}
+
+/// A level count of 2^51 or more: already an integer (see `quantise`).
+#[cold]
+#[inline(never)]
+fn already_integral(y: f64) -> f64 {
+    y
 }
 
 /// Sensor configuration derived from the parameters.
