@@ -75,9 +75,12 @@ pub fn guard_args<M: Model, L: Layer>(
     c: *mut c_void,
     func: &'static str,
     mask: u32,
-    args: impl FnOnce() -> String,
+    args: impl Fn() -> String,
     body: impl FnOnce(&mut Instance<M, L>) -> CallResult,
 ) -> i32 {
+    // By reference into the closure below: the trace's arguments are read only when the
+    // trace is on, so the guarded closure carries one pointer for them, not their values.
+    let args = &args;
     // The instance once found: a panic after that makes it Fatal. One catch_unwind covers
     // the lookup (the description is built on first use, so it too runs behind the guard),
     // the checks and the body.
@@ -133,7 +136,7 @@ fn checked_call<M: Model, L: Layer>(
     inst: &mut Instance<M, L>,
     func: &'static str,
     mask: u32,
-    args: impl FnOnce() -> String,
+    args: &impl Fn() -> String,
     body: impl FnOnce(&mut Instance<M, L>) -> CallResult,
 ) -> i32 {
     if L::bit(inst.state) & mask == 0 {
@@ -158,7 +161,7 @@ fn illegal_state<M: Model, L: Layer>(inst: &mut Instance<M, L>, func: &'static s
 
 #[cold]
 #[inline(never)]
-fn log_call_args<M: Model, L: Layer>(inst: &mut Instance<M, L>, func: &'static str, args: impl FnOnce() -> String) {
+fn log_call_args<M: Model, L: Layer>(inst: &mut Instance<M, L>, func: &'static str, args: &impl Fn() -> String) {
     inst.log_call(|| format!("{func}({})", args()));
 }
 

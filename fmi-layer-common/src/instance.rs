@@ -66,17 +66,39 @@ impl Clock {
         Clock { start_time, stop_time, time: start_time, ..Clock::default() }
     }
 
-    /// The model time after a step of `h`: `elapsed + h` by Knuth's two-sum, the rounding
-    /// error carried in `elapsed_error`.
+    /// The model time after a step of `h`: `elapsed + h` with its exact rounding error,
+    /// carried in `elapsed_error`.
+    ///
+    /// The sum runs from step to step, so its chain of dependent additions bounds how fast
+    /// steps can follow each other (about 10 ns of a do-nothing step with Knuth's two-sum,
+    /// 6 additions deep). Once `|elapsed| >= |h|` (every step of a run after its first, at a
+    /// constant step) Dekker's fast two-sum gives the same exact error in 2 additions; both
+    /// are exact, so the bits are the same ([`Clock::elapsed_after_two_sum`], the tests).
     #[inline]
     pub fn elapsed_after(&self, h: f64) -> (f64, f64) {
         let s = self.elapsed + h;
-        let bp = s - self.elapsed;
-        let err = (self.elapsed - (s - bp)) + (h - bp);
+        let err =
+            if self.elapsed.abs() >= h.abs() { h - (s - self.elapsed) } else { two_sum_error(self.elapsed, h, s) };
         let total = self.elapsed_error + err;
         let hi = s + total;
         (hi, total - (hi - s))
     }
+
+    /// [`Clock::elapsed_after`] with Knuth's two-sum for every step: the reference.
+    pub fn elapsed_after_two_sum(&self, h: f64) -> (f64, f64) {
+        let s = self.elapsed + h;
+        let err = two_sum_error(self.elapsed, h, s);
+        let total = self.elapsed_error + err;
+        let hi = s + total;
+        (hi, total - (hi - s))
+    }
+}
+
+/// The exact error of `s = a + b` by Knuth's two-sum (any magnitudes).
+#[inline]
+fn two_sum_error(a: f64, b: f64, s: f64) -> f64 {
+    let bp = s - a;
+    (a - (s - bp)) + (b - bp)
 }
 
 /// Everything that makes up an instance's FMU state: the state machine's state, the clock
@@ -220,5 +242,53 @@ impl<M: Model, L: Layer> Instance<M, L> {
             return None;
         }
         Some((self.callbacks, self.name.clone(), std::mem::take(&mut self.pending)))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A small deterministic generator (xorshift64*), so the test needs no crate.
+    struct Rng(u64);
+    impl Rng {
+        fn next(&mut self) -> u64 {
+            self.0 ^= self.0 >> 12;
+            self.0 ^= self.0 << 25;
+            self.0 ^= self.0 >> 27;
+            self.0.wrapping_mul(0x2545_f491_4f6c_dd1d)
+        }
+        /// A positive value of random mantissa over 2^-60 .. 2^20.
+        fn magnitude(&mut self) -> f64 {
+            let m = 1.0 + (self.next() >> 11) as f64 / (1u64 << 53) as f64;
+            m * 2f64.powi((self.next() % 81) as i32 - 60)
+        }
+    }
+
+    /// The fast path gives the two-sum's bits: on runs of constant and varying steps from
+    /// 0 and from large elapsed times, and on random pairs of every relative magnitude
+    /// (both branches, equal magnitudes, elapsed far below and far above the step).
+    #[test]
+    fn elapsed_after_gives_the_two_sums_bits() {
+        let mut rng = Rng(0x9e37_79b9_7f4a_7c15);
+        let bits = |(a, b): (f64, f64)| (a.to_bits(), b.to_bits());
+        for h in [1e-3, 1e-4, 1e-5, 2e-6, 0.1, 1.0 / 3.0] {
+            for start in [0.0, 1e-9, 12345.678] {
+                let mut c = Clock { elapsed: start, ..Clock::default() };
+                for _ in 0..20_000 {
+                    let next = c.elapsed_after(h);
+                    assert_eq!(bits(next), bits(c.elapsed_after_two_sum(h)), "h {h}, at {}", c.elapsed);
+                    (c.elapsed, c.elapsed_error) = next;
+                }
+            }
+        }
+        let mut fast = 0;
+        for _ in 0..200_000 {
+            let c = Clock { elapsed: rng.magnitude(), elapsed_error: rng.magnitude() * 1e-17, ..Clock::default() };
+            let h = if rng.next() & 7 == 0 { c.elapsed } else { rng.magnitude() };
+            fast += usize::from(c.elapsed >= h);
+            assert_eq!(bits(c.elapsed_after(h)), bits(c.elapsed_after_two_sum(h)), "{} + {h}", c.elapsed);
+        }
+        assert!(fast > 50_000 && fast < 150_000, "both branches are exercised ({fast} of 200000 fast)");
     }
 }

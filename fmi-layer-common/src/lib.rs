@@ -79,15 +79,14 @@ impl Description {
     /// are unique per base type (in FMI 3.0 they are unique, which this also serves).
     #[inline]
     pub fn variable(&self, vr: u32, ty: BaseType) -> Option<&Variable> {
-        self.index.position(vr, ty).map(|p| &self.model.variables[p])
+        self.index.position(vr, ty).and_then(|p| self.model.variables.get(p))
     }
 
     /// The position and checks of the first variable of base type `ty` with this value
     /// reference: what the set functions read for a value that passes.
     #[inline]
-    pub fn entry(&self, vr: u32, ty: BaseType) -> Option<(usize, &vr_index::Entry)> {
-        let p = self.index.position(vr, ty)?;
-        Some((p, self.index.entry(p)?))
+    pub fn entry(&self, vr: u32, ty: BaseType) -> Option<&vr_index::Entry> {
+        self.index.lookup(vr, ty)
     }
 
     /// The index the lookups read (for the tests that compare it with the linear search).

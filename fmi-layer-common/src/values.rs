@@ -8,7 +8,7 @@
 
 use model_description::{BaseType, Variable};
 
-use crate::call::{check_disjoint, fail, slice, slice_mut, CallResult, Fail};
+use crate::call::{check_array, fail, slice, CallResult, Fail};
 use crate::instance::Instance;
 use crate::vr_index::Entry;
 use crate::{status, Description, Layer, Model};
@@ -50,7 +50,7 @@ pub fn check_settable<M: Model, L: Layer>(inst: &Instance<M, L>, v: &Variable) -
 
 /// The variable's position and entry (its checks), or the lookup's error.
 #[inline(always)]
-fn find_entry<'d>(d: &'d Description, vr: u32, ty: BaseType, type_name: &str) -> Result<(usize, &'d Entry), Fail> {
+fn find_entry<'d>(d: &'d Description, vr: u32, ty: BaseType, type_name: &str) -> Result<&'d Entry, Fail> {
     match d.entry(vr, ty) {
         Some(found) => Ok(found),
         None => Err(not_found(d, vr, type_name)),
@@ -59,12 +59,17 @@ fn find_entry<'d>(d: &'d Description, vr: u32, ty: BaseType, type_name: &str) ->
 
 /// [`check_settable`] from the index entry; the variable's row only for the message.
 #[inline(always)]
-fn check_settable_entry<M: Model, L: Layer>(inst: &Instance<M, L>, position: usize, e: &Entry) -> Result<(), Fail> {
+fn check_settable_entry<M: Model, L: Layer>(inst: &Instance<M, L>, d: &Description, e: &Entry) -> Result<(), Fail> {
     let mask = L::set_mask(e.causality, e.variability);
     if L::bit(inst.state) & mask == 0 {
-        return Err(not_settable(inst, &inst.description.variables()[position], mask));
+        return Err(not_settable(inst, row(d, e), mask));
     }
     Ok(())
+}
+
+/// The variable row of an index entry (for a refusal's message).
+fn row<'d>(d: &'d Description, e: &Entry) -> &'d Variable {
+    &d.variables()[e.position as usize]
 }
 
 #[cold]
@@ -149,13 +154,32 @@ pub unsafe fn get_values<M: Model, L: Layer, T>(
     value: *mut T,
     get: impl Fn(&Instance<M, L>, u32) -> Result<T, Fail>,
 ) -> CallResult {
-    check_disjoint(vr, nvr, value, nvr)?;
-    // SAFETY: `nvr` elements each by the caller's contract; disjoint (checked).
-    let (vrs, out) = unsafe { (slice(vr, nvr, "vr")?, slice_mut(value, nvr, "value")?) };
+    if nvr == 0 {
+        return Ok(status::OK);
+    }
+    check_array(vr, nvr, "vr")?;
+    check_array(value.cast_const(), nvr, "value")?;
+    // Both lengths are within what an allocation can hold (checked just above), so the byte
+    // lengths do not overflow; the ends saturate for addresses no allocation has.
+    let (a0, b0) = (vr.addr(), value.addr());
+    let a1 = a0.saturating_add(nvr * std::mem::size_of::<u32>());
+    let b1 = b0.saturating_add(nvr * std::mem::size_of::<T>());
+    if a0 < b1 && b0 < a1 {
+        return Err(overlapping());
+    }
+    // SAFETY: non-NULL, aligned, sizes within isize (checked); `nvr` elements each by the
+    // caller's contract; disjoint (checked), so `&` and `&mut` alias nothing.
+    let (vrs, out) = unsafe { (std::slice::from_raw_parts(vr, nvr), std::slice::from_raw_parts_mut(value, nvr)) };
     for (o, &r) in out.iter_mut().zip(vrs) {
         *o = get(inst, r)?;
     }
     Ok(status::OK)
+}
+
+#[cold]
+#[inline(never)]
+fn overlapping() -> Fail {
+    fail("the value array overlaps the value reference array")
 }
 
 /// A getter for [`get_values`] that reads variables of base type `ty` from the table.
@@ -164,8 +188,9 @@ pub fn table_get<M: Model, L: Layer, T>(
     (ty, type_name): (BaseType, &'static str),
     get: impl Fn(&M, u32, &'static Variable) -> Result<T, Fail>,
 ) -> impl Fn(&Instance<M, L>, u32) -> Result<T, Fail> {
+    let d = M::description();
     move |inst, r| {
-        let v = lookup_in(inst.description, r, ty, type_name)?;
+        let v = lookup_in(d, r, ty, type_name)?;
         get(&inst.model, r, v)
     }
 }
@@ -216,12 +241,14 @@ pub unsafe fn set_reals<M: Model, L: Layer>(
 ) -> CallResult {
     // SAFETY: `nvr` elements each by the caller's contract; both are only read.
     let (vrs, vals) = unsafe { (slice(vr, nvr, "vr")?, slice(value, nvr, "value")?) };
-    let d = inst.description;
+    // The static description rather than the instance's copy of the reference: its address
+    // is a constant, so the lookups need not wait for the instance to be found.
+    let d = M::description();
     for (&r, &x) in vrs.iter().zip(vals) {
-        let (position, e) = find_entry(d, r, ty, type_name)?;
-        check_settable_entry(inst, position, e)?;
+        let e = find_entry(d, r, ty, type_name)?;
+        check_settable_entry(inst, d, e)?;
         if !real_passes(x, e.lo, e.hi) {
-            return Err(bad_real(&d.variables()[position], x, e.lo, e.hi));
+            return Err(bad_real(row(d, e), x, e.lo, e.hi));
         }
     }
     for (&r, &x) in vrs.iter().zip(vals) {

@@ -29,79 +29,83 @@ fn type_slot(ty: BaseType) -> usize {
 
 #[derive(Debug, Clone, PartialEq)]
 enum Table {
-    /// Position + 1 in the variable list at index `vr`; 0 where no variable has it.
-    Direct(Vec<u32>),
-    /// (value reference, position), sorted by value reference, first variable kept.
-    Sorted(Vec<(u32, u32)>),
+    /// The entry of value reference `vr` at index `vr`; [`Entry::NONE`] where none is.
+    Direct(Vec<Entry>),
+    /// (value reference, entry), sorted by value reference, first variable kept.
+    Sorted(Vec<(u32, Entry)>),
 }
 
-/// What the set functions check of a variable, packed beside the index so that a value
-/// that passes never touches the variable's row (names, descriptions, units).
+/// A variable as the get and set functions see it: where its row is, and what the set
+/// functions check (kept in the table itself, so that finding a value reference and
+/// checking a value that passes is one load from the table, never the variable's row with
+/// its names, descriptions and units).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Entry {
-    pub causality: Causality,
-    pub variability: Variability,
     /// [`Variable::real_range`]: min and max of a Real, infinite where not given.
     pub lo: f64,
     pub hi: f64,
+    /// Position of the variable in the variable list.
+    pub position: u32,
+    pub causality: Causality,
+    pub variability: Variability,
 }
 
-/// Value reference to position in the variable list, per base type.
+impl Entry {
+    /// A direct table's slot that no variable has.
+    const NONE: Entry =
+        Entry { lo: 0.0, hi: 0.0, position: u32::MAX, causality: Causality::Local, variability: Variability::Constant };
+
+    fn of(position: usize, v: &Variable) -> Entry {
+        let (lo, hi) = v.real_range();
+        Entry { lo, hi, position: position as u32, causality: v.causality, variability: v.variability }
+    }
+}
+
+/// Value reference to variable, per base type.
 #[derive(Debug, Clone, PartialEq)]
 pub struct VrIndex {
     tables: [Table; 4],
-    /// One per variable, in the variable list's order.
-    entries: Vec<Entry>,
 }
 
 impl VrIndex {
     pub fn new(variables: &[Variable]) -> VrIndex {
+        assert!(variables.len() < u32::MAX as usize, "a variable list longer than a value reference can count");
         let tables = TYPES.map(|ty| {
-            let mut pairs: Vec<(u32, u32)> = Vec::new();
+            let mut pairs: Vec<(u32, Entry)> = Vec::new();
             for (pos, v) in variables.iter().enumerate().filter(|(_, v)| v.base_type() == ty) {
-                pairs.push((v.value_reference, pos as u32));
+                pairs.push((v.value_reference, Entry::of(pos, v)));
             }
             // Stable: among equal value references the first variable stays first.
             pairs.sort_by_key(|&(vr, _)| vr);
             pairs.dedup_by_key(|&mut (vr, _)| vr);
             let max = pairs.last().map_or(0, |&(vr, _)| vr as usize);
             if max < pairs.len() + SLACK {
-                let mut direct = vec![0u32; if pairs.is_empty() { 0 } else { max + 1 }];
-                for &(vr, pos) in &pairs {
-                    direct[vr as usize] = pos + 1;
+                let mut direct = vec![Entry::NONE; if pairs.is_empty() { 0 } else { max + 1 }];
+                for &(vr, e) in &pairs {
+                    direct[vr as usize] = e;
                 }
                 Table::Direct(direct)
             } else {
                 Table::Sorted(pairs)
             }
         });
-        let entries = variables
-            .iter()
-            .map(|v| {
-                let (lo, hi) = v.real_range();
-                Entry { causality: v.causality, variability: v.variability, lo, hi }
-            })
-            .collect();
-        VrIndex { tables, entries }
+        VrIndex { tables }
     }
 
-    /// The entry of the variable at `position` in the variable list.
+    /// The entry of the first variable of base type `ty` with this value reference.
     #[inline]
-    pub fn entry(&self, position: usize) -> Option<&Entry> {
-        self.entries.get(position)
+    pub fn lookup(&self, vr: u32, ty: BaseType) -> Option<&Entry> {
+        match &self.tables[type_slot(ty)] {
+            Table::Direct(t) => t.get(vr as usize).filter(|e| e.position != u32::MAX),
+            Table::Sorted(t) => t.binary_search_by_key(&vr, |&(r, _)| r).ok().map(|i| &t[i].1),
+        }
     }
 
     /// Position in the variable list of the first variable of base type `ty` with this
     /// value reference.
     #[inline]
     pub fn position(&self, vr: u32, ty: BaseType) -> Option<usize> {
-        match &self.tables[type_slot(ty)] {
-            Table::Direct(t) => match t.get(vr as usize) {
-                Some(&p) if p != 0 => Some(p as usize - 1),
-                _ => None,
-            },
-            Table::Sorted(t) => t.binary_search_by_key(&vr, |&(r, _)| r).ok().map(|i| t[i].1 as usize),
-        }
+        self.lookup(vr, ty).map(|e| e.position as usize)
     }
 
     /// Whether the table of `ty` is the direct one (for the tests of both kinds).

@@ -39,7 +39,7 @@ pub fn guard_args<M: Model>(
     c: fmi2Component,
     func: &'static str,
     mask: u32,
-    args: impl FnOnce() -> String,
+    args: impl Fn() -> String,
     body: impl FnOnce(&mut Instance<M>) -> CallResult,
 ) -> fmi2Status {
     call::guard_args::<M, Fmi2>(c, func, mask, args, body)

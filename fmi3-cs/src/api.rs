@@ -38,7 +38,7 @@ fn guard_args<M: Model>(
     c: fmi3Instance,
     func: &'static str,
     mask: u32,
-    args: impl FnOnce() -> String,
+    args: impl Fn() -> String,
     body: impl FnOnce(&mut Instance<M>) -> CallResult,
 ) -> fmi3Status {
     call::guard_args::<M, Fmi3>(c, func, mask, args, body)

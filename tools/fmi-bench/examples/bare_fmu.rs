@@ -1,4 +1,7 @@
-//! The FMI layer alone as an FMI 2.0 library: `fmi_bench::BareFmu` (a minimal model that
-//! stores values) exported through fmi2-cs; `target/release/examples/libbare_fmu.so`.
+//! The FMI layer alone as an FMI 2.0 library: the minimal model of `src/bare.rs` exported
+//! through fmi2-cs from this crate; `target/release/examples/libbare_fmu.so`.
 
-fmi2_cs::export_fmi2!(fmi_bench::BareFmu);
+#[path = "../src/bare.rs"]
+mod bare;
+
+fmi2_cs::export_fmi2!(bare::BareFmu);
