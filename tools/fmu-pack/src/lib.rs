@@ -87,16 +87,50 @@ pub struct Packaged {
     pub platforms: BTreeMap<String, PlatformStatus>,
 }
 
-#[derive(Debug, Clone, Serialize, PartialEq)]
-#[serde(tag = "status", rename_all = "lowercase")]
+/// Whether a platform is in the archives. In `platforms.json`: `{"status": "built"}`, with
+/// `"glibc_baseline": "2.17"` (zig's stubs) or `"glibc": "build machine"` for the Linux
+/// platforms, or `{"status": "skipped", "reason": ...}`.
+#[derive(Debug, Clone, PartialEq)]
 pub enum PlatformStatus {
-    /// In every archive. `glibc_baseline` is set for the Linux platforms.
-    Built {
-        #[serde(skip_serializing_if = "Option::is_none")]
-        glibc_baseline: Option<String>,
-    },
+    /// In every archive; `glibc` is set for the Linux platforms.
+    Built { glibc: Option<Glibc> },
     /// Left out, and why.
     Skipped { reason: String },
+}
+
+/// Which glibc a Linux platform's libraries were linked against, so which they need.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Glibc {
+    /// zig's stubs of [`platform::GLIBC_BASELINE`]: the libraries load on that glibc or newer.
+    Baseline,
+    /// This machine's own toolchain (zig is missing): the libraries need this machine's glibc
+    /// or newer, so the baseline check is waived for them.
+    BuildMachine,
+}
+
+impl Serialize for PlatformStatus {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
+        use serde::ser::SerializeMap;
+        let mut m = s.serialize_map(None)?;
+        match self {
+            PlatformStatus::Built { glibc } => {
+                m.serialize_entry("status", "built")?;
+                match glibc {
+                    Some(Glibc::Baseline) => {
+                        let (major, minor) = platform::GLIBC_BASELINE;
+                        m.serialize_entry("glibc_baseline", &format!("{major}.{minor}"))?
+                    }
+                    Some(Glibc::BuildMachine) => m.serialize_entry("glibc", "build machine")?,
+                    None => {}
+                }
+            }
+            PlatformStatus::Skipped { reason } => {
+                m.serialize_entry("status", "skipped")?;
+                m.serialize_entry("reason", reason)?;
+            }
+        }
+        m.end()
+    }
 }
 
 /// The workspace root (two levels above this crate).
@@ -326,10 +360,7 @@ pub fn run(opts: &Options) -> Result<Packaged> {
                     build_libraries(&root)?;
                 }
                 built.push((p, FMUS.iter().map(|f| library_path(&target, f)).collect()));
-                status.insert(
-                    p.folder().to_string(),
-                    PlatformStatus::Built { glibc_baseline: Some("this build machine's".into()) },
-                );
+                status.insert(p.folder().to_string(), PlatformStatus::Built { glibc: Some(Glibc::BuildMachine) });
                 continue;
             }
             eprintln!("fmu-pack: warning: {p} left out: {reason}");
@@ -342,9 +373,8 @@ pub fn run(opts: &Options) -> Result<Packaged> {
         } else {
             compile::expected_outputs(&target, p, &FMUS)
         };
-        let baseline = matches!(p, Platform::Linux64 | Platform::Aarch64Linux)
-            .then(|| format!("{}.{}", platform::GLIBC_BASELINE.0, platform::GLIBC_BASELINE.1));
-        status.insert(p.folder().to_string(), PlatformStatus::Built { glibc_baseline: baseline });
+        let glibc = matches!(p, Platform::Linux64 | Platform::Aarch64Linux).then_some(Glibc::Baseline);
+        status.insert(p.folder().to_string(), PlatformStatus::Built { glibc });
         built.push((p, files));
     }
     ensure!(!built.is_empty(), "no platform could be built: {status:?}");
@@ -406,9 +436,9 @@ pub fn run(opts: &Options) -> Result<Packaged> {
     Ok(packaged)
 }
 
-/// Whether `p` was built natively against this machine's glibc (recorded as "this build machine's ...").
+/// Whether `p` was built by this machine's own toolchain, against its glibc.
 fn host_glibc(status: &BTreeMap<String, PlatformStatus>, p: Platform) -> bool {
-    matches!(status.get(p.folder()), Some(PlatformStatus::Built { glibc_baseline: Some(b) }) if b.starts_with("this"))
+    matches!(status.get(p.folder()), Some(PlatformStatus::Built { glibc: Some(Glibc::BuildMachine) }))
 }
 
 /// Writes then renames, so a reader never sees a half-written file.
@@ -419,4 +449,38 @@ fn write_atomically(dir: &Path, name: &str, bytes: &[u8]) -> Result<PathBuf> {
     std::fs::write(&tmp, bytes).with_context(|| format!("writing {}", tmp.display()))?;
     std::fs::rename(&tmp, &dest).with_context(|| format!("renaming to {}", dest.display()))?;
     Ok(dest)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The shape `tests/test_platforms.py` and the README rely on.
+    #[test]
+    fn platform_status_json() {
+        let json = |s: PlatformStatus| serde_json::to_string(&s).unwrap();
+        assert_eq!(json(PlatformStatus::Built { glibc: None }), r#"{"status":"built"}"#);
+        assert_eq!(
+            json(PlatformStatus::Built { glibc: Some(Glibc::Baseline) }),
+            r#"{"status":"built","glibc_baseline":"2.17"}"#
+        );
+        assert_eq!(
+            json(PlatformStatus::Built { glibc: Some(Glibc::BuildMachine) }),
+            r#"{"status":"built","glibc":"build machine"}"#
+        );
+        assert_eq!(
+            json(PlatformStatus::Skipped { reason: "no zig".into() }),
+            r#"{"status":"skipped","reason":"no zig"}"#
+        );
+    }
+
+    #[test]
+    fn only_a_build_machine_glibc_waives_the_baseline_check() {
+        let mut status = BTreeMap::new();
+        status.insert("linux64".to_string(), PlatformStatus::Built { glibc: Some(Glibc::BuildMachine) });
+        status.insert("aarch64-linux".to_string(), PlatformStatus::Built { glibc: Some(Glibc::Baseline) });
+        assert!(host_glibc(&status, Platform::Linux64));
+        assert!(!host_glibc(&status, Platform::Aarch64Linux));
+        assert!(!host_glibc(&status, Platform::Win64));
+    }
 }
