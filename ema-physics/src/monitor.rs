@@ -69,6 +69,12 @@ struct MonitorCoeffs {
     ke_eq: f64,
     g_m: f64,
     torque_max: f64,
+    /// The largest current magnitude whose torque is below the limit: |G_M I| < T_max exactly
+    /// when |I| <= this (`below_torque_limit`).
+    current_below_torque_limit: f64,
+    /// The largest reference magnitude of the sliding regime: |I_ref| < I_max and
+    /// |G_M I_ref| < T_max exactly when |I_ref| <= this.
+    sliding_reference_bound: f64,
     h_over_j: f64,
     damping: f64,
     inv_ratio: f64,
@@ -148,6 +154,16 @@ impl MonitorCoeffs {
             ke_eq: 2.0 * p.back_emf_constant,
             g_m: 2.0 * p.back_emf_constant,
             torque_max: p.torque_max,
+            current_below_torque_limit: below_torque_limit(g_m, p.torque_max),
+            sliding_reference_bound: {
+                let below_current_max = next_down(p.current_max);
+                let i = below_torque_limit(g_m, p.torque_max);
+                if i < below_current_max {
+                    i
+                } else {
+                    below_current_max
+                }
+            },
             h_over_j: h / (p.motor_inertia + p.user_inertia / (tau * tau)),
             damping: p.motor_damping + p.user_damping / (tau * tau),
             inv_ratio: 1.0 / tau,
@@ -169,6 +185,35 @@ impl MonitorCoeffs {
             sat_gamma,
         }
     }
+}
+
+/// The largest x >= 0 with fl(g x) < t (g > 0, t > 0): rounding is monotonic, so for every
+/// double |i|, |fl(g i)| < t exactly when |i| <= this. It lets the inner loop test a current
+/// against the torque limit without the multiplication (same decisions, bit for bit).
+fn below_torque_limit(g: f64, t: f64) -> f64 {
+    let mut x = t / g;
+    // t / g is within an ulp or two of the bound; walk to it.
+    while g * x >= t && x > 0.0 {
+        x = next_down(x);
+    }
+    while g * next_up(x) < t {
+        x = next_up(x);
+    }
+    x
+}
+
+/// The next double towards +infinity (finite, non-negative x; `f64::next_up` needs Rust 1.86).
+fn next_up(x: f64) -> f64 {
+    if x == 0.0 {
+        f64::from_bits(1)
+    } else {
+        f64::from_bits(x.to_bits() + 1)
+    }
+}
+
+/// The next double towards zero (finite x > 0).
+fn next_down(x: f64) -> f64 {
+    f64::from_bits(x.to_bits() - 1)
 }
 
 /// What an internal step of the monitor holds from its grid point on (see `EmaHeld`).
@@ -584,7 +629,8 @@ fn supply_limited(c: &MonitorCoeffs, z: f64, w: f64, x: f64, u: &[f64; 3]) -> Op
     // Sums grouped as trees: the loop is latency-bound.
     let row = |r: usize| (p[r][0] * z + p[r][1] * w) + (p[r][2] * x + u[r]);
     let i = row(0);
-    if (c.g_m * i).abs() < c.torque_max {
+    // |G_M i| < T_max, on |i| alone (see `below_torque_limit`).
+    if i.abs() <= c.current_below_torque_limit {
         Some((z, i, row(1), row(2)))
     } else {
         None
@@ -651,7 +697,6 @@ fn step_carried<H: Terms>(c: &MonitorCoeffs, hd: &H, cs: &mut Carried) -> (f64, 
     let w = cs.motor_velocity;
     let x = cs.motor_position;
     let current = cs.current;
-    let ctrl = &c.ctrl;
     let iref = cs.iref;
     let emf = c.ke_eq * w;
     // Voltage that lands the exact R-L solution on I_ref at the end of the step (Filippov).
@@ -661,8 +706,9 @@ fn step_carried<H: Terms>(c: &MonitorCoeffs, hd: &H, cs: &mut Carried) -> (f64, 
     // one, sliding, is tested first (the same decision: neither supply limit, in the negated
     // form, so that a NaN decides as before) and has its own copy of the step's end (`finish`),
     // so the loop's usual path is straight-line code without the other regimes' merges.
-    if !(v_req > sat) && !(v_req < -sat) && iref.abs() < ctrl.current_max && (c.g_m * iref).abs() < c.torque_max {
-        // (|I_ref| < I_max is |raw| < I_max: a saturated reference is exactly +-I_max.)
+    if !(v_req > sat) && !(v_req < -sat) && iref.abs() <= c.sliding_reference_bound {
+        // The last test is |raw| < I_max (|I_ref| < I_max is: a saturated reference is exactly
+        // +-I_max) and |G_M I_ref| < T_max, as one comparison (`sliding_reference_bound`).
         // Sliding with the loops unsaturated: a linear system in (theta_M, omega_M), advanced
         // by its exact discretisation; the current is the reference at the end of the step.
         let p = &c.lin_phi;
@@ -817,6 +863,32 @@ mod tests {
         s.motor_velocity = wn;
         s.motor_position = xn;
         s.steps += 1;
+    }
+
+    #[test]
+    fn the_torque_limit_bound_decides_as_the_product() {
+        // Around the bound and everywhere else, the reference parameters and others.
+        let p = Params::reference();
+        let mut r = Rng::new(5);
+        for (g, t) in [(2.0 * p.back_emf_constant, p.torque_max), (0.0886, 1.7), (3.0, 0.1), (1e-3, 7.0), (0.7, 0.7)] {
+            let b = below_torque_limit(g, t);
+            assert!((g * b).abs() < t && (g * next_up(b)).abs() >= t, "the bound {b} for g {g}, t {t}");
+            for k in 0..100_000 {
+                let i = match k % 3 {
+                    0 => f64::from_bits(b.to_bits().wrapping_add(r.next_u64() % 64).wrapping_sub(32)),
+                    1 => 2.0 * b * r.symmetric(),
+                    _ => -f64::from_bits(b.to_bits() + (r.next_u64() % 8)),
+                };
+                assert_eq!(i.abs() <= b, (g * i).abs() < t, "|{g} x {i}| < {t}");
+            }
+        }
+        // The sliding bound: both limits in one test.
+        let c = Monitor::new(p.clone()).unwrap().coeffs;
+        let u = c.sliding_reference_bound;
+        for i in [u, next_up(u), -u, -next_up(u), p.current_max, 0.0, f64::NAN] {
+            let both = i.abs() < p.current_max && (c.g_m * i).abs() < c.torque_max;
+            assert_eq!(i.abs() <= u, both, "I_ref {i}");
+        }
     }
 
     #[test]
