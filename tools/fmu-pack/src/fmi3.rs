@@ -3,24 +3,36 @@
 //! ones, the committed `modelDescription/generated/<id>.fmi3.xml`, and the same icon,
 //! documentation and licenses, in the FMI 3.0 platform folders (`x86_64-linux`,
 //! `aarch64-linux`, `x86_64-windows`; the universal macOS dylib in both `x86_64-darwin`
-//! and `aarch64-darwin`). Kept apart from the FMI 2 packaging, which it only calls into.
+//! and `aarch64-darwin`). This module holds what differs from FMI 2.0 ([`FMI3`]: the FMUs,
+//! description files, folders, export rule); the packaging loop is the crate's one.
 
-use std::path::{Path, PathBuf};
-
-use anyhow::{ensure, Context, Result};
-
-use crate::platform::{Platform, Toolchains};
-use crate::{archive_with_folders, compile, icon, licenses, read, write_atomically, Contents, FmuSpec, Options};
+use crate::platform::Platform;
+use crate::{Flavour, FmuSpec};
 
 /// The FMI 3 FMUs: modelIdentifier (= the crate's library name), package, faults, and the
-/// archive's file name in `fmi3/`.
-pub const FMI3_FMUS: [(FmuSpec, &str); 2] = [
-    (FmuSpec { model_identifier: "ema_fmi3", package: "fmu-ema-fmi3", carries_faults: true }, "ema"),
-    (
-        FmuSpec { model_identifier: "ema_monitor_fmi3", package: "fmu-monitor-fmi3", carries_faults: false },
-        "ema_monitor",
-    ),
+/// archive's name in `fmi3/` (also the stem of the description, `<name>.fmi3.xml`).
+pub const FMI3_FMUS: [FmuSpec; 2] = [
+    FmuSpec { model_identifier: "ema_fmi3", package: "fmu-ema-fmi3", carries_faults: true, name: "ema" },
+    FmuSpec {
+        model_identifier: "ema_monitor_fmi3",
+        package: "fmu-monitor-fmi3",
+        carries_faults: false,
+        name: "ema_monitor",
+    },
 ];
+
+/// The FMI 3.0 archives: `<out>/fmi3/ema.fmu`, `<out>/fmi3/ema_monitor.fmu`. The FMI 3
+/// binaries take their instantiation token from the same table, but the packager has no
+/// FMI 3 instantiation of its own to ask them, so only the FMI 2 ones are checked for it.
+pub const FMI3: Flavour = Flavour {
+    name: "FMI 3",
+    fmus: &FMI3_FMUS,
+    description_suffix: ".fmi3.xml",
+    subfolder: "fmi3",
+    folders: |p| folders(p).to_vec(),
+    exports_problem,
+    checks_guid: false,
+};
 
 /// How many functions fmi3Functions.h declares: each FMI 3 binary exports exactly these.
 pub const FMI3_FUNCTIONS: usize = 75;
@@ -51,73 +63,6 @@ pub fn exports_problem(exports: &[String]) -> Option<String> {
 /// The platform whose binary goes into an FMI 3 platform folder.
 pub fn platform_of_folder(folder: &str) -> Option<Platform> {
     Platform::ALL.into_iter().find(|p| folders(*p).contains(&folder))
-}
-
-fn specs() -> Vec<FmuSpec> {
-    FMI3_FMUS.iter().map(|(s, _)| *s).collect()
-}
-
-/// Builds the FMI 3 libraries for `platforms` (each as the FMI 2 ones were built: `native`
-/// platforms with this machine's toolchain, the others cross) and writes the archives to
-/// `<out>/fmi3/`.
-pub fn package(
-    opts: &Options,
-    root: &Path,
-    target: &Path,
-    tools: &Toolchains,
-    platforms: &[(Platform, bool)],
-    date: Option<&str>,
-) -> Result<Vec<PathBuf>> {
-    let specs = specs();
-    let mut built: Vec<(Platform, Vec<PathBuf>)> = Vec::new();
-    for &(p, native_build) in platforms {
-        let files = if native_build {
-            if opts.build {
-                let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
-                let mut cmd = std::process::Command::new(cargo);
-                cmd.current_dir(root).args(["build", "--release"]);
-                for s in &specs {
-                    cmd.args(["-p", s.package]);
-                }
-                let status = cmd.status().context("running cargo build for the FMI 3 FMU crates")?;
-                ensure!(status.success(), "cargo build --release of the FMI 3 FMU crates failed ({status})");
-            }
-            specs.iter().map(|s| crate::library_path(target, s)).collect()
-        } else if opts.build {
-            compile::build(root, target, tools, p, &specs)?
-        } else {
-            compile::expected_outputs(target, p, &specs)
-        };
-        built.push((p, files));
-    }
-    let generated = root.join("modelDescription/generated");
-    let mut written = Vec::new();
-    for (i, (spec, file_name)) in FMI3_FMUS.iter().enumerate() {
-        let committed = read(&generated.join(format!("{file_name}.fmi3.xml")))?;
-        let text = std::str::from_utf8(&committed).context("the FMI 3 modelDescription.xml is not UTF-8")?;
-        let xml = match date {
-            Some(d) => model_description::insert_generation_date_and_time(text, d).map_err(anyhow::Error::msg)?,
-            None => text.to_string(),
-        };
-        let html = read(&generated.join(format!("{file_name}.html")))?;
-        let mut libraries = Vec::new();
-        for (p, files) in &built {
-            let bytes = read(&files[i]).with_context(|| format!("the {p} FMI 3 library of {file_name} is missing"))?;
-            let report =
-                crate::inspect::inspect(&bytes).with_context(|| format!("inspecting {}", files[i].display()))?;
-            let problems = crate::inspect::problems_with(*p, &report, exports_problem);
-            ensure!(problems.is_empty(), "{} is not fit to ship:\n  {}", files[i].display(), problems.join("\n  "));
-            libraries.push((*p, bytes));
-        }
-        let platforms: Vec<Platform> = built.iter().map(|(p, _)| *p).collect();
-        let license_files = licenses::collect(root, tools, spec.package, &platforms)?;
-        let icon = icon::model_png(spec.carries_faults)?;
-        let contents =
-            Contents { xml: xml.as_bytes(), icon: &icon, libraries: &libraries, html: &html, licenses: &license_files };
-        let bytes = archive_with_folders(spec, &contents, |p| folders(p).iter().map(|f| f.to_string()).collect())?;
-        written.push(write_atomically(&opts.out.join("fmi3"), &format!("{file_name}.fmu"), &bytes)?);
-    }
-    Ok(written)
 }
 
 #[cfg(test)]

@@ -45,19 +45,53 @@ pub use platform::Platform;
 use platform::Toolchains;
 
 /// One FMU to package: its modelIdentifier (also its crate's library name), the cargo
-/// package that builds its library, and whether it is the model that carries faults (its
-/// icon shows a fault mark).
+/// package that builds its library, whether it is the model that carries faults (its icon
+/// shows a fault mark), and the stem of its archive's name and of its files in
+/// `modelDescription/generated/`.
 #[derive(Debug, Clone, Copy)]
 pub struct FmuSpec {
     pub model_identifier: &'static str,
     pub package: &'static str,
     pub carries_faults: bool,
+    pub name: &'static str,
 }
 
+/// The FMI 2.0 FMUs.
 pub const FMUS: [FmuSpec; 2] = [
-    FmuSpec { model_identifier: "ema", package: "fmu-ema", carries_faults: true },
-    FmuSpec { model_identifier: "ema_monitor", package: "fmu-monitor", carries_faults: false },
+    FmuSpec { model_identifier: "ema", package: "fmu-ema", carries_faults: true, name: "ema" },
+    FmuSpec { model_identifier: "ema_monitor", package: "fmu-monitor", carries_faults: false, name: "ema_monitor" },
 ];
+
+/// What differs between the archives of one FMI version and another; the packaging loop
+/// (in [`run`]) is the same for both.
+#[derive(Debug, Clone, Copy)]
+pub struct Flavour {
+    /// For messages: "FMI 2", "FMI 3".
+    pub name: &'static str,
+    pub fmus: &'static [FmuSpec],
+    /// The description's file in `modelDescription/generated/` is `<name><suffix>`.
+    pub description_suffix: &'static str,
+    /// The archives' folder under the output folder ("" for the output folder itself).
+    pub subfolder: &'static str,
+    /// The platform folders a platform's library goes into.
+    pub folders: fn(Platform) -> Vec<&'static str>,
+    /// Why a library's exports are not exactly the version's functions, or None.
+    pub exports_problem: fn(&[String]) -> Option<String>,
+    /// Whether the library is asked (or, when it cannot be loaded here, searched) for the
+    /// description's GUID before it is packaged.
+    pub checks_guid: bool,
+}
+
+/// The FMI 2.0 archives: `<out>/ema.fmu`, `<out>/ema_monitor.fmu`.
+pub const FMI2: Flavour = Flavour {
+    name: "FMI 2",
+    fmus: &FMUS,
+    description_suffix: ".xml",
+    subfolder: "",
+    folders: |p| vec![p.folder()],
+    exports_problem: inspect::fmi2_exports_problem,
+    checks_guid: true,
+};
 
 /// What to package.
 #[derive(Debug, Clone)]
@@ -144,13 +178,18 @@ pub fn target_dir(root: &Path) -> PathBuf {
     std::env::var_os("CARGO_TARGET_DIR").map(PathBuf::from).unwrap_or_else(|| root.join("target"))
 }
 
-/// Runs `cargo build --release` of the FMU crates for this machine (`target/release`), as
-/// the workspace's tests load them.
+/// Runs `cargo build --release` of the FMI 2 FMU crates for this machine (`target/release`),
+/// as the workspace's tests load them.
 pub fn build_libraries(root: &Path) -> Result<()> {
+    build_natively(root, &FMUS)
+}
+
+/// `cargo build --release` of the crates of `fmus` with this machine's own toolchain.
+fn build_natively(root: &Path, fmus: &[FmuSpec]) -> Result<()> {
     let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
     let mut cmd = Command::new(cargo);
     cmd.current_dir(root).args(["build", "--release"]);
-    for f in FMUS {
+    for f in fmus {
         cmd.args(["-p", f.package]);
     }
     let status = cmd.status().context("running cargo build for the FMU crates")?;
@@ -182,18 +221,9 @@ pub struct Contents<'a> {
     pub licenses: &'a [licenses::LicenseFile],
 }
 
-/// The archive's bytes for one FMU.
-pub fn archive(spec: &FmuSpec, c: &Contents) -> Result<Vec<u8>> {
-    archive_with_folders(spec, c, |p| vec![p.folder().to_string()])
-}
-
-/// The same layout with the platform folders `folders` gives for each library (FMI 3.0
-/// names them differently, see [`fmi3`]).
-pub fn archive_with_folders(
-    spec: &FmuSpec,
-    c: &Contents,
-    folders: impl Fn(Platform) -> Vec<String>,
-) -> Result<Vec<u8>> {
+/// The archive's bytes for one FMU, each library in the platform folders `folders` gives
+/// (FMI 3.0 names them differently, see [`fmi3`]).
+pub fn archive(spec: &FmuSpec, c: &Contents, folders: fn(Platform) -> Vec<&'static str>) -> Result<Vec<u8>> {
     let text = std::str::from_utf8(c.xml).context("modelDescription.xml is not UTF-8")?;
     let needle = format!("modelIdentifier=\"{}\"", spec.model_identifier);
     ensure!(text.contains(&needle), "modelDescription.xml does not declare {needle}");
@@ -335,7 +365,17 @@ pub fn source_date(root: &Path) -> Result<Option<String>> {
     Ok(Some(t.format(&f)?))
 }
 
-/// Builds (unless `opts.build` is false) and packages every FMU for `opts.platforms`.
+/// How a platform's libraries are built.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Build {
+    /// With the project's toolchains (zig, MinGW-w64, lld), to the platform's baseline.
+    Project,
+    /// linux64 with this machine's own toolchain, zig being missing.
+    BuildMachine,
+}
+
+/// Builds (unless `opts.build` is false) and packages every FMU for `opts.platforms`, the
+/// FMI 2.0 archives and the FMI 3.0 ones (see [`fmi3`]).
 pub fn run(opts: &Options) -> Result<Packaged> {
     let root = workspace_root();
     if opts.regenerate {
@@ -344,101 +384,115 @@ pub fn run(opts: &Options) -> Result<Packaged> {
     let target = target_dir(&root);
     let tools = Toolchains::discover(&root)?;
     let mut status = BTreeMap::new();
-    // Per platform, per FMU (in FMUS order), the library file.
-    let mut built: Vec<(Platform, Vec<PathBuf>)> = Vec::new();
+    let mut platforms: Vec<(Platform, Build)> = Vec::new();
     for &p in &opts.platforms {
-        if let Some(reason) = tools.missing(p) {
-            if p == Platform::Linux64 && p.is_native() {
+        let (build, glibc) = match tools.missing(p) {
+            None => {
+                (Build::Project, matches!(p, Platform::Linux64 | Platform::Aarch64Linux).then_some(Glibc::Baseline))
+            }
+            Some(reason) if p == Platform::Linux64 && p.is_native() => {
                 // Without zig, the archive still gets a linux64 library: this machine's own
                 // build, which needs this machine's glibc (stated in platforms.json).
-                eprintln!(
-                    "fmu-pack: warning: linux64 built without the glibc {}.{} baseline: {reason}",
-                    platform::GLIBC_BASELINE.0,
-                    platform::GLIBC_BASELINE.1
-                );
-                if opts.build {
-                    build_libraries(&root)?;
-                }
-                built.push((p, FMUS.iter().map(|f| library_path(&target, f)).collect()));
-                status.insert(p.folder().to_string(), PlatformStatus::Built { glibc: Some(Glibc::BuildMachine) });
+                let (major, minor) = platform::GLIBC_BASELINE;
+                eprintln!("fmu-pack: warning: linux64 built without the glibc {major}.{minor} baseline: {reason}");
+                (Build::BuildMachine, Some(Glibc::BuildMachine))
+            }
+            Some(reason) => {
+                eprintln!("fmu-pack: warning: {p} left out: {reason}");
+                status.insert(p.folder().to_string(), PlatformStatus::Skipped { reason });
                 continue;
             }
-            eprintln!("fmu-pack: warning: {p} left out: {reason}");
-            status.insert(p.folder().to_string(), PlatformStatus::Skipped { reason });
-            continue;
-        }
-        let files = if opts.build {
-            eprintln!("fmu-pack: building {p} ({})", p.rust_targets().join(" + "));
-            compile::build(&root, &target, &tools, p, &FMUS)?
-        } else {
-            compile::expected_outputs(&target, p, &FMUS)
         };
-        let glibc = matches!(p, Platform::Linux64 | Platform::Aarch64Linux).then_some(Glibc::Baseline);
         status.insert(p.folder().to_string(), PlatformStatus::Built { glibc });
-        built.push((p, files));
+        platforms.push((p, build));
     }
-    ensure!(!built.is_empty(), "no platform could be built: {status:?}");
-
-    let generated = root.join("modelDescription/generated");
+    ensure!(!platforms.is_empty(), "no platform could be built: {status:?}");
     let date = source_date(&root)?;
-    let mut written = Vec::new();
-    for (i, spec) in FMUS.iter().enumerate() {
-        let committed = read(&generated.join(format!("{}.xml", spec.model_identifier)))?;
-        let text = std::str::from_utf8(&committed).context("modelDescription.xml is not UTF-8")?;
-        let guid = guid_of(text)?.to_string();
-        let xml = match &date {
-            Some(d) => model_description::insert_generation_date_and_time(text, d).map_err(anyhow::Error::msg)?,
-            None => text.to_string(),
-        };
-        let html = read(&generated.join(format!("{}.html", spec.model_identifier)))?;
-        let mut libraries = Vec::new();
-        for (p, files) in &built {
-            let path = &files[i];
-            let bytes = read(path).with_context(|| {
-                format!("the {p} library of {} is missing (build it, or drop --no-build)", spec.model_identifier)
-            })?;
-            let report = inspect::inspect(&bytes).with_context(|| format!("inspecting {}", path.display()))?;
-            let mut problems = inspect::problems(*p, &report);
-            if host_glibc(&status, *p) {
-                problems.retain(|m| !m.contains("newer than the baseline"));
-            }
-            if !problems.is_empty() {
-                bail!("{} is not fit to ship:\n  {}", path.display(), problems.join("\n  "));
-            }
-            if p.is_native() {
-                check_guid(path, &guid)?;
-            } else {
-                check_guid_in_bytes(path, &bytes, &guid)?;
-            }
-            libraries.push((*p, bytes));
-        }
-        let platforms: Vec<Platform> = built.iter().map(|(p, _)| *p).collect();
-        let license_files = licenses::collect(&root, &tools, spec.package, &platforms)?;
-        let icon = icon::model_png(spec.carries_faults)?;
-        let bytes = archive(
-            spec,
-            &Contents {
-                xml: xml.as_bytes(),
-                icon: &icon,
-                libraries: &libraries,
-                html: &html,
-                licenses: &license_files,
-            },
-        )?;
-        written.push(write_atomically(&opts.out, &format!("{}.fmu", spec.model_identifier), &bytes)?);
-    }
-    // The FMI 3.0 archives, for the same platforms (see `fmi3`).
-    let fmi3_platforms: Vec<(Platform, bool)> = built.iter().map(|(p, _)| (*p, host_glibc(&status, *p))).collect();
-    let fmi3_files = fmi3::package(opts, &root, &target, &tools, &fmi3_platforms, date.as_deref())?;
-    let packaged = Packaged { files: written, fmi3_files, platforms: status };
+    let run = Run { opts, root: &root, target: &target, tools: &tools, date: date.as_deref() };
+    let files = package(&run, &FMI2, &platforms)?;
+    let fmi3_files = package(&run, &fmi3::FMI3, &platforms)?;
+    let packaged = Packaged { files, fmi3_files, platforms: status };
     let manifest = serde_json::to_string_pretty(&packaged)? + "\n";
     write_atomically(&opts.out, "platforms.json", manifest.as_bytes())?;
     Ok(packaged)
 }
 
-/// Whether `p` was built by this machine's own toolchain, against its glibc.
-fn host_glibc(status: &BTreeMap<String, PlatformStatus>, p: Platform) -> bool {
-    matches!(status.get(p.folder()), Some(PlatformStatus::Built { glibc: Some(Glibc::BuildMachine) }))
+/// What every packaging run of [`run`] shares.
+struct Run<'a> {
+    opts: &'a Options,
+    root: &'a Path,
+    target: &'a Path,
+    tools: &'a Toolchains,
+    /// The generationDateAndTime to stamp, if any.
+    date: Option<&'a str>,
+}
+
+/// Builds the libraries of one FMI version's FMUs for `platforms` and writes their archives.
+fn package(cx: &Run, flavour: &Flavour, platforms: &[(Platform, Build)]) -> Result<Vec<PathBuf>> {
+    // Per platform, per FMU (in `flavour.fmus` order), the library file.
+    let mut built: Vec<(Platform, Build, Vec<PathBuf>)> = Vec::new();
+    for &(p, build) in platforms {
+        let files = match (build, cx.opts.build) {
+            (Build::BuildMachine, build_first) => {
+                if build_first {
+                    build_natively(cx.root, flavour.fmus)?;
+                }
+                flavour.fmus.iter().map(|f| library_path(cx.target, f)).collect()
+            }
+            (Build::Project, true) => {
+                eprintln!("fmu-pack: building {} {p} ({})", flavour.name, p.rust_targets().join(" + "));
+                compile::build(cx.root, cx.target, cx.tools, p, flavour.fmus)?
+            }
+            (Build::Project, false) => compile::expected_outputs(cx.target, p, flavour.fmus),
+        };
+        built.push((p, build, files));
+    }
+    let generated = cx.root.join("modelDescription/generated");
+    let mut written = Vec::new();
+    for (i, spec) in flavour.fmus.iter().enumerate() {
+        let committed = read(&generated.join(format!("{}{}", spec.name, flavour.description_suffix)))?;
+        let text = std::str::from_utf8(&committed).context("modelDescription.xml is not UTF-8")?;
+        let xml = match cx.date {
+            Some(d) => model_description::insert_generation_date_and_time(text, d).map_err(anyhow::Error::msg)?,
+            None => text.to_string(),
+        };
+        let html = read(&generated.join(format!("{}.html", spec.name)))?;
+        let mut libraries = Vec::new();
+        for (p, build, files) in &built {
+            let path = &files[i];
+            let bytes = read(path).with_context(|| {
+                format!(
+                    "the {p} {} library of {} is missing (build it, or drop --no-build)",
+                    flavour.name, spec.model_identifier
+                )
+            })?;
+            let report = inspect::inspect(&bytes).with_context(|| format!("inspecting {}", path.display()))?;
+            let mut problems = inspect::problems_with(*p, &report, flavour.exports_problem);
+            if *build == Build::BuildMachine {
+                problems.retain(|m| !m.contains("newer than the baseline"));
+            }
+            if !problems.is_empty() {
+                bail!("{} is not fit to ship:\n  {}", path.display(), problems.join("\n  "));
+            }
+            if flavour.checks_guid {
+                let guid = guid_of(text)?;
+                if p.is_native() {
+                    check_guid(path, guid)?;
+                } else {
+                    check_guid_in_bytes(path, &bytes, guid)?;
+                }
+            }
+            libraries.push((*p, bytes));
+        }
+        let platforms: Vec<Platform> = built.iter().map(|(p, _, _)| *p).collect();
+        let license_files = licenses::collect(cx.root, cx.tools, spec.package, &platforms)?;
+        let icon = icon::model_png(spec.carries_faults)?;
+        let contents =
+            Contents { xml: xml.as_bytes(), icon: &icon, libraries: &libraries, html: &html, licenses: &license_files };
+        let bytes = archive(spec, &contents, flavour.folders)?;
+        written.push(write_atomically(&cx.opts.out.join(flavour.subfolder), &format!("{}.fmu", spec.name), &bytes)?);
+    }
+    Ok(written)
 }
 
 /// Writes then renames, so a reader never sees a half-written file.
@@ -472,15 +526,5 @@ mod tests {
             json(PlatformStatus::Skipped { reason: "no zig".into() }),
             r#"{"status":"skipped","reason":"no zig"}"#
         );
-    }
-
-    #[test]
-    fn only_a_build_machine_glibc_waives_the_baseline_check() {
-        let mut status = BTreeMap::new();
-        status.insert("linux64".to_string(), PlatformStatus::Built { glibc: Some(Glibc::BuildMachine) });
-        status.insert("aarch64-linux".to_string(), PlatformStatus::Built { glibc: Some(Glibc::Baseline) });
-        assert!(host_glibc(&status, Platform::Linux64));
-        assert!(!host_glibc(&status, Platform::Aarch64Linux));
-        assert!(!host_glibc(&status, Platform::Win64));
     }
 }
