@@ -7,13 +7,15 @@
 //! `<InitialUnknown>` by value reference; the independent variable `time`, which FMI 3.0
 //! requires, is added with value reference [`TIME_VALUE_REFERENCE`] (the layer answers it
 //! from its clock). Names, value references, units, ranges and start values are the
-//! table's, so the two descriptions agree one to one. Units, log categories and the default
-//! experiment are the same elements in both versions and written by the same code.
+//! table's, so the two descriptions agree one to one. What both versions write alike is written
+//! by the same code (in the crate root): the root element's attributes, units, enumeration
+//! items, log categories, the default experiment, and each variable's attributes, type,
+//! range and start value (but a String's start, a child element here).
 
 use quick_xml::events::{BytesDecl, BytesEnd, BytesStart, Event};
 use quick_xml::Writer;
 
-use crate::{digest_token, fmt_real, Causality, Kind, ModelDescription, GENERATION_DATE_AND_TIME};
+use crate::{digest_token, push_type_attributes, push_variable_attributes, Causality, Kind, ModelDescription};
 
 /// Value reference of the independent variable `time` in every FMI 3 description written
 /// here; the tables leave 0 free.
@@ -76,24 +78,7 @@ impl ModelDescription {
         let b = |x: bool| if x { "true" } else { "false" };
         w.write_event(Event::Decl(BytesDecl::new("1.0", Some("UTF-8"), None))).expect(io);
 
-        let mut root = BytesStart::new("fmiModelDescription");
-        root.push_attribute(("fmiVersion", "3.0"));
-        root.push_attribute(("modelName", self.model_name.as_str()));
-        if let Some(t) = token {
-            root.push_attribute(("instantiationToken", t));
-        }
-        root.push_attribute(("description", self.description.as_str()));
-        root.push_attribute(("author", self.author.as_str()));
-        root.push_attribute(("version", self.version.as_str()));
-        if !self.copyright.is_empty() {
-            root.push_attribute(("copyright", self.copyright.as_str()));
-        }
-        root.push_attribute(("license", self.license.as_str()));
-        root.push_attribute(("generationTool", self.generation_tool.as_str()));
-        if let Some(d) = generation_date_and_time {
-            root.push_attribute((GENERATION_DATE_AND_TIME, d));
-        }
-        root.push_attribute(("variableNamingConvention", "structured"));
+        let root = self.root_element("3.0", token.map(|t| ("instantiationToken", t)), generation_date_and_time);
         w.write_event(Event::Start(root)).expect(io);
 
         // XSD order: ModelExchange?, CoSimulation?, ScheduledExecution?, UnitDefinitions?,
@@ -130,15 +115,7 @@ impl ModelDescription {
                     st.push_attribute(("description", t.description.as_str()));
                 }
                 w.write_event(Event::Start(st)).expect(io);
-                for i in &t.items {
-                    let mut it = BytesStart::new("Item");
-                    it.push_attribute(("name", i.name.as_str()));
-                    it.push_attribute(("value", i.value.to_string().as_str()));
-                    if !i.description.is_empty() {
-                        it.push_attribute(("description", i.description.as_str()));
-                    }
-                    w.write_event(Event::Empty(it)).expect(io);
-                }
+                Self::write_enumeration_items(&mut w, t);
                 w.write_event(Event::End(BytesEnd::new("EnumerationType"))).expect(io);
             }
             w.write_event(Event::End(BytesEnd::new("TypeDefinitions"))).expect(io);
@@ -165,11 +142,7 @@ impl ModelDescription {
                 Kind::Enumeration { .. } => "Enumeration",
             };
             let mut e = BytesStart::new(element);
-            e.push_attribute(("name", v.name.as_str()));
-            e.push_attribute(("valueReference", v.value_reference.to_string().as_str()));
-            e.push_attribute(("description", v.description.as_str()));
-            e.push_attribute(("causality", v.causality.as_str()));
-            e.push_attribute(("variability", v.variability.as_str()));
+            push_variable_attributes(&mut e, v);
             // The layer hands control to the importer at internal steps; what it may set
             // there is the inputs.
             if caps.provides_intermediate_update && v.causality == Causality::Input {
@@ -178,43 +151,8 @@ impl ModelDescription {
             if let Some(init) = v.initial {
                 e.push_attribute(("initial", init.as_str()));
             }
-            let mut string_start = None;
-            match &v.kind {
-                Kind::Real { unit, display_unit, min, max, start } => {
-                    if let Some(u) = unit {
-                        e.push_attribute(("unit", *u));
-                    }
-                    if let Some(d) = display_unit {
-                        e.push_attribute(("displayUnit", *d));
-                    }
-                    for (a, x) in [("min", min), ("max", max), ("start", start)] {
-                        if let Some(x) = x {
-                            e.push_attribute((a, fmt_real(*x).as_str()));
-                        }
-                    }
-                }
-                Kind::Integer { min, max, start } => {
-                    for (a, x) in [("min", min), ("max", max), ("start", start)] {
-                        if let Some(x) = x {
-                            e.push_attribute((a, x.to_string().as_str()));
-                        }
-                    }
-                }
-                Kind::Boolean { start } => {
-                    if let Some(s) = start {
-                        e.push_attribute(("start", b(*s)));
-                    }
-                }
-                Kind::Enumeration { declared_type, start } => {
-                    e.push_attribute(("declaredType", declared_type.name.as_str()));
-                    if let Some(s) = start {
-                        e.push_attribute(("start", s.to_string().as_str()));
-                    }
-                }
-                // FMI 3.0 gives a String's start value as a child element.
-                Kind::String { start } => string_start = start.as_deref(),
-            }
-            match string_start {
+            // FMI 3.0 gives a String's start value as a child element.
+            match push_type_attributes(&mut e, &v.kind) {
                 None => w.write_event(Event::Empty(e)).expect(io),
                 Some(s) => {
                     w.write_event(Event::Start(e)).expect(io);

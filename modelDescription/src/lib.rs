@@ -721,18 +721,20 @@ impl ModelDescription {
         w.write_event(Event::Empty(e)).expect(io);
     }
 
-    fn write_xml(&self, guid: Option<&str>, generation_date_and_time: Option<&str>) -> String {
-        let mut w = Writer::new_with_indent(Vec::new(), b' ', 2);
-        // Writing into a Vec cannot fail; the expect documents that.
-        let io = "writing XML into memory";
-        w.write_event(Event::Decl(BytesDecl::new("1.0", Some("UTF-8"), None))).expect(io);
-
-        // Attributes in the XSD's order.
+    /// `<fmiModelDescription>` with the attributes both versions have, in the order both XSDs
+    /// give them; `id` is the version's identity attribute (FMI 2 `guid`, FMI 3
+    /// `instantiationToken`) when written.
+    pub(crate) fn root_element(
+        &self,
+        fmi_version: &str,
+        id: Option<(&str, &str)>,
+        generation_date_and_time: Option<&str>,
+    ) -> BytesStart<'static> {
         let mut root = BytesStart::new("fmiModelDescription");
-        root.push_attribute(("fmiVersion", "2.0"));
+        root.push_attribute(("fmiVersion", fmi_version));
         root.push_attribute(("modelName", self.model_name.as_str()));
-        if let Some(g) = guid {
-            root.push_attribute(("guid", g));
+        if let Some(id) = id {
+            root.push_attribute(id);
         }
         root.push_attribute(("description", self.description.as_str()));
         root.push_attribute(("author", self.author.as_str()));
@@ -746,6 +748,29 @@ impl ModelDescription {
             root.push_attribute((GENERATION_DATE_AND_TIME, d));
         }
         root.push_attribute(("variableNamingConvention", "structured"));
+        root
+    }
+
+    /// The `<Item>`s of a declared Enumeration type: the same element in FMI 2.0 and 3.0.
+    pub(crate) fn write_enumeration_items(w: &mut Writer<Vec<u8>>, t: &EnumerationType) {
+        for i in &t.items {
+            let mut it = BytesStart::new("Item");
+            it.push_attribute(("name", i.name.as_str()));
+            it.push_attribute(("value", i.value.to_string().as_str()));
+            if !i.description.is_empty() {
+                it.push_attribute(("description", i.description.as_str()));
+            }
+            w.write_event(Event::Empty(it)).expect("writing XML into memory");
+        }
+    }
+
+    fn write_xml(&self, guid: Option<&str>, generation_date_and_time: Option<&str>) -> String {
+        let mut w = Writer::new_with_indent(Vec::new(), b' ', 2);
+        // Writing into a Vec cannot fail; the expect documents that.
+        let io = "writing XML into memory";
+        w.write_event(Event::Decl(BytesDecl::new("1.0", Some("UTF-8"), None))).expect(io);
+
+        let mut root = self.root_element("2.0", guid.map(|g| ("guid", g)), generation_date_and_time);
         root.push_attribute(("numberOfEventIndicators", "0"));
         w.write_event(Event::Start(root)).expect(io);
 
@@ -780,15 +805,7 @@ impl ModelDescription {
                 }
                 w.write_event(Event::Start(st)).expect(io);
                 w.write_event(Event::Start(BytesStart::new("Enumeration"))).expect(io);
-                for i in &t.items {
-                    let mut it = BytesStart::new("Item");
-                    it.push_attribute(("name", i.name.as_str()));
-                    it.push_attribute(("value", i.value.to_string().as_str()));
-                    if !i.description.is_empty() {
-                        it.push_attribute(("description", i.description.as_str()));
-                    }
-                    w.write_event(Event::Empty(it)).expect(io);
-                }
+                Self::write_enumeration_items(&mut w, t);
                 w.write_event(Event::End(BytesEnd::new("Enumeration"))).expect(io);
                 w.write_event(Event::End(BytesEnd::new("SimpleType"))).expect(io);
             }
@@ -802,67 +819,23 @@ impl ModelDescription {
         for (i, v) in self.variables.iter().enumerate() {
             w.write_event(Event::Comment(quick_xml::events::BytesText::new(&format!(" Index {} ", i + 1)))).expect(io);
             let mut sv = BytesStart::new("ScalarVariable");
-            sv.push_attribute(("name", v.name.as_str()));
-            sv.push_attribute(("valueReference", v.value_reference.to_string().as_str()));
-            sv.push_attribute(("description", v.description.as_str()));
-            sv.push_attribute(("causality", v.causality.as_str()));
-            sv.push_attribute(("variability", v.variability.as_str()));
+            push_variable_attributes(&mut sv, v);
             if let Some(init) = v.initial {
                 sv.push_attribute(("initial", init.as_str()));
             }
             w.write_event(Event::Start(sv)).expect(io);
-            let t = match &v.kind {
-                Kind::Real { unit, display_unit, min, max, start } => {
-                    let mut t = BytesStart::new("Real");
-                    if let Some(u) = unit {
-                        t.push_attribute(("unit", *u));
-                    }
-                    if let Some(d) = display_unit {
-                        t.push_attribute(("displayUnit", *d));
-                    }
-                    if let Some(m) = min {
-                        t.push_attribute(("min", fmt_real(*m).as_str()));
-                    }
-                    if let Some(m) = max {
-                        t.push_attribute(("max", fmt_real(*m).as_str()));
-                    }
-                    if let Some(s) = start {
-                        t.push_attribute(("start", fmt_real(*s).as_str()));
-                    }
-                    t
-                }
-                Kind::Integer { min, max, start } => {
-                    let mut t = BytesStart::new("Integer");
-                    for (a, x) in [("min", min), ("max", max), ("start", start)] {
-                        if let Some(x) = x {
-                            t.push_attribute((a, x.to_string().as_str()));
-                        }
-                    }
-                    t
-                }
-                Kind::Boolean { start } => {
-                    let mut t = BytesStart::new("Boolean");
-                    if let Some(s) = start {
-                        t.push_attribute(("start", b(*s)));
-                    }
-                    t
-                }
-                Kind::Enumeration { declared_type, start } => {
-                    let mut t = BytesStart::new("Enumeration");
-                    t.push_attribute(("declaredType", declared_type.name.as_str()));
-                    if let Some(s) = start {
-                        t.push_attribute(("start", s.to_string().as_str()));
-                    }
-                    t
-                }
-                Kind::String { start } => {
-                    let mut t = BytesStart::new("String");
-                    if let Some(s) = start {
-                        t.push_attribute(("start", s.as_str()));
-                    }
-                    t
-                }
+            let element = match &v.kind {
+                Kind::Real { .. } => "Real",
+                Kind::Integer { .. } => "Integer",
+                Kind::Boolean { .. } => "Boolean",
+                Kind::Enumeration { .. } => "Enumeration",
+                Kind::String { .. } => "String",
             };
+            let mut t = BytesStart::new(element);
+            // FMI 2.0 gives a String's start value as an attribute like the others.
+            if let Some(s) = push_type_attributes(&mut t, &v.kind) {
+                t.push_attribute(("start", s));
+            }
             w.write_event(Event::Empty(t)).expect(io);
             w.write_event(Event::End(BytesEnd::new("ScalarVariable"))).expect(io);
         }
@@ -897,6 +870,58 @@ impl ModelDescription {
         s.push('\n');
         s
     }
+}
+
+/// The attributes both versions give every variable first, in their XSDs' order: name, value
+/// reference, description, causality, variability.
+pub(crate) fn push_variable_attributes(e: &mut BytesStart, v: &Variable) {
+    e.push_attribute(("name", v.name.as_str()));
+    e.push_attribute(("valueReference", v.value_reference.to_string().as_str()));
+    e.push_attribute(("description", v.description.as_str()));
+    e.push_attribute(("causality", v.causality.as_str()));
+    e.push_attribute(("variability", v.variability.as_str()));
+}
+
+/// The type's attributes, the same in both versions (unit, display unit, range, start, the
+/// declared type of an Enumeration); a String's start value is returned instead, as the
+/// versions write it differently.
+pub(crate) fn push_type_attributes<'k>(e: &mut BytesStart, kind: &'k Kind) -> Option<&'k str> {
+    let b = |x: bool| if x { "true" } else { "false" };
+    match kind {
+        Kind::Real { unit, display_unit, min, max, start } => {
+            if let Some(u) = unit {
+                e.push_attribute(("unit", *u));
+            }
+            if let Some(d) = display_unit {
+                e.push_attribute(("displayUnit", *d));
+            }
+            for (a, x) in [("min", min), ("max", max), ("start", start)] {
+                if let Some(x) = x {
+                    e.push_attribute((a, fmt_real(*x).as_str()));
+                }
+            }
+        }
+        Kind::Integer { min, max, start } => {
+            for (a, x) in [("min", min), ("max", max), ("start", start)] {
+                if let Some(x) = x {
+                    e.push_attribute((a, x.to_string().as_str()));
+                }
+            }
+        }
+        Kind::Boolean { start } => {
+            if let Some(s) = start {
+                e.push_attribute(("start", b(*s)));
+            }
+        }
+        Kind::Enumeration { declared_type, start } => {
+            e.push_attribute(("declaredType", declared_type.name.as_str()));
+            if let Some(s) = start {
+                e.push_attribute(("start", s.to_string().as_str()));
+            }
+        }
+        Kind::String { start } => return start.as_deref(),
+    }
+    None
 }
 
 /// A UUID-shaped SHA-256 digest of a description's text: the FMI 2 GUID and the FMI 3
