@@ -333,12 +333,13 @@ fn check_guid_in_bytes(library: &Path, bytes: &[u8], guid: &str) -> Result<()> {
 }
 
 /// Rewrites the committed generated files from the current variable tables by running the
-/// FMU crates' freshness tests with `UPDATE_GENERATED=1`.
+/// FMU crates' freshness tests with `UPDATE_GENERATED=1` (the FMI 3 crates write their
+/// `.fmi3.xml`).
 pub fn update_generated(root: &Path) -> Result<()> {
     let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
     let mut cmd = Command::new(cargo);
     cmd.current_dir(root).env("UPDATE_GENERATED", "1").args(["test", "--release", "--lib"]);
-    for f in FMUS {
+    for f in FMI2.fmus.iter().chain(fmi3::FMI3.fmus) {
         cmd.args(["-p", f.package]);
     }
     cmd.args(["--", "generated_"]);
