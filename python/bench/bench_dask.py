@@ -139,9 +139,10 @@ def main():
             me = psutil.Process()
             # the scheduler's own load with nothing to do (heartbeats, event loop), to tell it
             # from its cost per task
-            idle0, t_idle = sum(sched.cpu_times()[:2]), time.perf_counter()
+            idle0, me_idle0, t_idle = sum(sched.cpu_times()[:2]), sum(me.cpu_times()[:2]), time.perf_counter()
             time.sleep(5.0)
             idle_rate = (sum(sched.cpu_times()[:2]) - idle0) / (time.perf_counter() - t_idle)
+            me_idle_rate = (sum(me.cpu_times()[:2]) - me_idle0) / (time.perf_counter() - t_idle)
             cpu0, me0 = sum(sched.cpu_times()[:2]), sum(me.cpu_times()[:2])
             df, wall = campaign(c, d / "big.parquet", a.big_samples, faults20, a.batch_size, seed=2)
             sched_cpu = sum(sched.cpu_times()[:2]) - cpu0
@@ -154,13 +155,16 @@ def main():
                           scheduler_idle_cpu_fraction=idle_rate,
                           scheduler_cpu_ms_per_task_above_idle=1e3 * (sched_cpu - idle_rate * wall) / tasks,
                           client_cpu_ms_per_task=1e3 * client_cpu / tasks,
+                          client_idle_cpu_fraction=me_idle_rate,
+                          client_cpu_ms_per_task_above_idle=1e3 * (client_cpu - me_idle_rate * wall) / tasks,
                           scheduler_peak_rss_mib=sampler.peak[0] / 2**20,
                           worker_peak_rss_mib=[p / 2**20 for p in sampler.peak[1:]],
                           table_mib=(d / "big.parquet").stat().st_size / 2**20)
             print(f"dispersion campaign (+-5 %, {len(df)} runs, {tasks} tasks) on 2 workers: {wall:.1f} s, "
                   f"{len(df) / wall:.1f} runs/s; CPU per task: scheduler {1e3 * sched_cpu / tasks:.2f} ms "
                   f"({1e3 * (sched_cpu - idle_rate * wall) / tasks:.2f} ms above its idle {100 * idle_rate:.1f} %), "
-                  f"client {1e3 * client_cpu / tasks:.2f} ms; scheduler "
+                  f"client {1e3 * client_cpu / tasks:.2f} ms ({1e3 * (client_cpu - me_idle_rate * wall) / tasks:.2f} ms "
+                  f"above its idle {100 * me_idle_rate:.1f} %); scheduler "
                   f"peak RSS {sampler.peak[0] / 2**20:.0f} MiB; workers peak RSS "
                   + ", ".join(f"{p / 2**20:.0f} MiB" for p in sampler.peak[1:])
                   + f"; table {report['table_mib']:.1f} MiB", flush=True)
