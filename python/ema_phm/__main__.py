@@ -38,7 +38,7 @@ def main(argv=None) -> int:
                    help="physical parameter to disperse (repeatable; default ema_phm.dispersion_parameters())")
     c.add_argument("--scheduler", help="tcp://HOST:PORT of a running dask scheduler (default: a LocalCluster)")
     c.add_argument("--workers", type=int, help="LocalCluster worker processes (default: one per core)")
-    c.add_argument("--batch-size", type=int, default=16, help="runs per dask task")
+    c.add_argument("--batch-size", type=int, default=64, help="runs per dask task (about 0.5 s of work)")
     c.add_argument("--no-progress", action="store_true")
     a = ap.parse_args(argv)
 

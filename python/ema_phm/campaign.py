@@ -219,7 +219,7 @@ def campaign(
     client=None,
     scheduler: str | None = None,
     n_workers: int | None = None,
-    batch_size: int = 16,
+    batch_size: int = 64,
     progress: bool = True,
     on_progress=None,
 ) -> pd.DataFrame:
