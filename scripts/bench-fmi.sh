@@ -109,13 +109,15 @@ for _ in range(rounds):
             samples.setdefault((name, shape), []).append(1e9 * run(lib, guid, ins, outs, 1e-3, N) / N)
 print(f"FMI layer: ns per fmi2SetReal + fmi2DoStep + fmi2GetReal, no work ({N} steps of 1 ms; fastest of 5 runs "
       f"per process, best / slowest of {rounds} processes)")
-print(f"  {'':40s} " + "  ".join(f"{s:>18s}" for s, _, _ in shapes))
+print(f"  {'':40s} " + "  ".join(f"{s:>18s}" for s, _, _ in shapes) + "   above the floor (best)")
+floor = {shape: min(samples[(layer_libs[0][0], shape)]) for shape, _, _ in shapes}
 for name, _, _ in layer_libs:
     cells = []
     for shape, _, _ in shapes:
         lo, hi = best(samples[(name, shape)])
         cells.append(f"{lo:8.1f} ({hi:6.1f})")
-    print(f"  {name:40s} " + "  ".join(f"{c:>18s}" for c in cells))
+    above = " / ".join(f"{min(samples[(name, shape)]) - floor[shape]:.1f}" for shape, _, _ in shapes)
+    print(f"  {name:40s} " + "  ".join(f"{c:>18s}" for c in cells) + f"   {above}")
 print()
 
 
