@@ -112,20 +112,27 @@ pub fn guard_args<M: Model, L: Layer>(
         Err(payload) => log_panic(inst, func, payload),
     };
     if !inst.pending.is_empty() {
-        deliver_pending(inst);
+        // `inst` is not used past this point: no reference to the instance is live while
+        // the logger runs.
+        deliver_pending(found);
     }
     status
 }
 
-/// Hands a call's log messages to the importer's logger, after the instance is let go.
+/// Hands a call's log messages to the importer's logger, after the instance is let go: a
+/// pointer, not a reference, so a logger that calls back into the instance or frees it
+/// finds no live borrow of it.
 #[cold]
 #[inline(never)]
-fn deliver_pending<M: Model, L: Layer>(inst: &mut Instance<M, L>) {
+fn deliver_pending<M: Model, L: Layer>(p: *mut Instance<M, L>) {
     let _ = catch_unwind(AssertUnwindSafe(|| {
-        if let Some((callbacks, name, messages)) = inst.take_messages() {
+        // SAFETY: the live instance of the call that just ended; the borrow ends with this
+        // statement.
+        let mail = unsafe { (*p).take_messages() };
+        if let Some((callbacks, name, messages)) = mail {
             // SAFETY: the callbacks the importer gave at instantiation, valid for the
             // instance's lifetime; copied out, so a logger that calls back (or frees the
-            // instance) aliases nothing: `inst` is not used after this.
+            // instance) aliases nothing.
             unsafe { L::deliver(&callbacks, &name, messages) };
         }
     }));

@@ -272,10 +272,12 @@ mod tests {
     fn elapsed_after_gives_the_two_sums_bits() {
         let mut rng = Rng(0x9e37_79b9_7f4a_7c15);
         let bits = |(a, b): (f64, f64)| (a.to_bits(), b.to_bits());
+        // Interpreted, Miri checks fewer (the arithmetic is the same).
+        let (steps, pairs) = if cfg!(miri) { (200, 2_000) } else { (20_000, 200_000) };
         for h in [1e-3, 1e-4, 1e-5, 2e-6, 0.1, 1.0 / 3.0] {
             for start in [0.0, 1e-9, 12345.678] {
                 let mut c = Clock { elapsed: start, ..Clock::default() };
-                for _ in 0..20_000 {
+                for _ in 0..steps {
                     let next = c.elapsed_after(h);
                     assert_eq!(bits(next), bits(c.elapsed_after_two_sum(h)), "h {h}, at {}", c.elapsed);
                     (c.elapsed, c.elapsed_error) = next;
@@ -283,12 +285,12 @@ mod tests {
             }
         }
         let mut fast = 0;
-        for _ in 0..200_000 {
+        for _ in 0..pairs {
             let c = Clock { elapsed: rng.magnitude(), elapsed_error: rng.magnitude() * 1e-17, ..Clock::default() };
             let h = if rng.next() & 7 == 0 { c.elapsed } else { rng.magnitude() };
             fast += usize::from(c.elapsed >= h);
             assert_eq!(bits(c.elapsed_after(h)), bits(c.elapsed_after_two_sum(h)), "{} + {h}", c.elapsed);
         }
-        assert!(fast > 50_000 && fast < 150_000, "both branches are exercised ({fast} of 200000 fast)");
+        assert!(fast > pairs / 4 && fast < pairs * 3 / 4, "both branches are exercised ({fast} of {pairs} fast)");
     }
 }
