@@ -401,24 +401,175 @@ impl Monitor {
 
 /// `n` (> 1) whole steps under the held input terms `hd`, then the interval means. The state
 /// lives in locals for the loop, carried with its reference current (`Carried`).
+///
+/// Structured for speed: the regime of a step is decided here, and the two regimes a standard
+/// command spends nearly all its steps in (sliding, and supply-limited either way: the speed
+/// limit) each run in a loop of their own (`sliding_run`, `supply_run`) that takes as many steps
+/// of that regime as follow one another, with only that regime's coefficients live, testing at
+/// the end of each step just the condition that keeps the next step in the regime. Any other
+/// step, and any step that leaves the regime's usual path (a stop, a saturation), is the
+/// general `step_carried`. Every value that reaches the state is the same operation on the same
+/// operands as in `step_carried` (test `the_regime_runs_are_the_plain_step_bit_for_bit`).
 #[inline(always)]
+#[allow(clippy::neg_cmp_op_on_partial_ord)] // `!(v > s)`: the regime order's own test, NaN included
 fn run_loop(c: &MonitorCoeffs, hd: &Held, s: &mut MonitorState, n: u64) {
     let mut cs = Carried::new(c, hd, s);
-    let (mut tq, mut ir) = (0.0, 0.0);
-    let (mut last_tq, mut last_ir) = (0.0, 0.0);
-    for _ in 0..n {
-        (last_tq, last_ir) = step_carried(c, hd, &mut cs);
-        tq += last_tq;
-        ir += last_ir;
+    let mut sums = Sums { tq: 0.0, ir: 0.0, last_tq: 0.0, last_ir: 0.0 };
+    let mut left = n;
+    while left > 0 {
+        // `step_carried`'s regime decision (|v| > V_acm is v > V_acm or v < -V_acm, NaN
+        // included: -V_acm is exact).
+        let v_req = (cs.iref - c.decay * cs.current) * c.inv_gain + c.ke_eq * cs.motor_velocity;
+        left = if !(v_req.abs() > c.v_acm) && cs.iref.abs() <= c.sliding_reference_bound {
+            sliding_run(c, hd, &mut cs, &mut sums, left)
+        } else if v_req > c.v_acm {
+            supply_run::<true>(c, hd, &mut cs, &mut sums, left)
+        } else if v_req < -c.v_acm {
+            supply_run::<false>(c, hd, &mut cs, &mut sums, left)
+        } else {
+            general_step(c, hd, &mut cs, &mut sums);
+            left - 1
+        };
     }
     (s.current, s.motor_position, s.motor_velocity) = (cs.current, cs.motor_position, cs.motor_velocity);
-    (s.motor_torque, s.current_reference) = (last_tq, last_ir);
+    (s.motor_torque, s.current_reference) = (sums.last_tq, sums.last_ir);
     s.steps += n;
     // Means over the communication interval, with the same meaning as the detailed
     // model's outputs.
     let inv_n = 1.0 / n as f64;
-    s.mean_motor_torque = tq * inv_n;
-    s.mean_current_reference = ir * inv_n;
+    s.mean_motor_torque = sums.tq * inv_n;
+    s.mean_current_reference = sums.ir * inv_n;
+}
+
+/// The running sums of the step means over a `run_loop`, and the last step's means.
+struct Sums {
+    tq: f64,
+    ir: f64,
+    last_tq: f64,
+    last_ir: f64,
+}
+
+impl Sums {
+    #[inline(always)]
+    fn add(&mut self, tq: f64, ir: f64) {
+        self.tq += tq;
+        self.ir += ir;
+        (self.last_tq, self.last_ir) = (tq, ir);
+    }
+}
+
+/// One step of any regime by the general form, out of line (rare in a loop: regime changes,
+/// stops, saturation transients), so that the regime runs stay small.
+#[inline(never)]
+fn general_step(c: &MonitorCoeffs, hd: &Held, cs: &mut Carried, sums: &mut Sums) {
+    let (tq, ir) = step_carried(c, hd, cs);
+    sums.add(tq, ir);
+}
+
+/// Sliding steps from `cs` (whose step `run_loop` found sliding) while the next step slides
+/// too, at most `left`; returns the steps still to take.
+///
+/// The usual path is `step_carried`'s sliding branch and `finish::<true>` with what it cannot
+/// take left out: with the end's raw reference within `sliding_reference_bound` (below I_max)
+/// the saturation is the identity, and with both ends' references within it the torque mean
+/// is below T_max (|I_0 + I_1| <= 2 b, and rounding is monotonic, so |fl(G_M/2 fl(I_0 + I_1))|
+/// <= fl(G_M b) < T_max), so its clamp is the identity too; and the end's reference is the
+/// next step's current (the sliding regime's current is the reference), so the next step's
+/// |I_ref| test is this one. A step near a stop or whose end reference is beyond the bound is
+/// `general_step`'s, and ends the run.
+#[inline(always)]
+#[allow(clippy::neg_cmp_op_on_partial_ord)] // `!(v > s)`: NaN decides as in `step_carried`
+fn sliding_run(c: &MonitorCoeffs, hd: &Held, cs: &mut Carried, sums: &mut Sums, mut left: u64) -> u64 {
+    let [[p00, p01], [p10, p11]] = c.lin_phi;
+    let [u0, u1] = hd.lin_u;
+    let (raw_cmd, ax, aw) = (hd.raw_cmd, c.law.per_user_position, c.law.per_motor_speed);
+    let (stop_min, stop_max, bound) = (c.stop_min_motor, c.stop_max_motor, c.sliding_reference_bound);
+    let (decay, inv_gain, ke, sat) = (c.decay, c.inv_gain, c.ke_eq, c.v_acm);
+    let half_g = c.g_m * 0.5;
+    // The current is the run's start current on its first step, then the last end reference.
+    let (mut cur, mut x, mut w, mut iref) = (cs.current, cs.motor_position, cs.motor_velocity, cs.iref);
+    let (mut tq, mut ir, mut last_tq, mut last_ir) = (sums.tq, sums.ir, sums.last_tq, sums.last_ir);
+    loop {
+        let xn = (p00 * x + p01 * w) + u0;
+        let wn = (p10 * x + p11 * w) + u1;
+        let raw = raw_cmd - ax * xn - aw * wn;
+        if !(xn < stop_max && xn > stop_min && raw.abs() <= bound) {
+            // This step by the general form (it recomputes the same values).
+            *sums = Sums { tq, ir, last_tq, last_ir };
+            *cs = Carried { current: cur, motor_position: x, motor_velocity: w, iref };
+            general_step(c, hd, cs, sums);
+            return left - 1;
+        }
+        // The start and end currents are the references (`finish::<true>`): one sum for both means.
+        let both = iref + raw;
+        (last_tq, last_ir) = (half_g * both, 0.5 * both);
+        tq += last_tq;
+        ir += last_ir;
+        // The carried state (current = end reference) at the end of this step.
+        (cur, x, w, iref) = (raw, xn, wn, raw);
+        left -= 1;
+        if left == 0 {
+            break;
+        }
+        // The next step's regime test (`step_carried`'s, its current being `iref`).
+        let v_req = (iref - decay * iref) * inv_gain + ke * w;
+        if v_req.abs() > sat {
+            break;
+        }
+    }
+    *sums = Sums { tq, ir, last_tq, last_ir };
+    *cs = Carried { current: iref, motor_position: x, motor_velocity: w, iref };
+    left
+}
+
+/// Supply-limited steps at +V_acm (`POS`) or -V_acm from `cs` (whose step `run_loop` found
+/// in that regime) while the next step is in it too, at most `left`; returns the steps still
+/// to take. The usual path is `supply_limited` and `finish::<false>` without the stops; a
+/// step whose current reaches the torque limit or whose end is at a stop is `general_step`'s,
+/// and ends the run.
+#[inline(always)]
+#[allow(clippy::neg_cmp_op_on_partial_ord)] // `!(v > s)`: NaN decides as in `step_carried`
+fn supply_run<const POS: bool>(c: &MonitorCoeffs, hd: &Held, cs: &mut Carried, sums: &mut Sums, mut left: u64) -> u64 {
+    let [[p00, p01, p02], [p10, p11, p12], [p20, p21, p22]] = c.sup_phi;
+    let [u0, u1, u2] = if POS { hd.sup_pos } else { hd.sup_neg };
+    let (raw_cmd, ax, aw) = (hd.raw_cmd, c.law.per_user_position, c.law.per_motor_speed);
+    let (stop_min, stop_max, limit) = (c.stop_min_motor, c.stop_max_motor, c.current_below_torque_limit);
+    let (decay, inv_gain, ke, sat) = (c.decay, c.inv_gain, c.ke_eq, c.v_acm);
+    let (tmax, half_g) = (c.torque_max, c.g_m * 0.5);
+    let ctrl = &c.ctrl;
+    let (mut z, mut x, mut w, mut iref) = (cs.current, cs.motor_position, cs.motor_velocity, cs.iref);
+    let (mut tq, mut ir, mut last_tq, mut last_ir) = (sums.tq, sums.ir, sums.last_tq, sums.last_ir);
+    loop {
+        // `supply_limited`'s rows, as trees.
+        let i = (p00 * z + p01 * w) + (p02 * x + u0);
+        let wn = (p10 * z + p11 * w) + (p12 * x + u1);
+        let xn = (p20 * z + p21 * w) + (p22 * x + u2);
+        if !(i.abs() <= limit && xn < stop_max && xn > stop_min) {
+            *sums = Sums { tq, ir, last_tq, last_ir };
+            *cs = Carried { current: z, motor_position: x, motor_velocity: w, iref };
+            general_step(c, hd, cs, sums);
+            return left - 1;
+        }
+        let iref_end = ctrl.saturate(raw_cmd - ax * xn - aw * wn);
+        last_tq = crate::bldc::clamp(half_g * (z + i), -tmax, tmax);
+        last_ir = 0.5 * (iref + iref_end);
+        tq += last_tq;
+        ir += last_ir;
+        (z, x, w, iref) = (i, xn, wn, iref_end);
+        left -= 1;
+        if left == 0 {
+            break;
+        }
+        // The next step's regime test: `step_carried` takes this regime when v_req is beyond
+        // +V_acm (then not sliding), or below -V_acm and not beyond +V_acm (V_acm > 0).
+        let v_req = (iref - decay * z) * inv_gain + ke * w;
+        if POS && !(v_req > sat) || !POS && !(v_req < -sat) {
+            break;
+        }
+    }
+    *sums = Sums { tq, ir, last_tq, last_ir };
+    *cs = Carried { current: z, motor_position: x, motor_velocity: w, iref };
+    left
 }
 
 impl OnGrid for Monitor {
@@ -892,6 +1043,7 @@ mod tests {
     }
 
     #[test]
+    #[allow(clippy::neg_cmp_op_on_partial_ord)] // `!(v > s)`: the regime order's own test
     fn the_carried_loop_is_the_plain_step_bit_for_bit() {
         // Random states in every regime: sliding, supply-limited either way (speeds up to and
         // beyond the speed limit), torque-saturated and current-limited transients, the stops;
@@ -899,6 +1051,7 @@ mod tests {
         let p = Params::reference();
         let mut r = Rng::new(99);
         let mut regimes = [0u32; 2];
+        let mut runs = [0u64; 4];
         for closed in [true, false] {
             let mut m = Monitor::new(p.clone()).unwrap();
             m.set_closed_loop(closed);
@@ -925,7 +1078,25 @@ mod tests {
                 let hd = Held::new(&c, &inp);
                 let mut s = start;
                 let (mut tq, mut ir) = (0.0, 0.0);
+                let mut prev = usize::MAX;
                 for _ in 0..n {
+                    // Steps that continue a regime run (`sliding_run`, `supply_run` either way)
+                    // past its first step, counted by the regime of the plain step's state.
+                    let cs = Carried::new(&c, &hd, &s);
+                    let v = (cs.iref - c.decay * cs.current) * c.inv_gain + c.ke_eq * cs.motor_velocity;
+                    let regime = if !(v.abs() > c.v_acm) && cs.iref.abs() <= c.sliding_reference_bound {
+                        0
+                    } else if v > c.v_acm {
+                        1
+                    } else if v < -c.v_acm {
+                        2
+                    } else {
+                        3
+                    };
+                    if regime == prev {
+                        runs[regime] += 1;
+                    }
+                    prev = regime;
                     plain_step(&c, &hd, &mut s);
                     tq += s.motor_torque;
                     ir += s.current_reference;
@@ -939,5 +1110,7 @@ mod tests {
             }
         }
         assert!(regimes[1] > 100, "runs that ended on a stop: {}", regimes[1]);
+        // Each regime run of `run_loop` taken for many steps in a row.
+        assert!(runs.iter().all(|&k| k > 10_000), "steps continuing a run of the same regime: {runs:?}");
     }
 }
