@@ -1,6 +1,9 @@
-//! FMI 3.0: the operations, the shadow state machine of the FMI 3.0 Co-Simulation state
-//! table (Instantiated, InitializationMode, StepMode, IntermediateUpdateMode inside
-//! fmi3DoStep, Terminated) and the runner that checks each call's status against it.
+//! FMI 3.0: the operations, the calls of the FMI 3.0 Co-Simulation API the shared runner
+//! (`runner.rs`) makes, and the operations only FMI 3.0 has (fmi3EnterInitializationMode
+//! with the experiment, command.builtin through fmi3SetInt64, and the functions of other
+//! interfaces the FMUs refuse), checked against the shadow of the FMI 3.0 state table
+//! (Instantiated, InitializationMode, StepMode, IntermediateUpdateMode inside fmi3DoStep,
+//! Terminated).
 //!
 //! An instance may be made with an intermediate-update callback; at each internal grid
 //! point the callback sets `command.position` (must be OK) and makes one call the state
@@ -8,39 +11,23 @@
 //! fmi3DoStep operation that ran it.
 
 use std::cell::{Cell, RefCell};
-use std::ffi::{c_void, CStr, CString};
+use std::ffi::{c_char, CStr};
 use std::ptr::{null, null_mut};
 
 use fmi3_cs::ffi::*;
 
+use crate::runner::{experiment, Api, Handle, Names, Op, Shadow, St};
 use crate::{check, fns, Logs, Rng, Want};
 
-/// One fmi3 call of a sequence. Slots index the sequence's two instances, three saved
-/// states and two byte buffers.
+/// The operations only FMI 3.0 has.
 #[derive(Debug, Clone, Copy)]
-pub enum Op {
-    Instantiate { slot: usize, name: u8, token_ok: bool, callback: bool },
-    Free { slot: usize },
-    Enter { slot: usize, start: u8, stop: u8 },
-    Exit { slot: usize },
-    Terminate { slot: usize },
-    Reset { slot: usize },
-    Logging { slot: usize, on: bool },
-    SetInput { slot: usize, vr: u32, value: u8 },
-    SetLoop { slot: usize, on: bool },
-    SetBuiltin { slot: usize, value: i64 },
-    GetOutputs { slot: usize, null_out: bool },
-    GetOther { slot: usize, which: u8 },
-    Step { slot: usize, point: u8, h: u8 },
-    GetState { slot: usize, s: usize },
-    SetState { slot: usize, s: usize },
-    FreeState { slot: usize, s: usize },
-    Serialize { slot: usize, s: usize, b: usize },
-    Deserialize { slot: usize, b: usize, s: usize, corrupt: Option<(u16, u8)> },
-    Stale { which: u8 },
+pub enum Own {
+    Enter { start: u8, stop: u8 },
+    SetBuiltin { value: i64 },
+    GetOther { which: u8 },
 }
 
-pub fn generate(seed: u64) -> Vec<Op> {
+pub fn generate(seed: u64) -> Vec<Op<Own>> {
     let mut r = Rng(seed);
     let n = 10 + r.below(50) as usize;
     let mut ops = vec![Op::Instantiate { slot: 0, name: 0, token_ok: true, callback: r.below(2) == 0 }];
@@ -48,6 +35,7 @@ pub fn generate(seed: u64) -> Vec<Op> {
         let slot = r.below(2) as usize;
         let s = r.below(3) as usize;
         let b = r.below(2) as usize;
+        let own = |op| Op::Own { slot, op };
         let op = match r.below(100) {
             0..=3 => Op::Instantiate {
                 slot,
@@ -56,16 +44,16 @@ pub fn generate(seed: u64) -> Vec<Op> {
                 callback: r.below(2) == 0,
             },
             4..=5 => Op::Free { slot },
-            6..=12 => Op::Enter { slot, start: r.below(5) as u8, stop: r.below(4) as u8 },
+            6..=12 => own(Own::Enter { start: r.below(5) as u8, stop: r.below(4) as u8 }),
             13..=18 => Op::Exit { slot },
             19..=20 => Op::Terminate { slot },
             21..=22 => Op::Reset { slot },
             23..=24 => Op::Logging { slot, on: r.below(2) == 0 },
             25..=31 => Op::SetInput { slot, vr: r.pick(&[1, 2, 200, 9999, 10, 0]), value: r.below(6) as u8 },
             32..=33 => Op::SetLoop { slot, on: r.below(2) == 0 },
-            34..=35 => Op::SetBuiltin { slot, value: r.pick(&[0, 1, 4, 5, 6, -1]) },
+            34..=35 => own(Own::SetBuiltin { value: r.pick(&[0, 1, 4, 5, 6, -1]) }),
             36..=42 => Op::GetOutputs { slot, null_out: r.below(10) == 0 },
-            43..=48 => Op::GetOther { slot, which: r.below(9) as u8 },
+            43..=48 => own(Own::GetOther { which: r.below(9) as u8 }),
             49..=70 => Op::Step { slot, point: r.pick(&[0, 0, 0, 0, 1, 2, 3]), h: r.below(6) as u8 },
             71..=76 => Op::GetState { slot, s },
             77..=81 => Op::SetState { slot, s },
@@ -82,31 +70,6 @@ pub fn generate(seed: u64) -> Vec<Op> {
     ops.push(Op::Free { slot: 0 });
     ops.push(Op::Free { slot: 1 });
     ops
-}
-
-/// The standard's view of an instance (IntermediateUpdateMode exists only inside fmi3DoStep,
-/// where the callback checks it).
-#[derive(Debug, Clone, Copy, PartialEq)]
-enum St {
-    Instantiated,
-    Init,
-    Step,
-    Terminated,
-}
-
-#[derive(Debug, Clone, Copy)]
-struct Shadow {
-    st: St,
-    /// Next expected communication point and the last step size (0: none yet).
-    time: f64,
-    last_h: f64,
-    stop: Option<f64>,
-}
-
-impl Shadow {
-    fn new() -> Shadow {
-        Shadow { st: St::Instantiated, time: 0.0, last_h: 0.0, stop: None }
-    }
 }
 
 type Vrs = *const fmi3ValueReference;
@@ -152,7 +115,7 @@ fns! {
 
 /// The instance environment: the sequence's logs, and what the intermediate-update callback
 /// needs (the table, the instance, its tally and its first failure).
-struct Env {
+pub struct Env {
     logs: *const Logs,
     f: *const Fns,
     inst: Cell<fmi3Instance>,
@@ -245,166 +208,156 @@ unsafe extern "C" fn on_intermediate(
     }
 }
 
-struct Saved {
-    owner: usize,
-    /// The owner's generation: a state dies with the instance that made it.
-    gen: u64,
-    handle: fmi3FMUState,
-    shadow: Shadow,
-}
+impl Api for Fns {
+    const NAME: &'static str = "3";
+    const NAMES: Names = Names {
+        instantiate: "fmi3InstantiateCoSimulation",
+        exit: "fmi3ExitInitializationMode",
+        terminate: "fmi3Terminate",
+        reset: "fmi3Reset",
+        set_debug_logging: "fmi3SetDebugLogging",
+        set_real: "fmi3SetFloat64",
+        set_boolean: "fmi3SetBoolean",
+        get_real: "fmi3GetFloat64",
+        do_step: "fmi3DoStep",
+        get_state: "fmi3GetFMUState",
+        set_state: "fmi3SetFMUState",
+        free_state: "fmi3FreeFMUState",
+        state_size: "fmi3SerializedFMUStateSize",
+        serialize: "fmi3SerializeFMUState",
+        deserialize: "fmi3DeserializeFMUState",
+    };
+    const TIME_VR: Option<u32> = Some(0);
+    type Own = Own;
+    /// One instance environment per instance slot.
+    type Host = [Box<Env>; 2];
 
-struct Bytes {
-    data: Vec<u8>,
-    shadow: Shadow,
-}
+    fn generate(seed: u64) -> Vec<Op<Own>> {
+        generate(seed)
+    }
 
-pub struct Runner<'a> {
-    f: &'a Fns,
-    token: CString,
-    logs: Box<Logs>,
-    envs: [Box<Env>; 2],
-    inst: [Option<(fmi3Instance, Shadow)>; 2],
-    gens: [u64; 2],
-    stale: Vec<fmi3Instance>,
-    states: [Option<Saved>; 3],
-    bytes: [Option<Bytes>; 2],
-    calls: u64,
-}
-
-impl<'a> Runner<'a> {
-    pub fn new(f: &'a Fns, token: &str) -> Runner<'a> {
-        let logs = Box::new(Logs::default());
+    fn host(&self, logs: &Logs) -> Self::Host {
         let env = || {
             Box::new(Env {
-                logs: &*logs,
-                f,
+                logs,
+                f: self,
                 inst: Cell::new(null_mut()),
                 points: Cell::new(0),
                 calls: Cell::new(0),
                 fail: RefCell::new(None),
             })
         };
-        let envs = [env(), env()];
-        Runner {
-            f,
-            token: CString::new(token).unwrap(),
-            logs,
-            envs,
-            inst: [None, None],
-            gens: [0; 2],
-            stale: Vec::new(),
-            states: [None, None, None],
-            bytes: [None, None],
-            calls: 0,
-        }
+        [env(), env()]
     }
 
-    fn check(&mut self, what: &str, got: fmi3Status, want: Want) -> Result<(), String> {
-        check(&mut self.calls, what, got, want)
-    }
-
-    /// Runs one operation; Err is a conformance failure.
-    pub fn run(&mut self, op: Op) -> Result<(), String> {
-        let f = self.f;
-        // SAFETY: every call below passes valid arguments or the deliberately invalid ones
-        // the FMU must refuse; buffers outlive the calls.
-        unsafe {
-            match op {
-                Op::Instantiate { slot, name, token_ok, callback } => {
-                    if self.inst[slot].is_some() {
-                        return Ok(());
-                    }
-                    let names: [Option<&CStr>; 4] = [Some(c"fuzz"), Some(c""), Some(c"  "), None];
-                    let n = names[name as usize].map_or(null(), |c| c.as_ptr());
-                    let t = if token_ok { self.token.as_ptr() } else { c"{bogus}".as_ptr() };
-                    let env = &*self.envs[slot] as *const Env as *mut c_void;
-                    let iu: fmi3IntermediateUpdateCallback = if callback { Some(on_intermediate) } else { None };
-                    let c = (f.fmi3InstantiateCoSimulation)(n, t, null(), 0, 0, 0, 0, null(), 0, env, Some(logger), iu);
-                    self.calls += 1;
-                    let want_ok = name == 0 && token_ok;
-                    if want_ok == c.is_null() {
-                        return Err(format!(
-                            "fmi3InstantiateCoSimulation(name {name}, token_ok {token_ok}) gave {c:p}"
-                        ));
-                    }
-                    if !c.is_null() {
-                        self.envs[slot].inst.set(c);
-                        self.inst[slot] = Some((c, Shadow::new()));
-                        self.gens[slot] += 1;
-                    }
-                }
-                Op::Free { slot } => {
-                    if let Some((c, _)) = self.inst[slot].take() {
-                        (f.fmi3FreeInstance)(c);
-                        self.calls += 1;
-                        self.stale.push(c);
-                        for s in self.states.iter_mut() {
-                            if s.as_ref().is_some_and(|s| s.owner == slot) {
-                                *s = None;
-                            }
-                        }
-                    }
-                }
-                Op::Stale { which } => {
-                    let made_up: fmi3Instance = std::ptr::without_provenance_mut(0x1000 + which as usize * 0x10);
-                    let c = self.stale.last().copied().unwrap_or(made_up);
-                    let c = if which == 0 { made_up } else { c };
-                    let got = match which {
-                        0 | 1 => {
-                            let (mut a, mut b, mut d, mut t) = (0, 0, 0, 0.0);
-                            (f.fmi3DoStep)(c, 0.0, 1e-4, 0, &mut a, &mut b, &mut d, &mut t)
-                        }
-                        2 => (f.fmi3Reset)(c),
-                        _ => {
-                            let mut v = 0.0;
-                            (f.fmi3GetFloat64)(c, &10, 1, &mut v, 1)
-                        }
-                    };
-                    self.check(&format!("call {which} on a dead handle {c:p}"), got, Want::Err)?;
-                    (f.fmi3FreeInstance)(c);
-                }
-                _ => return self.run_on_instance(op),
-            }
-        }
-        Ok(())
-    }
-
-    fn run_on_instance(&mut self, op: Op) -> Result<(), String> {
-        let f = self.f;
-        let slot = match op {
-            Op::Enter { slot, .. }
-            | Op::Exit { slot }
-            | Op::Terminate { slot }
-            | Op::Reset { slot }
-            | Op::Logging { slot, .. } => slot,
-            Op::SetInput { slot, .. }
-            | Op::SetLoop { slot, .. }
-            | Op::SetBuiltin { slot, .. }
-            | Op::GetOutputs { slot, .. } => slot,
-            Op::GetOther { slot, .. }
-            | Op::Step { slot, .. }
-            | Op::GetState { slot, .. }
-            | Op::SetState { slot, .. } => slot,
-            Op::FreeState { slot, .. } | Op::Serialize { slot, .. } | Op::Deserialize { slot, .. } => slot,
-            _ => unreachable!(),
+    unsafe fn instantiate(
+        &self,
+        host: &Self::Host,
+        slot: usize,
+        name: *const c_char,
+        token: *const c_char,
+        callback: bool,
+    ) -> Handle {
+        let env = &*host[slot] as *const Env as fmi3InstanceEnvironment;
+        let iu: fmi3IntermediateUpdateCallback = if callback { Some(on_intermediate) } else { None };
+        // SAFETY: the trait's contract; the environment outlives the instance.
+        let c = unsafe {
+            (self.fmi3InstantiateCoSimulation)(name, token, null(), 0, 0, 0, 0, null(), 0, env, Some(logger), iu)
         };
-        let Some((c, mut sh)) = self.inst[slot] else { return Ok(()) };
+        if !c.is_null() {
+            host[slot].inst.set(c);
+        }
+        c
+    }
+    unsafe fn free_instance(&self, c: Handle) {
+        // SAFETY: the trait's contract.
+        unsafe { (self.fmi3FreeInstance)(c) }
+    }
+    unsafe fn exit_initialization_mode(&self, c: Handle) -> i32 {
+        // SAFETY: the trait's contract.
+        unsafe { (self.fmi3ExitInitializationMode)(c) }
+    }
+    unsafe fn terminate(&self, c: Handle) -> i32 {
+        // SAFETY: the trait's contract.
+        unsafe { (self.fmi3Terminate)(c) }
+    }
+    unsafe fn reset(&self, c: Handle) -> i32 {
+        // SAFETY: the trait's contract.
+        unsafe { (self.fmi3Reset)(c) }
+    }
+    unsafe fn set_debug_logging(&self, c: Handle, on: bool) -> i32 {
+        // SAFETY: the trait's contract.
+        unsafe { (self.fmi3SetDebugLogging)(c, on as fmi3Boolean, 0, null()) }
+    }
+    unsafe fn set_real(&self, c: Handle, vr: u32, x: f64) -> i32 {
+        // SAFETY: the trait's contract.
+        unsafe { (self.fmi3SetFloat64)(c, &vr, 1, &x, 1) }
+    }
+    unsafe fn set_boolean(&self, c: Handle, vr: u32, on: bool) -> i32 {
+        let b = on as fmi3Boolean;
+        // SAFETY: the trait's contract.
+        unsafe { (self.fmi3SetBoolean)(c, &vr, 1, &b, 1) }
+    }
+    unsafe fn get_reals(&self, c: Handle, vrs: &[u32], out: *mut f64) -> i32 {
+        // SAFETY: the trait's contract.
+        unsafe { (self.fmi3GetFloat64)(c, vrs.as_ptr(), vrs.len(), out, vrs.len()) }
+    }
+    unsafe fn do_step(&self, c: Handle, t: f64, h: f64) -> (i32, Option<String>) {
+        let (mut ev, mut term, mut early, mut last) = (9, 9, 9, f64::NAN);
+        // SAFETY: the trait's contract; the out-parameters are locals.
+        let got = unsafe { (self.fmi3DoStep)(c, t, h, 0, &mut ev, &mut term, &mut early, &mut last) };
+        let wrong = (ev, term, early, last) != (FMI3_FALSE, FMI3_FALSE, FMI3_FALSE, t + h);
+        let problem = (got == FMI3_OK && wrong).then(|| {
+            format!(
+                "fmi3DoStep out-parameters: eventHandlingNeeded {ev}, terminateSimulation {term}, \
+                 earlyReturn {early}, lastSuccessfulTime {last} (expected 0, 0, 0, {})",
+                t + h
+            )
+        });
+        (got, problem)
+    }
+    fn after_step(&self, host: &Self::Host, slot: usize, calls: &mut u64) -> Result<(), String> {
+        *calls += host[slot].calls.take();
+        host[slot].fail.take().map_or(Ok(()), Err)
+    }
+    unsafe fn get_state(&self, c: Handle, s: &mut Handle) -> i32 {
+        // SAFETY: the trait's contract.
+        unsafe { (self.fmi3GetFMUState)(c, s) }
+    }
+    unsafe fn set_state(&self, c: Handle, s: Handle) -> i32 {
+        // SAFETY: the trait's contract.
+        unsafe { (self.fmi3SetFMUState)(c, s) }
+    }
+    unsafe fn free_state(&self, c: Handle, s: &mut Handle) -> i32 {
+        // SAFETY: the trait's contract.
+        unsafe { (self.fmi3FreeFMUState)(c, s) }
+    }
+    unsafe fn state_size(&self, c: Handle, s: Handle, n: &mut usize) -> i32 {
+        // SAFETY: the trait's contract.
+        unsafe { (self.fmi3SerializedFMUStateSize)(c, s, n) }
+    }
+    unsafe fn serialize(&self, c: Handle, s: Handle, buf: *mut u8, n: usize) -> i32 {
+        // SAFETY: the trait's contract.
+        unsafe { (self.fmi3SerializeFMUState)(c, s, buf, n) }
+    }
+    unsafe fn deserialize(&self, c: Handle, buf: *const u8, n: usize, s: &mut Handle) -> i32 {
+        // SAFETY: the trait's contract.
+        unsafe { (self.fmi3DeserializeFMUState)(c, buf, n, s) }
+    }
+
+    unsafe fn run_own(&self, calls: &mut u64, c: Handle, sh: &mut Shadow, op: Own) -> Result<(), String> {
         let st = sh.st;
-        let settable_fixed = matches!(st, St::Instantiated | St::Init);
-        let settable_input = matches!(st, St::Instantiated | St::Init | St::Step);
-        let gettable = matches!(st, St::Init | St::Step | St::Terminated);
-        // SAFETY: as in `run`.
+        let want = |ok: bool| if ok { Want::Ok } else { Want::Err };
+        // SAFETY: the trait's contract; out-pointers are locals.
         unsafe {
             match op {
-                Op::Enter { start, stop, .. } => {
-                    let t0 = [0.0, 1e9, -5.0, 123.4, f64::NAN][start as usize];
-                    let (defined, t1) = [(0, 0.0), (1, t0 + 1.0), (1, f64::INFINITY), (1, t0 - 1.0)][stop as usize];
-                    let valid = t0.is_finite() && (defined == 0 || t1 >= t0);
-                    let want = if st == St::Instantiated && valid { Want::Ok } else { Want::Err };
-                    let got = (f.fmi3EnterInitializationMode)(c, 0, 0.0, t0, defined, t1);
-                    self.check(&format!("fmi3EnterInitializationMode({t0}, {defined}, {t1}) in {st:?}"), got, want)?;
+                Own::Enter { start, stop } => {
+                    let (t0, defined, t1, valid) = experiment(start, stop);
+                    let got = (self.fmi3EnterInitializationMode)(c, 0, 0.0, t0, defined as fmi3Boolean, t1);
+                    let what = format!("fmi3EnterInitializationMode({t0}, {defined}, {t1}) in {st:?}");
+                    check(calls, &what, got, want(st == St::Instantiated && valid))?;
                     if got == FMI3_OK {
-                        sh = Shadow {
+                        *sh = Shadow {
                             st: St::Init,
                             time: t0,
                             last_h: 0.0,
@@ -412,119 +365,42 @@ impl<'a> Runner<'a> {
                         };
                     }
                 }
-                Op::Exit { .. } => {
-                    let got = (f.fmi3ExitInitializationMode)(c);
-                    self.check(
-                        &format!("fmi3ExitInitializationMode in {st:?}"),
-                        got,
-                        if st == St::Init { Want::Ok } else { Want::Err },
-                    )?;
-                    if got == FMI3_OK {
-                        sh.st = St::Step;
-                    }
+                Own::SetBuiltin { value } => {
+                    let got = (self.fmi3SetInt64)(c, &101, 1, &value, 1);
+                    let what = format!("fmi3SetInt64(command.builtin = {value}) in {st:?}");
+                    check(calls, &what, got, want(sh.settable_fixed() && (0..=5).contains(&value)))?;
                 }
-                Op::Terminate { .. } => {
-                    let got = (f.fmi3Terminate)(c);
-                    self.check(
-                        &format!("fmi3Terminate in {st:?}"),
-                        got,
-                        if st == St::Step { Want::Ok } else { Want::Err },
-                    )?;
-                    if got == FMI3_OK {
-                        sh.st = St::Terminated;
-                    }
-                }
-                Op::Reset { .. } => {
-                    let got = (f.fmi3Reset)(c);
-                    self.check("fmi3Reset", got, Want::Ok)?;
-                    sh = Shadow::new();
-                }
-                Op::Logging { on, .. } => {
-                    let got = (f.fmi3SetDebugLogging)(c, on as fmi3Boolean, 0, null());
-                    self.check("fmi3SetDebugLogging", got, Want::Ok)?;
-                }
-                Op::SetInput { vr, value, .. } => {
-                    let x = [0.01, -3.0, 1e6, f64::NAN, f64::INFINITY, 0.5][value as usize];
-                    let want = match vr {
-                        1 | 2 if settable_input && x.is_finite() => Some(Want::Ok),
-                        // A fault (EMA only, range 0..10 for friction): either is legal here.
-                        200 if settable_input && x.is_finite() => None,
-                        _ => Some(Want::Err),
-                    };
-                    let got = (f.fmi3SetFloat64)(c, &vr, 1, &x, 1);
-                    if let Some(w) = want {
-                        self.check(&format!("fmi3SetFloat64(vr {vr} = {x}) in {st:?}"), got, w)?;
-                    } else {
-                        self.calls += 1;
-                    }
-                }
-                Op::SetLoop { on, .. } => {
-                    let b = on as fmi3Boolean;
-                    let got = (f.fmi3SetBoolean)(c, &100, 1, &b, 1);
-                    self.check(
-                        &format!("fmi3SetBoolean(control.closed_loop) in {st:?}"),
-                        got,
-                        if settable_fixed { Want::Ok } else { Want::Err },
-                    )?;
-                }
-                Op::SetBuiltin { value, .. } => {
-                    let got = (f.fmi3SetInt64)(c, &101, 1, &value, 1);
-                    let want = if settable_fixed && (0..=5).contains(&value) { Want::Ok } else { Want::Err };
-                    self.check(&format!("fmi3SetInt64(command.builtin = {value}) in {st:?}"), got, want)?;
-                }
-                Op::GetOutputs { null_out, .. } => {
-                    let vrs = [0u32, 10, 11, 12, 13, 14, 15, 1, 2];
-                    let mut v = [f64::NAN; 9];
-                    let out = if null_out { null_mut() } else { v.as_mut_ptr() };
-                    let got = (f.fmi3GetFloat64)(c, vrs.as_ptr(), vrs.len(), out, vrs.len());
-                    self.check(
-                        &format!("fmi3GetFloat64 in {st:?}"),
-                        got,
-                        if gettable && !null_out { Want::Ok } else { Want::Err },
-                    )?;
-                    if got == FMI3_OK {
-                        if v.iter().any(|x| !x.is_finite()) {
-                            return Err(format!("fmi3GetFloat64 gave non-finite values {v:?}"));
-                        }
-                        if v[0] != sh.time {
-                            return Err(format!(
-                                "time = {}, expected {} (the last communication point)",
-                                v[0], sh.time
-                            ));
-                        }
-                    }
-                }
-                Op::GetOther { which, .. } => {
+                Own::GetOther { which } => {
                     let (what, got, want) = match which {
                         0 => {
                             let mut x = 0.0f32;
-                            ("fmi3GetFloat32(user.position)", (f.fmi3GetFloat32)(c, &10, 1, &mut x, 1), Want::Err)
+                            ("fmi3GetFloat32(user.position)", (self.fmi3GetFloat32)(c, &10, 1, &mut x, 1), Want::Err)
                         }
                         1 => {
                             let mut i = 0;
-                            ("fmi3GetInt32(command.builtin)", (f.fmi3GetInt32)(c, &101, 1, &mut i, 1), Want::Err)
+                            ("fmi3GetInt32(command.builtin)", (self.fmi3GetInt32)(c, &101, 1, &mut i, 1), Want::Err)
                         }
                         2 => {
                             let mut v = [0.0; 2];
                             (
                                 "fmi3GetFloat64 with nValues 2 for 1",
-                                (f.fmi3GetFloat64)(c, &10, 1, v.as_mut_ptr(), 2),
+                                (self.fmi3GetFloat64)(c, &10, 1, v.as_mut_ptr(), 2),
                                 Want::Err,
                             )
                         }
-                        3 => ("fmi3EnterEventMode", (f.fmi3EnterEventMode)(c), Want::Err),
+                        3 => ("fmi3EnterEventMode", (self.fmi3EnterEventMode)(c), Want::Err),
                         4 => {
                             let (mut a, mut b, mut d, mut e, mut g, mut t) = (0, 0, 0, 0, 0, 0.0);
                             (
                                 "fmi3UpdateDiscreteStates",
-                                (f.fmi3UpdateDiscreteStates)(c, &mut a, &mut b, &mut d, &mut e, &mut g, &mut t),
+                                (self.fmi3UpdateDiscreteStates)(c, &mut a, &mut b, &mut d, &mut e, &mut g, &mut t),
                                 Want::Err,
                             )
                         }
-                        5 => ("fmi3EnterContinuousTimeMode", (f.fmi3EnterContinuousTimeMode)(c), Want::Err),
+                        5 => ("fmi3EnterContinuousTimeMode", (self.fmi3EnterContinuousTimeMode)(c), Want::Err),
                         6 => {
                             let mut n = 99;
-                            let got = (f.fmi3GetNumberOfVariableDependencies)(c, 10, &mut n);
+                            let got = (self.fmi3GetNumberOfVariableDependencies)(c, 10, &mut n);
                             if got == FMI3_OK && n != 0 {
                                 return Err(format!("user.position has {n} dependencies, the description none"));
                             }
@@ -532,157 +408,21 @@ impl<'a> Runner<'a> {
                         }
                         7 => {
                             let p = c"nonsense".as_ptr();
-                            ("fmi3SetDebugLogging(nonsense)", (f.fmi3SetDebugLogging)(c, 1, 1, &p), Want::Err)
+                            ("fmi3SetDebugLogging(nonsense)", (self.fmi3SetDebugLogging)(c, 1, 1, &p), Want::Err)
                         }
                         _ => {
                             let mut i = -7i64;
                             (
                                 "fmi3GetInt64(command.builtin)",
-                                (f.fmi3GetInt64)(c, &101, 1, &mut i, 1),
-                                if gettable { Want::Ok } else { Want::Err },
+                                (self.fmi3GetInt64)(c, &101, 1, &mut i, 1),
+                                want(sh.gettable()),
                             )
                         }
                     };
-                    self.check(&format!("{what} in {st:?}"), got, want)?;
+                    check(calls, &format!("{what} in {st:?}"), got, want)?;
                 }
-                Op::Step { point, h, .. } => {
-                    let step: f64 = [1e-4, 1e-5, 3.7e-7, 2e-6, 0.0, -1e-3][h as usize];
-                    let unit = if sh.last_h > 0.0 { sh.last_h } else { step.abs() };
-                    let t = match point {
-                        0 => sh.time,
-                        1 => sh.time + 0.02 * unit,
-                        2 => f64::NAN,
-                        _ => sh.time + 0.005 * unit,
-                    };
-                    let in_tol = (t - sh.time).abs() < 0.01 * unit;
-                    let past_stop = sh.stop.is_some_and(|s| t + step > s + 0.01 * unit);
-                    let valid = st == St::Step && step > 0.0 && in_tol && !past_stop;
-                    let (mut ev, mut term, mut early, mut last) = (9, 9, 9, f64::NAN);
-                    let got = (f.fmi3DoStep)(c, t, step, 0, &mut ev, &mut term, &mut early, &mut last);
-                    self.calls += self.envs[slot].calls.take();
-                    if let Some(e) = self.envs[slot].fail.take() {
-                        return Err(format!("in the intermediate-update callback of fmi3DoStep({t}, {step}): {e}"));
-                    }
-                    self.check(
-                        &format!("fmi3DoStep({t}, {step}) in {st:?}, expected point {}", sh.time),
-                        got,
-                        if valid { Want::Ok } else { Want::Err },
-                    )?;
-                    if got == FMI3_OK {
-                        if (ev, term, early, last) != (FMI3_FALSE, FMI3_FALSE, FMI3_FALSE, t + step) {
-                            return Err(format!(
-                                "fmi3DoStep out-parameters: eventHandlingNeeded {ev}, terminateSimulation {term}, \
-                                 earlyReturn {early}, lastSuccessfulTime {last} (expected 0, 0, 0, {})",
-                                t + step
-                            ));
-                        }
-                        sh.time = t + step;
-                        sh.last_h = step;
-                    }
-                }
-                Op::GetState { s, .. } => {
-                    let reuse = self.states[s]
-                        .as_ref()
-                        .filter(|x| x.owner == slot && x.gen == self.gens[slot])
-                        .map(|x| x.handle);
-                    let mut h = reuse.unwrap_or(null_mut());
-                    let got = (f.fmi3GetFMUState)(c, &mut h);
-                    self.check(&format!("fmi3GetFMUState in {st:?}"), got, Want::Ok)?;
-                    if got == FMI3_OK {
-                        if reuse.is_none() {
-                            self.free_state_slot(s);
-                        }
-                        self.states[s] = Some(Saved { owner: slot, gen: self.gens[slot], handle: h, shadow: sh });
-                    }
-                }
-                Op::SetState { s, .. } => {
-                    let (h, mine, saved) = match &self.states[s] {
-                        Some(x) => (x.handle, x.owner == slot && x.gen == self.gens[slot], Some(x.shadow)),
-                        None => (std::ptr::without_provenance_mut(0xbad0), false, None),
-                    };
-                    let got = (f.fmi3SetFMUState)(c, h);
-                    self.check(
-                        &format!("fmi3SetFMUState (own state: {mine}) in {st:?}"),
-                        got,
-                        if mine { Want::Ok } else { Want::Err },
-                    )?;
-                    if got == FMI3_OK {
-                        sh = saved.expect("own state");
-                    }
-                }
-                Op::FreeState { s, .. } => {
-                    let Some(x) = &self.states[s] else { return Ok(()) };
-                    let mine = x.owner == slot && x.gen == self.gens[slot];
-                    let mut h = x.handle;
-                    let got = (f.fmi3FreeFMUState)(c, &mut h);
-                    self.check(
-                        &format!("fmi3FreeFMUState (own state: {mine}) in {st:?}"),
-                        got,
-                        if mine { Want::Ok } else { Want::Err },
-                    )?;
-                    if got == FMI3_OK {
-                        if !h.is_null() {
-                            return Err("fmi3FreeFMUState left the pointer set".into());
-                        }
-                        self.states[s] = None;
-                    }
-                }
-                Op::Serialize { s, b, .. } => {
-                    let Some(x) = &self.states[s] else { return Ok(()) };
-                    let (mine, shadow, h) = (x.owner == slot && x.gen == self.gens[slot], x.shadow, x.handle);
-                    let mut n = 0usize;
-                    let got = (f.fmi3SerializedFMUStateSize)(c, h, &mut n);
-                    self.check("fmi3SerializedFMUStateSize", got, if mine { Want::Ok } else { Want::Err })?;
-                    if got == FMI3_OK {
-                        let mut data = vec![0u8; n];
-                        let got = (f.fmi3SerializeFMUState)(c, h, data.as_mut_ptr(), n);
-                        self.check("fmi3SerializeFMUState", got, Want::Ok)?;
-                        let short = (f.fmi3SerializeFMUState)(c, h, data.as_mut_ptr(), n - 1);
-                        self.check("fmi3SerializeFMUState into a short buffer", short, Want::Err)?;
-                        self.bytes[b] = Some(Bytes { data, shadow });
-                    }
-                }
-                Op::Deserialize { b, s, corrupt, .. } => {
-                    let Some(x) = &self.bytes[b] else { return Ok(()) };
-                    let mut data = x.data.clone();
-                    let shadow = x.shadow;
-                    let mut changed = false;
-                    if let Some((at, xor)) = corrupt {
-                        let i = at as usize % data.len();
-                        data[i] ^= xor;
-                        changed = true;
-                    }
-                    self.free_state_slot(s);
-                    let mut h: fmi3FMUState = null_mut();
-                    let got = (f.fmi3DeserializeFMUState)(c, data.as_ptr(), data.len(), &mut h);
-                    self.check(
-                        &format!("fmi3DeserializeFMUState (corrupted: {changed})"),
-                        got,
-                        if changed { Want::Err } else { Want::Ok },
-                    )?;
-                    if got == FMI3_OK {
-                        self.states[s] = Some(Saved { owner: slot, gen: self.gens[slot], handle: h, shadow });
-                    }
-                }
-                _ => unreachable!(),
             }
         }
-        self.inst[slot] = Some((c, sh));
         Ok(())
     }
-
-    /// Frees the state in a slot through its owner (if the owner is still the same instance).
-    fn free_state_slot(&mut self, s: usize) {
-        if let Some(x) = self.states[s].take() {
-            if let Some((c, _)) = self.inst[x.owner] {
-                if x.gen == self.gens[x.owner] {
-                    let mut h = x.handle;
-                    // SAFETY: the owner's live state.
-                    unsafe { (self.f.fmi3FreeFMUState)(c, &mut h) };
-                }
-            }
-        }
-    }
 }
-
-crate::version!("3");

@@ -11,9 +11,11 @@
 //! a crash or a hang is counted, not fatal; a failing sequence is shrunk by dropping
 //! operations while it still fails (each try in a child), and the smallest is printed.
 //!
-//! This file is the part both versions share (random numbers, status check, library
-//! loading, the batch / replay / run / shrink driver); `fmi2.rs` and `fmi3.rs` hold each
-//! version's operations, shadow state machine and runner.
+//! This file is the driver both versions share (random numbers, status check, library
+//! loading, the batch / replay / run / shrink commands and their child processes);
+//! `runner.rs` the sequence runner, with the operations and shadow state machine both have;
+//! `fmi2.rs` and `fmi3.rs` each version's calls (`runner::Api`), sequence generator and
+//! the operations only it has.
 //!
 //! ```text
 //! fmi2-fuzz run [--fmi 2|3] --lib target/release/libema.so --guid {..} --sequences N [--seed S] [--batch B]
@@ -26,6 +28,9 @@ use std::time::{Duration, Instant};
 
 mod fmi2;
 mod fmi3;
+mod runner;
+
+use runner::{Api, Runner};
 
 /// splitmix64: small, seedable, reproducible.
 pub struct Rng(pub u64);
@@ -106,71 +111,15 @@ macro_rules! fns {
     };
 }
 
-/// A sequence runner of one version.
-pub trait Sequence {
-    type Op: Copy + std::fmt::Debug;
-    fn run(&mut self, op: Self::Op) -> Result<(), String>;
-    /// Frees whatever the sequence left behind, as a host's exit would.
-    fn free_all(&mut self);
-    fn calls(&self) -> u64;
-    fn logs(&self) -> &Logs;
-}
-
-/// One FMI version: its function table, operations and runner.
-pub trait Version: Load {
-    const NAME: &'static str;
-    type Op: Copy + std::fmt::Debug;
-    type Runner<'a>: Sequence<Op = Self::Op>
-    where
-        Self: 'a;
-    fn generate(seed: u64) -> Vec<Self::Op>;
-    fn runner<'a>(&'a self, guid: &str) -> Self::Runner<'a>;
-    fn ops(seed: u64) -> Vec<String> {
-        Self::generate(seed).iter().map(|o| format!("{o:?}")).collect()
-    }
-}
-
-/// The `Sequence` and `Version` impls of a version module, which has `Fns`, `Op`,
-/// `generate`, and a `Runner` with `new`, `run`, `calls` and `logs` and two instance slots.
-#[macro_export]
-macro_rules! version {
-    ($name:literal) => {
-        impl<'a> $crate::Sequence for Runner<'a> {
-            type Op = Op;
-            fn run(&mut self, op: Op) -> Result<(), String> {
-                Runner::run(self, op)
-            }
-            fn free_all(&mut self) {
-                for slot in 0..2 {
-                    let _ = Runner::run(self, Op::Free { slot });
-                }
-            }
-            fn calls(&self) -> u64 {
-                self.calls
-            }
-            fn logs(&self) -> &$crate::Logs {
-                &self.logs
-            }
-        }
-
-        impl $crate::Version for Fns {
-            const NAME: &'static str = $name;
-            type Op = Op;
-            type Runner<'a> = Runner<'a>;
-            fn generate(seed: u64) -> Vec<Op> {
-                generate(seed)
-            }
-            fn runner<'a>(&'a self, id: &str) -> Runner<'a> {
-                Runner::new(self, id)
-            }
-        }
-    };
+/// A sequence's operations as printed.
+fn ops<V: Api>(seed: u64) -> Vec<String> {
+    V::generate(seed).iter().map(|o| format!("{o:?}")).collect()
 }
 
 /// Runs a sequence (the ops at `keep`, or all); Err names the failing op.
-fn run_sequence<V: Version>(f: &V, guid: &str, seed: u64, keep: Option<&[usize]>) -> (Result<(), String>, u64, u64) {
+fn run_sequence<V: Api>(f: &V, guid: &str, seed: u64, keep: Option<&[usize]>) -> (Result<(), String>, u64, u64) {
     let ops = V::generate(seed);
-    let mut r = f.runner(guid);
+    let mut r = Runner::new(f, guid);
     let idx: Vec<usize> = keep.map_or_else(|| (0..ops.len()).collect(), |k| k.to_vec());
     let mut result = Ok(());
     for &i in &idx {
@@ -228,8 +177,8 @@ fn child(args: &[String], timeout: Duration) -> Result<String, String> {
 
 /// Shrinks a failing sequence: drops operations one at a time while it still fails (in a
 /// child process, so crashes and hangs shrink too).
-fn shrink<V: Version>(lib: &str, guid: &str, seed: u64, timeout: Duration) -> (Vec<usize>, String) {
-    let ops = V::ops(seed);
+fn shrink<V: Api>(lib: &str, guid: &str, seed: u64, timeout: Duration) -> (Vec<usize>, String) {
+    let ops = ops::<V>(seed);
     let fails = |keep: &[usize]| -> Option<String> {
         let k = keep.iter().map(|i| i.to_string()).collect::<Vec<_>>().join(",");
         let k = if k.is_empty() { "none".to_string() } else { k };
@@ -277,7 +226,7 @@ fn main() -> ExitCode {
     }
 }
 
-fn command<V: Version>(args: &[String]) -> ExitCode {
+fn command<V: Api>(args: &[String]) -> ExitCode {
     match args.first().map(|s| s.as_str()) {
         Some("batch") => {
             let args = &args[1..];
@@ -379,9 +328,9 @@ fn command<V: Version>(args: &[String]) -> ExitCode {
                 V::NAME,
                 failing.len()
             );
-            if let Some(&seed) = failing.iter().min_by_key(|&&s| V::ops(s).len()) {
+            if let Some(&seed) = failing.iter().min_by_key(|&&s| V::generate(s).len()) {
                 let (keep, why) = shrink::<V>(lib, guid, seed, Duration::from_secs(10));
-                let ops = V::ops(seed);
+                let ops = ops::<V>(seed);
                 println!("smallest failing sequence (seed {seed}, {} of {} ops): {why}", keep.len(), ops.len());
                 for i in keep {
                     println!("  {i}: {}", ops[i]);
