@@ -157,12 +157,19 @@ fn child(args: &[String], timeout: Duration) -> Result<String, String> {
         .stderr(Stdio::null())
         .spawn()
         .map_err(|e| e.to_string())?;
+    // Read while the child runs: a batch with many failures writes more than a pipe holds,
+    // and a child blocked on a full pipe would be counted as a hang.
+    let mut stdout = ch.stdout.take().expect("piped stdout");
+    let reader = std::thread::spawn(move || {
+        let mut bytes = Vec::new();
+        std::io::Read::read_to_end(&mut stdout, &mut bytes).map(|_| bytes)
+    });
     let t0 = Instant::now();
     loop {
         match ch.try_wait().map_err(|e| e.to_string())? {
             Some(status) => {
-                let out = ch.wait_with_output().map_err(|e| e.to_string())?;
-                let text = String::from_utf8_lossy(&out.stdout).into_owned();
+                let out = reader.join().map_err(|_| "reading the child's output panicked")?;
+                let text = String::from_utf8_lossy(&out.map_err(|e| e.to_string())?).into_owned();
                 return if status.success() { Ok(text) } else { Err(format!("crash ({status})")) };
             }
             None if t0.elapsed() > timeout => {
