@@ -422,13 +422,12 @@ fn run_loop(c: &MonitorCoeffs, hd: &Held, s: &mut MonitorState, n: u64) {
         let v_req = (cs.iref - c.decay * cs.current) * c.inv_gain + c.ke_eq * cs.motor_velocity;
         left = if !(v_req.abs() > c.v_acm) && cs.iref.abs() <= c.sliding_reference_bound {
             sliding_run(c, hd, &mut cs, &mut sums, left)
-        } else if v_req > c.v_acm {
+        } else if v_req > c.v_acm && cs.current.abs() <= c.current_below_torque_limit {
             supply_run::<true>(c, hd, &mut cs, &mut sums, left)
-        } else if v_req < -c.v_acm {
+        } else if v_req < -c.v_acm && cs.current.abs() <= c.current_below_torque_limit {
             supply_run::<false>(c, hd, &mut cs, &mut sums, left)
         } else {
-            general_step(c, hd, &mut cs, &mut sums);
-            left - 1
+            torque_run(c, hd, &mut cs, &mut sums, left)
         };
     }
     (s.current, s.motor_position, s.motor_velocity) = (cs.current, cs.motor_position, cs.motor_velocity);
@@ -527,16 +526,43 @@ fn sliding_run(c: &MonitorCoeffs, hd: &Held, cs: &mut Carried, sums: &mut Sums, 
 /// to take. The usual path is `supply_limited` and `finish::<false>` without the stops; a
 /// step whose current reaches the torque limit or whose end is at a stop is `general_step`'s,
 /// and ends the run.
+///
+/// A run starts from a current within `current_below_torque_limit` (`run_loop` sends any
+/// other start to `torque_run`): with both ends' currents within that bound the torque mean is below
+/// T_max (as in `sliding_run`), so its clamp is the identity. A run whose reference is held at
+/// the limit of the supply's sign (+I_max at +V_acm: the speed limit, where a standard command
+/// spends its supply-limited steps) is `HELD`: the end reference is that limit as long as the
+/// raw reference is beyond it, which is then the only test, and the reference mean a constant.
+#[inline(always)]
+fn supply_run<const POS: bool>(c: &MonitorCoeffs, hd: &Held, cs: &mut Carried, sums: &mut Sums, left: u64) -> u64 {
+    let held = if POS { c.ctrl.current_max } else { -c.ctrl.current_max };
+    if cs.iref == held {
+        supply_steps::<POS, true>(c, hd, cs, sums, left)
+    } else {
+        supply_steps::<POS, false>(c, hd, cs, sums, left)
+    }
+}
+
+/// `supply_run`'s loop; `HELD`: the reference is held at the limit of the supply's sign.
 #[inline(always)]
 #[allow(clippy::neg_cmp_op_on_partial_ord)] // `!(v > s)`: NaN decides as in `step_carried`
-fn supply_run<const POS: bool>(c: &MonitorCoeffs, hd: &Held, cs: &mut Carried, sums: &mut Sums, mut left: u64) -> u64 {
+fn supply_steps<const POS: bool, const HELD: bool>(
+    c: &MonitorCoeffs,
+    hd: &Held,
+    cs: &mut Carried,
+    sums: &mut Sums,
+    mut left: u64,
+) -> u64 {
     let [[p00, p01, p02], [p10, p11, p12], [p20, p21, p22]] = c.sup_phi;
     let [u0, u1, u2] = if POS { hd.sup_pos } else { hd.sup_neg };
     let (raw_cmd, ax, aw) = (hd.raw_cmd, c.law.per_user_position, c.law.per_motor_speed);
     let (stop_min, stop_max, limit) = (c.stop_min_motor, c.stop_max_motor, c.current_below_torque_limit);
     let (decay, inv_gain, ke, sat) = (c.decay, c.inv_gain, c.ke_eq, c.v_acm);
-    let (tmax, half_g) = (c.torque_max, c.g_m * 0.5);
+    let half_g = c.g_m * 0.5;
     let ctrl = &c.ctrl;
+    let held = if POS { ctrl.current_max } else { -ctrl.current_max };
+    // `finish`'s reference mean with both ends at the held limit.
+    let held_mean = 0.5 * (held + held);
     let (mut z, mut x, mut w, mut iref) = (cs.current, cs.motor_position, cs.motor_velocity, cs.iref);
     let (mut tq, mut ir, mut last_tq, mut last_ir) = (sums.tq, sums.ir, sums.last_tq, sums.last_ir);
     loop {
@@ -544,15 +570,18 @@ fn supply_run<const POS: bool>(c: &MonitorCoeffs, hd: &Held, cs: &mut Carried, s
         let i = (p00 * z + p01 * w) + (p02 * x + u0);
         let wn = (p10 * z + p11 * w) + (p12 * x + u1);
         let xn = (p20 * z + p21 * w) + (p22 * x + u2);
-        if !(i.abs() <= limit && xn < stop_max && xn > stop_min) {
+        let raw = raw_cmd - ax * xn - aw * wn;
+        // Held: `saturate(raw)` is the held limit when raw is at or beyond it.
+        let stays_held = !HELD || if POS { raw >= held } else { raw <= held };
+        if !(i.abs() <= limit && xn < stop_max && xn > stop_min && stays_held) {
             *sums = Sums { tq, ir, last_tq, last_ir };
             *cs = Carried { current: z, motor_position: x, motor_velocity: w, iref };
             general_step(c, hd, cs, sums);
             return left - 1;
         }
-        let iref_end = ctrl.saturate(raw_cmd - ax * xn - aw * wn);
-        last_tq = crate::bldc::clamp(half_g * (z + i), -tmax, tmax);
-        last_ir = 0.5 * (iref + iref_end);
+        let iref_end = if HELD { held } else { ctrl.saturate(raw) };
+        last_tq = half_g * (z + i);
+        last_ir = if HELD { held_mean } else { 0.5 * (iref + iref_end) };
         tq += last_tq;
         ir += last_ir;
         (z, x, w, iref) = (i, xn, wn, iref_end);
@@ -564,6 +593,80 @@ fn supply_run<const POS: bool>(c: &MonitorCoeffs, hd: &Held, cs: &mut Carried, s
         // +V_acm (then not sliding), or below -V_acm and not beyond +V_acm (V_acm > 0).
         let v_req = (iref - decay * z) * inv_gain + ke * w;
         if POS && !(v_req > sat) || !POS && !(v_req < -sat) {
+            break;
+        }
+    }
+    *sums = Sums { tq, ir, last_tq, last_ir };
+    *cs = Carried { current: z, motor_position: x, motor_velocity: w, iref };
+    left
+}
+
+/// Torque-saturated steps (the Filippov current's torque at or beyond +-T_max: the
+/// acceleration and braking of a large step) from `cs` while they follow one another, at most
+/// `left`; returns the steps still to take. Each step makes `step_carried`'s whole regime
+/// decision, inline: a step of another regime ends the run before it is taken (`run_loop`
+/// dispatches it), except the first, which is then `general_step`'s (so every call takes a
+/// step). Neither the supply-limited nor the sliding test is shortened here: they decide
+/// whether the step is this regime at all.
+#[inline(always)]
+#[allow(clippy::neg_cmp_op_on_partial_ord)] // `!(v > s)`: the regime order's own test, NaN included
+fn torque_run(c: &MonitorCoeffs, hd: &Held, cs: &mut Carried, sums: &mut Sums, mut left: u64) -> u64 {
+    let sp = &c.sup_phi;
+    let [[q00, q01], [q10, q11]] = c.sat_phi;
+    let (raw_cmd, ax, aw) = (hd.raw_cmd, c.law.per_user_position, c.law.per_motor_speed);
+    let (stop_min, stop_max, limit) = (c.stop_min_motor, c.stop_max_motor, c.current_below_torque_limit);
+    let (decay, inv_gain, gain, ke, sat) = (c.decay, c.inv_gain, c.gain, c.ke_eq, c.v_acm);
+    let (tmax, g_m, half_g, bound) = (c.torque_max, c.g_m, c.g_m * 0.5, c.sliding_reference_bound);
+    let ctrl = &c.ctrl;
+    let (mut z, mut x, mut w, mut iref) = (cs.current, cs.motor_position, cs.motor_velocity, cs.iref);
+    let (mut tq, mut ir, mut last_tq, mut last_ir) = (sums.tq, sums.ir, sums.last_tq, sums.last_ir);
+    let mut first = true;
+    loop {
+        let emf = ke * w;
+        let v_req = (iref - decay * z) * inv_gain + emf;
+        // `step_carried`'s order: sliding, then supply-limited unless its current reaches the
+        // torque limit, then the transients.
+        let sliding = !(v_req > sat) && !(v_req < -sat) && iref.abs() <= bound;
+        let supply = if v_req > sat {
+            let u = &hd.sup_pos;
+            ((sp[0][0] * z + sp[0][1] * w) + (sp[0][2] * x + u[0])).abs() <= limit
+        } else if v_req < -sat {
+            let u = &hd.sup_neg;
+            ((sp[0][0] * z + sp[0][1] * w) + (sp[0][2] * x + u[0])).abs() <= limit
+        } else {
+            false
+        };
+        let v = crate::bldc::clamp(v_req, -sat, sat);
+        let i = decay * z + gain * (v - emf);
+        let t = g_m * i;
+        let u = if t >= tmax {
+            &hd.sat_pos
+        } else if t <= -tmax {
+            &hd.sat_neg
+        } else {
+            &[f64::NAN; 2] // not this regime (tested below)
+        };
+        let xn = (q00 * x + q01 * w) + u[0];
+        let wn = (q10 * x + q11 * w) + u[1];
+        let torque_saturated = t >= tmax || t <= -tmax;
+        if sliding || supply || !torque_saturated || !(xn < stop_max && xn > stop_min) {
+            *sums = Sums { tq, ir, last_tq, last_ir };
+            *cs = Carried { current: z, motor_position: x, motor_velocity: w, iref };
+            if first {
+                general_step(c, hd, cs, sums);
+                return left - 1;
+            }
+            return left;
+        }
+        first = false;
+        let iref_end = ctrl.saturate(raw_cmd - ax * xn - aw * wn);
+        last_tq = crate::bldc::clamp(half_g * (z + i), -tmax, tmax);
+        last_ir = 0.5 * (iref + iref_end);
+        tq += last_tq;
+        ir += last_ir;
+        (z, x, w, iref) = (i, xn, wn, iref_end);
+        left -= 1;
+        if left == 0 {
             break;
         }
     }
