@@ -622,34 +622,50 @@ fn torque_run(c: &MonitorCoeffs, hd: &Held, cs: &mut Carried, sums: &mut Sums, m
     let (mut tq, mut ir, mut last_tq, mut last_ir) = (sums.tq, sums.ir, sums.last_tq, sums.last_ir);
     let mut first = true;
     loop {
-        let emf = ke * w;
-        let v_req = (iref - decay * z) * inv_gain + emf;
-        // `step_carried`'s order: sliding, then supply-limited unless its current reaches the
-        // torque limit, then the transients.
-        let sliding = !(v_req > sat) && !(v_req < -sat) && iref.abs() <= bound;
-        let supply = if v_req > sat {
-            let u = &hd.sup_pos;
-            ((sp[0][0] * z + sp[0][1] * w) + (sp[0][2] * x + u[0])).abs() <= limit
-        } else if v_req < -sat {
-            let u = &hd.sup_neg;
-            ((sp[0][0] * z + sp[0][1] * w) + (sp[0][2] * x + u[0])).abs() <= limit
-        } else {
+        // Whether this step is of another regime (or at a stop): then it is not taken here.
+        let other = 'step: {
+            let emf = ke * w;
+            let v_req = (iref - decay * z) * inv_gain + emf;
+            // `step_carried`'s order: sliding, then supply-limited unless its current reaches
+            // the torque limit, then the transients.
+            if !(v_req > sat) && !(v_req < -sat) && iref.abs() <= bound {
+                break 'step true;
+            }
+            if v_req > sat {
+                let u = &hd.sup_pos;
+                if ((sp[0][0] * z + sp[0][1] * w) + (sp[0][2] * x + u[0])).abs() <= limit {
+                    break 'step true;
+                }
+            } else if v_req < -sat {
+                let u = &hd.sup_neg;
+                if ((sp[0][0] * z + sp[0][1] * w) + (sp[0][2] * x + u[0])).abs() <= limit {
+                    break 'step true;
+                }
+            }
+            let v = crate::bldc::clamp(v_req, -sat, sat);
+            let i = decay * z + gain * (v - emf);
+            let t = g_m * i;
+            let u = if t >= tmax {
+                &hd.sat_pos
+            } else if t <= -tmax {
+                &hd.sat_neg
+            } else {
+                break 'step true; // the current-limited transient (semi-implicit Euler)
+            };
+            let xn = (q00 * x + q01 * w) + u[0];
+            let wn = (q10 * x + q11 * w) + u[1];
+            if !(xn < stop_max && xn > stop_min) {
+                break 'step true;
+            }
+            let iref_end = ctrl.saturate(raw_cmd - ax * xn - aw * wn);
+            last_tq = crate::bldc::clamp(half_g * (z + i), -tmax, tmax);
+            last_ir = 0.5 * (iref + iref_end);
+            tq += last_tq;
+            ir += last_ir;
+            (z, x, w, iref) = (i, xn, wn, iref_end);
             false
         };
-        let v = crate::bldc::clamp(v_req, -sat, sat);
-        let i = decay * z + gain * (v - emf);
-        let t = g_m * i;
-        let u = if t >= tmax {
-            &hd.sat_pos
-        } else if t <= -tmax {
-            &hd.sat_neg
-        } else {
-            &[f64::NAN; 2] // not this regime (tested below)
-        };
-        let xn = (q00 * x + q01 * w) + u[0];
-        let wn = (q10 * x + q11 * w) + u[1];
-        let torque_saturated = t >= tmax || t <= -tmax;
-        if sliding || supply || !torque_saturated || !(xn < stop_max && xn > stop_min) {
+        if other {
             *sums = Sums { tq, ir, last_tq, last_ir };
             *cs = Carried { current: z, motor_position: x, motor_velocity: w, iref };
             if first {
@@ -659,12 +675,6 @@ fn torque_run(c: &MonitorCoeffs, hd: &Held, cs: &mut Carried, sums: &mut Sums, m
             return left;
         }
         first = false;
-        let iref_end = ctrl.saturate(raw_cmd - ax * xn - aw * wn);
-        last_tq = crate::bldc::clamp(half_g * (z + i), -tmax, tmax);
-        last_ir = 0.5 * (iref + iref_end);
-        tq += last_tq;
-        ir += last_ir;
-        (z, x, w, iref) = (i, xn, wn, iref_end);
         left -= 1;
         if left == 0 {
             break;
