@@ -11,14 +11,20 @@
 //! The map behind a mutex is the authority. Every call of every instance looks its handle
 //! up, and a lock plus a SipHash lookup cost more than half of the layer's own time per call
 //! (measured with the do-nothing FMU of `tools/fmi-bench`), so [`lookup`] first reads a small
-//! index without a lock: [`SLOTS`] entries, a handle in the slot its low bits name, each
-//! slot guarded by a sequence number (a seqlock). Only the map's lock holder writes a slot,
-//! and it clears a handle's slot before the handle leaves the map, so the index never
-//! answers for a freed handle; a slot taken by another handle, or being written, is a miss
-//! that falls back to the map.
+//! index without a lock: [`SLOTS`] entries, a handle in the slot its low bits name. A slot
+//! is owned by one live handle from its registration to its freeing: registering picks a
+//! handle whose slot is empty (burning counter values until one is, [`SLOTS`] tries at
+//! most; a handle that finds none lives in the map alone), and nothing else writes that slot
+//! until the handle is unregistered. So while a handle is live its slot's tag and address do
+//! not change, and a lookup is a load of the slot's handle (Acquire, pairing with the
+//! registration's Release store) and plain loads of what it guards. A call on a live handle
+//! cannot race its own freeing (FMI forbids it), so a slot that shows the handle shows it
+//! for the whole call. A freed handle is cleared from its slot before it leaves the map, and
+//! handles are never reused, so a freed or made-up handle never matches a slot: it is a miss
+//! that the map refuses, and nothing is read through it.
 
 use std::collections::HashMap;
-use std::sync::atomic::{fence, AtomicPtr, AtomicU64, AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicPtr, AtomicU64, AtomicUsize, Ordering};
 use std::sync::Mutex;
 
 /// FNV-1a of a model's GUID: the plain tag that identifies a model's instances, states and
@@ -80,28 +86,23 @@ fn with_live<R>(f: impl FnOnce(&mut Live) -> R) -> R {
     f(&mut Live { map: g.get_or_insert_with(HashMap::new) })
 }
 
-/// Number of slots of the lock-free index: as many instances as this are found without the
-/// lock when their handles are consecutive (the counter hands them out in a row).
+/// Number of slots of the lock-free index: as many live instances as this are found
+/// without the lock.
 pub const SLOTS: usize = 64;
 
-/// One slot of the index. `seq` is odd while the slot is being written; a reader that saw
-/// the same even `seq` before and after reading the fields read one consistent entry.
-/// Handle 0 (never handed out) marks an empty slot.
-#[repr(align(64))]
+/// One slot of the index, owned by the live handle in `handle` (0, never handed out, when
+/// empty). `tag` and `address` are written before `handle` is published and not again until
+/// it is cleared.
+#[repr(align(32))]
 struct Slot {
-    seq: AtomicUsize,
     handle: AtomicUsize,
     tag: AtomicU64,
     address: AtomicPtr<()>,
 }
 
 #[allow(clippy::declare_interior_mutable_const)] // the array initialiser's element, copied once per slot
-const EMPTY: Slot = Slot {
-    seq: AtomicUsize::new(0),
-    handle: AtomicUsize::new(0),
-    tag: AtomicU64::new(0),
-    address: AtomicPtr::new(std::ptr::null_mut()),
-};
+const EMPTY: Slot =
+    Slot { handle: AtomicUsize::new(0), tag: AtomicU64::new(0), address: AtomicPtr::new(std::ptr::null_mut()) };
 
 static INDEX: [Slot; SLOTS] = [EMPTY; SLOTS];
 
@@ -110,55 +111,58 @@ fn slot_of(handle: usize) -> &'static Slot {
 }
 
 impl Live<'_> {
-    /// Puts `handle` into its slot; `&mut self` is the proof that the map's lock is held, so
-    /// there is one writer at a time (the seqlock's precondition).
-    fn index(&mut self, handle: usize, tag: u64, address: *mut ()) {
-        self.write_slot(slot_of(handle), handle, tag, address);
-    }
-
-    fn write_slot(&mut self, slot: &Slot, handle: usize, tag: u64, address: *mut ()) {
-        let seq = slot.seq.load(Ordering::Relaxed);
-        slot.seq.store(seq.wrapping_add(1), Ordering::Relaxed);
-        // Orders the odd `seq` before the field stores for a reader that sees any of them.
-        fence(Ordering::Release);
-        slot.handle.store(handle, Ordering::Relaxed);
-        slot.tag.store(tag, Ordering::Relaxed);
-        slot.address.store(address, Ordering::Relaxed);
-        slot.seq.store(seq.wrapping_add(2), Ordering::Release);
+    /// A new handle for `tag`, its slot claimed if one was free. `&mut self` is the proof
+    /// that the map's lock is held: one writer of the slots at a time.
+    fn new_indexed_handle(&mut self, tag: u64, address: *mut ()) -> Option<usize> {
+        let mut handle = new_handle(tag)?;
+        for _ in 0..SLOTS {
+            let slot = slot_of(handle);
+            if slot.handle.load(Ordering::Relaxed) == 0 {
+                slot.tag.store(tag, Ordering::Relaxed);
+                slot.address.store(address, Ordering::Relaxed);
+                // Publishes tag and address with the handle (see `indexed`).
+                slot.handle.store(handle, Ordering::Release);
+                return Some(handle);
+            }
+            handle = new_handle(tag)?;
+        }
+        // Every slot this handle could take is held: the map alone answers for it.
+        Some(handle)
     }
 
     /// Empties `handle`'s slot if it holds that handle.
     fn clear_slot(&mut self, handle: usize) {
         let slot = slot_of(handle);
         if slot.handle.load(Ordering::Relaxed) == handle {
-            self.write_slot(slot, 0, 0, std::ptr::null_mut());
+            slot.handle.store(0, Ordering::Relaxed);
+            slot.tag.store(0, Ordering::Relaxed);
+            slot.address.store(std::ptr::null_mut(), Ordering::Relaxed);
         }
     }
 }
 
-/// The index's answer for `handle`: its address if the slot holds it for this tag, None on
-/// any doubt (empty, another handle, being written), which the caller settles in the map.
+/// The index's answer for `handle`: its address if the slot holds it for this tag, None
+/// otherwise (empty, another handle's), which the caller settles in the map.
 #[inline(always)]
 fn indexed(handle: usize, tag: u64) -> Option<*mut ()> {
     let slot = slot_of(handle);
-    let seq = slot.seq.load(Ordering::Acquire);
-    let (h, t, a) =
-        (slot.handle.load(Ordering::Relaxed), slot.tag.load(Ordering::Relaxed), slot.address.load(Ordering::Relaxed));
-    // Orders the field loads before the second `seq` load: a field written after this
-    // reader's first `seq` load shows up as a changed `seq`.
-    fence(Ordering::Acquire);
-    let unchanged = slot.seq.load(Ordering::Relaxed) == seq && seq & 1 == 0;
-    (unchanged && h == handle && h != 0 && t == tag).then_some(a)
+    // Acquire: pairs with the registration's Release store, so the tag and address read
+    // below are the ones published with this handle; they stay so while it is live (a call
+    // on it cannot race its freeing), and a handle that is not live never matches (0 is
+    // never a handle, and handles are not reused).
+    if slot.handle.load(Ordering::Acquire) != handle || handle == 0 {
+        return None;
+    }
+    (slot.tag.load(Ordering::Relaxed) == tag).then(|| slot.address.load(Ordering::Relaxed))
 }
 
 /// Registers a live object's address under a new handle.
 pub fn register(tag: u64, address: *mut ()) -> Option<usize> {
-    let handle = new_handle(tag)?;
     with_live(|live| {
+        let handle = live.new_indexed_handle(tag, address)?;
         live.map.insert(handle, Entry { tag, address });
-        live.index(handle, tag, address);
-    });
-    Some(handle)
+        Some(handle)
+    })
 }
 
 /// The address registered under `handle` for this model tag, if it is live.
@@ -172,12 +176,8 @@ pub fn lookup(handle: usize, tag: u64) -> Option<*mut ()> {
 
 #[inline(never)]
 fn lookup_in_map(handle: usize, tag: u64) -> Option<*mut ()> {
-    with_live(|live| {
-        let address = live.map.get(&handle).filter(|e| e.tag == tag)?.address;
-        // Evicted by another handle with the same low bits: this one is called now.
-        live.index(handle, tag, address);
-        Some(address)
-    })
+    // A handle registered while its slots were all held: found here on every call.
+    with_live(|live| Some(live.map.get(&handle).filter(|e| e.tag == tag)?.address))
 }
 
 /// Removes a live handle and returns its address; the handle is dead from now on.
@@ -224,44 +224,54 @@ mod tests {
         assert_ne!(new_handle(a), Some(0));
     }
 
-    /// The lock-free index answers exactly what the map answers: with more live handles
-    /// than slots (so slots are shared and refilled), for other models' tags, and for each
-    /// handle after it is freed, whichever handle last took its slot.
+    /// The lock-free index answers what the map answers, or nothing: with more live handles
+    /// than slots (so most live in the map alone), for other models' tags, and for each
+    /// handle after it is freed; a slot is held by one handle at a time, every slot is used
+    /// while handles want one, and a freed handle's slot goes to a later handle.
     #[test]
     fn the_index_answers_what_the_map_answers() {
         let _turn = TURN.lock().unwrap_or_else(|e| e.into_inner());
         let (a, b) = (tag_of("{index a}"), tag_of("{index b}"));
-        let mut objects = vec![0u8; 3 * SLOTS];
+        let mut objects = vec![0u8; 4 * SLOTS];
         let base = objects.as_mut_ptr();
         let address = |i: usize| base.wrapping_add(i) as *mut ();
-        let handles: Vec<usize> = (0..objects.len()).map(|i| register(a, address(i)).unwrap()).collect();
+        let mut handles: Vec<usize> = (0..3 * SLOTS).map(|i| register(a, address(i)).unwrap()).collect();
         let in_map =
             |h: usize, tag: u64| with_live(|live| live.map.get(&h).filter(|e| e.tag == tag).map(|e| e.address));
-        for round in 0..2 {
+        let check = |handles: &[usize], freed: &dyn Fn(usize) -> bool| {
+            let mut held = [false; SLOTS];
             for (i, &h) in handles.iter().enumerate() {
-                let live = round == 0 || i % 3 != 0;
-                let expected = live.then(|| address(i));
-                assert_eq!(in_map(h, a), expected, "handle {i}, round {round}");
-                assert_eq!(lookup(h, a), expected, "handle {i}, round {round}");
-                // Right after a lookup the handle holds its slot: the index alone answers.
-                assert_eq!(indexed(h, a), expected, "handle {i} from the index, round {round}");
+                let expected = (!freed(i)).then(|| address(i));
+                assert_eq!(in_map(h, a), expected, "handle {i}");
+                assert_eq!(lookup(h, a), expected, "handle {i}");
+                let from_index = indexed(h, a);
+                assert!(from_index.is_none() || from_index == expected, "handle {i} from the index");
+                if from_index.is_some() {
+                    assert!(!held[h % SLOTS], "two handles in one slot");
+                    held[h % SLOTS] = true;
+                }
                 assert_eq!(lookup(h, b), None, "another model's tag");
                 assert_eq!(indexed(h, b), None, "another model's tag, from the index");
             }
-            if round == 0 {
-                // Free every third handle while it holds its slot, and one that does not.
-                for (i, &h) in handles.iter().enumerate().filter(|(i, _)| i % 3 == 0) {
-                    if i > 0 {
-                        lookup(h, a);
-                    }
-                    assert_eq!(unregister(h, a), Some(address(i)));
-                    assert_eq!(indexed(h, a), None, "a freed handle is not in the index");
-                }
-            }
+            held.iter().filter(|&&x| x).count()
+        };
+        assert_eq!(check(&handles, &|_| false), SLOTS, "every slot taken");
+        // Free every third handle, among them those holding slots.
+        let mut freed_slots = 0;
+        for (i, &h) in handles.iter().enumerate().filter(|(i, _)| i % 3 == 0) {
+            freed_slots += usize::from(indexed(h, a).is_some());
+            assert_eq!(unregister(h, a), Some(address(i)));
+            assert_eq!(indexed(h, a), None, "a freed handle is not in the index");
         }
-        for (i, &h) in handles.iter().enumerate().filter(|(i, _)| i % 3 != 0) {
+        assert!(freed_slots > 0, "some freed handle held a slot");
+        assert_eq!(check(&handles, &|i| i % 3 == 0), SLOTS - freed_slots);
+        // New handles take the freed slots.
+        handles.extend((3 * SLOTS..4 * SLOTS).map(|i| register(a, address(i)).unwrap()));
+        assert_eq!(check(&handles, &|i| i < 3 * SLOTS && i % 3 == 0), SLOTS);
+        for (i, &h) in handles.iter().enumerate().filter(|(i, _)| *i >= 3 * SLOTS || i % 3 != 0) {
             assert_eq!(unregister(h, a), Some(address(i)));
             assert_eq!(lookup(h, a), None);
+            assert_eq!(indexed(h, a), None);
         }
     }
 }
