@@ -51,8 +51,7 @@ pub struct Accepted {
 /// Checks a step of `h` from `current` against the clock and the model's work limit.
 #[inline(always)]
 pub fn accept<M: Model, L: Layer>(inst: &Instance<M, L>, current: f64, h: f64) -> Result<Accepted, Fail> {
-    // Finite and positive in two comparisons (NaN fails both).
-    if !(h > 0.0 && h < f64::INFINITY) {
+    if !positive_finite(h) {
         return Err(bad_step_size(h));
     }
     let clock = &inst.clock;
@@ -60,7 +59,9 @@ pub fn accept<M: Model, L: Layer>(inst: &Instance<M, L>, current: f64, h: f64) -
     let unit = if clock.last_step > 0.0 { clock.last_step } else { h };
     let tol = COMMUNICATION_POINT_TOLERANCE * unit;
     let offset = (current - expected).abs();
-    if offset.is_nan() || offset >= tol {
+    // One comparison: NaN fails it.
+    #[allow(clippy::neg_cmp_op_on_partial_ord)] // the negation is the point: NaN is refused
+    if !(offset < tol) {
         return Err(bad_point(current, expected, tol, unit));
     }
     let t_end = current + h;
@@ -74,6 +75,14 @@ pub fn accept<M: Model, L: Layer>(inst: &Instance<M, L>, current: f64, h: f64) -
         return Err(refused(h, e));
     }
     Ok(Accepted { h, t_end, elapsed, elapsed_error })
+}
+
+/// `h > 0.0 && h < f64::INFINITY` (NaN fails) as one integer comparison: the bits of the
+/// positive finite non-zero doubles are exactly 1 ..= the largest finite's, and subtracting
+/// 1 wraps +0 above that range (negative values, infinities and NaN are above it already).
+#[inline(always)]
+pub fn positive_finite(h: f64) -> bool {
+    h.to_bits().wrapping_sub(1) < f64::MAX.to_bits()
 }
 
 #[cold]
@@ -109,17 +118,16 @@ fn refused(h: f64, e: crate::ModelError) -> Fail {
 pub fn advance<M: Model, L: Layer>(inst: &mut Instance<M, L>, a: &Accepted, t: f64) -> Result<(), Fail> {
     match inst.model.do_step(t) {
         Ok(()) => Ok(()),
-        Err(e) => Err(step_failed(inst, a, e)),
+        Err(e) => Err(step_failed(inst, a.t_end, e)),
     }
 }
 
 #[cold]
 #[inline(never)]
-fn step_failed<M: Model, L: Layer>(inst: &mut Instance<M, L>, a: &Accepted, e: crate::ModelError) -> Fail {
+fn step_failed<M: Model, L: Layer>(inst: &mut Instance<M, L>, t_end: f64, e: crate::ModelError) -> Fail {
     inst.state = L::ERROR;
     fail(format!(
-        "{e} at t = {}; the instance is in state {} ({}Reset or restoring an FMU state to continue)",
-        a.t_end,
+        "{e} at t = {t_end}; the instance is in state {} ({}Reset or restoring an FMU state to continue)",
         L::name(L::ERROR),
         L::PREFIX
     ))
@@ -141,4 +149,31 @@ pub fn run<M: Model, L: Layer>(inst: &mut Instance<M, L>, current: f64, h: f64) 
     advance(inst, &a, a.elapsed)?;
     complete(inst, &a);
     Ok(status::OK)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The one-comparison test answers what the two comparisons answer: on the special
+    /// values, their neighbours and random bit patterns of every sign and exponent.
+    #[test]
+    fn positive_finite_is_the_two_comparisons() {
+        let slow = |h: f64| h > 0.0 && h < f64::INFINITY;
+        let mut probes = vec![0.0, -0.0, f64::MIN_POSITIVE, f64::MAX, f64::MIN, f64::INFINITY, f64::NEG_INFINITY];
+        probes.extend([f64::NAN, -f64::NAN, f64::from_bits(1), f64::from_bits(0x7ff0_0000_0000_0001), 1e-3, -1e-3]);
+        for p in probes.clone() {
+            probes.extend([f64::from_bits(p.to_bits().wrapping_add(1)), f64::from_bits(p.to_bits().wrapping_sub(1))]);
+        }
+        let mut x: u64 = 0x9e37_79b9_7f4a_7c15;
+        for _ in 0..if cfg!(miri) { 1_000 } else { 1_000_000 } {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            probes.push(f64::from_bits(x));
+        }
+        for h in probes {
+            assert_eq!(positive_finite(h), slow(h), "{h:e} ({:#x})", h.to_bits());
+        }
+    }
 }

@@ -157,8 +157,9 @@ pub unsafe fn get_values<M: Model, L: Layer, T>(
     if nvr == 0 {
         return Ok(status::OK);
     }
-    check_array(vr, nvr, "vr")?;
-    check_array(value.cast_const(), nvr, "value")?;
+    if !arrays_pass(vr, value.cast_const(), nvr) {
+        return Err(bad_arrays(vr, value.cast_const(), nvr));
+    }
     // Both lengths are within what an allocation can hold (checked just above), so the byte
     // lengths do not overflow; the ends saturate for addresses no allocation has.
     let (a0, b0) = (vr.addr(), value.addr());
@@ -180,6 +181,52 @@ pub unsafe fn get_values<M: Model, L: Layer, T>(
 #[inline(never)]
 fn overlapping() -> Fail {
     fail("the value array overlaps the value reference array")
+}
+
+/// What [`check_array`] checks of both arrays of a get or set call, `vr` and `value`, as
+/// one test with one branch (`|`, not `||`): neither NULL, both aligned, a length no larger
+/// than the wider element allows. Tested against the two `check_array` calls.
+#[inline(always)]
+pub fn arrays_pass<T>(vr: *const u32, value: *const T, n: usize) -> bool {
+    let widest = std::mem::size_of::<T>().max(std::mem::size_of::<u32>());
+    let misaligned = (vr.addr() & (std::mem::align_of::<u32>() - 1)) | (value.addr() & (std::mem::align_of::<T>() - 1));
+    !(vr.is_null() | value.is_null() | (misaligned != 0) | (n > isize::MAX as usize / widest))
+}
+
+/// The refusal of `vr` and `value` that [`arrays_pass`] turned down: the message of the
+/// first of the two [`check_array`] calls that fails.
+#[cold]
+#[inline(never)]
+pub fn bad_arrays<T>(vr: *const u32, value: *const T, n: usize) -> Fail {
+    match check_array(vr, n, "vr").and_then(|()| check_array(value, n, "value")) {
+        Err(f) => f,
+        Ok(()) => fail("the vr and value arrays failed a check neither fails alone"),
+    }
+}
+
+/// # Safety
+/// `p` valid for `n` reads, or `n` 0.
+#[inline(always)]
+unsafe fn slice_unchecked<'a, T>(p: *const T, n: usize) -> &'a [T] {
+    if n == 0 {
+        return &[];
+    }
+    // SAFETY: the caller's contract.
+    unsafe { std::slice::from_raw_parts(p, n) }
+}
+
+/// A getter for [`get_values`] that reads variables of base type `ty` with `get`, which
+/// needs only the value reference: the lookup reads the index entry, not the variable's row.
+#[inline(always)]
+pub fn entry_get<M: Model, L: Layer, T>(
+    (ty, type_name): (BaseType, &'static str),
+    get: impl Fn(&M, u32) -> Result<T, Fail>,
+) -> impl Fn(&Instance<M, L>, u32) -> Result<T, Fail> {
+    let d = M::description();
+    move |inst, r| {
+        find_entry(d, r, ty, type_name)?;
+        get(&inst.model, r)
+    }
 }
 
 /// A getter for [`get_values`] that reads variables of base type `ty` from the table.
@@ -239,8 +286,13 @@ pub unsafe fn set_reals<M: Model, L: Layer>(
     value: *const f64,
     set: impl Fn(&mut M, u32, f64) -> Result<(), Fail>,
 ) -> CallResult {
-    // SAFETY: `nvr` elements each by the caller's contract; both are only read.
-    let (vrs, vals) = unsafe { (slice(vr, nvr, "vr")?, slice(value, nvr, "value")?) };
+    if nvr != 0 && !arrays_pass(vr, value, nvr) {
+        return Err(bad_arrays(vr, value, nvr));
+    }
+    // SAFETY: non-NULL, aligned and of a length within isize when not empty (checked just
+    // above, what `slice` checks); `nvr` elements each by the caller's contract; both are
+    // only read.
+    let (vrs, vals) = unsafe { (slice_unchecked(vr, nvr), slice_unchecked(value, nvr)) };
     // The static description rather than the instance's copy of the reference: its address
     // is a constant, so the lookups need not wait for the instance to be found.
     let d = M::description();
@@ -268,5 +320,35 @@ pub unsafe fn trace<T: std::fmt::Debug>(vr: *const u32, nvr: usize, value: Optio
         // SAFETY: as above.
         Some(p) => format!("vr={vrs:?}, value={:?}", unsafe { slice(p, nvr, "") }.unwrap_or(&[])),
         None => format!("vr={vrs:?}"),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The one-branch test of both arrays passes exactly what the two `check_array` calls
+    /// pass, and a refusal carries the message of the first that fails: NULL, misaligned and
+    /// well-placed pointers of both element types, lengths around the limits of each.
+    #[test]
+    fn arrays_pass_is_the_two_check_arrays() {
+        let slow = |vr: *const u32, value: *const f64, n: usize| {
+            check_array(vr, n, "vr").and_then(|()| check_array(value, n, "value"))
+        };
+        let addresses = [0usize, 1, 2, 4, 8, 12, 0x1000, 0x1004, usize::MAX - 7, usize::MAX];
+        let lengths =
+            [1, 2, isize::MAX as usize / 8, isize::MAX as usize / 8 + 1, isize::MAX as usize / 4 + 1, usize::MAX];
+        for &a in &addresses {
+            for &b in &addresses {
+                for &n in &lengths {
+                    let (vr, value) = (std::ptr::without_provenance::<u32>(a), std::ptr::without_provenance::<f64>(b));
+                    let expected = slow(vr, value, n);
+                    assert_eq!(arrays_pass(vr, value, n), expected.is_ok(), "vr {a:#x}, value {b:#x}, n {n}");
+                    if let Err(f) = expected {
+                        assert_eq!(bad_arrays(vr, value, n), f);
+                    }
+                }
+            }
+        }
     }
 }

@@ -12,7 +12,8 @@ use std::ffi::c_char;
 
 use fmi_layer_common::call::{self, fail, out_ptr, slice, CallResult, InstantiateArgs};
 use fmi_layer_common::values::{
-    check_integer_value, check_scalar_count, get_values, lookup, model_err, set_reals, set_values, table_get, trace,
+    check_integer_value, check_scalar_count, entry_get, get_values, lookup, model_err, set_reals, set_values,
+    table_get, trace,
 };
 use fmi_layer_common::{fmu_state, step};
 use model_description::fmi3::TIME_VALUE_REFERENCE;
@@ -222,7 +223,7 @@ pub unsafe fn get_float64<M: Model>(
     let args = move || unsafe { trace::<f64>(vr, nvr, None) };
     guard_args::<M>(c, "fmi3GetFloat64", states::MASK_GET, args, move |inst| {
         check_scalar_count(nvr, n_values)?;
-        let table = table_get(FLOAT64, |m: &M, r, _| m.get_real(r).map_err(model_err));
+        let table = entry_get(FLOAT64, |m: &M, r| m.get_real(r).map_err(model_err));
         // SAFETY: the caller's contract.
         unsafe {
             get_values(
