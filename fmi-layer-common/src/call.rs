@@ -81,42 +81,56 @@ pub fn guard_args<M: Model, L: Layer>(
     // By reference into the closure below: the trace's arguments are read only when the
     // trace is on, so the guarded closure carries one pointer for them, not their values.
     let args = &args;
-    // The instance once found: a panic after that makes it Fatal. One catch_unwind covers
-    // the lookup (the description is built on first use, so it too runs behind the guard),
-    // the checks and the body.
-    let mut found: *mut Instance<M, L> = std::ptr::null_mut();
-    let found_at = &mut found;
+    // One catch_unwind covers the lookup (the description is built on first use, so it too
+    // runs behind the guard), the checks and the body. The instance found comes back with
+    // the status, in registers: a panic finds it again (cold), so the passing path keeps
+    // nothing in memory for it.
     // `move`: the closure holds the arguments themselves, not their addresses.
     let run = catch_unwind(AssertUnwindSafe(move || {
         let Some(p) = registry::lookup(c.addr(), M::description().tag) else {
             // Nothing to log with: no instance, so no logger.
-            return status::ERROR;
+            return (status::ERROR, std::ptr::null_mut());
         };
         let found = p as *mut Instance<M, L>;
-        *found_at = found;
         // SAFETY: the registry holds exactly the `Box<Instance<M, L>>` pointers of this
         // model (checked by tag) that freeing has not released (each FMU library registers
         // instances of one layer only, see `instantiate`). FMI lets only one call run on an
         // instance at a time, and the layer keeps no other reference to it: log messages are
         // delivered below, after this borrow ends.
-        checked_call(unsafe { &mut *found }, func, mask, args, body)
+        (checked_call(unsafe { &mut *found }, func, mask, args, body), found)
     }));
-    if found.is_null() {
-        return run.unwrap_or(status::FATAL);
+    match run {
+        Ok((status, found)) => {
+            // SAFETY: the instance found above, if any; the call's borrow has ended, and
+            // nothing can have freed it since (freeing is a call of its own).
+            if !found.is_null() && unsafe { !(*found).pending.is_empty() } {
+                // No reference to the instance is live while the logger runs.
+                deliver_pending(found);
+            }
+            status
+        }
+        Err(payload) => panicked::<M, L>(c, func, payload),
     }
-    // SAFETY: the instance found above; the call's borrow has ended (returned or unwound),
-    // and nothing can have freed it since (freeing is a call of its own).
-    let inst = unsafe { &mut *found };
-    let status = match run {
-        Ok(s) => s,
-        Err(payload) => log_panic(inst, func, payload),
-    };
-    if !inst.pending.is_empty() {
-        // `inst` is not used past this point: no reference to the instance is live while
-        // the logger runs.
+}
+
+/// A call that panicked: the instance, if the handle is live, becomes Fatal with the
+/// message, delivered at once. The handle is looked up again (behind a guard of its own):
+/// the panic unwound the call's borrow, and a handle that was live is still live (freeing
+/// is a call of its own).
+#[cold]
+#[inline(never)]
+fn panicked<M: Model, L: Layer>(c: *mut c_void, func: &'static str, payload: Box<dyn std::any::Any + Send>) -> i32 {
+    catch_unwind(AssertUnwindSafe(move || {
+        let Some(p) = registry::lookup(c.addr(), M::description().tag) else {
+            return status::FATAL;
+        };
+        let found = p as *mut Instance<M, L>;
+        // SAFETY: as in `guard_args`: a live instance of this model, no other borrow of it.
+        let status = log_panic(unsafe { &mut *found }, func, payload);
         deliver_pending(found);
-    }
-    status
+        status
+    }))
+    .unwrap_or(status::FATAL)
 }
 
 /// Hands a call's log messages to the importer's logger, after the instance is let go: a

@@ -180,11 +180,14 @@ impl<M: Model, L: Layer> Instance<M, L> {
 
     /// Whether a message of this category reaches the logger. Errors and fatal errors are
     /// not debug output: they are always passed on, so a failing call is never silent.
+    ///
+    /// One load for a debug category: `logging_on` is true exactly when some category is on
+    /// (`new` and `set_logging` keep it so), so a category that is on implies it.
     #[inline]
     pub fn enabled(&self, cat: Category) -> bool {
         match cat {
             Category::Error | Category::Fatal => true,
-            _ => self.logging_on && self.categories[cat as usize],
+            _ => self.categories[cat as usize],
         }
     }
 

@@ -170,6 +170,49 @@ pub trait Model: Clone + Send + serde::Serialize + serde::de::DeserializeOwned +
     }
 }
 
+/// Every causality and every variability, for tables over the pairs.
+pub const CAUSALITIES: [Causality; 6] = [
+    Causality::Parameter,
+    Causality::CalculatedParameter,
+    Causality::Input,
+    Causality::Output,
+    Causality::Local,
+    Causality::Independent,
+];
+pub const VARIABILITIES: [Variability; 5] =
+    [Variability::Constant, Variability::Fixed, Variability::Tunable, Variability::Discrete, Variability::Continuous];
+
+/// Length of a table over (causality, variability) pairs ([`set_class`] of each): 6 x 5
+/// pairs rounded up to a power of two, so an index masked to it needs no bounds check.
+pub const SET_CLASSES: usize = 32;
+
+/// The index of a (causality, variability) pair in a [`Layer::SET_MASKS`] table: what the
+/// value-reference index stores per variable, so that the set functions find the states a
+/// variable may be set in with one load.
+pub const fn set_class(c: Causality, v: Variability) -> usize {
+    c as usize * VARIABILITIES.len() + v as usize
+}
+
+/// A layer's [`Layer::SET_MASKS`] from its `const fn set_mask(Causality, Variability) -> u32`,
+/// computed at compile time.
+#[macro_export]
+macro_rules! set_mask_table {
+    ($set_mask:path) => {{
+        let mut table = [0u32; $crate::SET_CLASSES];
+        let mut i = 0;
+        while i < $crate::CAUSALITIES.len() {
+            let mut j = 0;
+            while j < $crate::VARIABILITIES.len() {
+                let (c, v) = ($crate::CAUSALITIES[i], $crate::VARIABILITIES[j]);
+                table[$crate::set_class(c, v)] = $set_mask(c, v);
+                j += 1;
+            }
+            i += 1;
+        }
+        table
+    }};
+}
+
 /// What a layer (one FMI version) tells the shared code: its states, the masks of the
 /// shared operations, and how its importer's logger is called. A state set is a `u32` mask
 /// of [`Layer::bit`]s, as in the layers' state tables.
@@ -195,6 +238,9 @@ pub trait Layer: 'static {
     fn mask_names(mask: u32) -> String;
     /// States in which a variable of this causality and variability may be set.
     fn set_mask(causality: Causality, variability: Variability) -> u32;
+    /// [`Layer::set_mask`] of every pair, at its [`set_class`] (built by
+    /// [`set_mask_table!`]; the layers' tests compare it with `set_mask`).
+    const SET_MASKS: [u32; SET_CLASSES];
 
     /// Sends messages to the importer's logger.
     ///

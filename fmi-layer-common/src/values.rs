@@ -60,7 +60,9 @@ fn find_entry<'d>(d: &'d Description, vr: u32, ty: BaseType, type_name: &str) ->
 /// [`check_settable`] from the index entry; the variable's row only for the message.
 #[inline(always)]
 fn check_settable_entry<M: Model, L: Layer>(inst: &Instance<M, L>, d: &Description, e: &Entry) -> Result<(), Fail> {
-    let mask = L::set_mask(e.causality, e.variability);
+    // The class is below SET_CLASSES (a power of two): the mask keeps the index in bounds
+    // without a check.
+    let mask = L::SET_MASKS[e.class as usize & (crate::SET_CLASSES - 1)];
     if L::bit(inst.state) & mask == 0 {
         return Err(not_settable(inst, row(d, e), mask));
     }

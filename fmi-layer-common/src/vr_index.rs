@@ -48,16 +48,26 @@ pub struct Entry {
     pub position: u32,
     pub causality: Causality,
     pub variability: Variability,
+    /// [`crate::set_class`] of causality and variability: the index into the layer's
+    /// [`crate::Layer::SET_MASKS`].
+    pub class: u8,
 }
 
 impl Entry {
     /// A direct table's slot that no variable has.
-    const NONE: Entry =
-        Entry { lo: 0.0, hi: 0.0, position: u32::MAX, causality: Causality::Local, variability: Variability::Constant };
+    const NONE: Entry = Entry {
+        lo: 0.0,
+        hi: 0.0,
+        position: u32::MAX,
+        causality: Causality::Local,
+        variability: Variability::Constant,
+        class: crate::set_class(Causality::Local, Variability::Constant) as u8,
+    };
 
     fn of(position: usize, v: &Variable) -> Entry {
         let (lo, hi) = v.real_range();
-        Entry { lo, hi, position: position as u32, causality: v.causality, variability: v.variability }
+        let class = crate::set_class(v.causality, v.variability) as u8;
+        Entry { lo, hi, position: position as u32, causality: v.causality, variability: v.variability, class }
     }
 }
 
@@ -178,6 +188,19 @@ mod tests {
         assert_eq!(index.position(5, BaseType::Real), Some(0));
         assert_eq!(index.position(5, BaseType::Boolean), Some(1));
         assert_eq!(index.position(u32::MAX, BaseType::Real), Some(3));
+    }
+
+    /// Each pair has its own class, within the table's length.
+    #[test]
+    fn set_classes_are_distinct_and_fit_the_table() {
+        let mut seen = [false; crate::SET_CLASSES];
+        for c in crate::CAUSALITIES {
+            for v in crate::VARIABILITIES {
+                let k = crate::set_class(c, v);
+                assert!(k < crate::SET_CLASSES && !seen[k], "{c:?} {v:?}");
+                seen[k] = true;
+            }
+        }
     }
 
     #[test]

@@ -115,7 +115,7 @@ pub const RESTORABLE: u32 = m(&[Instantiated, InitializationMode, StepComplete, 
 /// fmi2Set* conditions): fixed parameters only before initialization ends, tunable
 /// parameters and inputs also between steps.
 #[inline]
-pub fn set_mask(causality: model_description::Causality, variability: model_description::Variability) -> u32 {
+pub const fn set_mask(causality: model_description::Causality, variability: model_description::Variability) -> u32 {
     use model_description::{Causality as C, Variability as V};
     match (causality, variability) {
         (C::Input, _) => m(&[Instantiated, InitializationMode, StepComplete]),
@@ -128,6 +128,17 @@ pub fn set_mask(causality: model_description::Causality, variability: model_desc
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The precomputed table the set functions read gives `set_mask` of every pair.
+    #[test]
+    fn set_mask_table_is_set_mask() {
+        use fmi_layer_common::{set_class, Layer, CAUSALITIES, VARIABILITIES};
+        for c in CAUSALITIES {
+            for v in VARIABILITIES {
+                assert_eq!(<crate::Fmi2 as Layer>::SET_MASKS[set_class(c, v)], set_mask(c, v), "{c:?} {v:?}");
+            }
+        }
+    }
 
     #[test]
     fn masks_name_their_states() {

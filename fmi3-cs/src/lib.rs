@@ -53,6 +53,7 @@ impl fmi_layer_common::Layer for Fmi3 {
     fn set_mask(c: model_description::Causality, v: model_description::Variability) -> u32 {
         states::set_mask(c, v)
     }
+    const SET_MASKS: [u32; fmi_layer_common::SET_CLASSES] = fmi_layer_common::set_mask_table!(states::set_mask);
     unsafe fn deliver(
         callbacks: &ffi::Callbacks,
         _instance_name: &std::ffi::CStr,

@@ -100,7 +100,7 @@ pub const RESTORABLE: u32 = m(&[Instantiated, InitializationMode, StepMode, Term
 /// parameters before initialization ends, tunable parameters and inputs also in step mode,
 /// inputs (declared intermediateUpdate="true") also inside the intermediate-update callback.
 #[inline]
-pub fn set_mask(causality: C, variability: V) -> u32 {
+pub const fn set_mask(causality: C, variability: V) -> u32 {
     match (causality, variability) {
         (C::Input, _) => m(&[Instantiated, InitializationMode, StepMode, IntermediateUpdateMode]),
         (C::Parameter, V::Tunable) => m(&[Instantiated, InitializationMode, StepMode]),
@@ -112,6 +112,17 @@ pub fn set_mask(causality: C, variability: V) -> u32 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The precomputed table the set functions read gives `set_mask` of every pair.
+    #[test]
+    fn set_mask_table_is_set_mask() {
+        use fmi_layer_common::{set_class, Layer, CAUSALITIES, VARIABILITIES};
+        for c in CAUSALITIES {
+            for v in VARIABILITIES {
+                assert_eq!(<crate::Fmi3 as Layer>::SET_MASKS[set_class(c, v)], set_mask(c, v), "{c:?} {v:?}");
+            }
+        }
+    }
 
     #[test]
     fn masks_name_their_states() {
