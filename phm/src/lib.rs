@@ -8,9 +8,13 @@
 //! - [`spectrum`]: amplitude spectra and the lines the paper reads (f_M and its fractions);
 //! - [`trend`]: how a quantity moves over increasing fault levels (monotonic, span);
 //! - [`fault_map`]: curves P = f(G1) for levels of G2, their checks and dispersion bands;
-//! - [`identify`]: fault levels from measured P by intersecting the maps' bands.
+//! - [`identify`]: fault levels from measured P by intersecting the maps' bands (the paper's
+//!   two-fault method);
+//! - [`estimate`]: several faults at once from many features, with an error model, intervals
+//!   and a consistency figure (beyond the paper).
 
 pub mod correlation;
+pub mod estimate;
 pub mod fault_map;
 pub mod identify;
 pub mod spectrum;

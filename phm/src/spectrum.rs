@@ -194,6 +194,52 @@ impl Spectrum {
     }
 }
 
+/// The amplitude and frequency of the line of `x` (sampled at `dt`) nearest `f`, read off the
+/// Hann-windowed discrete-time Fourier transform at its peak rather than at an FFT bin: the
+/// bins of a spectrum read a line between two of them low by up to 15 % (the Hann window's
+/// scalloping loss, 1.42 dB), and by an amount that changes with the line's frequency, so
+/// amplitudes compared across runs whose speed differs would carry that error. The peak is
+/// searched within +-`half` Hz of `f` by golden section (40 steps: the frequency to 1e-8 of
+/// the band, the amplitude of an isolated sinusoid to rounding, as the test shows).
+pub fn refined_line(x: &[f64], dt: f64, f: f64, half: f64) -> Option<Line> {
+    let n = x.len();
+    if n < 4 || !(f > 0.0 && half > 0.0 && dt > 0.0) {
+        return None;
+    }
+    let mean = x.iter().sum::<f64>() / n as f64;
+    let w: Vec<f64> = (0..n).map(|k| 0.5 - 0.5 * (2.0 * std::f64::consts::PI * k as f64 / n as f64).cos()).collect();
+    let gain: f64 = w.iter().sum::<f64>() / n as f64;
+    let amp = |freq: f64| {
+        let (s, c) = (2.0 * std::f64::consts::PI * freq * dt).sin_cos();
+        // the phasor e^(-j w k) by recurrence: one complex multiply per sample
+        let (mut re, mut im, mut pr, mut pi) = (0.0, 0.0, 1.0, 0.0);
+        for (v, wk) in x.iter().zip(&w) {
+            let y = (v - mean) * wk;
+            re += y * pr;
+            im += y * pi;
+            (pr, pi) = (pr * c + pi * s, pi * c - pr * s);
+        }
+        2.0 * (re * re + im * im).sqrt() / (n as f64 * gain)
+    };
+    let golden = 0.5 * (5f64.sqrt() - 1.0);
+    let (mut a, mut b) = ((f - half).max(0.0), f + half);
+    let (mut c, mut d) = (b - golden * (b - a), a + golden * (b - a));
+    let (mut fc, mut fd) = (amp(c), amp(d));
+    for _ in 0..40 {
+        if fc > fd {
+            (b, d, fd) = (d, c, fc);
+            c = b - golden * (b - a);
+            fc = amp(c);
+        } else {
+            (a, c, fc) = (c, d, fd);
+            d = a + golden * (b - a);
+            fd = amp(d);
+        }
+    }
+    let freq = 0.5 * (a + b);
+    Some(Line { expected: f, freq, amp: amp(freq) })
+}
+
 /// Expected electrical fundamental of the motor velocity ripple from eq. 7:
 /// f_M = 2 p n f_wM, with f_wM the mean motor speed in Hz.
 pub fn expected_fundamental(mean_motor_speed: f64, pole_pairs: f64, phases: f64) -> f64 {
@@ -204,6 +250,26 @@ pub fn expected_fundamental(mean_motor_speed: f64, pole_pairs: f64, phases: f64)
 mod tests {
     use super::*;
     use std::f64::consts::PI;
+
+    #[test]
+    fn refined_line_reads_the_amplitude_between_bins() {
+        // a 0.01 line at 2/5 of the way between two 5 Hz bins, beside a 100x larger one
+        let (dt, n) = (1e-4, 2000);
+        let (f1, f2) = (680.0 + 2.0, 2040.0);
+        let x: Vec<f64> = (0..n)
+            .map(|k| k as f64 * dt)
+            .map(|t| 0.01 * (2.0 * PI * f1 * t).sin() + (2.0 * PI * f2 * t).cos())
+            .collect();
+        let bins = amplitude_spectrum(&x, dt);
+        let binned = bins.line_near(f1, 0.03).unwrap();
+        let fine = refined_line(&x, dt, binned.freq, bins.resolution).unwrap();
+        assert!((fine.freq - f1).abs() < 1e-3, "{fine:?}");
+        // the other line's Hann leakage at 1360 Hz away is below 1e-9 of it
+        assert!((fine.amp - 0.01).abs() < 1e-7, "{fine:?}");
+        // the bins read it low: what the refinement is for (the measured scalloping loss)
+        assert!(binned.amp < 0.01 * 0.97, "{binned:?}");
+        assert!(refined_line(&x, dt, 0.0, 5.0).is_none() && refined_line(&x[..3], dt, f1, 5.0).is_none());
+    }
 
     #[test]
     fn finds_known_lines_at_stated_resolution() {

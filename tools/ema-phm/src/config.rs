@@ -22,6 +22,9 @@ pub struct StudyConfig {
     /// smallest change of C that counts as measurable: each fault of a usable map must move
     /// C by at least this much over the map (0.1 % of C)
     pub min_map_sensitivity: f64,
+    /// the identification of friction, coil short (and phase) and eccentricity together, beyond
+    /// the paper (None: skip it)
+    pub three_fault: Option<crate::multi_fault::MultiFaultConfig>,
 }
 
 impl Default for StudyConfig {
@@ -37,6 +40,7 @@ impl Default for StudyConfig {
             fig18_eccentricity: 0.05,
             identify_resolution: 241,
             min_map_sensitivity: 1e-3,
+            three_fault: Some(Default::default()),
         }
     }
 }
@@ -50,6 +54,7 @@ impl StudyConfig {
             map_g2_levels: 4,
             pair_g1_levels: 0,
             pair_g2_levels: 0,
+            three_fault: None,
             ..Default::default()
         }
     }

@@ -5,8 +5,8 @@
 //! campaigns); the layers still deliver their error messages, which a failing call reports.
 //!
 //! The two FMI versions differ here only in the calls' names and signatures, so the run itself
-//! is written once, over [`Cs`], the few Co-Simulation calls a run needs; [`Fmi2Cs`] and
-//! [`Fmi3Cs`] map them onto the versions' APIs.
+//! is written once, over `Cs`, the few Co-Simulation calls a run needs; `Fmi2Cs` and
+//! `Fmi3Cs` map them onto the versions' APIs.
 
 use std::sync::Arc;
 
@@ -18,7 +18,7 @@ use fmi::fmi3::instance::InstanceCS as Instance3;
 use fmi::fmi3::{CoSimulation as _, Common as _, Fmi3Model as _, GetSet as _};
 
 use crate::fmu_log;
-use crate::model_description::{FmiVersion, FmuSpec};
+use crate::model_description::{FmiVersion, FmuSpec, VarType};
 use crate::scenario::Scenario;
 use crate::signals::{CLOSED_LOOP, COMMAND, LOAD};
 use crate::trace::Trace;
@@ -35,6 +35,7 @@ trait Cs {
     fn exit_initialization(&mut self) -> Result<(), String>;
     fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<(), String>;
     fn set_boolean(&mut self, vr: u32, value: bool) -> Result<(), String>;
+    fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Result<(), String>;
     fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> Result<(), String>;
     fn do_step(&mut self, t: f64, dt: f64) -> Result<(), String>;
     fn terminate(&mut self);
@@ -90,6 +91,9 @@ impl Cs for Fmi2Cs {
     fn set_boolean(&mut self, vr: u32, value: bool) -> Result<(), String> {
         self.inst()?.set_boolean(&[vr], &[value as i32]).map(drop).map_err(text)
     }
+    fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Result<(), String> {
+        self.inst()?.set_integer(vrs, values).map(drop).map_err(text)
+    }
     fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> Result<(), String> {
         self.inst()?.get_real(vrs, values).map(drop).map_err(text)
     }
@@ -126,6 +130,9 @@ impl Cs for Fmi3Cs {
     fn set_boolean(&mut self, vr: u32, value: bool) -> Result<(), String> {
         self.inst()?.set_boolean(&[vr], &[value]).map(drop).map_err(text)
     }
+    fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Result<(), String> {
+        self.inst()?.set_int32(vrs, values).map(drop).map_err(text)
+    }
     fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> Result<(), String> {
         self.inst()?.get_float64(vrs, values).map(drop).map_err(text)
     }
@@ -157,6 +164,7 @@ struct CallNames {
     set_real: &'static str,
     get_real: &'static str,
     set_boolean: &'static str,
+    set_integer: &'static str,
     instantiate: &'static str,
 }
 
@@ -166,12 +174,14 @@ fn call_names(v: FmiVersion) -> CallNames {
             set_real: "fmi2SetReal",
             get_real: "fmi2GetReal",
             set_boolean: "fmi2SetBoolean",
+            set_integer: "fmi2SetInteger",
             instantiate: "fmi2Instantiate",
         },
         FmiVersion::V3 => CallNames {
             set_real: "fmi3SetFloat64",
             get_real: "fmi3GetFloat64",
             set_boolean: "fmi3SetBoolean",
+            set_integer: "fmi3SetInt32",
             instantiate: "fmi3InstantiateCoSimulation",
         },
     }
@@ -264,7 +274,7 @@ impl FmuInstance {
         &self.spec
     }
 
-    /// Run one scenario: set `params` (validated against the FMU's ranges) and
+    /// Run one scenario: set `params` (Real or Integer, validated against the FMU's ranges) and
     /// `control.closed_loop`, feed the command at every communication step and record
     /// `outputs` on the scenario's grid (the first row is the state after initialisation).
     pub fn simulate(&mut self, sc: &Scenario, params: &[(String, f64)], outputs: &[String]) -> Result<Trace> {
@@ -295,10 +305,18 @@ impl FmuInstance {
         let t_end = n as f64 * dt;
         cs.enter_initialization(t_end + 0.5 * dt)
             .map_err(|e| fmi_err(&spec, &format!("{fmi}EnterInitializationMode"), e))?;
-        if !params.is_empty() {
-            let vrs: Vec<u32> = params.iter().map(|(n, _)| spec.vars[n].vr).collect();
-            let vals: Vec<f64> = params.iter().map(|p| p.1).collect();
+        let (ints, reals): (Vec<_>, Vec<_>) = params.iter().partition(|(n, _)| spec.vars[n].kind == VarType::Integer);
+        if !reals.is_empty() {
+            let vrs: Vec<u32> = reals.iter().map(|(n, _)| spec.vars[n].vr).collect();
+            let vals: Vec<f64> = reals.iter().map(|p| p.1).collect();
             cs.set_real(&vrs, &vals).map_err(|e| fmi_err(&spec, &format!("{} (parameters)", names.set_real), e))?;
+        }
+        if !ints.is_empty() {
+            // whole numbers within i32: check_value made sure
+            let vrs: Vec<u32> = ints.iter().map(|(n, _)| spec.vars[n].vr).collect();
+            let vals: Vec<i32> = ints.iter().map(|p| p.1 as i32).collect();
+            cs.set_integer(&vrs, &vals)
+                .map_err(|e| fmi_err(&spec, &format!("{} (parameters)", names.set_integer), e))?;
         }
         if let Some(vr) = cl {
             cs.set_boolean(vr, sc.closed_loop)

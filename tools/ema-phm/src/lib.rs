@@ -33,6 +33,7 @@ pub mod format;
 pub mod levels;
 pub mod measured;
 pub mod model_description;
+pub mod multi_fault;
 pub mod plots;
 pub mod precursors;
 pub mod report;

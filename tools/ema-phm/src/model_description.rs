@@ -266,12 +266,15 @@ impl FmuSpec {
         self.var(name)?.start.ok_or_else(|| anyhow!("variable `{name}` of {} has no start value", self.path.display()))
     }
 
-    /// Check that `v` is a valid value of parameter `name` (exists, is a Real parameter, is
-    /// finite, lies in the FMU's [min, max]).
+    /// Check that `v` is a valid value of parameter `name` (exists, is a Real or Integer
+    /// parameter, is finite, a whole number for an Integer, lies in the FMU's [min, max]).
     pub fn check_value(&self, name: &str, v: f64) -> Result<()> {
         let info = self.var(name)?;
-        if info.kind != VarType::Real {
-            bail!("variable `{name}` of {} is not a Real", self.path.display());
+        if !matches!(info.kind, VarType::Real | VarType::Integer) {
+            bail!("variable `{name}` of {} is neither a Real nor an Integer", self.path.display());
+        }
+        if info.kind == VarType::Integer && (v.fract() != 0.0 || v.abs() > i32::MAX as f64) {
+            bail!("{name} = {v} is not a whole number (it is an Integer parameter of {})", self.path.display());
         }
         if info.causality != "parameter" && info.causality != "input" {
             bail!("variable `{name}` of {} is not a parameter (causality {})", self.path.display(), info.causality);
@@ -383,6 +386,8 @@ mod tests {
         let e = spec.check_value("fault.coil_short_a", 0.3).unwrap_err().to_string();
         assert!(e.contains("[0, 0.25]") && e.contains("vendor.fmu"), "{e}");
         assert!(spec.check_value("user.position", 0.0).unwrap_err().to_string().contains("not a parameter"));
+        let e = spec.check_value("control.closed_loop", 1.0).unwrap_err().to_string();
+        assert!(e.contains("neither a Real nor an Integer"), "{e}");
         assert!(spec.var("fault.backlash").unwrap_err().to_string().contains("no variable `fault.backlash`"));
         assert!(parse_model_description("<fmiModelDescription/>").is_err());
     }

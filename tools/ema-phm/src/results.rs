@@ -56,6 +56,8 @@ pub struct Timings {
     pub campaign_s: f64,
     pub pair_search_s: f64,
     pub fig18_s: f64,
+    #[serde(default)]
+    pub three_fault_s: f64,
     pub total_s: f64,
     pub runs: usize,
 }
@@ -74,6 +76,9 @@ pub struct StudyResults {
     pub friction_coil_candidates: Vec<MapResult>,
     pub pairs: Vec<PairResult>,
     pub fig18: Option<Fig18>,
+    /// the three-fault identification and its off-grid validation (beyond the paper)
+    #[serde(default)]
+    pub three_fault: Option<crate::multi_fault::ThreeFaultStudy>,
     pub findings: Vec<Finding>,
     pub timings: Timings,
     /// traces kept for the figures: (label, scenario index in map_scenarios(), EMA trace)

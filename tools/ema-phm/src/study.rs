@@ -1,8 +1,9 @@
 //! The study that reproduces sections 5 and 6 of the paper, phase by phase: single-fault
 //! sweeps under the map commands (trends and precursor ranking), the fault-map campaign for
 //! friction x coil short, the search over all fault pairs for three independent usable maps,
-//! the identification of the Fig. 18 case, the traces kept for the figures, and the findings
-//! checked against the paper.
+//! the identification of the Fig. 18 case, the three-fault identification with its off-grid
+//! validation (beyond the paper), the traces kept for the figures, and the findings checked
+//! against the paper.
 
 use std::time::Instant;
 
@@ -190,8 +191,21 @@ pub fn run_study(pair: &Pair, cfg: &StudyConfig) -> Result<StudyResults> {
     let (fig18, fig18_traces) = fig18_case(&x, &camp)?;
     let fig18_s = secs(t0);
 
+    let t0 = Instant::now();
+    let three_fault = match &cfg.three_fault {
+        Some(c) => Some(crate::multi_fault::study(
+            pair,
+            &x.monitors,
+            c,
+            [cfg.fig18_friction, cfg.fig18_coil, cfg.fig18_eccentricity],
+        )?),
+        None => None,
+    };
+    let three_fault_s = secs(t0);
+    let three_fault_runs = three_fault.as_ref().map_or(0, |t| t.map_runs + 3 * (t.validation.cases.len() + 1));
+
     let mut kept = figure_traces(&x)?;
-    let runs = x.monitors.len() + single.len() + camp.runs.len() + pair_runs + 6 + kept.len();
+    let runs = x.monitors.len() + single.len() + camp.runs.len() + pair_runs + 6 + kept.len() + three_fault_runs;
     kept.extend(
         fig18_traces.into_iter().map(|(ci, t)| (format!("fig18 {}", StdCommand::MAP_COMMANDS[ci].name()), ci, t)),
     );
@@ -215,8 +229,18 @@ pub fn run_study(pair: &Pair, cfg: &StudyConfig) -> Result<StudyResults> {
         friction_coil_candidates: camp.candidates,
         pairs,
         fig18: Some(fig18),
+        three_fault,
         findings: Vec::new(),
-        timings: Timings { monitor_s, single_fault_s, campaign_s, pair_search_s, fig18_s, total_s: 0.0, runs },
+        timings: Timings {
+            monitor_s,
+            single_fault_s,
+            campaign_s,
+            pair_search_s,
+            fig18_s,
+            three_fault_s,
+            total_s: 0.0,
+            runs,
+        },
         traces: kept,
         monitors: x.monitors,
     };

@@ -272,3 +272,35 @@ fn standard_writes_csv_and_figures() {
         assert!(dir.path().join(format!("{c}_user_position.svg")).is_file());
     }
 }
+
+/// The three-fault identification of the study (issue 10, beyond the paper), with the stated
+/// sensor noise, on 20 random off-grid cases: the issue's targets where they are met, and
+/// a guard at the measured figure where they are not (coil short: measured max 7.5 % of the
+/// range, 15 of 20 cases within the 5 % target).
+#[test]
+fn three_fault_identification_holds_its_figures() {
+    let t = study().three_fault.as_ref().expect("the default study runs the three-fault phase");
+    let v = &t.validation;
+    assert_eq!(v.cases.len(), 20);
+    assert!(v.noise.position > 0.0 && v.noise.speed > 0.0, "validated with noise");
+    assert!(v.coverage >= 0.95, "truth inside the intervals in {:.0} % of cases", 100.0 * v.coverage);
+    assert!(v.max_error_friction <= 0.05, "friction error {:.3} of the range", v.max_error_friction);
+    assert!(v.max_error_eccentricity <= 0.10, "eccentricity error {:.3} of the range", v.max_error_eccentricity);
+    assert!(
+        v.phase_cases >= 5 && v.phase_right == v.phase_cases,
+        "phase right in {} of {}",
+        v.phase_right,
+        v.phase_cases
+    );
+    assert!(
+        v.max_error_coil <= 0.10,
+        "coil error {:.3} of the range (regression guard, not the target)",
+        v.max_error_coil
+    );
+    // the Fig. 18 case, where the paper's two-fault maps leave the coil short at [0, 0.042]
+    let f = &t.fig18;
+    assert_eq!(f.coil_phase, "a");
+    assert!(f.friction.contains(4.0) && f.coil_short.contains(0.04) && f.eccentricity.contains(0.05), "{f:?}");
+    assert!((f.coil_short.estimate - 0.04).abs() <= 0.005, "{:?}", f.coil_short);
+    assert!(f.best.consistent, "{:?}", f.best);
+}

@@ -19,7 +19,7 @@ use crate::signals::{short_label, CURRENT_REFERENCE, MOTOR_TORQUE, MOTOR_VELOCIT
 type Section = fn(&mut String, &StudyResults, &Path, &[Scenario]) -> Result<()>;
 
 /// The sections in report order.
-const SECTIONS: [Section; 8] = [
+const SECTIONS: [Section; 9] = [
     header_and_method,
     findings_table,
     time_responses,
@@ -27,6 +27,7 @@ const SECTIONS: [Section; 8] = [
     single_fault,
     fault_maps,
     fig18_identification,
+    super::three_fault::three_fault_identification,
     candidates_and_pairs,
 ];
 

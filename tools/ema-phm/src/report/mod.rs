@@ -12,6 +12,7 @@ pub mod figures;
 pub mod html;
 mod markdown;
 mod tables;
+mod three_fault;
 
 /// Write the study report folder.
 pub fn write_study(r: &StudyResults, out: &Path) -> Result<()> {
