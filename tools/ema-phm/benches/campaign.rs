@@ -1,5 +1,6 @@
 //! Benchmark (not a timed test): wall time of the default three-map campaign (8 friction x 6
-//! coil-short levels x 3 commands) and of the whole study, on the FMUs in dist/ (or EMA_DIST).
+//! coil-short levels x 3 commands) and of the whole study (its three-fault phase apart), on
+//! the FMUs in dist/ (or EMA_DIST).
 
 use std::path::PathBuf;
 use std::time::Instant;
@@ -35,5 +36,11 @@ fn main() {
     );
     let t = Instant::now();
     let r = run_study(&pair, &cfg).expect("study");
-    println!("whole study ({} runs): {:.2} s", r.timings.runs, t.elapsed().as_secs_f64());
+    let whole = t.elapsed().as_secs_f64();
+    println!(
+        "whole study ({} runs): {whole:.2} s; three-fault identification {:.2} s, the paper's phases {:.2} s",
+        r.timings.runs,
+        r.timings.three_fault_s,
+        whole - r.timings.three_fault_s
+    );
 }

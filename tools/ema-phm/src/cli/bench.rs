@@ -1,4 +1,6 @@
-//! `ema-phm bench`: wall time of the default three-map campaign and of the whole study.
+//! `ema-phm bench`: wall time of the default three-map campaign and of the whole study, the
+//! study's phases apart (the three-fault identification is new work beyond the paper: the
+//! paper's phases alone are what compares with earlier figures).
 
 use std::path::PathBuf;
 use std::time::Instant;
@@ -49,9 +51,15 @@ pub fn run(a: BenchArgs) -> Result<()> {
         write_study(&r, out)?;
     }
     let study_s = t.elapsed().as_secs_f64();
+    let three_fault_s = r.timings.three_fault_s;
     match a.format.format {
         Format::Text => {
-            println!("whole study: {} runs: {study_s:.2} s wall", r.timings.runs);
+            println!(
+                "whole study: {} runs: {study_s:.2} s wall; of it the three-fault identification {three_fault_s:.2} s, \
+                 the paper's phases {:.2} s",
+                r.timings.runs,
+                study_s - three_fault_s
+            );
             Ok(())
         }
         Format::Json => print_json(&json!({
@@ -62,7 +70,12 @@ pub fn run(a: BenchArgs) -> Result<()> {
                 "monitor_runs": 3,
                 "wall_s": campaign_s,
             },
-            "study": { "runs": r.timings.runs, "wall_s": study_s },
+            "study": {
+                "runs": r.timings.runs,
+                "wall_s": study_s,
+                "three_fault_s": three_fault_s,
+                "paper_phases_s": study_s - three_fault_s,
+            },
             "threads": threads,
         })),
     }
