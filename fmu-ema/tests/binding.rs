@@ -9,7 +9,7 @@ use fmi2_cs::ffi::*;
 use fmi2_cs::Model;
 
 mod harness;
-use harness::shared::{self, Subject};
+use harness::shared::Subject;
 use harness::Slave;
 
 fn guid() -> String {
@@ -148,22 +148,4 @@ fn subject(guid: &str) -> Subject<'_> {
 
 const STATE_VRS: [u32; 5] = [VR_USER_POSITION, VR_USER_VELOCITY, VR_MOTOR_POSITION, VR_MOTOR_VELOCITY, VR_CURRENT_A];
 
-#[test]
-fn communication_steps_do_not_change_the_trajectory() {
-    shared::communication_steps_do_not_change_the_trajectory(&subject(&guid()));
-}
-
-#[test]
-fn sub_grid_steps_give_the_bits_of_1_ms_steps() {
-    shared::sub_grid_steps_give_the_bits_of_1_ms_steps(&subject(&guid()));
-}
-
-#[test]
-fn a_state_saved_between_grid_points_continues_bit_for_bit() {
-    shared::a_state_saved_between_grid_points_continues_bit_for_bit(&subject(&guid()));
-}
-
-#[test]
-fn instances_in_threads_are_independent() {
-    shared::instances_in_threads_are_independent(&subject(&guid()));
-}
+shared_grid_tests!(subject(&guid()));

@@ -9,7 +9,7 @@ use fmi2_cs::Model;
 
 #[path = "../../fmu-ema/tests/harness/mod.rs"]
 mod harness;
-use harness::shared::{self, Subject};
+use harness::shared::Subject;
 use harness::Slave;
 
 fn guid() -> String {
@@ -33,22 +33,4 @@ fn subject(guid: &str) -> Subject<'_> {
     }
 }
 
-#[test]
-fn communication_steps_do_not_change_the_trajectory() {
-    shared::communication_steps_do_not_change_the_trajectory(&subject(&guid()));
-}
-
-#[test]
-fn sub_grid_steps_give_the_bits_of_1_ms_steps() {
-    shared::sub_grid_steps_give_the_bits_of_1_ms_steps(&subject(&guid()));
-}
-
-#[test]
-fn a_state_saved_between_grid_points_continues_bit_for_bit() {
-    shared::a_state_saved_between_grid_points_continues_bit_for_bit(&subject(&guid()));
-}
-
-#[test]
-fn instances_in_threads_are_independent() {
-    shared::instances_in_threads_are_independent(&subject(&guid()));
-}
+shared_grid_tests!(subject(&guid()));

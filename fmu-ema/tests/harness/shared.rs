@@ -117,3 +117,30 @@ pub fn instances_in_threads_are_independent(x: &Subject) {
     });
     assert_eq!(res, [solo[0].clone(), solo[1].clone(), solo[0].clone(), solo[1].clone()]);
 }
+
+/// The shared tests as `#[test]` functions of the including crate, each on `$subject` (an
+/// expression giving a [`Subject`]): written once for both FMU crates.
+#[macro_export]
+macro_rules! shared_grid_tests {
+    ($subject:expr) => {
+        #[test]
+        fn communication_steps_do_not_change_the_trajectory() {
+            harness::shared::communication_steps_do_not_change_the_trajectory(&$subject);
+        }
+
+        #[test]
+        fn sub_grid_steps_give_the_bits_of_1_ms_steps() {
+            harness::shared::sub_grid_steps_give_the_bits_of_1_ms_steps(&$subject);
+        }
+
+        #[test]
+        fn a_state_saved_between_grid_points_continues_bit_for_bit() {
+            harness::shared::a_state_saved_between_grid_points_continues_bit_for_bit(&$subject);
+        }
+
+        #[test]
+        fn instances_in_threads_are_independent() {
+            harness::shared::instances_in_threads_are_independent(&$subject);
+        }
+    };
+}
