@@ -25,6 +25,7 @@
 #
 #   bash scripts/bench-fmi.sh            ROUNDS=3 by default (about 2-3 min once built)
 #   ROUNDS=5 bash scripts/bench-fmi.sh
+#   LAYER_ONLY=1 bash scripts/bench-fmi.sh   only part 1, the layer's cost per call (about 1.5 min)
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 repo="$(pwd)"
@@ -119,6 +120,10 @@ for name, _, _ in layer_libs:
     above = " / ".join(f"{min(samples[(name, shape)]) - floor[shape]:.1f}" for shape, _, _ in shapes)
     print(f"  {name:40s} " + "  ".join(f"{c:>18s}" for c in cells) + f"   {above}")
 print()
+
+
+if os.environ.get("LAYER_ONLY"):
+    sys.exit(0)
 
 
 # --- 2. real-time factors of the FMUs ------------------------------------------------------

@@ -224,9 +224,10 @@ pub fn entry_get<M: Model, L: Layer, T>(
     (ty, type_name): (BaseType, &'static str),
     get: impl Fn(&M, u32) -> Result<T, Fail>,
 ) -> impl Fn(&Instance<M, L>, u32) -> Result<T, Fail> {
-    let d = M::description();
+    // The instance's copy of `M::description()`: a plain load, where the static is a
+    // once-cell whose state is checked on every use.
     move |inst, r| {
-        find_entry(d, r, ty, type_name)?;
+        find_entry(inst.description, r, ty, type_name)?;
         get(&inst.model, r)
     }
 }
@@ -295,9 +296,9 @@ pub unsafe fn set_reals<M: Model, L: Layer>(
     // above, what `slice` checks); `nvr` elements each by the caller's contract; both are
     // only read.
     let (vrs, vals) = unsafe { (slice_unchecked(vr, nvr), slice_unchecked(value, nvr)) };
-    // The static description rather than the instance's copy of the reference: its address
-    // is a constant, so the lookups need not wait for the instance to be found.
-    let d = M::description();
+    // The instance's copy of `M::description()`: a plain load, where the static is a
+    // once-cell whose state is checked on every use.
+    let d = inst.description;
     for (&r, &x) in vrs.iter().zip(vals) {
         let e = find_entry(d, r, ty, type_name)?;
         check_settable_entry(inst, d, e)?;

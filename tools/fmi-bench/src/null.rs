@@ -46,7 +46,11 @@ impl Actuator for Idle {
         Ok(())
     }
     fn advance_to(&mut self, t_end: f64) {
-        self.time = self.time.max(t_end);
+        // An earlier t_end is a no-op (the contract of advance_to); one comparison, where
+        // f64::max would also sort out NaN, which the layer never passes.
+        if t_end > self.time {
+            self.time = t_end;
+        }
     }
     fn time(&self) -> f64 {
         self.time
