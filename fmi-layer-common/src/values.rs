@@ -156,8 +156,77 @@ pub unsafe fn get_values<M: Model, L: Layer, T>(
     value: *mut T,
     get: impl Fn(&Instance<M, L>, u32) -> Result<T, Fail>,
 ) -> CallResult {
+    // SAFETY: the caller's contract.
+    let (vrs, out) = unsafe { get_arrays(vr, nvr, value)? };
+    fill(&*inst, vrs, out, get)?;
+    Ok(status::OK)
+}
+
+/// Each value of `vrs` by `get`, into `out`; the first refusal stops.
+#[inline(always)]
+fn fill<C, T>(c: &C, vrs: &[u32], out: &mut [T], get: impl Fn(&C, u32) -> Result<T, Fail>) -> Result<(), Fail> {
+    for (o, &r) in out.iter_mut().zip(vrs) {
+        *o = get(c, r)?;
+    }
+    Ok(())
+}
+
+/// [`fill`] by `fast`, `get` out of line where `fast` gives up.
+#[inline(always)]
+fn fill_fast<C, T>(
+    c: &C,
+    vrs: &[u32],
+    out: &mut [T],
+    fast: impl Fn(&C, u32) -> Option<T>,
+    get: impl Fn(&C, u32) -> Result<T, Fail> + Copy,
+) -> Result<(), Fail> {
+    for (o, &r) in out.iter_mut().zip(vrs) {
+        *o = match fast(c, r) {
+            Some(x) => x,
+            // By value: the getter's captures are built only on this path.
+            None => slow_get(c, r, get)?,
+        };
+    }
+    Ok(())
+}
+
+/// [`get_values`] with a fast getter that answers None where `get` would fail: a value
+/// that passes comes back in registers, with no error value to build and test; a None is
+/// answered by `get` out of line, whose error (or value) is the call's. For getters of no
+/// side effect, so asking `get` again changes nothing; tested against [`get_values`].
+///
+/// # Safety
+/// As [`get_values`].
+#[inline(always)]
+pub unsafe fn get_values_fast<M: Model, L: Layer, T>(
+    inst: &mut Instance<M, L>,
+    vr: *const u32,
+    nvr: usize,
+    value: *mut T,
+    fast: impl Fn(&Instance<M, L>, u32) -> Option<T>,
+    get: impl Fn(&Instance<M, L>, u32) -> Result<T, Fail> + Copy,
+) -> CallResult {
+    // SAFETY: the caller's contract.
+    let (vrs, out) = unsafe { get_arrays(vr, nvr, value)? };
+    fill_fast(&*inst, vrs, out, fast, get)?;
+    Ok(status::OK)
+}
+
+#[cold]
+#[inline(never)]
+fn slow_get<C, T>(c: &C, r: u32, get: impl Fn(&C, u32) -> Result<T, Fail>) -> Result<T, Fail> {
+    get(c, r)
+}
+
+/// A get call's arrays, checked: not NULL, aligned, of a length an allocation can have, and
+/// disjoint.
+///
+/// # Safety
+/// `vr` and `value` NULL or valid for `nvr` elements.
+#[inline(always)]
+unsafe fn get_arrays<'a, T>(vr: *const u32, nvr: usize, value: *mut T) -> Result<(&'a [u32], &'a mut [T]), Fail> {
     if nvr == 0 {
-        return Ok(status::OK);
+        return Ok((&[], &mut []));
     }
     if !arrays_pass(vr, value.cast_const(), nvr) {
         return Err(bad_arrays(vr, value.cast_const(), nvr));
@@ -172,11 +241,20 @@ pub unsafe fn get_values<M: Model, L: Layer, T>(
     }
     // SAFETY: non-NULL, aligned, sizes within isize (checked); `nvr` elements each by the
     // caller's contract; disjoint (checked), so `&` and `&mut` alias nothing.
-    let (vrs, out) = unsafe { (std::slice::from_raw_parts(vr, nvr), std::slice::from_raw_parts_mut(value, nvr)) };
-    for (o, &r) in out.iter_mut().zip(vrs) {
-        *o = get(inst, r)?;
+    Ok(unsafe { (std::slice::from_raw_parts(vr, nvr), std::slice::from_raw_parts_mut(value, nvr)) })
+}
+
+/// The fast getter of Real / Float64 values for [`get_values_fast`]: the model's value of a
+/// value reference the index has for base type `ty`, None for anything [`entry_get`] refuses.
+#[inline(always)]
+pub fn entry_get_fast<M: Model, L: Layer>(
+    ty: BaseType,
+    get: impl Fn(&M, u32) -> Result<f64, crate::ModelError>,
+) -> impl Fn(&Instance<M, L>, u32) -> Option<f64> {
+    move |inst, r| {
+        inst.description.entry(r, ty)?;
+        get(&inst.model, r).ok()
     }
-    Ok(status::OK)
 }
 
 #[cold]
@@ -222,8 +300,8 @@ unsafe fn slice_unchecked<'a, T>(p: *const T, n: usize) -> &'a [T] {
 #[inline(always)]
 pub fn entry_get<M: Model, L: Layer, T>(
     (ty, type_name): (BaseType, &'static str),
-    get: impl Fn(&M, u32) -> Result<T, Fail>,
-) -> impl Fn(&Instance<M, L>, u32) -> Result<T, Fail> {
+    get: impl Fn(&M, u32) -> Result<T, Fail> + Copy,
+) -> impl Fn(&Instance<M, L>, u32) -> Result<T, Fail> + Copy {
     // The instance's copy of `M::description()`: a plain load, where the static is a
     // once-cell whose state is checked on every use.
     move |inst, r| {
@@ -329,6 +407,25 @@ pub unsafe fn trace<T: std::fmt::Debug>(vr: *const u32, nvr: usize, value: Optio
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The fast get answers what the plain one answers, values and refusals, whichever
+    /// values the fast getter leaves to the slow one.
+    #[test]
+    fn fill_fast_is_fill() {
+        let get = |_: &(), r: u32| if r % 5 == 4 { Err(fail(format!("refused {r}"))) } else { Ok(f64::from(r) * 0.5) };
+        for leave in [0u32, 1, 2, 3, 7] {
+            // The fast getter gives up on every value reference that is 0 mod `leave` (none
+            // for 0), and on every one the getter refuses.
+            let fast = |c: &(), r: u32| if leave != 0 && r.is_multiple_of(leave) { None } else { get(c, r).ok() };
+            for vrs in [vec![], vec![1], vec![0, 1, 2, 3], vec![1, 2, 4, 6], vec![9, 8, 7, 6, 5]] {
+                let (mut a, mut b) = (vec![-1.0; vrs.len()], vec![-1.0; vrs.len()]);
+                let (slow, quick) = (fill(&(), &vrs, &mut a, get), fill_fast(&(), &vrs, &mut b, fast, get));
+                assert_eq!(slow, quick, "vrs {vrs:?}, leave {leave}");
+                let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                assert_eq!(bits(&a), bits(&b), "vrs {vrs:?}, leave {leave}");
+            }
+        }
+    }
 
     /// The one-branch test of both arrays passes exactly what the two `check_array` calls
     /// pass, and a refusal carries the message of the first that fails: NULL, misaligned and

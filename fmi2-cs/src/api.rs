@@ -13,7 +13,8 @@ use std::ffi::c_char;
 
 use fmi_layer_common::call::{self, discard, fail, out_ptr, CallResult, InstantiateArgs};
 use fmi_layer_common::values::{
-    check_integer_value, entry_get, get_values, model_err, set_reals, set_values, table_get, trace,
+    check_integer_value, entry_get, entry_get_fast, get_values, get_values_fast, model_err, set_reals, set_values,
+    table_get, trace,
 };
 use fmi_layer_common::{fmu_state, step};
 use model_description::BaseType;
@@ -203,7 +204,16 @@ pub unsafe fn get_real<M: Model>(
     let args = move || unsafe { trace::<f64>(vr, nvr, None) };
     guard_args::<M>(c, "fmi2GetReal", states::MASK_GET, args, move |inst| {
         // SAFETY: the caller's contract.
-        unsafe { get_values(inst, vr, nvr, value, entry_get(REAL, |m: &M, r| m.get_real(r).map_err(model_err))) }
+        unsafe {
+            get_values_fast(
+                inst,
+                vr,
+                nvr,
+                value,
+                entry_get_fast(BaseType::Real, M::get_real),
+                entry_get(REAL, |m: &M, r| m.get_real(r).map_err(model_err)),
+            )
+        }
     })
 }
 

@@ -572,6 +572,9 @@ impl<M: Actuator> Binding<M> {
     }
 
     /// The part of [`Binding::hold_builtin_command`] a run with no built-in command skips.
+    /// Cold: a run with a built-in command spends microseconds of physics per step beside
+    /// this call, and the hint keeps a step without one from saving its values around it.
+    #[cold]
     #[inline(never)]
     fn hold_builtin_value(&mut self, t_end: f64) -> Result<(), ModelError> {
         // Every standard command starts at START, the step's jump included. A master
@@ -582,7 +585,7 @@ impl<M: Actuator> Binding<M> {
         let t =
             if (t - ema_physics::command::START).abs() <= 1e-6 * (t_end - t) { ema_physics::command::START } else { t };
         let inputs = self.model_inputs(t);
-        let m = self.model.as_mut().ok_or_else(|| ModelError("model not initialized".into()))?;
+        let m = self.model.as_mut().ok_or_else(not_initialized)?;
         m.set_inputs(inputs).map_err(phys)?;
         Ok(())
     }
@@ -632,10 +635,16 @@ impl<M: Actuator> Binding<M> {
     /// Advances the model to `t_end` and hands it back for the FMU crate's output check.
     #[inline]
     pub fn advance(&mut self, t_end: f64) -> Result<&M, ModelError> {
-        let m = self.model.as_mut().ok_or_else(|| ModelError("model not initialized".into()))?;
+        let m = self.model.as_mut().ok_or_else(not_initialized)?;
         m.advance_to(t_end);
         Ok(m)
     }
+}
+
+#[cold]
+#[inline(never)]
+fn not_initialized() -> ModelError {
+    ModelError("model not initialized".into())
 }
 
 #[cold]
