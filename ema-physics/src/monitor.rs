@@ -425,7 +425,7 @@ fn run_loop(c: &MonitorCoeffs, hd: &Held, s: &mut MonitorState, n: u64) {
         } else if v_req > c.v_acm && cs.current.abs() <= c.current_below_torque_limit {
             supply_run::<true>(c, hd, &mut cs, &mut sums, left)
         } else if v_req < -c.v_acm && cs.current.abs() <= c.current_below_torque_limit {
-            supply_run::<false>(c, hd, &mut cs, &mut sums, left)
+            supply_run_negative(c, hd, &mut cs, &mut sums, left)
         } else {
             torque_run(c, hd, &mut cs, &mut sums, left)
         };
@@ -541,6 +541,13 @@ fn supply_run<const POS: bool>(c: &MonitorCoeffs, hd: &Held, cs: &mut Carried, s
     } else {
         supply_steps::<POS, false>(c, hd, cs, sums, left)
     }
+}
+
+/// `supply_run` at -V_acm, out of line: no standard command reaches it, and inlined its
+/// coefficients would be loaded at every call with the others'.
+#[inline(never)]
+fn supply_run_negative(c: &MonitorCoeffs, hd: &Held, cs: &mut Carried, sums: &mut Sums, left: u64) -> u64 {
+    supply_run::<false>(c, hd, cs, sums, left)
 }
 
 /// `supply_run`'s loop; `HELD`: the reference is held at the limit of the supply's sign.
