@@ -37,6 +37,21 @@ pub struct Feature {
 pub struct FeatureMaps {
     pub axes: Vec<Axis>,
     pub features: Vec<Feature>,
+    /// how the maps are read between the nodes
+    #[serde(default)]
+    pub interpolation: Interpolation,
+}
+
+/// How [`FeatureMaps`] are read between the nodes.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Interpolation {
+    /// multilinear: the 2^n nodes of the cell
+    #[default]
+    Linear,
+    /// tensor-product cubic Lagrange through the 4 nearest levels of each axis (3 or 2 where
+    /// the axis has fewer): exact for cubic features, where multilinear is exact only for
+    /// linear ones, so smooth but bent maps are read with a far smaller error
+    Cubic,
 }
 
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -88,7 +103,7 @@ impl FeatureMaps {
                 return Err(EstimateError::NonFiniteMap(f.name.clone()));
             }
         }
-        Ok(FeatureMaps { axes, features })
+        Ok(FeatureMaps { axes, features, interpolation: Interpolation::Linear })
     }
 
     /// Number of grid nodes.
@@ -118,20 +133,34 @@ impl FeatureMaps {
         corners.iter().map(|&(idx, w)| w * self.features[f].values[idx]).sum()
     }
 
-    /// The nodes around `x` with non-zero weight and their multilinear weights (they sum to
+    /// The nodes around `x` with non-zero weight and their interpolation weights (they sum to
     /// 1), into `out`: computed once, they serve every feature at that point.
     pub fn corners(&self, x: &[f64], out: &mut Vec<(usize, f64)>) {
         out.clear();
         out.push((0, 1.0));
+        let mut axis_weights = Vec::with_capacity(4);
         for (a, &v) in self.axes.iter().zip(x) {
-            let (i, t) = locate(&a.levels, v);
+            axis_weights.clear();
+            match self.interpolation {
+                Interpolation::Linear => {
+                    let (i, t) = locate(&a.levels, v);
+                    axis_weights.push((i, 1.0 - t));
+                    if t != 0.0 {
+                        axis_weights.push((i + 1, t));
+                    }
+                }
+                Interpolation::Cubic => lagrange_weights(&a.levels, v, &mut axis_weights),
+            }
             let m = a.levels.len();
             let len = out.len();
             for c in 0..len {
                 let (idx, w) = out[c];
-                out[c] = (idx * m + i, w * (1.0 - t));
-                if t != 0.0 {
-                    out.push((idx * m + i + 1, w * t));
+                for (k, &(i, wi)) in axis_weights.iter().enumerate() {
+                    if k == 0 {
+                        out[c] = (idx * m + i, w * wi);
+                    } else {
+                        out.push((idx * m + i, w * wi));
+                    }
                 }
             }
         }
@@ -186,6 +215,21 @@ fn unflatten(mut flat: usize, dims: &[usize]) -> Vec<usize> {
         flat /= dims[k];
     }
     idx
+}
+
+/// Lagrange weights at `v` (clamped to the grid) over the 4 levels nearest its cell: the
+/// cell's two and one on each side, shifted inwards at the ends (fewer when the axis is short).
+fn lagrange_weights(levels: &[f64], v: f64, out: &mut Vec<(usize, f64)>) {
+    let m = levels.len();
+    let (i, t) = locate(levels, v);
+    let v = levels[i] + t * (levels[i + 1] - levels[i]);
+    let n = m.min(4);
+    let first = i.saturating_sub(1).min(m - n);
+    for j in first..first + n {
+        let w: f64 =
+            (first..first + n).filter(|&k| k != j).map(|k| (v - levels[k]) / (levels[j] - levels[k])).product();
+        out.push((j, w));
+    }
 }
 
 /// The cell of `levels` holding `v` (clamped to the grid) and the weight of its upper node.
@@ -435,7 +479,7 @@ mod tests {
             Axis { name: "ecc".into(), levels: (0..=4).map(|k| 0.025 * k as f64).collect() },
         ];
         let mut feats: Vec<Feature> = (0..4).map(|i| Feature { name: format!("P{i}"), values: Vec::new() }).collect();
-        let probe = FeatureMaps { axes: axes.clone(), features: vec![] };
+        let probe = FeatureMaps { axes: axes.clone(), features: vec![], interpolation: Interpolation::Linear };
         for flat in 0..probe.nodes() {
             let v = truth(&probe.node(flat));
             for (f, v) in feats.iter_mut().zip(v) {
@@ -467,6 +511,20 @@ mod tests {
         assert_eq!(m.eval(1, &[0.0, -1.0, 9.0]), m.eval(1, &[1.0, 0.0, 0.1]));
         assert_eq!(m.flat(&[7, 5, 4]), m.nodes() - 1);
         assert_eq!(m.node(m.flat(&[2, 3, 1])), vec![3.0, 0.06, 0.025]);
+    }
+
+    #[test]
+    fn cubic_interpolation_is_exact_for_cubic_features() {
+        let mut m = maps();
+        m.interpolation = Interpolation::Cubic;
+        for x in [[3.3, 0.051, 0.061], [1.2, 0.001, 0.099], [7.9, 0.099, 0.0]] {
+            for (i, want) in truth(&x).iter().enumerate() {
+                assert!((m.eval(i, &x) - want).abs() < 1e-12, "feature {i} at {x:?}");
+            }
+        }
+        // and still exact on the nodes, clamped outside
+        assert_eq!(m.eval(2, &m.node(17)), m.features[2].values[17]);
+        assert!((m.eval(1, &[0.0, -1.0, 9.0]) - m.eval(1, &[1.0, 0.0, 0.1])).abs() < 1e-15);
     }
 
     #[test]

@@ -23,7 +23,9 @@
 //! explain the case best (smallest chi^2) is the identified one.
 
 use anyhow::{anyhow, bail, Result};
-use phm::estimate::{estimate, Axis, ErrorModel, Estimate, EstimateOptions, FaultEstimate, Feature, FeatureMaps};
+use phm::estimate::{
+    estimate, Axis, ErrorModel, Estimate, EstimateOptions, FaultEstimate, Feature, FeatureMaps, Interpolation,
+};
 use rand::{Rng, SeedableRng};
 use serde::{Deserialize, Serialize};
 
@@ -118,6 +120,8 @@ pub struct MultiFaultConfig {
     /// interpolation part of the error model (a measured figure, not an assumption)
     pub interpolation_checks: usize,
     pub options: EstimateOptions,
+    /// how the maps are read between the nodes
+    pub interpolation: Interpolation,
     /// the off-grid validation: number of random cases and the seed that draws them
     pub validation_cases: usize,
     pub validation_seed: u64,
@@ -126,8 +130,12 @@ pub struct MultiFaultConfig {
 impl Default for MultiFaultConfig {
     fn default() -> Self {
         MultiFaultConfig {
-            friction_levels: (1..=8).map(f64::from).collect(),
-            coil_levels: vec![0.0, 0.025, 0.05, 0.075, 0.1],
+            // Six friction levels suffice (its estimate errs by 0.5 % of the range); the coil
+            // short gets nine: on 20 validation cases its largest error was 4.9 % of the range
+            // with these levels and 7.5 % with 8 x 5 x 5 (seed 2026), 9.8 % and 13.4 % with
+            // another draw (seed 7), at the same number of runs within 40 %.
+            friction_levels: (0..6).map(|k| 1.0 + 1.4 * k as f64).collect(),
+            coil_levels: (0..9).map(|k| 0.0125 * k as f64).collect(),
             eccentricity_levels: vec![0.0, 0.025, 0.05, 0.075, 0.1],
             noise: SensorNoise::REALISTIC,
             noise_reruns: 10,
@@ -135,6 +143,7 @@ impl Default for MultiFaultConfig {
             tolerated_backlash: 2e-5,
             interpolation_checks: 24,
             options: EstimateOptions::default(),
+            interpolation: Interpolation::Linear,
             validation_cases: 20,
             validation_seed: 2026,
         }
@@ -318,7 +327,8 @@ pub fn build_maps(pair: &Pair, monitors: &[Trace], cfg: &MultiFaultConfig) -> Re
                     values: (0..probe.nodes()).map(|flat| values[pick(flat)][i]).collect(),
                 })
                 .collect();
-            FeatureMaps::new(axes(phase), features).map_err(|e| anyhow!("three-fault maps: {e}"))
+            let maps = FeatureMaps::new(axes(phase), features).map_err(|e| anyhow!("three-fault maps: {e}"))?;
+            Ok(FeatureMaps { interpolation: cfg.interpolation, ..maps })
         })
         .collect::<Result<Vec<_>>>()?;
     let (errors, error_runs) = error_model(pair, monitors, cfg, &nom, &phases)?;

@@ -274,9 +274,10 @@ fn standard_writes_csv_and_figures() {
 }
 
 /// The three-fault identification of the study (issue 10, beyond the paper), with the stated
-/// sensor noise, on 20 random off-grid cases: the issue's targets where they are met, and
-/// a guard at the measured figure where they are not (coil short: measured max 7.5 % of the
-/// range, 15 of 20 cases within the 5 % target).
+/// sensor noise, on 20 random off-grid cases: the issue's targets (coverage 95 %, friction
+/// error 5 % and eccentricity 10 % of the range, the phase of every short above 0.02), and for
+/// the coil short a guard at the measured figure rather than the 5 % target, which this draw
+/// meets (4.9 %) but another does not (9.8 % with validation seed 7).
 #[test]
 fn three_fault_identification_holds_its_figures() {
     let t = study().three_fault.as_ref().expect("the default study runs the three-fault phase");
