@@ -539,8 +539,21 @@ fn supply_run<const POS: bool>(c: &MonitorCoeffs, hd: &Held, cs: &mut Carried, s
     if cs.iref == held {
         supply_steps::<POS, true>(c, hd, cs, sums, left)
     } else {
-        supply_steps::<POS, false>(c, hd, cs, sums, left)
+        supply_steps_unheld::<POS>(c, hd, cs, sums, left)
     }
+}
+
+/// `supply_steps` with the reference not held, out of line (rare in the standard commands:
+/// their supply-limited steps are at the speed limit, with the reference at I_max).
+#[inline(never)]
+fn supply_steps_unheld<const POS: bool>(
+    c: &MonitorCoeffs,
+    hd: &Held,
+    cs: &mut Carried,
+    sums: &mut Sums,
+    left: u64,
+) -> u64 {
+    supply_steps::<POS, false>(c, hd, cs, sums, left)
 }
 
 /// `supply_run` at -V_acm, out of line: no standard command reaches it, and inlined its
