@@ -6,51 +6,70 @@ use crate::command::{Command, StandardCommand};
 use crate::ema::{Ema, Inputs, Outputs};
 use crate::error::ModelError;
 use crate::monitor::Monitor;
+use crate::params::Params;
 
-/// What both models offer to a master.
-pub trait Model {
+/// What both models offer to whoever drives them: a co-simulation master (`run`), the FMU
+/// binding (`fmu-common`, which also saves and restores them, hence the serde bounds) and the
+/// benchmarks. The one definition of a model's interface.
+pub trait Model: Clone + Send + serde::Serialize + serde::de::DeserializeOwned {
+    /// A model in its initial state (checks the parameters).
+    fn from_params(params: Params) -> Result<Self, ModelError>;
+    fn params(&self) -> &Params;
+    /// Checks a state restored from outside (its parameters, its grid position).
+    fn check_restored(&self) -> Result<(), ModelError>;
     fn set_inputs(&mut self, i: Inputs) -> Result<(), ModelError>;
+    fn inputs(&self) -> Inputs;
     fn advance_to(&mut self, t_end: f64);
     fn time(&self) -> f64;
+    /// The internal step, in seconds.
+    fn step_size(&self) -> f64;
     fn outputs(&self) -> Outputs;
     fn set_closed_loop(&mut self, on: bool);
+    fn closed_loop(&self) -> bool;
 }
 
-impl Model for Ema {
-    fn set_inputs(&mut self, i: Inputs) -> Result<(), ModelError> {
-        Ema::set_inputs(self, i)
-    }
-    fn advance_to(&mut self, t: f64) {
-        Ema::advance_to(self, t)
-    }
-    fn time(&self) -> f64 {
-        Ema::time(self)
-    }
-    fn outputs(&self) -> Outputs {
-        Ema::outputs(self)
-    }
-    fn set_closed_loop(&mut self, on: bool) {
-        Ema::set_closed_loop(self, on)
-    }
+/// The trait by the models' inherent methods of the same names.
+macro_rules! model_by_inherent_methods {
+    ($t:ty) => {
+        impl Model for $t {
+            fn from_params(params: Params) -> Result<Self, ModelError> {
+                <$t>::new(params)
+            }
+            fn params(&self) -> &Params {
+                <$t>::params(self)
+            }
+            fn check_restored(&self) -> Result<(), ModelError> {
+                <$t>::check_restored(self)
+            }
+            fn set_inputs(&mut self, i: Inputs) -> Result<(), ModelError> {
+                <$t>::set_inputs(self, i)
+            }
+            fn inputs(&self) -> Inputs {
+                <$t>::inputs(self)
+            }
+            fn advance_to(&mut self, t_end: f64) {
+                <$t>::advance_to(self, t_end)
+            }
+            fn time(&self) -> f64 {
+                <$t>::time(self)
+            }
+            fn step_size(&self) -> f64 {
+                <$t>::step_size(self)
+            }
+            fn outputs(&self) -> Outputs {
+                <$t>::outputs(self)
+            }
+            fn set_closed_loop(&mut self, on: bool) {
+                <$t>::set_closed_loop(self, on)
+            }
+            fn closed_loop(&self) -> bool {
+                <$t>::closed_loop(self)
+            }
+        }
+    };
 }
-
-impl Model for Monitor {
-    fn set_inputs(&mut self, i: Inputs) -> Result<(), ModelError> {
-        Monitor::set_inputs(self, i)
-    }
-    fn advance_to(&mut self, t: f64) {
-        Monitor::advance_to(self, t)
-    }
-    fn time(&self) -> f64 {
-        Monitor::time(self)
-    }
-    fn outputs(&self) -> Outputs {
-        Monitor::outputs(self)
-    }
-    fn set_closed_loop(&mut self, on: bool) {
-        Monitor::set_closed_loop(self, on)
-    }
-}
+model_by_inherent_methods!(Ema);
+model_by_inherent_methods!(Monitor);
 
 /// Sampled outputs: `t[k]` and `y[k]`, k = 0 is the initial state.
 #[derive(Clone, Debug, Default)]

@@ -7,7 +7,7 @@
 //! A crate of its own (not a module of `fmu-ema`) because a dependency on the other cdylib
 //! crate would link its exported fmi2 symbols twice.
 
-use ema_physics::{Ema, Inputs, Monitor, Outputs, Params, StandardCommand, UsedBy, PARAMS};
+use ema_physics::{Inputs, Outputs, Params, StandardCommand, UsedBy, PARAMS};
 use fmi2_cs::ModelError;
 use model_description::html::DocSection;
 use model_description::units::fmi_unit;
@@ -346,62 +346,10 @@ fn phys_cold(e: ema_physics::ModelError) -> ModelError {
     phys(e)
 }
 
-/// What the binding needs of a physics model; both `Ema` and `Monitor` offer it.
-pub trait Actuator: Clone + Send + serde::Serialize + serde::de::DeserializeOwned {
-    fn from_params(params: Params) -> Result<Self, ema_physics::ModelError>;
-    fn params(&self) -> &Params;
-    fn check_restored(&self) -> Result<(), ema_physics::ModelError>;
-    fn set_closed_loop(&mut self, on: bool);
-    fn closed_loop(&self) -> bool;
-    fn inputs(&self) -> Inputs;
-    fn set_inputs(&mut self, inputs: Inputs) -> Result<(), ema_physics::ModelError>;
-    fn advance_to(&mut self, t_end: f64);
-    fn time(&self) -> f64;
-    fn step_size(&self) -> f64;
-    fn outputs(&self) -> Outputs;
-}
-
-macro_rules! actuator {
-    ($t:ty) => {
-        impl Actuator for $t {
-            fn from_params(params: Params) -> Result<Self, ema_physics::ModelError> {
-                <$t>::new(params)
-            }
-            fn params(&self) -> &Params {
-                <$t>::params(self)
-            }
-            fn check_restored(&self) -> Result<(), ema_physics::ModelError> {
-                <$t>::check_restored(self)
-            }
-            fn set_closed_loop(&mut self, on: bool) {
-                <$t>::set_closed_loop(self, on)
-            }
-            fn closed_loop(&self) -> bool {
-                <$t>::closed_loop(self)
-            }
-            fn inputs(&self) -> Inputs {
-                <$t>::inputs(self)
-            }
-            fn time(&self) -> f64 {
-                <$t>::time(self)
-            }
-            fn step_size(&self) -> f64 {
-                <$t>::step_size(self)
-            }
-            fn set_inputs(&mut self, inputs: Inputs) -> Result<(), ema_physics::ModelError> {
-                <$t>::set_inputs(self, inputs)
-            }
-            fn advance_to(&mut self, t_end: f64) {
-                <$t>::advance_to(self, t_end)
-            }
-            fn outputs(&self) -> Outputs {
-                <$t>::outputs(self)
-            }
-        }
-    };
-}
-actuator!(Ema);
-actuator!(Monitor);
+/// What the binding needs of a physics model: `ema_physics::sim::Model`, the one definition
+/// of a model's interface (`Ema` and `Monitor` implement it), under the name the binding uses
+/// (this crate's `Model` is the FMI layers' trait).
+pub use ema_physics::sim::Model as Actuator;
 
 /// The signals both FMUs have: what the importer set (physical parameters, closed-loop
 /// switch, built-in command, inputs) and the physics model, built at
@@ -669,6 +617,7 @@ pub fn write_guid_for_build(md: &ModelDescription) {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use ema_physics::{Ema, Monitor};
 
     const DT: f64 = 1e-4;
 
