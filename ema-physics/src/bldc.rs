@@ -55,6 +55,7 @@ pub(crate) fn clamp(x: f64, min: f64, max: f64) -> f64 {
 
 /// Unit trapezoid f_a of eq. 3 (E = 1) as a function of the angle in 30-degree sectors, x in
 /// [0, 12): rises on [0,1), +1 on [1,5), falls on [5,7), -1 on [7,11), rises on [11,12).
+#[cfg(test)] // the straightforward form the fast back-EMF paths are tested against
 pub const fn trapezoid(x: f64) -> f64 {
     if x < 1.0 {
         x
@@ -131,6 +132,7 @@ pub fn sector(angle: f64) -> usize {
 
 /// Unit back-EMF shapes (f_a, f_b, f_c) at an angle in sector units.
 #[inline(always)]
+#[cfg(test)] // the straightforward form the fast back-EMF paths are tested against
 pub fn shapes(angle: f64) -> [f64; 3] {
     let k = sector(angle);
     let (a, b) = (&SHAPE_A[k], &SHAPE_B[k]);

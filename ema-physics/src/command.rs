@@ -10,13 +10,33 @@ use serde::{Deserialize, Serialize};
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub enum Command {
     /// theta_c = value for all t.
-    Constant { value: f64 },
+    Constant {
+        /// \[rad\]
+        value: f64,
+    },
     /// theta_c = amplitude for t >= start, 0 before.
-    Step { amplitude: f64, start: f64 },
+    Step {
+        /// \[rad\]
+        amplitude: f64,
+        /// \[s\]
+        start: f64,
+    },
     /// theta_c = slope (t - start) for t >= start, 0 before.
-    Ramp { slope: f64, start: f64 },
+    Ramp {
+        /// \[rad/s\]
+        slope: f64,
+        /// \[s\]
+        start: f64,
+    },
     /// theta_c = amplitude sin(2 pi frequency (t - start)) for t >= start, 0 before.
-    Sine { amplitude: f64, frequency: f64, start: f64 },
+    Sine {
+        /// \[rad\]
+        amplitude: f64,
+        /// \[Hz\]
+        frequency: f64,
+        /// \[s\]
+        start: f64,
+    },
 }
 
 impl Command {
@@ -62,6 +82,7 @@ pub enum StandardCommand {
 pub const START: f64 = 0.01;
 
 impl StandardCommand {
+    /// Every standard command, in the order of the tables and reports.
     pub const ALL: [StandardCommand; 5] = [
         StandardCommand::Sine,
         StandardCommand::Ramp,
@@ -70,6 +91,7 @@ impl StandardCommand {
         StandardCommand::SlowRamp,
     ];
 
+    /// The command's name in tables, CLIs and the FMU's `command.builtin` items ("sine", ...).
     pub fn name(self) -> &'static str {
         match self {
             StandardCommand::Sine => "sine",
@@ -80,10 +102,12 @@ impl StandardCommand {
         }
     }
 
+    /// The command of that name, if any.
     pub fn from_name(name: &str) -> Option<StandardCommand> {
         StandardCommand::ALL.into_iter().find(|c| c.name() == name)
     }
 
+    /// The position command theta_c(t) itself.
     pub fn command(self) -> Command {
         match self {
             StandardCommand::Sine => Command::Sine { amplitude: 0.001, frequency: 20.0, start: START },

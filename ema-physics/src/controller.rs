@@ -10,6 +10,7 @@
 use crate::params::Params;
 use serde::{Deserialize, Serialize};
 
+/// The ACE (section 3): position loop, speed loop and current limit, shared by both models.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Controller {
     /// K_p tau: motor speed reference per rad of user position error [1/s].
@@ -21,6 +22,7 @@ pub struct Controller {
 }
 
 impl Controller {
+    /// The gains and limit of the parameter set.
     pub fn new(p: &Params) -> Controller {
         Controller {
             position_gain_motor: p.position_gain * p.gear_ratio,

@@ -68,8 +68,11 @@ pub struct EmaState {
     /// Time past the grid point `steps * h` \[s\]: 0 in the grid state, in (0, h) in a
     /// preview (the state after a shortened step from the grid state).
     pub past_grid: f64,
+    /// The motor's electrical state: phase currents, relays, supply drive.
     pub elec: ElecState,
+    /// The 2-DOF mechanics: positions, velocities, stick states.
     pub mech: MechState,
+    /// The sensor noise generator (part of the state, so a restored state replays the noise).
     pub rng: Rng,
     /// Mean motor torque over the last internal step (over the shortened step in a
     /// preview) \[N.m\].
@@ -229,6 +232,7 @@ impl Ema {
         Ok(Ema { params, faults, closed_loop: true, inputs: Inputs::default(), coeffs, state, sub: None })
     }
 
+    /// The parameter set the model was built with.
     pub fn params(&self) -> &Params {
         &self.params
     }
@@ -248,6 +252,7 @@ impl Ema {
         check_sub_grid(self)
     }
 
+    /// The fault levels in force.
     pub fn faults(&self) -> &Faults {
         &self.faults
     }
@@ -277,6 +282,7 @@ impl Ema {
         self.refresh();
     }
 
+    /// Whether the position loop is closed (false: the open-loop configuration of the paper).
     pub fn closed_loop(&self) -> bool {
         self.closed_loop
     }
@@ -292,6 +298,7 @@ impl Ema {
         Ok(())
     }
 
+    /// The inputs in force (held from the next grid point when set between grid points).
     pub fn inputs(&self) -> Inputs {
         self.inputs
     }
@@ -338,6 +345,7 @@ impl Ema {
         self.sub.as_ref().map_or(&self.state, |s| &s.preview)
     }
 
+    /// The outputs at `time()`: the preview between grid points, else the grid state.
     pub fn outputs(&self) -> Outputs {
         let s = self.now();
         let m = &s.mech;

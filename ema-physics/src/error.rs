@@ -23,21 +23,27 @@ pub struct ModelError {
 }
 
 impl ModelError {
+    /// `value` of `name` outside [min, max] (or not finite).
     pub fn out_of_range(name: &str, value: f64, min: f64, max: f64) -> ModelError {
         ModelError { name: name.to_string(), value, min, max, kind: ErrorKind::OutOfRange }
     }
+    /// No parameter or fault is called `name`.
     pub fn unknown(name: &str, value: f64) -> ModelError {
         ModelError { name: name.to_string(), value, min: f64::NAN, max: f64::NAN, kind: ErrorKind::UnknownName }
     }
+    /// The parameter, fault or input concerned.
     pub fn name(&self) -> &str {
         &self.name
     }
+    /// The value refused.
     pub fn value(&self) -> f64 {
         self.value
     }
+    /// The valid range (NaN for an unknown name).
     pub fn range(&self) -> (f64, f64) {
         (self.min, self.max)
     }
+    /// What was wrong.
     pub fn kind(&self) -> ErrorKind {
         self.kind
     }

@@ -8,15 +8,22 @@ use serde::{Deserialize, Serialize};
 /// One fault parameter.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 pub enum Fault {
+    /// `fault.friction_factor`: dry friction as a multiple of nominal.
     FrictionFactor,
+    /// `fault.backlash`: free play of the transmission \[rad\].
     Backlash,
+    /// `fault.coil_short_a`: shorted fraction of phase a's turns.
     CoilShortA,
+    /// `fault.coil_short_b`: shorted fraction of phase b's turns.
     CoilShortB,
+    /// `fault.coil_short_c`: shorted fraction of phase c's turns.
     CoilShortC,
+    /// `fault.eccentricity`: rotor static eccentricity ratio.
     Eccentricity,
 }
 
 impl Fault {
+    /// Every fault, in the order of the FMU's variables.
     pub const ALL: [Fault; 6] = [
         Fault::FrictionFactor,
         Fault::Backlash,
@@ -26,6 +33,7 @@ impl Fault {
         Fault::Eccentricity,
     ];
 
+    /// The FMU variable name ("fault.friction_factor", ...).
     pub fn name(self) -> &'static str {
         match self {
             Fault::FrictionFactor => "fault.friction_factor",
@@ -37,6 +45,7 @@ impl Fault {
         }
     }
 
+    /// The FMI unit name.
     pub fn unit(self) -> &'static str {
         match self {
             Fault::Backlash => "rad",
@@ -44,9 +53,13 @@ impl Fault {
         }
     }
 
+    /// What the fault is, for the FMU's description.
     pub fn description(self) -> &'static str {
         match self {
-            Fault::FrictionFactor => "Dry friction (static and dynamic, motor and user) as a multiple of the nominal friction (1 = nominal, the paper's NC)",
+            Fault::FrictionFactor => {
+                "Dry friction (static and dynamic, motor and user) as a multiple \
+                of the nominal friction (1 = nominal, the paper's NC)"
+            }
             Fault::Backlash => "Total free play of the transmission downstream of the reducer, at the user side",
             Fault::CoilShortA => "Fraction of shorted turns in phase a (C_e,a = 1 - value)",
             Fault::CoilShortB => "Fraction of shorted turns in phase b (C_e,b = 1 - value)",
@@ -107,6 +120,7 @@ impl Faults {
         }
     }
 
+    /// The level of fault `f`.
     pub fn get(&self, f: Fault) -> f64 {
         match f {
             Fault::FrictionFactor => self.friction_factor,

@@ -68,6 +68,7 @@ pub fn borello_step_range(
 
 /// Friction torque the body feels in the state `(v, stuck)` under `active` (for outputs and
 /// tests): it balances the active torque while stuck, otherwise opposes the motion.
+#[cfg(test)] // the reference form the integrator's friction is tested against
 pub fn friction_torque(v: f64, stuck: bool, active: f64, fs: f64, fd: f64) -> f64 {
     if stuck {
         if active.abs() <= fs {

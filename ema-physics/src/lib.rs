@@ -8,26 +8,32 @@
 //! Plain Rust: no FFI, no I/O, deterministic. Both models are plain values (`Clone`, serde)
 //! so the FMU layer can save and restore them bit-exactly.
 //!
-//! Modules: [`params`] (the one parameter table), [`command`] (generators and the standard
-//! commands), [`faults`], [`controller`] (the ACE, shared by both models), [`bldc`] (back-EMF,
-//! Table 1, relays, R-L lines, torque), [`friction`] (Borello), [`mechanics`] (2-DOF, backlash,
-//! stops), [`sensors`] (ADC, seeded noise, offset), [`ema`] (the detailed model), [`monitor`],
-//! [`sim`] (driving a model through a command, signal measures).
+//! Public: the modules [`command`] (generators and the standard commands) and [`sim`]
+//! (driving a model through a command, the model trait, signal measures), and the items
+//! re-exported at the root: the contract of docs/architecture.md. Inside, free to change:
+//! `params` (the one parameter table), `faults`, `controller` (the ACE, shared by both
+//! models), `bldc` (back-EMF, Table 1, relays, R-L lines, torque), `friction` (Borello),
+//! `mechanics` (2-DOF, backlash, stops), `sensors` (ADC, seeded noise, offset), `ema` (the
+//! detailed model), `monitor`.
 //!
 //! See `README.md` in the crate for the parameter table with the reason for each value, the
 //! calibration and the accuracy figures.
 
-pub mod bldc;
+#![warn(missing_docs)]
+
+// The contract (docs/architecture.md) is what the crate root re-exports, plus `command` and
+// `sim`; the model's parts stay inside, free to change.
+mod bldc;
 pub mod command;
-pub mod controller;
-pub mod ema;
-pub mod error;
-pub mod faults;
-pub mod friction;
-pub mod mechanics;
-pub mod monitor;
-pub mod params;
-pub mod sensors;
+mod controller;
+mod ema;
+mod error;
+mod faults;
+mod friction;
+mod mechanics;
+mod monitor;
+mod params;
+mod sensors;
 pub mod sim;
 
 pub use command::{Command, StandardCommand};

@@ -12,6 +12,7 @@ use serde::{Deserialize, Serialize};
 
 /// Dead band of total width `backlash` (free play +-backlash/2 around zero).
 #[inline(always)]
+#[cfg(test)] // the reference form of the backlash reaction's branches (tested against it)
 pub fn dead_band(delta: f64, half_backlash: f64) -> f64 {
     delta - crate::bldc::clamp(delta, -half_backlash, half_backlash)
 }

@@ -44,7 +44,9 @@ pub struct MonitorState {
     pub past_grid: f64,
     /// Equivalent phase current I \[A\].
     pub current: f64,
+    /// theta_M \[rad\].
     pub motor_position: f64,
+    /// omega_M \[rad/s\].
     pub motor_velocity: f64,
     /// Mean motor torque over the last internal step (the shortened step in a preview) \[N.m\].
     pub motor_torque: f64,
@@ -262,6 +264,7 @@ impl From<SavedMonitor> for Monitor {
 }
 
 impl Monitor {
+    /// The monitor at rest, from the parameters it shares with the detailed model (checked).
     pub fn new(params: Params) -> Result<Monitor, ModelError> {
         params.validate()?;
         let coeffs = MonitorCoeffs::new(&params, true);
@@ -275,6 +278,7 @@ impl Monitor {
         })
     }
 
+    /// The parameter set the model was built with.
     pub fn params(&self) -> &Params {
         &self.params
     }
@@ -289,25 +293,30 @@ impl Monitor {
         check_sub_grid(self)
     }
 
+    /// Closes or opens the position loop (the open-loop configuration of the paper).
     pub fn set_closed_loop(&mut self, on: bool) {
         self.closed_loop = on;
         self.coeffs = MonitorCoeffs::new(&self.params, on);
     }
 
+    /// Whether the position loop is closed.
     pub fn closed_loop(&self) -> bool {
         self.closed_loop
     }
 
+    /// Sets the inputs (refused if not finite); held from the next grid point.
     pub fn set_inputs(&mut self, i: Inputs) -> Result<(), ModelError> {
         i.validate()?;
         self.inputs = i;
         Ok(())
     }
 
+    /// The inputs in force.
     pub fn inputs(&self) -> Inputs {
         self.inputs
     }
 
+    /// The internal step (`solver.monitor_step`), in seconds.
     pub fn step_size(&self) -> f64 {
         self.params.monitor_step
     }
@@ -366,6 +375,7 @@ impl Monitor {
         self.state.steps as f64 * self.params.monitor_step + self.past_grid()
     }
 
+    /// The outputs at `time()`: the preview between grid points, else the grid state.
     pub fn outputs(&self) -> Outputs {
         let s = self.now();
         Outputs {

@@ -16,8 +16,11 @@ pub struct ParamInfo {
     pub name: &'static str,
     /// FMI unit name.
     pub unit: &'static str,
+    /// What the parameter is.
     pub description: &'static str,
+    /// Smallest valid value.
     pub min: f64,
+    /// Largest valid value.
     pub max: f64,
     /// Reference value (also the FMU start value).
     pub reference: f64,
@@ -32,6 +35,7 @@ pub struct ParamInfo {
 /// Which model reads a parameter.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum UsedBy {
+    /// Both models.
     Both,
     /// The detailed model only (`Ema`).
     Ema,
@@ -40,9 +44,11 @@ pub enum UsedBy {
 }
 
 impl UsedBy {
+    /// Whether the detailed model reads it.
     pub fn ema(self) -> bool {
         self != UsedBy::Monitor
     }
+    /// Whether the monitor reads it.
     pub fn monitor(self) -> bool {
         self != UsedBy::Ema
     }
@@ -102,16 +108,21 @@ param_table! {
         "typical for a 1-2 N.m class BLDC motor; electrical time constant L/R = 5 ms"
     phase_inductance: "motor.phase_inductance" ["H"] (1e-6, 1.0) = 0.5e-3;
         "Phase winding inductance L (line-to-line L_LL = 2 L)";
-        "with L_LL = 1 mH and 48 V a 1 A hysteresis band takes tens of microseconds to cross, so the PWM ripple stays in the tens of kHz"
+        "with L_LL = 1 mH and 48 V a 1 A hysteresis band takes tens of \
+            microseconds to cross, so the PWM ripple stays in the tens of \
+            kHz"
     back_emf_constant: "motor.back_emf_constant" ["V.s/rad"] (1e-4, 10.0) = 0.0443;
         "Per-phase back-EMF constant K_e (flat top of the trapezoid per rad/s of shaft speed); torque constant 2 K_e";
-        "calibrated so that the nominal high-slope-ramp speed limit gives a motor-velocity fundamental f_M = 24 f_wM of 2040 Hz (paper section 5b)"
+        "calibrated so that the nominal high-slope-ramp speed limit \
+            gives a motor-velocity fundamental f_M = 24 f_wM of 2040 Hz \
+            (paper section 5b)"
     pole_pairs: "motor.pole_pairs" ["1"] (1.0, 16.0) = 4.0;
         "Number of pole pairs p; electrical angle theta_r = p theta_M";
         "p = 4 as stated in the paper (eq. 7)"; integer
     torque_max: "motor.torque_max" ["N.m"] (1e-3, 1000.0) = 1.7;
         "Saturation of the electromagnetic motor torque T_max; friction levels are fractions of it";
-        "slightly below 2 K_e I_max so that torque saturation is reached at full current, as in the paper's saturation block"
+        "slightly below 2 K_e I_max so that torque saturation is reached \
+            at full current, as in the paper's saturation block"
     motor_inertia: "motor.inertia" ["kg.m2"] (1e-9, 1.0) = 5e-5;
         "Inertia J_M of rotor plus gear train, at the motor shaft";
         "rotor of a 1-2 N.m BLDC motor plus the first reduction stages"
@@ -119,28 +130,38 @@ param_table! {
         "Viscous damping C_M at the motor shaft (bearings, windage, gear churning)";
         "about 0.3 % of T_max at the speed limit: viscous losses are small against dry friction"
     motor_friction_dynamic: "motor.friction_dynamic" ["1"] (0.0, 0.5) = 0.012;
-        "Nominal dynamic (Coulomb) friction of motor and gears, as a fraction of T_max (the paper's CFR); scaled by fault.friction_factor";
-        "1.2 % of T_max: nominal friction of the order of 1-2 % of T_max, so friction_factor up to 10 stays well below T_max but is clearly visible"
+        "Nominal dynamic (Coulomb) friction of motor and gears, as a \
+            fraction of T_max (the paper's CFR); scaled by \
+            fault.friction_factor";
+        "1.2 % of T_max: nominal friction of the order of 1-2 % of \
+            T_max, so friction_factor up to 10 stays well below T_max but \
+            is clearly visible"
     motor_friction_static: "motor.friction_static" ["1"] (0.0, 0.5) = 0.02;
         "Nominal static (break-away) friction of motor and gears, as a fraction of T_max; must be >= the dynamic one";
         "static about 1.7 times dynamic: the gap drives stick-slip at very low speeds"
     gear_ratio: "gear.ratio" ["1"] (1.0, 10000.0) = 500.0;
         "Reduction ratio tau = theta_M / theta_U";
-        "high-ratio reducer plus screw typical of flight-control EMAs: 534 rad/s at the motor gives about 1.07 rad/s at the surface"
+        "high-ratio reducer plus screw typical of flight-control EMAs: \
+            534 rad/s at the motor gives about 1.07 rad/s at the surface"
     transmission_stiffness: "transmission.stiffness" ["N.m/rad"] (1e2, 1e9) = 1e6;
         "Torsional stiffness K_tr of the transmission downstream of the reducer, at the user side";
         "puts the user-on-transmission mode at about 160 Hz, well above the 20 Hz sine and the position-loop bandwidth"
     transmission_damping: "transmission.damping" ["N.m.s/rad"] (0.0, 1e5) = 100.0;
         "Structural damping of the transmission while in contact (outside the backlash dead band), at the user side";
-        "about 5 % of critical for the transmission mode: keeps the commutation ripple from ringing the surface unrealistically"
+        "about 5 % of critical for the transmission mode: keeps the \
+            commutation ripple from ringing the surface unrealistically"
     user_inertia: "user.inertia" ["kg.m2"] (1e-6, 1e3) = 1.0;
         "Inertia J_U of the control surface about its hinge";
         "primary flight-control surface of a light aircraft or a small surface of a transport aircraft"
     user_damping: "user.damping" ["N.m.s/rad"] (0.0, 1e5) = 10.0;
         "Viscous damping C_U of the surface (hinge bearings, aerodynamic damping)";
-        "about 1.3 % of T_max (referred to the motor) at the speed limit: the surface adds a load comparable to the nominal friction"
+        "about 1.3 % of T_max (referred to the motor) at the speed \
+            limit: the surface adds a load comparable to the nominal \
+            friction"
     user_friction_dynamic: "user.friction_dynamic" ["1"] (0.0, 0.5) = 0.008;
-        "Nominal dynamic friction of hinge and screw, as a fraction of the maximum torque at the user (T_max times gear.ratio); scaled by fault.friction_factor";
+        "Nominal dynamic friction of hinge and screw, as a fraction of \
+            the maximum torque at the user (T_max times gear.ratio); scaled \
+            by fault.friction_factor";
         "0.8 % of tau T_max (6.8 N.m): the user side carries part of the total nominal friction"
     user_friction_static: "user.friction_static" ["1"] (0.0, 0.5) = 0.014;
         "Nominal static friction of hinge and screw, as a fraction of tau T_max; must be >= the dynamic one";
@@ -164,11 +185,14 @@ param_table! {
         "Saturation I_max of the reference current";
         "drive current rating; 2 K_e I_max is just above T_max"
     hysteresis: "pwm.hysteresis" ["A"] (1e-3, 100.0) = 0.5;
-        "Half-width of each phase relay's hysteresis band: switch to +V_dc/2 when I_ref,i - I_i > band, to -V_dc/2 when < -band";
+        "Half-width of each phase relay's hysteresis band: switch to \
+            +V_dc/2 when I_ref,i - I_i > band, to -V_dc/2 when < -band";
         "a 1 A band: current ripple of a few % of I_max at switching rates of tens of kHz"
     position_quantum: "sensor.position_quantum" ["rad"] (0.0, 1e-2) = 1e-9;
         "ADC quantisation step of the user position transducer (0 disables quantisation)";
-        "30-bit class over the travel: neither dominates the friction position error (micro-radians) nor makes the stick-slip timing jump (one level over the slow-ramp slope is 5 us)"
+        "30-bit class over the travel: neither dominates the friction \
+            position error (micro-radians) nor makes the stick-slip timing \
+            jump (one level over the slow-ramp slope is 5 us)"
     speed_quantum: "sensor.speed_quantum" ["rad/s"] (0.0, 10.0) = 1e-3;
         "ADC quantisation step of the motor speed sensor (0 disables quantisation)";
         "far below the speed-loop error at any relevant current"
@@ -183,13 +207,35 @@ param_table! {
         "0 by default: a calibrated transducer"
     noise_seed: "sensor.noise_seed" ["1"] (0.0, 2147483647.0) = 1.0;
         "Seed of the noise generator; the same seed gives the same run";
-        "any fixed value; 1 is the documented default; the range is that of an FMI 2 Integer (32-bit signed), so every seed can be set through fmi2SetInteger"; integer
+        "any fixed value; 1 is the documented default; the range is that \
+            of an FMI 2 Integer (32-bit signed), so every seed can be set \
+            through fmi2SetInteger"; integer
     step: "solver.step" ["s"] (1e-8, 5e-6) = 2e-6;
-        "Internal step h of the detailed model: each communication step is integrated with steps of h; a communication step that is not a multiple of h ends with a shortened last internal step, so the outputs are the state at exactly tc + hc. Sensors, controller and relays act at the grid points k h only, inputs set between grid points take effect from the next one (sample and hold), and the shortened step is a preview from the last grid point, so the state at a grid point does not depend on how the communication steps cut the run";
-        "relay switchings are located inside the step, so 2 us (a tenth of the 20 us it takes the current to cross the 1 A band) keeps the positions and speeds within 1 % of a 10 times finer step while running about 50 times faster than real time"; ema_only
+        "Internal step h of the detailed model: each communication step \
+            is integrated with steps of h; a communication step that is not \
+            a multiple of h ends with a shortened last internal step, so \
+            the outputs are the state at exactly tc + hc. Sensors, \
+            controller and relays act at the grid points k h only, inputs \
+            set between grid points take effect from the next one (sample \
+            and hold), and the shortened step is a preview from the last \
+            grid point, so the state at a grid point does not depend on how \
+            the communication steps cut the run";
+        "relay switchings are located inside the step, so 2 us (a tenth \
+            of the 20 us it takes the current to cross the 1 A band) keeps \
+            the positions and speeds within 1 % of a 10 times finer step \
+            while running about 50 times faster than real time"; ema_only
     monitor_step: "solver.monitor_step" ["s"] (1e-7, 1e-4) = 1e-5;
-        "Internal step of the monitor model: each communication step is integrated with steps of this size; a communication step that is not a multiple of it ends with a shortened last internal step, so the outputs are the state at exactly tc + hc. The controller acts at the grid points only, inputs set between grid points take effect from the next one (sample and hold), and the shortened step is a preview from the last grid point, so the state at a grid point does not depend on how the communication steps cut the run";
-        "the monitor's current loop is treated exactly (Filippov sliding mode), so only the mechanics and the controller limit the step"; monitor_only
+        "Internal step of the monitor model: each communication step is \
+            integrated with steps of this size; a communication step that \
+            is not a multiple of it ends with a shortened last internal \
+            step, so the outputs are the state at exactly tc + hc. The \
+            controller acts at the grid points only, inputs set between \
+            grid points take effect from the next one (sample and hold), \
+            and the shortened step is a preview from the last grid point, \
+            so the state at a grid point does not depend on how the \
+            communication steps cut the run";
+        "the monitor's current loop is treated exactly (Filippov sliding \
+            mode), so only the mechanics and the controller limit the step"; monitor_only
 }
 
 impl Default for Params {

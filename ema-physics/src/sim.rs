@@ -14,17 +14,25 @@ use crate::params::Params;
 pub trait Model: Clone + Send + serde::Serialize + serde::de::DeserializeOwned {
     /// A model in its initial state (checks the parameters).
     fn from_params(params: Params) -> Result<Self, ModelError>;
+    /// The parameter set the model was built with.
     fn params(&self) -> &Params;
     /// Checks a state restored from outside (its parameters, its grid position).
     fn check_restored(&self) -> Result<(), ModelError>;
+    /// Sets the inputs (refused if not finite), held from the next grid point.
     fn set_inputs(&mut self, i: Inputs) -> Result<(), ModelError>;
+    /// The inputs in force.
     fn inputs(&self) -> Inputs;
+    /// Advances to exactly `t_end` (the grid discipline of docs/architecture.md).
     fn advance_to(&mut self, t_end: f64);
+    /// The model's time, in seconds.
     fn time(&self) -> f64;
     /// The internal step, in seconds.
     fn step_size(&self) -> f64;
+    /// The outputs at `time()`.
     fn outputs(&self) -> Outputs;
+    /// Closes or opens the position loop.
     fn set_closed_loop(&mut self, on: bool);
+    /// Whether the position loop is closed.
     fn closed_loop(&self) -> bool;
 }
 
@@ -74,7 +82,9 @@ model_by_inherent_methods!(Monitor);
 /// Sampled outputs: `t[k]` and `y[k]`, k = 0 is the initial state.
 #[derive(Clone, Debug, Default)]
 pub struct Trace {
+    /// Sample times, in seconds.
     pub t: Vec<f64>,
+    /// The outputs at each sample time.
     pub y: Vec<Outputs>,
 }
 
@@ -156,6 +166,7 @@ pub struct Windowed {
 }
 
 impl Windowed {
+    /// The windowed copy of `x`.
     pub fn new(x: &[f64]) -> Windowed {
         let n = x.len();
         let mean = x.iter().sum::<f64>() / n.max(1) as f64;
