@@ -49,7 +49,10 @@ fn calibration_ramp_fundamental_is_2040_hz() {
     let (f, amp) = ramp_fundamental(&tr);
     let w = mean(window(&tr.signal(3), 0.1, 0.4));
     let f_model = 2.0 * 4.0 * 3.0 * w / (2.0 * std::f64::consts::PI);
-    println!("ramp: fundamental {f:.1} Hz (amplitude {amp:.4} rad/s), mean speed {w:.2} rad/s -> 2 p n f_wM = {f_model:.1} Hz");
+    println!(
+        "ramp: fundamental {f:.1} Hz (amplitude {amp:.4} rad/s), mean \
+        speed {w:.2} rad/s -> 2 p n f_wM = {f_model:.1} Hz"
+    );
     assert!((f / 2040.0 - 1.0).abs() < 0.03, "fundamental {f} Hz");
     assert!((f / f_model - 1.0).abs() < 0.01, "eq. 7: f_M = 2 p n f_wM ({f} vs {f_model})");
 }
@@ -198,7 +201,11 @@ fn friction_lowers_speed_and_raises_torque_under_the_ramp() {
         let t = window(&ts, 0.05, 0.4);
         let c = correlation(t, &tm);
         let (f, a) = ramp_fundamental(&tr);
-        println!("friction x{ff}: speed {w:.2} rad/s, fundamental {f:.1} Hz amplitude {a:.4} rad/s, mean torque {:.4} N.m, C(torque) {c:.4}", mean(t));
+        println!(
+            "friction x{ff}: speed {w:.2} rad/s, fundamental {f:.1} Hz \
+            amplitude {a:.4} rad/s, mean torque {:.4} N.m, C(torque) {c:.4}",
+            mean(t)
+        );
         if let Some((w0, t0, c0, a0)) = prev {
             assert!(w < w0, "speed (and the fundamental) falls with friction");
             assert!(mean(t) > t0, "torque rises with friction");

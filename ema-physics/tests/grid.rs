@@ -197,7 +197,11 @@ fn a_sampled_sine_differs_from_the_1_ms_run_only_by_its_sampling() {
         peak = peak.max(c.0[4].abs());
         amp = amp.max(c.0[0].abs());
     }
-    println!("sine, 1e-7 s calls vs 1 ms calls over {ms} ms: surface position {dpos:.3e} rad (of {amp:.3e}), phase current {dcur:.3e} A (of {peak:.3e})");
+    println!(
+        "sine, 1e-7 s calls vs 1 ms calls over {ms} ms: surface position \
+        {dpos:.3e} rad (of {amp:.3e}), phase current {dcur:.3e} A (of \
+        {peak:.3e})"
+    );
     // Measured 6.2e-5 rad (of 8.2e-4) and 3.4 A (of 4.2 A): the 1 ms hold lags the command by
     // up to 1 ms, in which the 20 Hz sine of 1e-3 rad moves by up to 2 pi 20 1e-3 1e-3 =
     // 1.26e-4 rad; the loop's response to that sampling difference is the bound.

@@ -35,7 +35,10 @@ pub enum SerialError {
     BadMagic,
     #[error("serialized FMU state has format version {found}, this FMU reads version {expected}")]
     BadVersion { found: u16, expected: u16 },
-    #[error("serialized FMU state has layout {found:016x}, this build reads layout {expected:016x} (a state of another build of this FMU)")]
+    #[error(
+        "serialized FMU state has layout {found:016x}, this build reads \
+        layout {expected:016x} (a state of another build of this FMU)"
+    )]
     BadLayout { found: u64, expected: u64 },
     #[error("serialized FMU state belongs to model {found}, this FMU is {expected}")]
     ForeignGuid { found: String, expected: String },

@@ -95,7 +95,9 @@ fn bad_step_size(h: f64) -> Fail {
 #[inline(never)]
 fn bad_point(current: f64, expected: f64, tol: f64, unit: f64) -> Fail {
     fail(format!(
-        "currentCommunicationPoint = {current}, expected {expected} (the last point plus its step; accepted within {tol:e} s, 1 % of the step {unit:e} s)"
+        "currentCommunicationPoint = {current}, expected {expected} (the \
+            last point plus its step; accepted within {tol:e} s, 1 % of the \
+            step {unit:e} s)"
     ))
 }
 

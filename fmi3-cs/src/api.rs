@@ -121,7 +121,12 @@ pub unsafe fn instantiate_co_simulation<M: Model>(
         for &r in required {
             match M::description().any_variable(r) {
                 Some(v) if v.causality == Causality::Input => {}
-                _ => return Err(format!("requiredIntermediateVariables holds {r}, which is not an input (only inputs have intermediateUpdate=\"true\")")),
+                _ => {
+                    return Err(format!(
+                        "requiredIntermediateVariables holds {r}, which is not an input \
+                    (only inputs have intermediateUpdate=\"true\")"
+                    ))
+                }
             }
         }
         Ok(())

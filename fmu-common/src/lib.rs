@@ -599,7 +599,8 @@ fn not_initialized() -> ModelError {
 #[inline(never)]
 fn too_long(n: f64, h: f64) -> ModelError {
     ModelError(format!(
-        "it needs {n:.3e} internal steps of {h:e} s; at most {MAX_INTERNAL_STEPS:e} per fmi2DoStep ({:e} s of model time)",
+        "it needs {n:.3e} internal steps of {h:e} s; at most \
+            {MAX_INTERNAL_STEPS:e} per fmi2DoStep ({:e} s of model time)",
         MAX_INTERNAL_STEPS * h
     ))
 }

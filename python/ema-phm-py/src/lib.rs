@@ -211,7 +211,9 @@ fn to_json<T: serde::Serialize>(v: &T) -> PyResult<String> {
 /// Run one FMU (EMA or monitor) under a standard command or a command signal; returns the
 /// outputs as numpy arrays on the scenario's grid, with `time`.
 #[pyfunction]
-#[pyo3(signature = (fmu, command=None, time=None, value=None, closed_loop=true, dt=DEFAULT_DT, params=Vec::new(), outputs=None))]
+#[pyo3(signature = (
+    fmu, command=None, time=None, value=None, closed_loop=true, dt=DEFAULT_DT, params=Vec::new(), outputs=None
+))]
 #[allow(clippy::too_many_arguments)]
 fn simulate<'py>(
     py: Python<'py>,
@@ -263,7 +265,10 @@ fn open_spec(path: &Path) -> Result<Arc<FmuSpec>> {
 /// Run the EMA (with `faults` and `params`) and the nominal monitor on the same command, and
 /// reduce the pair as the CLI's `run` does. Returns `(ema_trace, monitor_trace, analysis)`.
 #[pyfunction]
-#[pyo3(signature = (ema, monitor, command=None, time=None, value=None, closed_loop=true, dt=DEFAULT_DT, faults=Vec::new(), params=Vec::new()))]
+#[pyo3(signature = (
+    ema, monitor, command=None, time=None, value=None, closed_loop=true, dt=DEFAULT_DT, faults=Vec::new(),
+    params=Vec::new()
+))]
 #[allow(clippy::too_many_arguments)]
 fn run<'py>(
     py: Python<'py>,
