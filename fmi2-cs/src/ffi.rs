@@ -60,16 +60,3 @@ pub struct fmi2CallbackFunctions {
     pub stepFinished: fmi2StepFinished,
     pub componentEnvironment: fmi2ComponentEnvironment,
 }
-
-/// Names of the status values, for log messages.
-pub fn status_name(s: fmi2Status) -> &'static str {
-    match s {
-        FMI2_OK => "fmi2OK",
-        FMI2_WARNING => "fmi2Warning",
-        FMI2_DISCARD => "fmi2Discard",
-        FMI2_ERROR => "fmi2Error",
-        FMI2_FATAL => "fmi2Fatal",
-        FMI2_PENDING => "fmi2Pending",
-        _ => "invalid fmi2Status",
-    }
-}
