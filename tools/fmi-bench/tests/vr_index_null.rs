@@ -1,27 +1,9 @@
-//! The value-reference index of the do-nothing model's table answers what the linear search it
-//! replaced answers: every value reference from 0 to past the largest, and the extremes, in
-//! every base type (so each variable, each gap, each type mismatch and each unknown one).
+//! The value-reference index of the do-nothing model's table answers what the linear search it replaced
+//! answers (`common::index_agrees_with_the_search`).
 
-use fmi_layer_common::vr_index::VrIndex;
-use fmi_layer_common::Model;
-use model_description::BaseType;
+mod common;
 
 #[test]
 fn index_agrees_with_the_search_on_every_value_reference() {
-    let d = <fmi_bench::NullFmu as Model>::description();
-    let vars = d.variables();
-    let max = vars.iter().map(|v| v.value_reference).max().expect("variables");
-    let types = [BaseType::Real, BaseType::Integer, BaseType::Boolean, BaseType::String];
-    assert!(d.index().is_direct(BaseType::Real), "these value references are dense");
-    let mut found = 0;
-    for vr in (0..=max + 2).chain([u32::MAX - 1, u32::MAX]) {
-        for ty in types {
-            let expected = VrIndex::search(vars, vr, ty);
-            assert_eq!(d.index().position(vr, ty), expected, "vr {vr}, {}", ty.as_str());
-            let by_description = d.variable(vr, ty).map(|v| v as *const _);
-            assert_eq!(by_description, expected.map(|p| &vars[p] as *const _), "vr {vr}, {}", ty.as_str());
-            found += usize::from(expected.is_some());
-        }
-    }
-    assert_eq!(found, vars.len(), "every variable is found under its own type");
+    common::index_agrees_with_the_search::<fmi_bench::NullFmu>();
 }
