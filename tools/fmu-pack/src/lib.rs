@@ -9,6 +9,7 @@
 //!   host could trip over; an archive is only written when no library has a problem.
 //! - [`licenses`]: the license texts of the project and of every crate linked in.
 //! - [`icon`] draws `model.png`.
+//! - [`ssp`]: `ema_system.ssp`, the FMI 2.0 FMUs wired as one system (SSP 1.0), written after them.
 //!
 //! An archive holds, in this order: `modelDescription.xml` (the committed, test-checked
 //! `modelDescription/generated/<id>.xml` with `generationDateAndTime` set to the commit
@@ -30,6 +31,7 @@ pub mod icon;
 pub mod inspect;
 pub mod licenses;
 pub mod platform;
+pub mod ssp;
 
 use std::collections::BTreeMap;
 use std::io::Write;
@@ -118,6 +120,9 @@ pub struct Packaged {
     /// The FMI 3.0 archives, in `fmi3/` (see [`fmi3`]).
     #[serde(skip)]
     pub fmi3_files: Vec<PathBuf>,
+    /// The SSP system of the FMI 2.0 archives (see [`ssp`]).
+    #[serde(skip)]
+    pub system: PathBuf,
     pub platforms: BTreeMap<String, PlatformStatus>,
 }
 
@@ -412,7 +417,8 @@ pub fn run(opts: &Options) -> Result<Packaged> {
     let run = Run { opts, root: &root, target: &target, tools: &tools, date: date.as_deref() };
     let files = package(&run, &FMI2, &platforms)?;
     let fmi3_files = package(&run, &fmi3::FMI3, &platforms)?;
-    let packaged = Packaged { files, fmi3_files, platforms: status };
+    let system = ssp::write(&opts.out, &files, date.as_deref())?;
+    let packaged = Packaged { files, fmi3_files, system, platforms: status };
     let manifest = serde_json::to_string_pretty(&packaged)? + "\n";
     write_atomically(&opts.out, "platforms.json", manifest.as_bytes())?;
     Ok(packaged)

@@ -96,7 +96,7 @@ fn main() -> ExitCode {
             let opts =
                 Options { out: cli.out.clone(), platforms, build: !cli.no_build, regenerate: cli.update_generated };
             let packaged = fmu_pack::run(&opts)?;
-            for f in packaged.files.iter().chain(&packaged.fmi3_files) {
+            for f in packaged.files.iter().chain(&packaged.fmi3_files).chain([&packaged.system]) {
                 println!("wrote {}", f.display());
             }
             for (p, s) in &packaged.platforms {
