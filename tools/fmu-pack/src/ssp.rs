@@ -775,3 +775,177 @@ pub fn write(out: &Path, fmus: &[PathBuf], date: Option<&str>) -> Result<PathBuf
     let ssp = archive(&system, date, &bytes)?;
     super::write_atomically(out, SSP_FILE, &ssp)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const EMA_XML: &str = include_str!("../../../modelDescription/generated/ema.xml");
+    const MONITOR_XML: &str = include_str!("../../../modelDescription/generated/ema_monitor.xml");
+
+    fn descriptions() -> Vec<(String, Description)> {
+        vec![
+            ("ema.fmu".into(), Description::parse(EMA_XML).unwrap()),
+            ("ema_monitor.fmu".into(), Description::parse(MONITOR_XML).unwrap()),
+        ]
+    }
+
+    /// A health FMU description: inputs named `<instance>.<signal>` for the two models' six
+    /// signals and the host's command, with the units the models declare.
+    fn health(extra_input: Option<&str>) -> Description {
+        let ema = Description::parse(EMA_XML).unwrap();
+        let mut variables = Vec::new();
+        for instance in ["ema", "monitor"] {
+            for s in COMMON_SIGNALS {
+                let unit = ema.variable(s).unwrap().unit.clone();
+                let name = format!("{instance}.{s}");
+                variables.push(Variable {
+                    name,
+                    causality: "input".into(),
+                    variability: "continuous".into(),
+                    base: BaseType::Real,
+                    unit,
+                });
+            }
+        }
+        for name in ["command.position"].into_iter().chain(extra_input) {
+            let unit = Some("rad".to_string());
+            variables.push(Variable {
+                name: name.into(),
+                causality: "input".into(),
+                variability: "continuous".into(),
+                base: BaseType::Real,
+                unit,
+            });
+        }
+        variables.push(Variable {
+            name: "health.friction".into(),
+            causality: "output".into(),
+            variability: "continuous".into(),
+            base: BaseType::Real,
+            unit: Some("1".into()),
+        });
+        Description { variables, units: ema.units }
+    }
+
+    #[test]
+    fn reads_the_committed_descriptions() {
+        let d = Description::parse(EMA_XML).unwrap();
+        let v = d.variable("motor.torque").unwrap();
+        assert_eq!((v.causality.as_str(), v.base, v.unit.as_deref()), ("output", BaseType::Real, Some("N.m")));
+        assert_eq!(d.variable("command.builtin").unwrap().base, BaseType::Enumeration);
+        assert_eq!(d.variable("control.closed_loop").unwrap().base, BaseType::Boolean);
+        let nm = d.units.iter().find(|u| u.name == "N.m").unwrap();
+        assert_eq!(nm.base, [("kg".into(), "1".into()), ("m".into(), "2".into()), ("s".into(), "-2".into())]);
+        assert!(Description::parse("<fmiModelDescription><ModelVariables><ScalarVariable name='x'>").is_err());
+    }
+
+    #[test]
+    fn the_system_without_health() {
+        let s = ema_system(&descriptions()).unwrap();
+        let names: Vec<&str> = s.components.iter().map(|c| c.name.as_str()).collect();
+        assert_eq!(names, ["ema", "monitor"]);
+        assert!(s.connections.is_empty());
+        let ema = &s.components[0];
+        assert_eq!(ema.parameter_sets.len(), 1);
+        for (name, value) in FIG18 {
+            assert_eq!(ema.connector(name).unwrap().kind, Kind::Parameter);
+            assert!(ema.parameter_sets[0].parameters.contains(&(name.to_string(), Value::Real(value))));
+        }
+        assert!(ema.connector("command.builtin").is_none(), "no Enumeration connector");
+        for c in &s.components {
+            for input in HOST_INPUTS {
+                assert_eq!(c.connector(input).unwrap().kind, Kind::Input);
+            }
+        }
+        assert!(ssd_xml(&s, None).is_ok());
+        let ssv = String::from_utf8(ssv_xml(&ema.parameter_sets[0]).unwrap()).unwrap();
+        assert!(ssv.contains("<ssv:Parameter name=\"fault.coil_short_a\">\n      <ssv:Real value=\"0.04\"/>"), "{ssv}");
+    }
+
+    #[test]
+    fn health_is_wired_to_both_models() {
+        let mut d = descriptions();
+        d.push(("ema_health.fmu".into(), health(None)));
+        let s = ema_system(&d).unwrap();
+        assert_eq!(s.connections.len(), 12);
+        for from in ["ema", "monitor"] {
+            for signal in COMMON_SIGNALS {
+                let k = Connection {
+                    start_element: from.into(),
+                    start_connector: signal.into(),
+                    end_element: "health".into(),
+                    end_connector: format!("{from}.{signal}"),
+                };
+                assert!(s.connections.contains(&k), "{k:?}");
+            }
+        }
+        let ssd = String::from_utf8(ssd_xml(&s, None).unwrap()).unwrap();
+        assert!(ssd.contains(r#"<ssd:Connection startElement="monitor" startConnector="motor.torque" endElement="health" endConnector="monitor.motor.torque"/>"#));
+        let mut d = descriptions();
+        d.push(("ema_health.fmu".into(), health(Some("ema.no_such_signal"))));
+        let e = ema_system(&d).unwrap_err().to_string();
+        assert!(e.contains("ema.no_such_signal"), "{e}");
+    }
+
+    #[test]
+    fn check_refuses_what_does_not_resolve() {
+        let good = ema_system(&descriptions()).unwrap();
+        let connect = |a: &str, ka: &str, b: &str, kb: &str| {
+            let mut s = good.clone();
+            s.connections.push(Connection {
+                start_element: a.into(),
+                start_connector: ka.into(),
+                end_element: b.into(),
+                end_connector: kb.into(),
+            });
+            s.check().map_err(|e| e.to_string())
+        };
+        assert!(connect("ema", "user.position", "monitor", "command.position").is_ok());
+        assert!(connect("ema", "user.position", "nobody", "command.position").unwrap_err().contains("no component"));
+        assert!(connect("ema", "user.speed", "monitor", "command.position").unwrap_err().contains("no connector"));
+        assert!(connect("ema", "user.position", "monitor", "user.position").unwrap_err().contains("not an input"));
+        assert!(connect("ema", "motor.torque", "monitor", "command.position").unwrap_err().contains("unit"));
+        let mut s = good.clone();
+        s.components[0].parameter_sets[0].parameters.push(("fault.friction".into(), Value::Real(4.0)));
+        assert!(s.check().unwrap_err().to_string().contains("not a connector"));
+        let mut s = good.clone();
+        s.components[0].bind(ParameterSet {
+            name: "x".into(),
+            file: "resources/x.ssv".into(),
+            parameters: vec![("fault.friction".into(), Value::Real(4.0))],
+        });
+        assert!(s.check().unwrap_err().to_string().contains("has no"));
+        let mut s = good.clone();
+        s.components[1].connectors[0].unit = Some("V".into());
+        assert!(s.check().is_err());
+    }
+
+    #[test]
+    fn the_archive_is_reproducible_and_ordered() {
+        let s = ema_system(&descriptions()).unwrap();
+        let fmus =
+            vec![("ema.fmu".to_string(), b"ema bytes".to_vec()), ("ema_monitor.fmu".to_string(), b"mon".to_vec())];
+        let a = archive(&s, Some("2026-01-01T00:00:00Z"), &fmus).unwrap();
+        assert_eq!(a, archive(&s, Some("2026-01-01T00:00:00Z"), &fmus).unwrap());
+        assert_ne!(a, archive(&s, Some("2026-01-02T00:00:00Z"), &fmus).unwrap());
+        let mut z = zip::ZipArchive::new(Cursor::new(&a)).unwrap();
+        let names: Vec<String> = z.file_names().map(String::from).collect();
+        let order: Vec<String> = (0..z.len()).map(|i| z.by_index(i).unwrap().name().to_string()).collect();
+        assert_eq!(
+            order,
+            [
+                "SystemStructure.ssd",
+                "resources/",
+                "resources/fig18.ssv",
+                "resources/ema.fmu",
+                "resources/ema_monitor.fmu"
+            ]
+        );
+        assert_eq!(names.len(), 5);
+        let mut fmu = Vec::new();
+        z.by_name("resources/ema.fmu").unwrap().read_to_end(&mut fmu).unwrap();
+        assert_eq!(fmu, b"ema bytes");
+        assert!(archive(&s, None, &fmus[..1]).unwrap_err().to_string().contains("ema_monitor.fmu"));
+    }
+}
