@@ -47,10 +47,10 @@ pub const SSD_FILE: &str = "SystemStructure.ssd";
 /// The name of the Fig. 18 parameter set (the name ecos selects it by at initialisation;
 /// libcosim applies a component's first set by default).
 pub const FIG18_SET: &str = "fig18";
-/// The fixed communication step of the default experiment [s]: the step every test of the
+/// The fixed communication step of the default experiment \[s\]: the step every test of the
 /// repository runs with.
 pub const STEP: f64 = 1e-4;
-/// The default experiment's stop time [s]: the duration of the standard sine command
+/// The default experiment's stop time \[s\]: the duration of the standard sine command
 /// (`ema_physics::command::StandardCommand::Sine`), the command the paper's correlation
 /// coefficients of Fig. 18 are computed on.
 pub const STOP: f64 = 0.21;
@@ -372,11 +372,11 @@ pub struct System {
     pub components: Vec<Component>,
     /// Output-to-input connections.
     pub connections: Vec<Connection>,
-    /// Default experiment start and stop times [s].
+    /// Default experiment start and stop times \[s\].
     pub start: f64,
     /// See `start`.
     pub stop: f64,
-    /// The fixed step of the default experiment [s] (OSP annotation).
+    /// The fixed step of the default experiment \[s\] (OSP annotation).
     pub step: f64,
 }
 
