@@ -24,14 +24,30 @@ pub const TIME_VALUE_REFERENCE: u32 = 0;
 /// The `<CoSimulation>` capabilities of every FMU built on `fmi3-cs`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Capabilities {
+    /// `canHandleVariableCommunicationStepSize`: whether consecutive `fmi3DoStep` calls may use
+    /// different step sizes.
     pub can_handle_variable_communication_step_size: bool,
+    /// `canGetAndSetFMUState`: whether `fmi3GetFMUState`, `fmi3SetFMUState` and `fmi3FreeFMUState`
+    /// work.
     pub can_get_and_set_fmu_state: bool,
+    /// `canSerializeFMUState`: whether FMU states can be serialized to bytes and back.
     pub can_serialize_fmu_state: bool,
+    /// `providesDirectionalDerivatives`: whether `fmi3GetDirectionalDerivative` is implemented.
     pub provides_directional_derivative: bool,
+    /// `providesAdjointDerivatives`: whether `fmi3GetAdjointDerivative` is implemented.
     pub provides_adjoint_derivatives: bool,
+    /// `providesIntermediateUpdate`: whether the FMU calls the importer's intermediate-update
+    /// callback during `fmi3DoStep`; the inputs are then written with `intermediateUpdate="true"`,
+    /// as the importer may set them there.
     pub provides_intermediate_update: bool,
+    /// `canReturnEarlyAfterIntermediateUpdate`: whether the FMU honours an early-return request
+    /// from the intermediate-update callback, ending the step before its end time.
     pub can_return_early_after_intermediate_update: bool,
+    /// `hasEventMode`: whether the importer may use Event Mode (`eventModeUsed` in
+    /// `fmi3InstantiateCoSimulation`).
     pub has_event_mode: bool,
+    /// `maxOutputDerivativeOrder`: the highest order `fmi3GetOutputDerivatives` provides; 0 for
+    /// none.
     pub max_output_derivative_order: u32,
 }
 

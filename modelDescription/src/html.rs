@@ -7,8 +7,11 @@ use crate::{Causality, Kind, ModelDescription};
 /// An extra documentation section: a title, an introduction and a two-column table.
 #[derive(Debug, Clone, PartialEq)]
 pub struct DocSection {
+    /// The `<h2>` heading.
     pub title: String,
+    /// A paragraph under the heading, before the table.
     pub intro: String,
+    /// The table's rows, as (name, meaning); the name is shown as code. Both are escaped for HTML.
     pub rows: Vec<(String, String)>,
 }
 

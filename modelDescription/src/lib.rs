@@ -10,6 +10,8 @@
 //! (`fmi2ModelDescription.xsd`, `fmi2ScalarVariable.xsd`, `fmi2Unit.xsd`), because some
 //! importers validate against the schema and the schema uses `xs:sequence`.
 
+#![warn(missing_docs)]
+
 pub mod fmi3;
 pub mod html;
 pub mod units;
@@ -21,15 +23,28 @@ use sha2::{Digest, Sha256};
 /// FMI 2.0 causality of a scalar variable.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Causality {
+    /// `parameter`: an independent parameter, set by the importer before or during initialization
+    /// (and, if `tunable`, between steps); variability `fixed` or `tunable`, initial `exact`.
     Parameter,
+    /// `calculatedParameter`: a parameter the model computes from other parameters during
+    /// initialization; variability `fixed` or `tunable`, never set by the importer.
     CalculatedParameter,
+    /// `input`: set by the importer (from a connection) before initialization and between steps; it
+    /// has a start value and no `initial` attribute.
     Input,
+    /// `output`: computed by the model and readable for connections; its dependencies are declared
+    /// in `<ModelStructure>` (see [`Variable::dependencies`]).
     Output,
+    /// `local`: computed by the model for inspection only; not part of `<ModelStructure>` and never
+    /// set by the importer.
     Local,
+    /// `independent`: the independent variable (time). FMI 2.0 allows at most one, Real, without a
+    /// start value (the FMI 3.0 writer adds its own `time`, see [`fmi3::TIME_VALUE_REFERENCE`]).
     Independent,
 }
 
 impl Causality {
+    /// The attribute value as the XSD spells it (`calculatedParameter`, ...).
     pub fn as_str(self) -> &'static str {
         match self {
             Causality::Parameter => "parameter",
@@ -45,14 +60,23 @@ impl Causality {
 /// FMI 2.0 variability of a scalar variable.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Variability {
+    /// `constant`: never changes; only with causality `output` or `local`, and always with a start
+    /// value.
     Constant,
+    /// `fixed`: set only before the end of initialization (`fmi2ExitInitializationMode`), constant
+    /// afterwards.
     Fixed,
+    /// `tunable`: constant during a step, but unlike `fixed` the importer may change it between
+    /// steps, after initialization.
     Tunable,
+    /// `discrete`: in Co-Simulation, changes only at communication points.
     Discrete,
+    /// `continuous`: may change at any time, including inside a step; Real variables only.
     Continuous,
 }
 
 impl Variability {
+    /// The attribute value as the XSD spells it (`constant`, ...).
     pub fn as_str(self) -> &'static str {
         match self {
             Variability::Constant => "constant",
@@ -67,12 +91,17 @@ impl Variability {
 /// FMI 2.0 `initial` attribute.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Initial {
+    /// `exact`: the start value is the initial value.
     Exact,
+    /// `approx`: the start value is a guess for an iteration the model runs during initialization.
     Approx,
+    /// `calculated`: the model computes the initial value from other variables; no start value
+    /// allowed.
     Calculated,
 }
 
 impl Initial {
+    /// The attribute value as the XSD spells it (`exact`, `approx`, `calculated`).
     pub fn as_str(self) -> &'static str {
         match self {
             Initial::Exact => "exact",
@@ -85,29 +114,54 @@ impl Initial {
 /// The type-specific part of a scalar variable.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Kind {
+    /// `<Real>` (FMI 3.0 `<Float64>`), read and written with the Real/Float64 get and set
+    /// functions. `min`, `max` and `start` are in `unit`, not in the display unit; the layer
+    /// refuses a set value that is NaN, infinite or outside `[min, max]`.
     Real {
         /// FMI unit name; `None` for dimensionless quantities.
         unit: Option<&'static str>,
+        /// The `displayUnit` attribute: the unit an importer shows by default, one of the
+        /// `<DisplayUnit>`s of `unit` in [`units::UNITS`] (checked by [`ModelDescription::check`]).
+        /// The constructors set it with [`units::display_unit_for`], so angles show in `deg`.
         display_unit: Option<&'static str>,
+        /// Lower bound, inclusive; `None` for no `min` attribute (unbounded).
         min: Option<f64>,
+        /// Upper bound, inclusive; `None` for no `max` attribute (unbounded).
         max: Option<f64>,
+        /// The `start` attribute: the initial value of inputs and of `exact` parameters; `None` for
+        /// calculated outputs, which must not have one. Must lie in `[min, max]`.
         start: Option<f64>,
     },
+    /// `<Integer>` (FMI 3.0 `<Int32>`), read and written with the Integer/Int32 functions; the
+    /// layer refuses a set value outside `[min, max]`.
     Integer {
+        /// Lower bound, inclusive; `None` for no `min` attribute (`i32::MIN`).
         min: Option<i32>,
+        /// Upper bound, inclusive; `None` for no `max` attribute (`i32::MAX`).
         max: Option<i32>,
+        /// The `start` attribute; `None` where the variable has none (calculated).
         start: Option<i32>,
     },
+    /// `<Boolean>`, read and written with the Boolean functions (`fmi2Boolean` is an `int`,
+    /// `fmi3Boolean` a `bool`).
     Boolean {
+        /// The `start` attribute, written `true`/`false`.
         start: Option<bool>,
     },
+    /// `<String>`, read and written with the String functions.
     String {
+        /// The start value: an attribute in FMI 2.0, a `<Start value=..>` child element in FMI 3.0.
         start: Option<String>,
     },
     /// An FMI 2.0 Enumeration: read and written with fmi2Get/SetInteger, its values are the
     /// items of its declared type (written once under `<TypeDefinitions>`).
     Enumeration {
+        /// The declared type, referenced by its name in the `declaredType` attribute; every
+        /// variable naming the same type must carry the same items
+        /// ([`TableError::ConflictingType`]).
         declared_type: EnumerationType,
+        /// The start value, which must be the value of one of the type's items
+        /// ([`TableError::StartNotAnItem`]).
         start: Option<i32>,
     },
 }
@@ -115,19 +169,29 @@ pub enum Kind {
 /// A declared Enumeration type: `<SimpleType name=..><Enumeration><Item ../>..`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct EnumerationType {
+    /// The type's name, as `declaredType` references it; unique among the declared types.
     pub name: String,
+    /// The `description` attribute of the type; omitted when empty.
     pub description: String,
+    /// The items, in the order they are written (the order of declaration, not necessarily of
+    /// value).
     pub items: Vec<EnumerationItem>,
 }
 
+/// One `<Item>` of a declared Enumeration type.
 #[derive(Debug, Clone, PartialEq)]
 pub struct EnumerationItem {
+    /// The item's name, unique within its type (e.g. `sine`); shown with the value in messages and
+    /// in the HTML documentation.
     pub name: String,
+    /// The integer value that the get and set functions read and write for this item.
     pub value: i32,
+    /// The `description` attribute of the item; omitted when empty.
     pub description: String,
 }
 
 impl EnumerationType {
+    /// The item with this value, `None` if `value` is not one of the type's items.
     pub fn item(&self, value: i32) -> Option<&EnumerationItem> {
         self.items.iter().find(|i| i.value == value)
     }
@@ -154,6 +218,7 @@ pub enum DependencyKind {
 }
 
 impl DependencyKind {
+    /// The `dependenciesKind` token as the XSD spells it (`dependent`, `constant`, ...).
     pub fn as_str(self) -> &'static str {
         match self {
             DependencyKind::Dependent => "dependent",
@@ -168,16 +233,20 @@ impl DependencyKind {
 /// One known an unknown depends on, by variable name (the writer turns it into the index).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Dependency {
+    /// The name of the known (an input, or in initialization mode also an `exact` parameter);
+    /// [`ModelDescription::check`] refuses a name that is not a known there.
     pub known: String,
+    /// How the known enters the unknown.
     pub kind: DependencyKind,
 }
 
-/// What an output depends on, as `<ModelStructure>` declares it. `None` in a list means
-/// "not declared": an importer must then assume the output depends on every known.
 /// Which dependency list of a variable a ModelStructure element lists (at communication
 /// points, or at initialization).
-pub type DependencyList = fn(&Dependencies) -> &Option<Vec<Dependency>>;
+pub(crate) type DependencyList = fn(&Dependencies) -> &Option<Vec<Dependency>>;
 
+/// What an output depends on, as `<ModelStructure>` declares it. `None` in a list means
+/// "not declared": an importer must then assume the output depends on every known. The
+/// default declares nothing in either list.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Dependencies {
     /// At communication points (`<Outputs>`): the inputs with direct feedthrough.
@@ -198,13 +267,19 @@ impl Dependencies {
 /// The base type of a variable, as the fmi2Get/Set function families see it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum BaseType {
+    /// Real (FMI 3.0 Float64): `fmi2GetReal`/`fmi2SetReal`.
     Real,
+    /// Integer (FMI 3.0 Int32), also Enumeration in FMI 2.0: `fmi2GetInteger`/`fmi2SetInteger`.
     Integer,
+    /// Boolean: `fmi2GetBoolean`/`fmi2SetBoolean`.
     Boolean,
+    /// String: `fmi2GetString`/`fmi2SetString`.
     String,
 }
 
 impl BaseType {
+    /// The type's name as the FMI 2.0 function names and XML elements spell it (`Real`, ...), for
+    /// messages.
     pub fn as_str(self) -> &'static str {
         match self {
             BaseType::Real => "Real",
@@ -219,18 +294,33 @@ impl BaseType {
 /// runtime checks need to know about a variable.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Variable {
+    /// The variable's name, unique in the table; hierarchical with dots (e.g. `u.x`), as the
+    /// description declares `variableNamingConvention="structured"`.
     pub name: String,
+    /// The handle the importer uses in get and set calls. [`ModelDescription::check`] refuses two
+    /// variables of the same base type with the same value reference (FMI 2.0 lets different base
+    /// types share one); 0 is left free for FMI 3.0's `time`.
     pub value_reference: u32,
+    /// The `description` attribute: what the variable means, shown by importers and in the HTML
+    /// documentation.
     pub description: String,
+    /// Who sets and who reads the variable (see [`Causality`]).
     pub causality: Causality,
+    /// When its value may change (see [`Variability`]); with the causality and the state it decides
+    /// whether the layer accepts a set call.
     pub variability: Variability,
+    /// The `initial` attribute; `None` omits it, and the standard's default for the causality and
+    /// variability applies (inputs must not have one).
     pub initial: Option<Initial>,
+    /// The base type with its unit, range and start value.
     pub kind: Kind,
     /// For outputs: what `<ModelStructure>` declares it depends on.
     pub dependencies: Dependencies,
 }
 
 impl Variable {
+    /// The base type the get and set functions use for this variable; an Enumeration is `Integer`,
+    /// as FMI 2.0 reads and writes it with the Integer functions.
     pub fn base_type(&self) -> BaseType {
         match self.kind {
             Kind::Real { .. } => BaseType::Real,
@@ -378,6 +468,7 @@ impl Variable {
         }
     }
 
+    /// The unit of a Real variable; `None` for every other type and for a Real without a unit.
     pub fn unit(&self) -> Option<&'static str> {
         match self.kind {
             Kind::Real { unit, .. } => unit,
@@ -389,16 +480,38 @@ impl Variable {
 /// The `<CoSimulation>` element's capability flags.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CoSimulation {
+    /// The `modelIdentifier` attribute: the name of the shared library in `binaries/<platform>/`
+    /// and the prefix the importer would use for statically linked functions.
     pub model_identifier: String,
+    /// `needsExecutionTool`: whether the FMU needs the tool that generated it to run;
+    /// [`CoSimulation::fmi2_cs`] sets `false`, the FMUs are self-contained.
     pub needs_execution_tool: bool,
+    /// `canHandleVariableCommunicationStepSize`: whether consecutive `fmi2DoStep` calls may use
+    /// different step sizes (FMI 2.0 only, FMI 3.0 takes it from [`fmi3::Capabilities`]).
     pub can_handle_variable_communication_step_size: bool,
+    /// `canInterpolateInputs`: whether the FMU interpolates inputs given with
+    /// `fmi2SetRealInputDerivatives` (FMI 2.0 only, not written in FMI 3.0).
     pub can_interpolate_inputs: bool,
+    /// `maxOutputDerivativeOrder`: the highest order `fmi2GetRealOutputDerivatives` provides; 0 for
+    /// none (FMI 2.0 only, FMI 3.0 takes it from [`fmi3::Capabilities`]).
     pub max_output_derivative_order: u32,
+    /// `canRunAsynchronuously` (the standard's spelling): whether `fmi2DoStep` may return
+    /// `fmi2Pending` and finish in the background (FMI 2.0 only; FMI 3.0 has no such flag).
     pub can_run_asynchronuously: bool,
+    /// `canBeInstantiatedOnlyOncePerProcess`: whether only one instance may exist in a process at a
+    /// time; `false` when the FMU keeps no global state.
     pub can_be_instantiated_only_once_per_process: bool,
+    /// `canNotUseMemoryManagementFunctions`: whether the FMU ignores the importer's
+    /// `allocateMemory`/`freeMemory` callbacks and allocates on its own (FMI 2.0 only).
     pub can_not_use_memory_management_functions: bool,
+    /// `canGetAndSetFMUstate`: whether `fmi2GetFMUstate`, `fmi2SetFMUstate` and `fmi2FreeFMUstate`
+    /// work (FMI 2.0 only, FMI 3.0 takes it from [`fmi3::Capabilities`]).
     pub can_get_and_set_fmu_state: bool,
+    /// `canSerializeFMUstate`: whether FMU states can be serialized to bytes and back (FMI 2.0
+    /// only, as above).
     pub can_serialize_fmu_state: bool,
+    /// `providesDirectionalDerivative`: whether `fmi2GetDirectionalDerivative` is implemented (FMI
+    /// 2.0 only, as above).
     pub provides_directional_derivative: bool,
 }
 
@@ -424,53 +537,129 @@ impl CoSimulation {
 /// `<DefaultExperiment>`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DefaultExperiment {
+    /// `startTime`, in `s`: the simulation start the importer should use by default.
     pub start_time: f64,
+    /// `stopTime`, in `s`: the default end of the simulation.
     pub stop_time: f64,
+    /// `tolerance`: a relative tolerance for the importer's solver; `None` omits the attribute.
     pub tolerance: Option<f64>,
+    /// `stepSize`, in `s`: the communication step size the FMU is designed and validated for.
     pub step_size: f64,
 }
 
 /// A declared log category.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LogCategory {
+    /// The category name, passed to the logger as `category` and accepted by `fmi2SetDebugLogging`.
     pub name: &'static str,
+    /// The `description` attribute: what the category's messages are.
     pub description: &'static str,
 }
 
 /// The whole model description. `guid` is derived, see [`ModelDescription::guid`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct ModelDescription {
+    /// The `modelName` attribute: the model's name for the user (the `modelIdentifier` is in
+    /// [`CoSimulation`]).
     pub model_name: String,
+    /// The `description` attribute of the model: a summary for the user, also the introduction
+    /// of the HTML documentation.
     pub description: String,
+    /// The `author` attribute: who wrote the model.
     pub author: String,
+    /// The `version` attribute: the version of the model (not of FMI), usually the crate's version.
     pub version: String,
     /// `copyright` attribute; omitted when empty.
     pub copyright: String,
+    /// The `license` attribute: the model's license, e.g. an SPDX expression (`MIT OR Apache-2.0`).
     pub license: String,
+    /// The `generationTool` attribute: what wrote the description (name and version).
     pub generation_tool: String,
+    /// The `<CoSimulation>` element: the model identifier and the capability flags (FMI 3.0 takes
+    /// only some of them from here, the rest from [`fmi3::Capabilities`]).
     pub co_simulation: CoSimulation,
+    /// The `<LogCategories>` the FMU declares; normally [`LOG_CATEGORIES`].
     pub log_categories: Vec<LogCategory>,
+    /// The `<DefaultExperiment>` element: the start, stop and step size an importer uses unless
+    /// told otherwise.
     pub default_experiment: DefaultExperiment,
+    /// The variable table, in the order of `<ModelVariables>`: a variable's position plus one is
+    /// its index in `<ModelStructure>`, so reordering changes the GUID.
     pub variables: Vec<Variable>,
 }
 
 /// Errors found when checking a variable table for consistency.
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum TableError {
+    /// Two variables have this name; names must be unique in the whole table, whatever the type.
     #[error("duplicate variable name {0:?}")]
     DuplicateName(String),
+    /// Two variables of the same base type have the same value reference, so a get or set
+    /// call could not tell them apart.
     #[error("duplicate value reference {vr} ({first} and {second})")]
-    DuplicateValueReference { vr: u32, first: String, second: String },
+    DuplicateValueReference {
+        /// The shared value reference.
+        vr: u32,
+        /// The variable that had it first, in table order.
+        first: String,
+        /// The later variable that has it too.
+        second: String,
+    },
+    /// A Real's unit is not in [`units::UNITS`], or its display unit is not a display unit of
+    /// that unit; the XML would name a unit that `<UnitDefinitions>` does not define.
     #[error("unit {unit:?} of {name} has no definition in the unit table")]
-    UnknownUnit { name: String, unit: String },
+    UnknownUnit {
+        /// The name of the variable at fault.
+        name: String,
+        /// The unit or display unit name that is not defined.
+        unit: String,
+    },
+    /// A Real's start value lies outside its `[min, max]`.
     #[error("start value {start} of {name} is outside [{min}, {max}]")]
-    StartOutOfRange { name: String, start: f64, min: f64, max: f64 },
+    StartOutOfRange {
+        /// The name of the variable at fault.
+        name: String,
+        /// Its start value.
+        start: f64,
+        /// Its lower bound (`-inf` when it has none).
+        min: f64,
+        /// Its upper bound (`inf` when it has none).
+        max: f64,
+    },
+    /// An Enumeration's start value is the value of none of its type's items.
     #[error("start value {start} of {name} is not an item of {declared_type} ({items})")]
-    StartNotAnItem { name: String, start: i32, declared_type: String, items: String },
+    StartNotAnItem {
+        /// The name of the variable at fault.
+        name: String,
+        /// Its start value.
+        start: i32,
+        /// The name of its declared type.
+        declared_type: String,
+        /// The type's items as [`EnumerationType::item_list`] writes them ("0 none, 1 sine").
+        items: String,
+    },
+    /// Two variables use a declared type of the same name with different items or
+    /// description; the XML has one `<SimpleType>` per name, so one of them would be wrong.
     #[error("{name} declares the type {declared_type} differently from an earlier variable")]
-    ConflictingType { name: String, declared_type: String },
+    ConflictingType {
+        /// The later variable, whose type differs from the first use.
+        name: String,
+        /// The name of the type.
+        declared_type: String,
+    },
+    /// A dependency that FMI 2.0 section 3.4.8 does not allow: on a variable that is not a
+    /// known at that point (at communication points only inputs, in initialization mode also
+    /// `exact` parameters), on no variable at all, or declared by a variable that is not an
+    /// output.
     #[error("{name} declares a dependency on {known}, which is not a known there ({why})")]
-    BadDependency { name: String, known: String, why: &'static str },
+    BadDependency {
+        /// The variable declaring the dependency.
+        name: String,
+        /// The name of the known it declares (`-` when the declaring variable is the fault).
+        known: String,
+        /// Which rule the dependency breaks.
+        why: &'static str,
+    },
 }
 
 fn fmt_real(v: f64) -> String {

@@ -6,19 +6,29 @@
 /// A display unit: `value_display = factor * value_unit` (FMI 2.0, offset 0 here).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DisplayUnitDef {
+    /// The display unit's name, as `displayUnit` and `<DisplayUnit name=..>` write it (e.g. `deg`).
     pub name: &'static str,
+    /// The factor from the unit to the display unit (`180/pi` for `rad` to `deg`).
     pub factor: f64,
 }
 
 /// Exponents of the SI base units (plus rad, as FMI 2.0 keeps it separate).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct UnitDef {
+    /// The FMI unit name, as the `unit` attribute writes it: products with `.`, powers as digits
+    /// (`kg.m2`, `N.m/rad`); `1` for dimensionless.
     pub name: &'static str,
+    /// Exponent of the kilogram.
     pub kg: i32,
+    /// Exponent of the metre.
     pub m: i32,
+    /// Exponent of the second.
     pub s: i32,
+    /// Exponent of the ampere.
     pub a: i32,
+    /// Exponent of the radian, kept apart from dimensionless 1 (so `N.m/rad` is not `N.m`).
     pub rad: i32,
+    /// Its display units; the first is the one [`display_unit_for`] gives the variables.
     pub display: &'static [DisplayUnitDef],
 }
 
