@@ -22,7 +22,11 @@ use crate::{registry, status, Layer, Model};
 /// A failed call: the status to return and the message to log.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Fail {
+    /// The status the call returns, a [`status`] code: Error from [`fail`], Discard from
+    /// [`discard`]. The message is logged in `logStatusError` from Error up, in `logStatusWarning`
+    /// below.
     pub status: i32,
+    /// What went wrong, without the function name (the guard prefixes it).
     pub msg: String,
 }
 
@@ -38,9 +42,11 @@ pub fn discard(msg: impl Into<String>) -> Fail {
     Fail { status: status::DISCARD, msg: msg.into() }
 }
 
+/// What a call's body returns: the status of a call that did its work (normally OK), or the failure
+/// to log and return.
 pub type CallResult = Result<i32, Fail>;
 
-pub fn panic_text(p: &(dyn std::any::Any + Send)) -> String {
+pub(crate) fn panic_text(p: &(dyn std::any::Any + Send)) -> String {
     if let Some(s) = p.downcast_ref::<&str>() {
         (*s).to_string()
     } else if let Some(s) = p.downcast_ref::<String>() {
@@ -214,11 +220,18 @@ fn log_panic<M: Model, L: Layer>(
 /// What instantiation checks of its string arguments: the instance name (not NULL, not
 /// blank) and the GUID / instantiation token (the binary's).
 pub struct InstantiateArgs {
+    /// The function's name in messages (e.g. "fmi2Instantiate").
     pub func: &'static str,
+    /// The `instanceName` argument, the instance's name in log messages: NUL-terminated; NULL
+    /// or a blank name is refused.
     pub instance_name: *const c_char,
     /// The argument's name in messages ("fmuGUID", "instantiationToken").
     pub token_name: &'static str,
+    /// The `fmuGUID` / `instantiationToken` argument, compared with the binary's
+    /// [`crate::Description::guid`]: NUL-terminated, or NULL (refused).
     pub token: *const c_char,
+    /// The `loggingOn` argument: whether the instance starts with logging on (all categories but
+    /// `logCalls`).
     pub logging_on: bool,
 }
 

@@ -103,6 +103,8 @@ pub fn layout_hash<M: Model, L: Layer>() -> u64 {
     registry::tag_of(&text)
 }
 
+/// Serialises a saved FMU state for the serialize functions: the [`serial`] format, marked with
+/// this model's GUID and [`layout_hash`]. An Error if postcard cannot encode the model.
 pub fn encode<M: Model, L: Layer>(snap: &Snapshot<M, L::State>) -> Result<Vec<u8>, Fail> {
     serial::encode(&M::description().guid, layout_hash::<M, L>(), snap).map_err(|e| fail(e.to_string()))
 }

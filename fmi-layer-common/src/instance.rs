@@ -17,14 +17,21 @@ use crate::{Description, Layer, Model};
 /// Index of a log category in [`LOG_CATEGORIES`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Category {
+    /// `logStatusError`: errors (illegal calls, invalid arguments, rejected values); always
+    /// delivered.
     Error = 0,
+    /// `logStatusFatal`: fatal errors (a caught panic); always delivered.
     Fatal = 1,
+    /// `logStatusWarning`: warnings, e.g. a call that failed with a status below Error.
     Warning = 2,
+    /// `logCalls`: the trace of every call with its arguments; off unless asked for by name.
     Calls = 3,
+    /// `logModel`: model events (initialization, reset, state restore).
     Model = 4,
 }
 
 impl Category {
+    /// The category's name as declared in the model description and passed to the logger.
     pub fn name(self) -> &'static str {
         LOG_CATEGORIES[self as usize].name
     }
@@ -40,7 +47,11 @@ const DEFAULT_ON: [bool; 5] = [true, true, true, false, true];
 /// The layer-owned part of an instance that is saved with an FMU state.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Clock {
+    /// The experiment's start time, in `s` (`startTime` of fmi2SetupExperiment /
+    /// fmi3EnterInitializationMode); 0 before the experiment is set up.
     pub start_time: f64,
+    /// The experiment's stop time, in `s`, if the importer gave one: no step may end past it
+    /// (within the communication-point tolerance).
     pub stop_time: Option<f64>,
     /// The next expected communication point: the last one plus its step size, computed
     /// the way an importer computes it.
@@ -52,6 +63,8 @@ pub struct Clock {
     /// `elapsed_error`): the time the model is advanced to, exact to far below an internal
     /// step at any `start_time` and after any number of steps.
     pub elapsed: f64,
+    /// The low part of the compensated sum: the rounding error of `elapsed`, so that the model time
+    /// is `elapsed + elapsed_error` to far better than an ulp of `elapsed`.
     pub elapsed_error: f64,
 }
 
@@ -62,6 +75,8 @@ impl Default for Clock {
 }
 
 impl Clock {
+    /// The clock of an experiment set up with this start and stop time, before its first step: the
+    /// next communication point is `start_time`.
     pub fn new(start_time: f64, stop_time: Option<f64>) -> Clock {
         Clock { start_time, stop_time, time: start_time, ..Clock::default() }
     }
@@ -109,16 +124,23 @@ fn two_sum_error(a: f64, b: f64, s: f64) -> f64 {
     deserialize = "M: serde::de::DeserializeOwned, S: serde::de::DeserializeOwned"
 ))]
 pub struct Snapshot<M, S> {
+    /// The state-machine state when the snapshot was taken; restoring it puts the instance back in
+    /// this state.
     pub state: S,
+    /// The experiment clock when the snapshot was taken.
     pub clock: Clock,
+    /// A clone of the model binding when the snapshot was taken.
     pub model: M,
 }
 
 /// One log message waiting for delivery.
 #[derive(Debug, Clone)]
 pub struct Message {
+    /// The status the message is logged with (a [`crate::status`] code).
     pub status: i32,
+    /// The log category, which names it to the logger.
     pub category: Category,
+    /// The message, without the instance name (the logger is given that separately).
     pub text: String,
 }
 
@@ -127,17 +149,29 @@ pub struct Message {
 pub struct Instance<M: Model, L: Layer> {
     /// `M::description()`, at hand for the per-value lookups of the get and set calls.
     pub description: &'static Description,
+    /// The instance name the importer gave, passed back to its logger.
     pub name: CString,
+    /// The importer's callbacks ([`Layer::Callbacks`]: its logger among them), copied at
+    /// instantiation.
     pub callbacks: L::Callbacks,
+    /// Whether any log category is on; kept equal to `categories.iter().any(..)` by
+    /// [`Instance::new`] and [`Instance::set_logging`], so a disabled logger costs one load.
     pub logging_on: bool,
+    /// Which of the [`LOG_CATEGORIES`] are on, indexed by [`Category`]. Error and Fatal messages
+    /// are delivered whatever these say (see [`Instance::enabled`]).
     pub categories: [bool; 5],
+    /// The state-machine state, which the state table checks every call against.
     pub state: L::State,
+    /// The experiment clock (start, stop, next communication point), saved with FMU states.
     pub clock: Clock,
+    /// The model binding's value.
     pub model: M,
     /// The FMU states handed out by the get/deserialize functions, by handle. Owned here,
     /// so freeing the instance frees the ones the importer never freed, and a state handle
     /// is looked up, never dereferenced.
     pub saved: HashMap<usize, Snapshot<M, L::State>>,
+    /// The log messages of the call under way, delivered to the logger when the layer has let go of
+    /// the instance.
     pub pending: Vec<Message>,
 }
 
@@ -147,6 +181,8 @@ pub fn c_text(text: &str) -> CString {
 }
 
 impl<M: Model, L: Layer> Instance<M, L> {
+    /// A new instance in the instantiated state, with the model at its start values, a default
+    /// clock, and logging of every category but `logCalls` on if `logging_on`.
     pub fn new(name: CString, callbacks: L::Callbacks, logging_on: bool) -> Self {
         Instance {
             description: M::description(),
@@ -162,10 +198,12 @@ impl<M: Model, L: Layer> Instance<M, L> {
         }
     }
 
+    /// The current state-machine state.
     pub fn state(&self) -> L::State {
         self.state
     }
 
+    /// The model binding's value, read-only.
     pub fn model(&self) -> &M {
         &self.model
     }
@@ -191,23 +229,29 @@ impl<M: Model, L: Layer> Instance<M, L> {
         }
     }
 
+    /// Queues a message of this status and category for the logger, if the category is on
+    /// ([`Instance::enabled`]).
     pub fn log(&mut self, status: i32, category: Category, text: &str) {
         if self.enabled(category) {
             self.pending.push(Message { status, category, text: text.to_string() });
         }
     }
 
+    /// Queues an Error message in `logStatusError` (always delivered).
     pub fn log_error(&mut self, text: &str) {
         self.log(status::ERROR, Category::Error, text);
     }
 
     #[inline]
+    /// Queues a `logCalls` trace message, built by `text` only when that category is on, so the
+    /// trace costs nothing when off.
     pub fn log_call(&mut self, text: impl FnOnce() -> String) {
         if self.enabled(Category::Calls) {
             self.log(status::OK, Category::Calls, &text());
         }
     }
 
+    /// Queues an OK message in `logModel` (initialization, reset, restore).
     pub fn log_model(&mut self, text: &str) {
         self.log(status::OK, Category::Model, text);
     }

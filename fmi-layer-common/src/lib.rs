@@ -19,6 +19,7 @@
 //!
 //! Nothing here is exported to C: the layers' shims are the only `extern "C"` functions.
 
+#![warn(missing_docs)]
 #![deny(unsafe_op_in_unsafe_fn)]
 
 pub mod call;
@@ -39,6 +40,7 @@ use model_description::{BaseType, Causality, ModelDescription, Variability, Vari
 pub struct ModelError(pub String);
 
 impl ModelError {
+    /// A failure with this message; the layer prefixes it with the function name when it logs it.
     pub fn new(msg: impl Into<String>) -> Self {
         ModelError(msg.into())
     }
@@ -49,6 +51,7 @@ impl ModelError {
 /// is built from `model` here, so `model` is only read afterwards).
 #[derive(Debug)]
 pub struct Description {
+    /// The model description the index and the GUID are built from; read-only once built.
     pub model: ModelDescription,
     /// The FMI 2 `guid`, or the FMI 3 `instantiationToken`: what the importer passes back
     /// at instantiation and what a serialised state is marked with.
@@ -59,6 +62,8 @@ pub struct Description {
 }
 
 impl Description {
+    /// With the GUID derived from `model` at run time ([`ModelDescription::guid`]); for tests and
+    /// bindings without a build script, as it hashes the whole XML text once.
     pub fn new(model: ModelDescription) -> Self {
         let guid = model.guid();
         Self::with_guid(model, &guid)
@@ -71,6 +76,8 @@ impl Description {
         Description { model, guid: guid.to_string(), tag: registry::tag_of(guid), index }
     }
 
+    /// The variable table in description order (a variable's position is its index in
+    /// `model.variables`).
     pub fn variables(&self) -> &[Variable] {
         &self.model.variables
     }
@@ -123,10 +130,14 @@ pub trait Model: Clone + Send + serde::Serialize + serde::de::DeserializeOwned +
     /// finite and within min/max.
     fn set_real(&mut self, vr: u32, value: f64) -> Result<(), ModelError>;
 
+    /// The value of a Boolean variable. The layer has checked that `vr` is a Boolean of the table.
+    /// The default refuses every value reference, for models without Boolean variables.
     fn get_boolean(&self, vr: u32) -> Result<bool, ModelError> {
         Err(ModelError(format!("no Boolean variable with value reference {vr}")))
     }
 
+    /// Sets a Boolean variable. The layer has checked that it is settable in this state. The
+    /// default refuses, as [`Model::get_boolean`].
     fn set_boolean(&mut self, vr: u32, _value: bool) -> Result<(), ModelError> {
         Err(ModelError(format!("no Boolean variable with value reference {vr}")))
     }
@@ -136,6 +147,9 @@ pub trait Model: Clone + Send + serde::Serialize + serde::de::DeserializeOwned +
         Err(ModelError(format!("no Integer variable with value reference {vr}")))
     }
 
+    /// Sets an Integer or Enumeration variable. The layer has checked that it is settable in this
+    /// state and within min/max (an Enumeration's value is not checked against its items: the
+    /// binding decides). The default refuses, for models without Integer variables.
     fn set_integer(&mut self, vr: u32, _value: i32) -> Result<(), ModelError> {
         Err(ModelError(format!("no Integer variable with value reference {vr}")))
     }
@@ -179,6 +193,8 @@ pub const CAUSALITIES: [Causality; 6] = [
     Causality::Local,
     Causality::Independent,
 ];
+/// Every variability, in declaration order, for tables over the (causality, variability) pairs
+/// ([`set_class`]).
 pub const VARIABILITIES: [Variability; 5] =
     [Variability::Constant, Variability::Fixed, Variability::Tunable, Variability::Discrete, Variability::Continuous];
 
@@ -217,6 +233,7 @@ macro_rules! set_mask_table {
 /// shared operations, and how its importer's logger is called. A state set is a `u32` mask
 /// of [`Layer::bit`]s, as in the layers' state tables.
 pub trait Layer: 'static {
+    /// The layer's state-machine state (saved with an FMU state, hence serde).
     type State: Copy + PartialEq + std::fmt::Debug + Send + serde::Serialize + serde::de::DeserializeOwned + 'static;
     /// The importer's callbacks, copied at instantiation.
     type Callbacks: Copy;
@@ -232,7 +249,10 @@ pub trait Layer: 'static {
     /// States in which an FMU state may be saved and restored.
     const RESTORABLE: u32;
 
+    /// The state's bit, distinct for every state: a state mask is the union of the bits of the
+    /// states it allows.
     fn bit(s: Self::State) -> u32;
+    /// The state's name as the standard writes it (e.g. "InitializationMode"), for messages.
     fn name(s: Self::State) -> &'static str;
     /// The names of the states in a mask, e.g. "Instantiated|InitializationMode".
     fn mask_names(mask: u32) -> String;
@@ -252,9 +272,18 @@ pub trait Layer: 'static {
 
 /// The status codes both FMI versions number alike (fmi2Status / fmi3Status).
 pub mod status {
+    /// `fmi2OK` / `fmi3OK`: the call succeeded.
     pub const OK: i32 = 0;
+    /// `fmi2Warning` / `fmi3Warning`: the call succeeded, but something is questionable (details in
+    /// the log).
     pub const WARNING: i32 = 1;
+    /// `fmi2Discard` / `fmi3Discard`: the call did not do its work but the instance is still
+    /// usable (here: a status query the FMU cannot answer).
     pub const DISCARD: i32 = 2;
+    /// `fmi2Error` / `fmi3Error`: the call failed; here it left the instance's state unchanged, so
+    /// the importer may carry on, reset or free it (a failed step goes to the Error state instead).
     pub const ERROR: i32 = 3;
+    /// `fmi2Fatal` / `fmi3Fatal`: the standard's "computations irreparably corrupted"; here the
+    /// status of a caught panic, after which that instance accepts only being freed.
     pub const FATAL: i32 = 4;
 }

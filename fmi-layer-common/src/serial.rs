@@ -21,33 +21,72 @@
 use serde::{de::DeserializeOwned, Serialize};
 use sha2::{Digest, Sha256};
 
+/// The first 8 bytes of every serialised state (ASCII "FMI2CSST"; the same for the FMI 3.0
+/// layer, whose states differ in GUID and layout hash): anything else is refused as not a
+/// state of this layer.
 pub const MAGIC: &[u8; 8] = b"FMI2CSST";
+/// The format version this build writes and the only one it reads; raise it when the header
+/// layout changes (the payload's layout is covered by the layout hash instead).
 pub const VERSION: u16 = 2;
 
 /// Bytes before the GUID.
 const HEAD: usize = 20;
 
+/// Why a byte string is not a state this build can restore (or a value could not be encoded).
+/// The messages go to the importer's log as they are.
 #[derive(Debug, PartialEq, thiserror::Error)]
 pub enum SerialError {
+    /// Too short for the 20-byte header, or for the GUID and payload length the header
+    /// announces (the size is given).
     #[error("serialized FMU state too short ({0} bytes)")]
     TooShort(usize),
+    /// The first 8 bytes are not [`MAGIC`]: not a serialised state of this layer.
     #[error("not a serialized FMU state of this layer (bad magic)")]
     BadMagic,
+    /// Written in another format version.
     #[error("serialized FMU state has format version {found}, this FMU reads version {expected}")]
-    BadVersion { found: u16, expected: u16 },
+    BadVersion {
+        /// The version in the header.
+        found: u16,
+        /// [`VERSION`].
+        expected: u16,
+    },
+    /// Written by another build of this model (same GUID, different Rust layout of the
+    /// payload), which this build could misread.
     #[error(
         "serialized FMU state has layout {found:016x}, this build reads \
         layout {expected:016x} (a state of another build of this FMU)"
     )]
-    BadLayout { found: u64, expected: u64 },
+    BadLayout {
+        /// The layout hash in the header.
+        found: u64,
+        /// This build's layout hash.
+        expected: u64,
+    },
+    /// A state of another model (or another version of its interface).
     #[error("serialized FMU state belongs to model {found}, this FMU is {expected}")]
-    ForeignGuid { found: String, expected: String },
+    ForeignGuid {
+        /// The GUID in the header (lossily decoded as UTF-8).
+        found: String,
+        /// This model's GUID.
+        expected: String,
+    },
+    /// Truncated or with trailing bytes: the total size is not what the header's lengths give.
     #[error("serialized FMU state has size {size}, its header says {expected}")]
-    BadLength { size: usize, expected: u64 },
+    BadLength {
+        /// The number of bytes given.
+        size: usize,
+        /// The number the header's GUID and payload lengths add up to.
+        expected: u64,
+    },
+    /// The checksum does not match the bytes before it: the state was altered or damaged.
     #[error("serialized FMU state is corrupt (checksum mismatch)")]
     BadChecksum,
+    /// The payload does not decode as this model's snapshot, or leaves bytes over (postcard's
+    /// message, or the count of trailing bytes).
     #[error("serialized FMU state payload cannot be decoded: {0}")]
     Decode(String),
+    /// Encoding failed (a GUID longer than 65535 bytes, or a serde error of the model's value).
     #[error("FMU state cannot be encoded: {0}")]
     Encode(String),
 }

@@ -40,11 +40,13 @@ pub fn setup<M: Model, L: Layer>(
 /// An accepted step: where it ends, for the importer and for the model.
 #[derive(Debug, Clone, Copy)]
 pub struct Accepted {
+    /// The step size, in `s`: the clock's `last_step` once the step is done.
     pub h: f64,
     /// The communication point at the step's end, as the importer computes it.
     pub t_end: f64,
     /// Model time at the step's end (since the start time), compensated sum.
     pub elapsed: f64,
+    /// The low part of `elapsed`'s compensated sum (see [`Clock::elapsed`]).
     pub elapsed_error: f64,
 }
 

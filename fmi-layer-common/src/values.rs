@@ -40,7 +40,7 @@ fn not_found(d: &Description, vr: u32, type_name: &str) -> Fail {
 }
 
 #[inline(always)]
-pub fn check_settable<M: Model, L: Layer>(inst: &Instance<M, L>, v: &Variable) -> Result<(), Fail> {
+pub(crate) fn check_settable<M: Model, L: Layer>(inst: &Instance<M, L>, v: &Variable) -> Result<(), Fail> {
     let mask = L::set_mask(v.causality, v.variability);
     if L::bit(inst.state) & mask == 0 {
         return Err(not_settable(inst, v, mask));
@@ -128,6 +128,7 @@ pub fn check_integer_value(v: &Variable, x: i32) -> Result<(), Fail> {
     Ok(())
 }
 
+/// A binding's refusal as an Error with its message (the guard adds the function name).
 pub fn model_err(e: crate::ModelError) -> Fail {
     fail(e.0)
 }

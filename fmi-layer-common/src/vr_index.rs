@@ -43,10 +43,13 @@ enum Table {
 pub struct Entry {
     /// [`Variable::real_range`]: min and max of a Real, infinite where not given.
     pub lo: f64,
+    /// [`Variable::real_range`]: the inclusive upper bound (infinite where not given).
     pub hi: f64,
     /// Position of the variable in the variable list.
     pub position: u32,
+    /// The variable's causality, which with its variability decides where it may be set.
     pub causality: Causality,
+    /// The variable's variability.
     pub variability: Variability,
     /// [`crate::set_class`] of causality and variability: the index into the layer's
     /// [`crate::Layer::SET_MASKS`].
@@ -78,6 +81,12 @@ pub struct VrIndex {
 }
 
 impl VrIndex {
+    /// Builds the index of a variable list: per base type, a table indexed by the value
+    /// reference when the largest is below the variable count plus 4096, sorted pairs
+    /// searched by bisection otherwise. Of several variables of one base type with the same
+    /// value reference the first is found, as by [`VrIndex::search`] (the table check,
+    /// `ModelDescription::check`, refuses such tables anyway). Panics on a list of
+    /// `u32::MAX` variables or more.
     pub fn new(variables: &[Variable]) -> VrIndex {
         assert!(variables.len() < u32::MAX as usize, "a variable list longer than a value reference can count");
         let tables = TYPES.map(|ty| {
