@@ -69,14 +69,21 @@ pub fn layout_hash<M: Model>() -> u64 {
 // Common functions
 // ---------------------------------------------------------------------------------------
 
+/// `fmi2GetTypesPlatform`: "default", the standard's platform types (`fmi2TypesPlatform.h`) this
+/// binary was compiled with. A static string, legal in every state.
 pub fn get_types_platform() -> *const c_char {
     c"default".as_ptr()
 }
 
+/// `fmi2GetVersion`: "2.0", the FMI version of the headers this binary was compiled with. A static
+/// string, legal in every state.
 pub fn get_version() -> *const c_char {
     c"2.0".as_ptr()
 }
 
+/// `fmi2SetDebugLogging`: switches the named log categories on or off; no names switches all of
+/// them (on: all but `logCalls`). An unknown name is refused before anything changes.
+///
 /// # Safety
 /// FMI 2.0 calling conventions: `categories` NULL or `n` NUL-terminated strings.
 pub unsafe fn set_debug_logging<M: Model>(
@@ -93,6 +100,11 @@ pub unsafe fn set_debug_logging<M: Model>(
     })
 }
 
+/// `fmi2Instantiate`: checks the arguments (name, `fmuType` = `fmi2CoSimulation`, the GUID against
+/// the binary's, the callbacks) and returns a new instance in Instantiated, or NULL after a message
+/// to the logger (no message if `functions` is NULL or misaligned, as there is no logger to use).
+/// `fmuResourceLocation` and `visible` are not used.
+///
 /// # Safety
 /// FMI 2.0 calling conventions: string arguments NULL or NUL-terminated, `functions` NULL
 /// or valid for the instance's lifetime.
@@ -135,7 +147,8 @@ pub fn free_instance<M: Model>(c: fmi2Component) {
     call::free_instance::<M, Fmi2>(c, "fmi2FreeInstance")
 }
 
-/// FMI 2.0 calling conventions.
+/// `fmi2SetupExperiment`: sets the start time and the optional stop time (an infinite one means
+/// none) the step checks use. The tolerance is ignored, as [`Model`] has no way to take one.
 pub fn setup_experiment<M: Model>(
     c: fmi2Component,
     _tolerance_defined: fmi2Boolean,
@@ -151,6 +164,8 @@ pub fn setup_experiment<M: Model>(
     })
 }
 
+/// `fmi2EnterInitializationMode`: from Instantiated into initialization mode, where parameters and
+/// inputs may still be set.
 pub fn enter_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Status {
     guard::<M>(c, "fmi2EnterInitializationMode", states::MASK_ENTER_INITIALIZATION_MODE, |inst| {
         inst.state = State::InitializationMode;
@@ -158,6 +173,9 @@ pub fn enter_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Status {
     })
 }
 
+/// `fmi2ExitInitializationMode`: lets the model validate its parameters and build itself
+/// ([`Model::exit_initialization`]); on success the instance is in StepComplete, ready to step. On
+/// a refusal it stays in initialization mode so the importer can correct a parameter.
 pub fn exit_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Status {
     guard::<M>(c, "fmi2ExitInitializationMode", states::MASK_EXIT_INITIALIZATION_MODE, |inst| {
         inst.model
@@ -169,6 +187,8 @@ pub fn exit_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Status {
     })
 }
 
+/// `fmi2Terminate`: ends the simulation; the instance goes to Terminated, where results may still
+/// be read.
 pub fn terminate<M: Model>(c: fmi2Component) -> fmi2Status {
     guard::<M>(c, "fmi2Terminate", states::MASK_TERMINATE, |inst| {
         inst.state = State::Terminated;
@@ -176,6 +196,8 @@ pub fn terminate<M: Model>(c: fmi2Component) -> fmi2Status {
     })
 }
 
+/// `fmi2Reset`: back to Instantiated with every variable at its start value and a fresh clock, as
+/// after `fmi2Instantiate`; the instance's saved FMU states are kept.
 pub fn reset<M: Model>(c: fmi2Component) -> fmi2Status {
     guard::<M>(c, "fmi2Reset", states::MASK_RESET, |inst| {
         inst.reset();
@@ -192,6 +214,9 @@ const INTEGER: (BaseType, &str) = (BaseType::Integer, "Integer");
 const BOOLEAN: (BaseType, &str) = (BaseType::Boolean, "Boolean");
 const STRING: (BaseType, &str) = (BaseType::String, "String");
 
+/// `fmi2GetReal`: the values of Real variables, each looked up by value reference; the first
+/// unknown one, or one of another type, fails the call.
+///
 /// # Safety
 /// `vr` and `value` NULL or valid for `nvr` elements.
 pub unsafe fn get_real<M: Model>(
@@ -217,6 +242,8 @@ pub unsafe fn get_real<M: Model>(
     })
 }
 
+/// `fmi2GetInteger`: the values of Integer and Enumeration variables.
+///
 /// # Safety
 /// `vr` and `value` NULL or valid for `nvr` elements.
 pub unsafe fn get_integer<M: Model>(
@@ -233,6 +260,8 @@ pub unsafe fn get_integer<M: Model>(
     })
 }
 
+/// `fmi2GetBoolean`: the values of Boolean variables, as `fmi2True`/`fmi2False`.
+///
 /// # Safety
 /// `vr` and `value` NULL or valid for `nvr` elements.
 pub unsafe fn get_boolean<M: Model>(
@@ -255,6 +284,9 @@ pub unsafe fn get_boolean<M: Model>(
     })
 }
 
+/// `fmi2GetString`: the models have no String variables, so every value reference is refused with a
+/// message saying what it is.
+///
 /// # Safety
 /// `vr` and `value` NULL or valid for `nvr` elements.
 pub unsafe fn get_string<M: Model>(
@@ -279,6 +311,10 @@ pub unsafe fn get_string<M: Model>(
     })
 }
 
+/// `fmi2SetReal`: sets Real variables. Each value is checked first (settable in this state by its
+/// causality and variability, finite, within min/max); a refused value fails the call and is not
+/// applied.
+///
 /// # Safety
 /// `vr` and `value` NULL or valid for `nvr` elements.
 pub unsafe fn set_real<M: Model>(
@@ -295,6 +331,9 @@ pub unsafe fn set_real<M: Model>(
     })
 }
 
+/// `fmi2SetInteger`: sets Integer and Enumeration variables, checked like [`set_real`] (an Integer
+/// within min/max).
+///
 /// # Safety
 /// `vr` and `value` NULL or valid for `nvr` elements.
 pub unsafe fn set_integer<M: Model>(
@@ -313,6 +352,9 @@ pub unsafe fn set_integer<M: Model>(
     })
 }
 
+/// `fmi2SetBoolean`: sets Boolean variables (any non-zero value is true), checked for settability
+/// like [`set_real`].
+///
 /// # Safety
 /// `vr` and `value` NULL or valid for `nvr` elements.
 pub unsafe fn set_boolean<M: Model>(
@@ -337,6 +379,8 @@ pub unsafe fn set_boolean<M: Model>(
     })
 }
 
+/// `fmi2SetString`: the models have no String variables, so every value reference is refused.
+///
 /// # Safety
 /// `vr` and `value` NULL or valid for `nvr` elements.
 pub unsafe fn set_string<M: Model>(
@@ -366,6 +410,10 @@ pub unsafe fn set_string<M: Model>(
 // FMU state
 // ---------------------------------------------------------------------------------------
 
+/// `fmi2GetFMUstate`: saves the instance (state, clock, model) under a new handle in `*state` if it
+/// is NULL, or over the instance's state `*state` otherwise. Refused outside
+/// [`states::RESTORABLE`].
+///
 /// # Safety
 /// `state` NULL or valid; `*state` NULL or a state of this instance.
 pub unsafe fn get_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
@@ -376,10 +424,15 @@ pub unsafe fn get_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate
     })
 }
 
+/// `fmi2SetFMUstate`: restores a state this instance saved and has not freed (its state, clock and
+/// model); a state of another instance, freed or made up is refused without being dereferenced.
 pub fn set_fmu_state<M: Model>(c: fmi2Component, state: fmi2FMUstate) -> fmi2Status {
     guard::<M>(c, "fmi2SetFMUstate", states::MASK_SET_FMU_STATE, |inst| fmu_state::set(inst, state))
 }
 
+/// `fmi2FreeFMUstate`: frees a state of this instance and sets `*state` to NULL; a NULL `*state` is
+/// a no-op, as with `free`.
+///
 /// # Safety
 /// `state` NULL or valid.
 pub unsafe fn free_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
@@ -390,6 +443,8 @@ pub unsafe fn free_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstat
     })
 }
 
+/// `fmi2SerializedFMUstateSize`: the number of bytes [`serialize_fmu_state`] writes for this state.
+///
 /// # Safety
 /// `size` NULL or valid.
 pub unsafe fn serialized_fmu_state_size<M: Model>(
@@ -404,6 +459,9 @@ pub unsafe fn serialized_fmu_state_size<M: Model>(
     })
 }
 
+/// `fmi2SerializeFMUstate`: writes the state in the [`crate::serial`] format (magic, version,
+/// layout hash, GUID, payload, checksum) into `bytes`; a buffer shorter than the size is refused.
+///
 /// # Safety
 /// `bytes` NULL or valid for `size` bytes.
 pub unsafe fn serialize_fmu_state<M: Model>(
@@ -418,6 +476,11 @@ pub unsafe fn serialize_fmu_state<M: Model>(
     })
 }
 
+/// `fmi2DeSerializeFMUstate`: decodes a serialised state and checks it as if every value were set
+/// through the API (a restorable state, sane clock, finite values within their ranges, the model's
+/// own checks), then stores it like [`get_fmu_state`]. A state of another model or build is
+/// refused.
+///
 /// # Safety
 /// `bytes` NULL or valid for `size` bytes; `state` NULL or valid.
 pub unsafe fn deserialize_fmu_state<M: Model>(
@@ -436,24 +499,32 @@ pub unsafe fn deserialize_fmu_state<M: Model>(
 // Optional functions this FMU does not provide (flagged false in modelDescription.xml)
 // ---------------------------------------------------------------------------------------
 
+/// `fmi2GetDirectionalDerivative`: not provided (`providesDirectionalDerivative="false"`); every
+/// legal call fails with a message. The arguments are not read.
 pub fn get_directional_derivative<M: Model>(c: fmi2Component) -> fmi2Status {
     guard::<M>(c, "fmi2GetDirectionalDerivative", states::MASK_GET_DIRECTIONAL_DERIVATIVE, |_| {
         Err(fail("not supported (providesDirectionalDerivative=\"false\")"))
     })
 }
 
+/// `fmi2SetRealInputDerivatives`: not provided (`canInterpolateInputs="false"`); every legal call
+/// fails with a message.
 pub fn set_real_input_derivatives<M: Model>(c: fmi2Component) -> fmi2Status {
     guard::<M>(c, "fmi2SetRealInputDerivatives", states::MASK_SET_REAL_INPUT_DERIVATIVES, |_| {
         Err(fail("not supported (canInterpolateInputs=\"false\")"))
     })
 }
 
+/// `fmi2GetRealOutputDerivatives`: not provided (`maxOutputDerivativeOrder="0"`); every legal call
+/// fails with a message.
 pub fn get_real_output_derivatives<M: Model>(c: fmi2Component) -> fmi2Status {
     guard::<M>(c, "fmi2GetRealOutputDerivatives", states::MASK_GET_REAL_OUTPUT_DERIVATIVES, |_| {
         Err(fail("not supported (maxOutputDerivativeOrder=\"0\")"))
     })
 }
 
+/// `fmi2CancelStep`: steps are synchronous, so there is never a step to cancel; the state table
+/// makes every call illegal, with a message.
 pub fn cancel_step<M: Model>(c: fmi2Component) -> fmi2Status {
     // fmi2DoStep never returns fmi2Pending, so there is never a step to cancel; the state
     // table makes this an illegal call with a message.
@@ -466,11 +537,19 @@ pub fn cancel_step<M: Model>(c: fmi2Component) -> fmi2Status {
 // Co-Simulation stepping and status
 // ---------------------------------------------------------------------------------------
 
+/// `fmi2DoStep`: one communication step of `h` from `current`. The step is checked first (`h`
+/// finite and positive, `current` the last communication point within
+/// [`COMMUNICATION_POINT_TOLERANCE`] of the step, the end not past the stop time, the model's work
+/// limit) and a refused step changes nothing; a model error during the step puts the instance in
+/// Error. `noSetFMUStatePriorToCurrentPoint` is ignored.
 pub fn do_step<M: Model>(c: fmi2Component, current: fmi2Real, h: fmi2Real, _no_set_prior: fmi2Boolean) -> fmi2Status {
     let args = move || format!("currentCommunicationPoint={current}, communicationStepSize={h}");
     guard_args::<M>(c, "fmi2DoStep", states::MASK_DO_STEP, args, move |inst| step::run(inst, current, h))
 }
 
+/// `fmi2GetStatus`: `fmi2DoStepStatus` is always `fmi2OK` (steps are synchronous); other kinds are
+/// answered with `fmi2Discard`.
+///
 /// # Safety
 /// `value` NULL or valid.
 pub unsafe fn get_status<M: Model>(c: fmi2Component, kind: fmi2StatusKind, value: *mut fmi2Status) -> fmi2Status {
@@ -489,6 +568,9 @@ pub unsafe fn get_status<M: Model>(c: fmi2Component, kind: fmi2StatusKind, value
     })
 }
 
+/// `fmi2GetRealStatus`: `fmi2LastSuccessfulTime` is the last communication point reached; other
+/// kinds are answered with `fmi2Discard`.
+///
 /// # Safety
 /// `value` NULL or valid.
 pub unsafe fn get_real_status<M: Model>(c: fmi2Component, kind: fmi2StatusKind, value: *mut fmi2Real) -> fmi2Status {
@@ -504,12 +586,17 @@ pub unsafe fn get_real_status<M: Model>(c: fmi2Component, kind: fmi2StatusKind, 
     })
 }
 
+/// `fmi2GetIntegerStatus`: there are no Integer status values, so every kind is answered with
+/// `fmi2Discard`. The value pointer is not read.
 pub fn get_integer_status<M: Model>(c: fmi2Component, kind: fmi2StatusKind) -> fmi2Status {
     guard::<M>(c, "fmi2GetIntegerStatus", states::MASK_GET_STATUS, |_| {
         Err(discard(format!("status kind {kind}: there are no Integer status values")))
     })
 }
 
+/// `fmi2GetBooleanStatus`: `fmi2Terminated` is whether the instance is terminated (the model never
+/// asks to end the simulation on its own); other kinds are answered with `fmi2Discard`.
+///
 /// # Safety
 /// `value` NULL or valid.
 pub unsafe fn get_boolean_status<M: Model>(
@@ -530,6 +617,8 @@ pub unsafe fn get_boolean_status<M: Model>(
     })
 }
 
+/// `fmi2GetStringStatus`: there are no String status values, so every kind is answered with
+/// `fmi2Discard`. The value pointer is not read.
 pub fn get_string_status<M: Model>(c: fmi2Component, kind: fmi2StatusKind) -> fmi2Status {
     guard::<M>(c, "fmi2GetStringStatus", states::MASK_GET_STATUS, |_| {
         Err(discard(format!("status kind {kind}: there are no String status values")))

@@ -21,6 +21,7 @@
 //! (unknown value references, types, causality vs. state, NaN, min/max) before the binding
 //! sees a value.
 
+#![warn(missing_docs)]
 #![deny(unsafe_op_in_unsafe_fn)]
 #![cfg_attr(miri, feature(c_variadic))]
 
