@@ -26,6 +26,8 @@ use crate::{Fmi3, Model};
 /// One fmi3 instance.
 pub type Instance<M> = fmi_layer_common::instance::Instance<M, Fmi3>;
 
+/// Runs one fmi3 call: the handle lookup, this layer's state table, the body behind `catch_unwind`
+/// and the logging of its error (see `fmi_layer_common::call::guard`).
 pub fn guard<M: Model>(
     c: fmi3Instance,
     func: &'static str,
@@ -66,10 +68,15 @@ pub fn layout_hash<M: Model>() -> u64 {
 // Common functions
 // ---------------------------------------------------------------------------------------
 
+/// `fmi3GetVersion`: "3.0", the FMI version of the headers this binary was compiled with. A static
+/// string, legal in every state.
 pub fn get_version() -> *const c_char {
     c"3.0".as_ptr()
 }
 
+/// `fmi3SetDebugLogging`: switches the named log categories on or off; no names switches all of
+/// them (on: all but `logCalls`). An unknown name is refused before anything changes.
+///
 /// # Safety
 /// FMI 3.0 calling conventions: `categories` NULL or `n` NUL-terminated strings.
 pub unsafe fn set_debug_logging<M: Model>(
@@ -86,6 +93,11 @@ pub unsafe fn set_debug_logging<M: Model>(
     })
 }
 
+/// `fmi3InstantiateCoSimulation`: checks the arguments (name, the instantiation token against the
+/// binary's, `eventModeUsed` false, every required intermediate variable an input) and returns a
+/// new instance in Instantiated, or NULL after a message to `logMessage`. `resourcePath`, `visible`
+/// and `earlyReturnAllowed` are not used (the FMU never returns early).
+///
 /// # Safety
 /// FMI 3.0 calling conventions: strings NULL or NUL-terminated, `required` NULL or `n_required`
 /// value references, the callbacks valid for the instance's lifetime.
@@ -156,10 +168,15 @@ pub unsafe fn instantiate_other(
     std::ptr::null_mut()
 }
 
+/// `fmi3FreeInstance`: frees the instance and every FMU state it still holds. A handle that is not
+/// live (NULL, freed, of another model) is ignored.
 pub fn free_instance<M: Model>(c: fmi3Instance) {
     call::free_instance::<M, Fmi3>(c, "fmi3FreeInstance")
 }
 
+/// `fmi3EnterInitializationMode`: sets up the experiment (the start time, and the optional stop
+/// time, an infinite one meaning none) and enters Initialization Mode. The tolerance is ignored, as
+/// [`Model`] has no way to take one.
 pub fn enter_initialization_mode<M: Model>(
     c: fmi3Instance,
     _tolerance_defined: fmi3Boolean,
@@ -176,6 +193,9 @@ pub fn enter_initialization_mode<M: Model>(
     })
 }
 
+/// `fmi3ExitInitializationMode`: lets the model validate its parameters and build itself
+/// ([`Model::exit_initialization`]); on success the instance goes straight to Step Mode (no event
+/// mode). On a refusal it stays in Initialization Mode so the importer can correct a parameter.
 pub fn exit_initialization_mode<M: Model>(c: fmi3Instance) -> fmi3Status {
     guard::<M>(c, "fmi3ExitInitializationMode", states::MASK_EXIT_INITIALIZATION_MODE, |inst| {
         inst.model
@@ -188,6 +208,8 @@ pub fn exit_initialization_mode<M: Model>(c: fmi3Instance) -> fmi3Status {
     })
 }
 
+/// `fmi3Terminate`: ends the simulation; the instance goes to Terminated, where results may still
+/// be read.
 pub fn terminate<M: Model>(c: fmi3Instance) -> fmi3Status {
     guard::<M>(c, "fmi3Terminate", states::MASK_TERMINATE, |inst| {
         inst.state = State::Terminated;
@@ -195,6 +217,8 @@ pub fn terminate<M: Model>(c: fmi3Instance) -> fmi3Status {
     })
 }
 
+/// `fmi3Reset`: back to Instantiated with every variable at its start value and a fresh clock, as
+/// after instantiation; the instance's saved FMU states are kept.
 pub fn reset<M: Model>(c: fmi3Instance) -> fmi3Status {
     guard::<M>(c, "fmi3Reset", states::MASK_RESET, |inst| {
         inst.reset();
@@ -215,6 +239,10 @@ pub fn unsupported<M: Model>(c: fmi3Instance, func: &'static str, mask: u32, why
 const FLOAT64: (BaseType, &str) = (BaseType::Real, "Float64");
 const BOOLEAN: (BaseType, &str) = (BaseType::Boolean, "Boolean");
 
+/// `fmi3GetFloat64`: the values of the table's Real variables, and of `time` (value reference
+/// [`TIME_VALUE_REFERENCE`]), which is the communication point last reached. `nValues` must equal
+/// `nValueReferences` (every variable is a scalar).
+///
 /// # Safety
 /// `vr` NULL or valid for `nvr` elements, `value` for `n_values`.
 pub unsafe fn get_float64<M: Model>(
@@ -242,6 +270,10 @@ pub unsafe fn get_float64<M: Model>(
     })
 }
 
+/// `fmi3SetFloat64`: sets Real variables. Each value is checked first (settable in this state by
+/// its causality and variability, finite, within min/max); a refused value fails the call and is
+/// not applied. `time` is not settable.
+///
 /// # Safety
 /// `vr` NULL or valid for `nvr` elements, `value` for `n_values`.
 pub unsafe fn set_float64<M: Model>(
@@ -273,6 +305,9 @@ fn integer_kind(v: &model_description::Variable, enumeration: bool, type_name: &
     Ok(())
 }
 
+/// `fmi3GetInt32`: the values of the table's Integer variables; an Enumeration is refused, as FMI
+/// 3.0 reads it with `fmi3GetInt64`.
+///
 /// # Safety
 /// `vr` NULL or valid for `nvr` elements, `value` for `n_values`.
 pub unsafe fn get_int32<M: Model>(
@@ -293,6 +328,9 @@ pub unsafe fn get_int32<M: Model>(
     })
 }
 
+/// `fmi3SetInt32`: sets Integer variables, checked like [`set_float64`] (within min/max); an
+/// Enumeration is refused, as FMI 3.0 writes it with `fmi3SetInt64`.
+///
 /// # Safety
 /// `vr` NULL or valid for `nvr` elements, `value` for `n_values`.
 pub unsafe fn set_int32<M: Model>(
@@ -316,6 +354,9 @@ pub unsafe fn set_int32<M: Model>(
     })
 }
 
+/// `fmi3GetInt64`: the values of the table's Enumeration variables (the only Int64 variables); an
+/// Int32 is refused.
+///
 /// # Safety
 /// `vr` NULL or valid for `nvr` elements, `value` for `n_values`.
 pub unsafe fn get_int64<M: Model>(
@@ -336,6 +377,9 @@ pub unsafe fn get_int64<M: Model>(
     })
 }
 
+/// `fmi3SetInt64`: sets Enumeration variables; a value beyond `i32` is refused as none of the
+/// items, the others are checked against the items by the binding.
+///
 /// # Safety
 /// `vr` NULL or valid for `nvr` elements, `value` for `n_values`.
 pub unsafe fn set_int64<M: Model>(
@@ -363,6 +407,8 @@ pub unsafe fn set_int64<M: Model>(
     })
 }
 
+/// `fmi3GetBoolean`: the values of Boolean variables, as `fmi3True`/`fmi3False`.
+///
 /// # Safety
 /// `vr` NULL or valid for `nvr` elements, `value` for `n_values`.
 pub unsafe fn get_boolean<M: Model>(
@@ -387,6 +433,9 @@ pub unsafe fn get_boolean<M: Model>(
     })
 }
 
+/// `fmi3SetBoolean`: sets Boolean variables (any non-zero byte is true), checked for settability
+/// like [`set_float64`].
+///
 /// # Safety
 /// `vr` NULL or valid for `nvr` elements, `value` for `n_values`.
 pub unsafe fn set_boolean<M: Model>(
@@ -454,6 +503,9 @@ fn check_output<M: Model>(vr: u32) -> Result<(), call::Fail> {
     }
 }
 
+/// `fmi3GetNumberOfVariableDependencies`: 0 for every output, as no output depends on any known
+/// (the `<ModelStructure>` declares the same); a value reference that is not an output is refused.
+///
 /// # Safety
 /// `n` NULL or valid.
 pub unsafe fn get_number_of_variable_dependencies<M: Model>(
@@ -470,6 +522,8 @@ pub unsafe fn get_number_of_variable_dependencies<M: Model>(
     })
 }
 
+/// `fmi3GetVariableDependencies`: checks that `dependent` is an output and `nDependencies` is 0,
+/// the number there is; the arrays (which may then be empty) are not touched.
 pub fn get_variable_dependencies<M: Model>(c: fmi3Instance, vr: fmi3ValueReference, n: usize) -> fmi3Status {
     guard::<M>(c, "fmi3GetVariableDependencies", states::MASK_DEPENDENCIES, |_| {
         check_output::<M>(vr)?;
@@ -486,6 +540,10 @@ pub fn get_variable_dependencies<M: Model>(c: fmi3Instance, vr: fmi3ValueReferen
 // FMU state
 // ---------------------------------------------------------------------------------------
 
+/// `fmi3GetFMUState`: saves the instance (state, clock, model) under a new handle in `*state` if it
+/// is NULL, or over the instance's state `*state` otherwise. Refused outside
+/// [`states::RESTORABLE`].
+///
 /// # Safety
 /// `state` NULL or valid; `*state` NULL or a state of this instance.
 pub unsafe fn get_fmu_state<M: Model>(c: fmi3Instance, state: *mut fmi3FMUState) -> fmi3Status {
@@ -496,10 +554,15 @@ pub unsafe fn get_fmu_state<M: Model>(c: fmi3Instance, state: *mut fmi3FMUState)
     })
 }
 
+/// `fmi3SetFMUState`: restores a state this instance saved and has not freed (its state, clock and
+/// model); a state of another instance, freed or made up is refused without being dereferenced.
 pub fn set_fmu_state<M: Model>(c: fmi3Instance, state: fmi3FMUState) -> fmi3Status {
     guard::<M>(c, "fmi3SetFMUState", states::MASK_FMU_STATE, |inst| fmu_state::set(inst, state))
 }
 
+/// `fmi3FreeFMUState`: frees a state of this instance and sets `*state` to NULL; a NULL `*state` is
+/// a no-op, as with `free`.
+///
 /// # Safety
 /// `state` NULL or valid.
 pub unsafe fn free_fmu_state<M: Model>(c: fmi3Instance, state: *mut fmi3FMUState) -> fmi3Status {
@@ -510,6 +573,8 @@ pub unsafe fn free_fmu_state<M: Model>(c: fmi3Instance, state: *mut fmi3FMUState
     })
 }
 
+/// `fmi3SerializedFMUStateSize`: the number of bytes [`serialize_fmu_state`] writes for this state.
+///
 /// # Safety
 /// `size` NULL or valid.
 pub unsafe fn serialized_fmu_state_size<M: Model>(
@@ -524,6 +589,9 @@ pub unsafe fn serialized_fmu_state_size<M: Model>(
     })
 }
 
+/// `fmi3SerializeFMUState`: writes the state in the [`crate::serial`] format (magic, version,
+/// layout hash, token, payload, checksum) into `bytes`; a buffer shorter than the size is refused.
+///
 /// # Safety
 /// `bytes` NULL or valid for `size` bytes.
 pub unsafe fn serialize_fmu_state<M: Model>(
@@ -538,6 +606,11 @@ pub unsafe fn serialize_fmu_state<M: Model>(
     })
 }
 
+/// `fmi3DeserializeFMUState`: decodes a serialised state and checks it as if every value were set
+/// through the API (a restorable state, sane clock, finite values within their ranges, the model's
+/// own checks), then stores it like [`get_fmu_state`]. A state of another model, build or FMI
+/// version's layer is refused.
+///
 /// # Safety
 /// `bytes` NULL or valid for `size` bytes; `state` NULL or valid.
 pub unsafe fn deserialize_fmu_state<M: Model>(
@@ -556,11 +629,16 @@ pub unsafe fn deserialize_fmu_state<M: Model>(
 // Co-Simulation stepping, with intermediate update
 // ---------------------------------------------------------------------------------------
 
-/// The out-parameters of fmi3DoStep.
+/// The out-parameters of fmi3DoStep, written once the step has been taken (a NULL one is then
+/// reported as an error).
 pub struct StepOutputs {
+    /// `eventHandlingNeeded`: always written false (no event mode).
     pub event_handling_needed: *mut fmi3Boolean,
+    /// `terminateSimulation`: always written false (the model never asks to stop).
     pub terminate_simulation: *mut fmi3Boolean,
+    /// `earlyReturn`: always written false (the step always reaches its end).
     pub early_return: *mut fmi3Boolean,
+    /// `lastSuccessfulTime`: the communication point at the step's end, in `s`.
     pub last_successful_time: *mut fmi3Float64,
 }
 

@@ -14,6 +14,7 @@
 //!
 //! A model binding implements `fmi_layer_common::Model` once and serves both layers.
 
+#![warn(missing_docs)]
 #![deny(unsafe_op_in_unsafe_fn)]
 
 extern crate self as fmi3_cs;
