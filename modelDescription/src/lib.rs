@@ -534,7 +534,7 @@ impl CoSimulation {
     }
 }
 
-/// `<DefaultExperiment>`.
+/// `<DefaultExperiment>`: the experiment an importer runs unless told otherwise (times in `s`).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DefaultExperiment {
     /// `startTime`, in `s`: the simulation start the importer should use by default.
@@ -547,7 +547,8 @@ pub struct DefaultExperiment {
     pub step_size: f64,
 }
 
-/// A declared log category.
+/// A log category declared under `<LogCategories>`: a name the importer may pass to
+/// SetDebugLogging, and the category its messages reach the logger with.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LogCategory {
     /// The category name, passed to the logger as `category` and accepted by `fmi2SetDebugLogging`.

@@ -56,7 +56,8 @@ const fn u(
     UnitDef { name, kg, m, s, a, rad, display }
 }
 
-/// The table. Mechanical units are written as FMI names ("N.m", "kg.m2").
+/// Every unit the variables may use, with its base-unit exponents and display units. Mechanical
+/// units are written as FMI names ("N.m", "kg.m2").
 pub const UNITS: &[UnitDef] = &[
     // Dimensionless quantities carry the unit "1" so every parameter names its unit.
     u("1", 0, 0, 0, 0, 0, &[]),
