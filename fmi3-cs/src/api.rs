@@ -643,6 +643,15 @@ pub struct StepOutputs {
 }
 
 impl StepOutputs {
+    /// Refuses a NULL or misaligned out-pointer before the step is taken, so a refused call
+    /// leaves the instance where it was (the importer can retry the same step).
+    fn check(&self) -> Result<(), call::Fail> {
+        call::check_array(self.event_handling_needed, 1, "eventHandlingNeeded")?;
+        call::check_array(self.terminate_simulation, 1, "terminateSimulation")?;
+        call::check_array(self.early_return, 1, "earlyReturn")?;
+        call::check_array(self.last_successful_time, 1, "lastSuccessfulTime")
+    }
+
     /// Writes them: no events, no termination, no early return, the time reached.
     ///
     /// # Safety
@@ -703,6 +712,7 @@ pub unsafe fn do_step<M: Model>(c: fmi3Instance, current: fmi3Float64, h: fmi3Fl
     let mut pieces = None;
     let status = guard_args::<M>(c, FUNC, states::MASK_DO_STEP, args, |inst| {
         let a = step::accept(inst, current, h)?;
+        out.check()?;
         match (inst.callbacks.intermediate_update, inst.model.internal_step()) {
             (Some(callback), Some(internal_step)) if internal_step > 0.0 => {
                 let environment = inst.callbacks.environment;

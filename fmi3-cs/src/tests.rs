@@ -196,6 +196,28 @@ fn intermediate_update_at_each_internal_step_sets_inputs() {
 }
 
 #[test]
+fn a_null_step_output_is_refused_before_the_step_is_taken() {
+    // SAFETY: the layer's calling conventions; the NULL out-pointers are the point of the test.
+    unsafe {
+        let c = instantiate(null_mut(), None);
+        assert_eq!(fmi3EnterInitializationMode(c, 0, 0.0, 0.0, 0, 0.0), FMI3_OK);
+        assert_eq!(fmi3ExitInitializationMode(c), FMI3_OK);
+        let (mut a, mut b, mut e, mut last) = (9u8, 9u8, 9u8, 0.0);
+        assert_eq!(fmi3DoStep(c, 0.0, 0.5, 0, &mut a, &mut b, null_mut(), &mut last), FMI3_ERROR);
+        assert!(last_log().contains("earlyReturn is NULL"), "{}", last_log());
+        assert_eq!(fmi3DoStep(c, 0.0, 0.5, 0, &mut a, &mut b, &mut e, null_mut()), FMI3_ERROR);
+        assert!(last_log().contains("lastSuccessfulTime is NULL"), "{}", last_log());
+        // Nothing moved: the same step from 0 is taken again (had the model advanced, 0 would
+        // be refused as the wrong communication point) and ends at 0.5.
+        assert_eq!(step(c, 0.0, 0.5), FMI3_OK, "{}", last_log());
+        let mut t = 9.0;
+        assert_eq!(fmi3GetFloat64(c, &0, 1, &mut t, 1), FMI3_OK);
+        assert_eq!(t, 0.5);
+        fmi3FreeInstance(c);
+    }
+}
+
+#[test]
 fn state_table_types_and_time() {
     // SAFETY: the layer's calling conventions, all pointers live.
     unsafe {
