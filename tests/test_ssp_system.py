@@ -70,6 +70,9 @@ class System:
     def outputs(self, component: str) -> list:
         return [n for n, (kind, _, _) in self.components[component]["connectors"].items() if kind == "output"]
 
+    def output_types(self, component: str) -> list:
+        return [ty for _, (kind, ty, _) in self.components[component]["connectors"].items() if kind == "output"]
+
     def host_inputs(self, component: str) -> list:
         return [n for n in HOST_INPUTS if n in self.components[component]["connectors"]]
 
@@ -142,12 +145,30 @@ def test_parameter_set_is_the_fig18_case():
     values = {p.get("name"): float(p.find("ssv:Real", NS).get("value")) for p in ps.iterfind(".//ssv:Parameter", NS)}
     assert values == FIG18
     assert s.components["monitor"]["ssv"] == []
+    if "health" in s.components:  # the health FMU is told that its command.position is the command flown
+        (f,) = s.components["health"]["ssv"]
+        ps = ET.fromstring(z.read(f))
+        assert ps.get("name") == "fig18"
+        values = {p.get("name"): p.find("ssv:Boolean", NS).get("value") for p in ps.iterfind(".//ssv:Parameter", NS)}
+        assert values == {"health.command_wired": "true"}
     assert s.stop == pytest.approx(SINE.t_end, abs=1e-12) and s.step == COMM_STEP
 
 
 # --------------------------------------------------------------------------------------
 # The two engines
 # --------------------------------------------------------------------------------------
+
+
+def read_libcosim(last, idx: int, refs: list, types: list) -> list:
+    """One sample of the outputs `refs` (FMI types `types`) from a last-value observer, as floats."""
+    read = {"Real": last.last_real_values, "Integer": last.last_integer_values, "Boolean": last.last_boolean_values}
+    row = [0.0] * len(refs)
+    for ty, fn in read.items():
+        cols = [j for j, t in enumerate(types) if t == ty]
+        if cols:
+            for j, v in zip(cols, fn(idx, [refs[j] for j in cols])):
+                row[j] = float(v)
+    return row
 
 
 def run_libcosim(s: System, n_steps: int) -> dict:
@@ -158,7 +179,7 @@ def run_libcosim(s: System, n_steps: int) -> dict:
     from libcosimpy.CosimManipulator import CosimManipulator
     from libcosimpy.CosimObserver import CosimObserver
 
-    log_output_level(CosimLogLevel.ERROR)  # it warns about each skipped command.builtin
+    log_output_level(CosimLogLevel.ERROR)  # it warns about each skipped Enumeration
     ex = CosimExecution.from_ssp_file(str(SSP))
     assert ex.num_slaves() == len(s.components)
     manip, last = CosimManipulator.create_override(), CosimObserver.create_last_value()
@@ -175,7 +196,7 @@ def run_libcosim(s: System, n_steps: int) -> dict:
             assert manip.slave_real_values(idx, inputs, [u if i == 0 else 0.0 for i in range(len(inputs))])
         assert ex.step(), f"libcosim step {k} failed"
         for name, (idx, outputs, _) in slaves.items():
-            out[name][k] = last.last_real_values(idx, outputs)
+            out[name][k] = read_libcosim(last, idx, outputs, s.output_types(name))
     t = ex.status().current_time
     assert abs(t * 1e-9 - n_steps * COMM_STEP) < 1e-12, f"libcosim stepped {t} ns, not {COMM_STEP} s steps"
     return out
@@ -189,6 +210,9 @@ def run_ecos(s: System, n_steps: int) -> dict:
         pytest.fail(f"ecospy does not load ({err}); scripts/setup.sh installs it and libtbb12", pytrace=False)
     out = {name: np.empty((n_steps, len(s.outputs(name)))) for name in s.components}
     with ecospy.EcosSimulation(ssp_path=str(SSP), step_size=s.step) as sim:
+        get = {"Real": sim.get_real, "Integer": sim.get_integer, "Boolean": sim.get_bool}
+        readers = {name: [(f"{name}::{n}", get[t]) for n, t in zip(s.outputs(name), s.output_types(name))]
+                   for name in s.components}
         sim.init(parameter_set="fig18")
         for k in range(n_steps):
             u = float(SINE.value(k * COMM_STEP))
@@ -197,7 +221,7 @@ def run_ecos(s: System, n_steps: int) -> dict:
                     assert sim.set_real(f"{name}::{n}", u if i == 0 else 0.0) is not False
             sim.step()
             for name in s.components:
-                out[name][k] = [sim.get_real(f"{name}::{n}") for n in s.outputs(name)]
+                out[name][k] = [float(fn(key)) for key, fn in readers[name]]
         assert abs(sim.get_time() - n_steps * COMM_STEP) < 1e-9
         sim.terminate()
     return out

@@ -682,6 +682,11 @@ const DESCRIPTION: &str = "The EMA with the Fig. 18 faults (parameter set fig18)
     component are driven by the host with the same value (FMI 2 enumerations such as the EMA's command.builtin are \
     not settable in libcosim or ecos, so the system has no command source of its own)";
 
+/// The health FMU's parameter saying that its `command.position` receives the command flown
+/// (the host writes it, see the module comment), so that an estimate also checks the command
+/// against the maps' own; set in the health FMU's part of the `fig18` set.
+pub const HEALTH_COMMAND_WIRED: &str = "health.command_wired";
+
 /// The health FMU's inputs fed by the other components: an input named
 /// `<instance>.<output>` (e.g. `ema.user.position`) takes that component's output. Any other
 /// input must be one of [`HOST_INPUTS`]; an input that is neither is an error, so that a
@@ -734,8 +739,13 @@ pub fn ema_system(fmus: &[(String, Description)]) -> Result<System> {
     };
     components[0].bind(fig18);
     let mut connections = Vec::new();
-    if let Some(h) = health {
+    if let Some(mut h) = health {
         connections = wire_health(&h, &components)?;
+        h.bind(ParameterSet {
+            name: FIG18_SET.into(),
+            file: format!("resources/{FIG18_SET}_health.ssv"),
+            parameters: vec![(HEALTH_COMMAND_WIRED.into(), Value::Boolean(true))],
+        });
         components.push(h);
     }
     let system = System {
@@ -819,6 +829,13 @@ mod tests {
             });
         }
         variables.push(Variable {
+            name: HEALTH_COMMAND_WIRED.into(),
+            causality: "parameter".into(),
+            variability: "fixed".into(),
+            base: BaseType::Boolean,
+            unit: None,
+        });
+        variables.push(Variable {
             name: "health.friction".into(),
             causality: "output".into(),
             variability: "continuous".into(),
@@ -882,6 +899,9 @@ mod tests {
         }
         let ssd = String::from_utf8(ssd_xml(&s, None).unwrap()).unwrap();
         assert!(ssd.contains(r#"<ssd:Connection startElement="monitor" startConnector="motor.torque" endElement="health" endConnector="monitor.motor.torque"/>"#));
+        let h = s.component("health").unwrap();
+        let ssv = String::from_utf8(ssv_xml(&h.parameter_sets[0]).unwrap()).unwrap();
+        assert!(ssv.contains("name=\"fig18\"") && ssv.contains("<ssv:Boolean value=\"true\"/>"), "{ssv}");
         let mut d = descriptions();
         d.push(("ema_health.fmu".into(), health(Some("ema.no_such_signal"))));
         let e = ema_system(&d).unwrap_err().to_string();
