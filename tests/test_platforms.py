@@ -294,3 +294,5 @@ def test_archives_reproduce_from_a_clean_build(tmp_path):
     for key, path in FMI3_FILES.items():
         again = tmp_path / "dist" / "fmi3" / path.name
         assert again.read_bytes() == path.read_bytes(), f"fmi3/{path.name} differs after a clean build"
+    ssp = DIST / "ema_system.ssp"  # the SSP system, which stores the FMI 2 archives
+    assert (tmp_path / "dist" / ssp.name).read_bytes() == ssp.read_bytes(), f"{ssp.name} differs after a clean build"
