@@ -829,7 +829,7 @@ mod tests {
 
     /// A random state around the operating range: line currents within the current limit,
     /// either relay position, any electrical angle, moving or stuck bodies near each other
-    /// (backlash contact on either flank or inside the play).
+    /// (the backlash's output engaged or held, anywhere around the motor at the user side).
     fn random_state(r: &mut Rng, p: &Params) -> EmaState {
         let mut u = |scale: f64| scale * r.symmetric();
         let angle = 6.0 + u(6.0);
@@ -850,6 +850,8 @@ mod tests {
                 user_position: user,
                 user_velocity: u(1.2),
                 user_stuck: u(1.0) > 0.5,
+                backlash_position: user + u(1e-4),
+                backlash_engaged: u(1.0) > 0.0,
             },
             rng: Rng::new(7),
             motor_torque: 0.0,

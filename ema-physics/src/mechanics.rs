@@ -1,23 +1,55 @@
 //! Mechanics of the detailed model: two bodies (motor with gear; user surface) coupled by the
-//! transmission stiffness through a backlash dead band downstream of the reducer, viscous
-//! damping, Borello dry friction on both bodies, hard stops on the surface.
+//! transmission shaft (stiffness and structural damping) behind a backlash downstream of the
+//! reducer, viscous damping, Borello dry friction on both bodies, hard stops on the surface.
+//!
+//! Backlash is the paper's (section 5, after Borello & Dalla Vedova 2014): Simulink's
+//! "Backlash" block, a play operator on the position passed to the shaft. Its input is the
+//! motor angle at the user side, theta_M / tau; its output theta_B stays put while the input
+//! moves inside the free play and follows the input from the band's edge (theta_B = input -+
+//! half the play) once the input pushes on it. The shaft then twists between theta_B and the
+//! surface: T_reaz = K_tr (theta_B - theta_U) + C_tr (omega_B - omega_U), with omega_B the
+//! output's velocity (omega_M / tau while it follows, 0 while it holds). Giving omega_B its
+//! mean over the step of a pick-up (so the damping's jump would not snap to the step grid) was
+//! tried: it did not reduce the spread between step sizes (cl_step torque in 100 us means
+//! 1.11 % against 1.13 % for h against h/10) and moved the other commands' figures either way.
+//!
+//! As in the paper's block diagram (Fig. 8) the motor always feels T_reaz / tau, inside the
+//! band too: the load path stays whole (a load on the surface is always the motor's to hold).
+//! Letting the motor turn free inside the band was tried: the held output then carried any load
+//! on its own, so a motor drifting into the band held a hinge moment with no torque (the hinge
+//! test's mean torque fell to 14 % of K_h theta / tau). The price of the paper's form: while
+//! the output holds, the motor's shaft work T_reaz omega_M / tau is not the shaft's input power
+//! T_reaz omega_B = 0, so energy is not conserved across the band. It shows when a wound-up
+//! shaft sends the motor back across a large play: the surface arriving at a stop at full speed
+//! with a 1 mrad play is pulled off it again and again (test
+//! `pushing_into_the_hard_stop_with_every_fault_at_its_maximum`).
 //!
 //! Integration is semi-implicit (symplectic) Euler: velocities first, positions with the new
-//! velocities. At h = 1 us the fastest mechanical mode (the surface on the transmission, about
-//! 1000 rad/s) has omega h = 1e-3, so the scheme is accurate and its energy error bounded.
+//! velocities, then the play operator on the new motor position. At h = 1 us the fastest
+//! mechanical mode (the surface on the transmission, about 1000 rad/s) has omega h = 1e-3, so
+//! the scheme is accurate and its energy error bounded.
 
 use crate::bldc::StepTorque;
 use crate::friction::{borello_step, borello_step_range};
 use serde::{Deserialize, Serialize};
 
-/// Dead band of total width `backlash` (free play +-backlash/2 around zero).
+/// The play operator (Simulink's "Backlash" block) of half width `half` on input `x`, from
+/// output `y`: the new output, and whether the input drives it (at an edge of the band, moving
+/// outward or at rest there). With `half = 0` the output is the input, always driven.
 #[inline(always)]
-#[cfg(test)] // the reference form of the backlash reaction's branches (tested against it)
-pub fn dead_band(delta: f64, half_backlash: f64) -> f64 {
-    delta - crate::bldc::clamp(delta, -half_backlash, half_backlash)
+pub fn play(x: f64, y: f64, half: f64) -> (f64, bool) {
+    let lo = x - half;
+    let hi = x + half;
+    if y <= lo {
+        (lo, true)
+    } else if y >= hi {
+        (hi, true)
+    } else {
+        (y, false)
+    }
 }
 
-/// Mechanical state of the two bodies.
+/// Mechanical state of the two bodies and of the backlash between them.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct MechState {
     pub motor_position: f64,
@@ -26,6 +58,11 @@ pub struct MechState {
     pub user_position: f64,
     pub user_velocity: f64,
     pub user_stuck: bool,
+    /// theta_B, the play operator's output at the user side \[rad\]: the shaft's input end.
+    pub backlash_position: f64,
+    /// Whether the motor drives theta_B (at an edge of the free play) rather than leaving it
+    /// held inside the band.
+    pub backlash_engaged: bool,
 }
 
 impl Default for MechState {
@@ -37,6 +74,10 @@ impl Default for MechState {
             user_position: 0.0,
             user_velocity: 0.0,
             user_stuck: true,
+            // At rest in the middle of the free play (at its edge when there is none: the
+            // first step's play operator engages it).
+            backlash_position: 0.0,
+            backlash_engaged: false,
         }
     }
 }
@@ -63,32 +104,13 @@ pub struct MechCoeffs {
 }
 
 impl MechCoeffs {
-    /// Transmission reaction torque T_reaz at the user side.
-    ///
-    /// The value is, bit for bit, `stiffness * db + contact * transmission_damping * dv` with
-    /// `db = dead_band(delta, half_backlash)` and `contact = 1` where `db != 0` (test
-    /// `reaction_is_the_dead_band_formula_bit_for_bit`), but written as one branch per flank:
-    /// the torque feeds the next step's velocities, so its dependency chain is the
-    /// integration loop's, and the clamp (two dependent min/max), the subtraction after it and
-    /// the contact test on the result lengthened that chain; which flank is in contact changes
-    /// rarely, so the branches cost nothing. Per case: beyond the upper flank
-    /// `delta - clamp = delta - b` with `db > 0` (exact subtraction of unequal values is never
-    /// zero); beyond the lower flank `delta - (-b)`; inside the play `delta - delta = +0`, and
-    /// with `contact = 0` the sum is `+0 + (+-0) = +0` (NaN stays NaN in every form).
+    /// Transmission reaction torque T_reaz at the user side: the shaft's twist between the
+    /// play operator's output and the surface, with its damping on their velocity difference.
     #[inline(always)]
-    #[allow(clippy::eq_op)] // `delta - delta`: the clamp's result inside the play, NaN included
     pub fn reaction(&self, s: &MechState) -> f64 {
-        let delta = s.motor_position * self.inv_ratio - s.user_position;
-        let b = self.half_backlash;
-        let dv = s.motor_velocity * self.inv_ratio - s.user_velocity;
-        // Structural damping acts only while the flanks are in contact.
-        if delta > b {
-            self.stiffness * (delta - b) + self.transmission_damping * dv
-        } else if delta < -b {
-            self.stiffness * (delta - -b) + self.transmission_damping * dv
-        } else {
-            self.stiffness * (delta - delta) + 0.0 * self.transmission_damping * dv
-        }
+        // omega_B: the output follows the motor while driven, holds (0) inside the band.
+        let wb = if s.backlash_engaged { s.motor_velocity * self.inv_ratio } else { 0.0 };
+        self.stiffness * (s.backlash_position - s.user_position) + self.transmission_damping * (wb - s.user_velocity)
     }
 
     /// One step under motor torque `tm` and external load torque `load` (positive load opposes
@@ -113,6 +135,8 @@ impl MechCoeffs {
         s.motor_velocity = wm;
         s.motor_stuck = stuck_m;
         s.motor_position += wm * self.h;
+        (s.backlash_position, s.backlash_engaged) =
+            play(s.motor_position * self.inv_ratio, s.backlash_position, self.half_backlash);
         let mut wu = wu;
         let mut stuck_u = stuck_u;
         let mut xu = s.user_position + wu * self.h;
@@ -168,78 +192,172 @@ mod tests {
         StepTorque { mean: t, lo: t, hi: t }
     }
 
-    /// The form `reaction` had before its branches (see there).
-    fn reaction_by_dead_band(c: &MechCoeffs, s: &MechState) -> f64 {
-        let delta = s.motor_position * c.inv_ratio - s.user_position;
-        let db = dead_band(delta, c.half_backlash);
-        let contact = if db != 0.0 { 1.0 } else { 0.0 };
-        c.stiffness * db + contact * c.transmission_damping * (s.motor_velocity * c.inv_ratio - s.user_velocity)
-    }
-
     #[test]
-    fn reaction_is_the_dead_band_formula_bit_for_bit() {
-        let mut rng = crate::sensors::Rng::new(11);
+    fn play_output_is_the_clamp_of_the_held_output_to_the_band() {
+        // The play operator's value is clamp(y, x - b, x + b), bit for bit; it is driven
+        // exactly when the clamp acts or the input rests on an edge.
+        let mut rng = crate::sensors::Rng::new(5);
         let mut u = |scale: f64| scale * rng.symmetric();
-        let mut cases = 0;
-        for backlash in [0.0, 1e-5, 1e-3] {
-            let c = coeffs(backlash);
-            let b = c.half_backlash;
-            for k in 0..200_000 {
-                let user = u(0.5);
-                // Around the flanks: inside the play, beyond either flank, exactly on one, and
-                // the motor exactly at the surface (delta = 0).
-                let delta = match k % 5 {
-                    0 => u(b),
-                    1 => b + u(3.0 * b + 1e-9),
-                    2 => -b + u(3.0 * b + 1e-9),
-                    3 => [b, -b][k % 2],
-                    _ => 0.0,
+        for half in [0.0, 5e-6, 5e-4] {
+            for k in 0..100_000 {
+                let x = u(0.5);
+                let y = match k % 3 {
+                    0 => x + u(3.0 * half + 1e-9),
+                    1 => x - half,
+                    _ => x + half,
                 };
-                let s = MechState {
-                    motor_position: (user + delta) * 500.0,
-                    motor_velocity: u(600.0),
-                    user_position: user,
-                    user_velocity: u(1.2),
-                    ..MechState::default()
-                };
-                let (fast, plain) = (c.reaction(&s), reaction_by_dead_band(&c, &s));
-                assert_eq!(fast.to_bits(), plain.to_bits(), "{s:?}, backlash {backlash}: {fast} vs {plain}");
-                cases += 1;
+                let (out, driven) = play(x, y, half);
+                assert_eq!(out.to_bits(), crate::bldc::clamp(y, x - half, x + half).to_bits(), "{x} {y} {half}");
+                assert_eq!(driven, y <= x - half || y >= x + half);
             }
         }
-        assert_eq!(cases, 600_000);
-        // NaN in, NaN out in both forms.
-        let s = MechState { motor_position: f64::NAN, ..MechState::default() };
-        assert!(coeffs(1e-5).reaction(&s).is_nan() && reaction_by_dead_band(&coeffs(1e-5), &s).is_nan());
+    }
+
+    /// The input travel between a reversal of the input and the output's first move, and the
+    /// output's travel over the reversal (which must be none).
+    fn lost_motion_at_reversal(half: f64, dx: f64) -> (f64, f64) {
+        let (mut x, mut y) = (0.0, 0.0);
+        // Forward well past the band: the output follows at x - half.
+        while x < 2.0 * half + 1000.0 * dx {
+            x += dx;
+            let (o, driven) = play(x, y, half);
+            y = o;
+            assert!(driven || x < half + dx, "driven forward at {x}");
+        }
+        assert!((y - (x - half)).abs() <= 1e-15, "follows at the lower side of the band: {y} vs {}", x - half);
+        // Reverse: the output holds until the input has crossed the whole free play.
+        let (x_rev, y_rev) = (x, y);
+        loop {
+            x -= dx;
+            let (o, driven) = play(x, y, half);
+            if o != y {
+                assert!(driven);
+                // Moving, it follows at the other side of the band.
+                assert_eq!(o.to_bits(), (x + half).to_bits());
+                return (x_rev - x, y_rev - y);
+            }
+            assert!(!driven || half == 0.0);
+            y = o;
+        }
     }
 
     #[test]
-    fn dead_band_has_the_full_free_play() {
-        assert_eq!(dead_band(0.4e-3, 0.5e-3), 0.0);
-        assert_eq!(dead_band(-0.5e-3, 0.5e-3), 0.0);
-        assert!((dead_band(0.7e-3, 0.5e-3) - 0.2e-3).abs() < 1e-15);
-        assert!((dead_band(-0.7e-3, 0.5e-3) + 0.2e-3).abs() < 1e-15);
-        assert_eq!(dead_band(1e-4, 0.0), 1e-4);
+    fn play_holds_for_exactly_the_free_play_at_a_reversal_then_follows() {
+        for (backlash, dx) in [(1e-3, 1e-7), (2e-5, 3e-9), (5e-4, 1.7e-6)] {
+            let (lost, moved) = lost_motion_at_reversal(0.5 * backlash, dx);
+            assert_eq!(moved, 0.0, "the output held still");
+            // The output starts following at the first input step past the far edge: the lost
+            // motion is the free play, rounded up to the input's step.
+            assert!(lost >= backlash && lost <= backlash + dx * (1.0 + 1e-6), "lost {lost} vs {backlash}");
+        }
+        // No free play: the output moves with the input's first step back.
+        let (lost, _) = lost_motion_at_reversal(0.0, 1e-7);
+        assert!((lost - 1e-7).abs() < 1e-18, "{lost}");
+    }
+
+    /// The rigid link (no backlash): T_reaz = K (theta_M / tau - theta_U) + C (omega_M / tau -
+    /// omega_U), always felt by the motor; the step otherwise as `MechCoeffs::step`.
+    fn rigid_step(c: &MechCoeffs, s: &mut MechState, tm: StepTorque, load: f64) {
+        let t = c.stiffness * (s.motor_position * c.inv_ratio - s.user_position)
+            + c.transmission_damping * (s.motor_velocity * c.inv_ratio - s.user_velocity);
+        let rest = -c.motor_damping * s.motor_velocity - t * c.inv_ratio;
+        let (wm, stuck_m) = borello_step_range(
+            s.motor_velocity,
+            s.motor_stuck,
+            tm.mean + rest,
+            tm.lo + rest,
+            tm.hi + rest,
+            c.motor_fs,
+            c.motor_fd,
+            c.motor_h_over_j,
+        );
+        let act_u = t - c.user_damping * s.user_velocity - load - c.hinge_stiffness * s.user_position;
+        let (wu, stuck_u) = borello_step(s.user_velocity, s.user_stuck, act_u, c.user_fs, c.user_fd, c.user_h_over_j);
+        (s.motor_velocity, s.motor_stuck) = (wm, stuck_m);
+        s.motor_position += wm * c.h;
+        (s.user_velocity, s.user_stuck) = (wu, stuck_u);
+        s.user_position = clamp_stop(c, s.user_position + wu * c.h, &mut s.user_velocity, &mut s.user_stuck);
+    }
+
+    fn clamp_stop(c: &MechCoeffs, xu: f64, wu: &mut f64, stuck: &mut bool) -> f64 {
+        if xu >= c.stop_max {
+            if *wu > 0.0 {
+                (*wu, *stuck) = (0.0, true);
+            }
+            c.stop_max
+        } else if xu <= c.stop_min {
+            if *wu < 0.0 {
+                (*wu, *stuck) = (0.0, true);
+            }
+            c.stop_min
+        } else {
+            xu
+        }
     }
 
     #[test]
-    fn backlash_decouples_the_motor_inside_the_free_play() {
-        // Motor turned by 0.4 mrad at the user side inside a 1 mrad free play: no reaction,
-        // the surface does not move.
+    fn zero_backlash_is_the_rigid_link_bit_for_bit() {
+        let mut c = coeffs(0.0);
+        (c.motor_fs, c.motor_fd, c.user_fs, c.user_fd) = (0.03, 0.02, 20.0, 10.0);
+        let mut rng = crate::sensors::Rng::new(3);
+        // Engaged from the start (the default state engages on its first step).
+        let mut s = MechState { backlash_engaged: true, ..MechState::default() };
+        let mut r = s;
+        let mut tm = 0.0;
+        for k in 0..400_000 {
+            if k % 2000 == 0 {
+                tm = 1.2 * rng.symmetric();
+            }
+            let load = 50.0 * (k as f64 * 1e-5).sin();
+            c.step(&mut s, torque(tm), load);
+            rigid_step(&c, &mut r, torque(tm), load);
+            assert!(s.backlash_engaged);
+            assert_eq!(s.backlash_position.to_bits(), (s.motor_position * c.inv_ratio).to_bits());
+            let pair = |m: &MechState| [m.motor_position, m.motor_velocity, m.user_position, m.user_velocity];
+            assert_eq!(pair(&s).map(f64::to_bits), pair(&r).map(f64::to_bits), "step {k}");
+        }
+        assert!(s.user_position.abs() > 1e-4, "the surface moved: {}", s.user_position);
+    }
+
+    #[test]
+    fn inside_the_free_play_the_shaft_output_holds() {
+        // Motor turned by 0.4 mrad at the user side inside a 1 mrad free play (the output in
+        // the band's middle): the output holds, no shaft torque, the surface does not move.
         let c = coeffs(1e-3);
         let mut s = MechState { motor_position: 0.4e-3 * 500.0, ..MechState::default() };
         assert_eq!(c.reaction(&s), 0.0);
         for _ in 0..1000 {
             c.step(&mut s, torque(0.0), 0.0);
         }
-        assert_eq!(s.user_position, 0.0);
-        // Beyond the free play the transmission pulls the surface along.
+        assert_eq!((s.user_position, s.backlash_position, s.backlash_engaged), (0.0, 0.0, false));
+        // Beyond the free play the output moves to the band's edge and the shaft pulls the
+        // surface along.
         let mut s = MechState { motor_position: 0.6e-3 * 500.0, ..MechState::default() };
-        assert!((c.reaction(&s) - 1e6 * 0.1e-3).abs() < 1e-9);
+        c.step(&mut s, torque(0.0), 0.0);
+        assert!(s.backlash_engaged && (s.backlash_position - 0.1e-3).abs() < 1e-12);
+        assert!((c.reaction(&s) - 1e6 * (s.backlash_position - s.user_position)).abs() < 1e-3);
         for _ in 0..1000 {
             c.step(&mut s, torque(0.0), 0.0);
         }
         assert!(s.user_position > 0.0);
+        // A wound-up shaft keeps its twist while the motor backs off inside the band: the
+        // output holds, its velocity counts as zero in the damping, the surface is pulled
+        // toward it, and the motor feels the shaft's torque (the paper's load path).
+        let mut s = MechState {
+            motor_position: 0.6e-3 * 500.0,
+            backlash_position: 0.1e-3,
+            motor_velocity: -100.0,
+            motor_stuck: false,
+            ..MechState::default()
+        };
+        let (w0, t) = (s.motor_velocity, c.reaction(&s));
+        assert_eq!(t, 1e6 * 0.1e-3);
+        c.step(&mut s, torque(0.0), 0.0);
+        assert!(!s.backlash_engaged && s.backlash_position == 0.1e-3);
+        let expect = w0 + c.motor_h_over_j * (-c.motor_damping * w0 - t * c.inv_ratio);
+        assert_eq!(s.motor_velocity, expect);
+        assert!(s.user_velocity > 0.0);
+        assert_eq!(c.reaction(&s), 1e6 * (0.1e-3 - s.user_position) + 100.0 * (0.0 - s.user_velocity));
     }
 
     #[test]
@@ -249,7 +367,13 @@ mod tests {
         c.user_fd = 3.0;
         // Start 1 mrad below the upper stop and push gently into it.
         let x0 = c.stop_max - 1e-3;
-        let mut s = MechState { motor_position: x0 * 500.0, user_position: x0, ..MechState::default() };
+        let mut s = MechState {
+            motor_position: x0 * 500.0,
+            user_position: x0,
+            backlash_position: x0,
+            backlash_engaged: true,
+            ..MechState::default()
+        };
         for _ in 0..300_000 {
             c.step(&mut s, torque(0.05), 0.0);
             assert!(s.user_position <= c.stop_max);

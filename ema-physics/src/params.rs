@@ -147,7 +147,8 @@ param_table! {
         "Torsional stiffness K_tr of the transmission downstream of the reducer, at the user side";
         "puts the user-on-transmission mode at about 160 Hz, well above the 20 Hz sine and the position-loop bandwidth"
     transmission_damping: "transmission.damping" ["N.m.s/rad"] (0.0, 1e5) = 100.0;
-        "Structural damping of the transmission while in contact (outside the backlash dead band), at the user side";
+        "Structural damping C_tr of the transmission shaft, between the backlash output and the surface, \
+            at the user side";
         "about 5 % of critical for the transmission mode: keeps the \
             commutation ripple from ringing the surface unrealistically"
     user_inertia: "user.inertia" ["kg.m2"] (1e-6, 1e3) = 1.0;

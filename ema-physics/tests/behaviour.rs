@@ -266,8 +266,59 @@ fn eccentricity_brings_the_f_m_over_6_line() {
     assert!(line_ratio(Fault::Eccentricity, 0.05, 2.0) > 10.0, "and the f_M / 2 line");
 }
 
+/// The motor's travel (at the user side) from its reversal to the surface's first move back,
+/// on a closed-loop step from +0.01 rad back to -0.01 rad (at 0.15 s, the surface then at
+/// rest), sampled at the internal step.
+/// Also the motor speed at that moment.
+fn lost_motion_at_reversal(backlash: f64) -> (f64, f64) {
+    let mut e = ema_with(&[(Fault::Backlash, backlash)]);
+    let (ratio, h) = (e.params().gear_ratio, e.step_size());
+    let mut x_max = f64::MIN;
+    for k in 1..=(0.3 / h) as usize {
+        let t = k as f64 * h;
+        let command = if t < 0.15 { 0.01 } else { -0.01 };
+        e.set_inputs(Inputs { command_position: command, load_torque: 0.0 }).unwrap();
+        e.advance_to(t);
+        let o = e.outputs();
+        let x = o.motor_position / ratio;
+        if t < 0.15 {
+            continue;
+        }
+        // The motor may creep inside the free play before the command reverses (it is free
+        // there): the travel counts from its furthest point since.
+        x_max = x_max.max(x);
+        if o.user_velocity < 0.0 {
+            return (x_max - x, o.motor_velocity);
+        }
+    }
+    panic!("the surface never moved back (backlash {backlash})")
+}
+
 #[test]
-fn backlash_is_a_dead_band_downstream_of_the_reducer() {
+fn a_reversal_loses_the_free_play_at_the_surface() {
+    // The surface rests (stuck by friction) at +0.01 rad when the command reverses: the motor
+    // turns back through the free play before the shaft's input end moves, then unloads and
+    // reverses the shaft's twist until the surface breaks away. The twist part is the same
+    // with and without free play, so the difference of the two travels is the lost motion.
+    let (base, _) = lost_motion_at_reversal(0.0);
+    let p = Params::reference();
+    for b in [2e-4, 5e-4, 1e-3] {
+        let (travel, wm) = lost_motion_at_reversal(b);
+        let lost = travel - base;
+        // The motor crosses the free play at speed: on pick-up the shaft's damping,
+        // C_tr omega_M / tau, adds to its twist, so the surface moves C_tr omega_M / (tau K_tr)
+        // early (measured 9.3e-6 to 1.0e-5 rad); bounded here with the speed when the surface
+        // moves (82 to 183 rad/s), above the speed at pick-up, plus one internal step of travel.
+        let bound = (p.transmission_damping / p.transmission_stiffness + p.step) * wm.abs() / p.gear_ratio;
+        println!(
+            "backlash {b:e}: lost motion {lost:e} rad (twist part {base:e}), motor at {wm} rad/s, bound {bound:e}"
+        );
+        assert!((lost - b).abs() <= bound, "lost motion {lost} vs free play {b}");
+    }
+}
+
+#[test]
+fn backlash_lags_the_surface_by_half_the_free_play_at_constant_speed() {
     // Constant-speed open-loop run: the surface trails the motor (at the user side) by half
     // the free play plus the transmission deflection.
     let b = 1e-3;

@@ -1,6 +1,7 @@
 //! On-grid trajectories (communication points that are multiples of the 2 us internal
-//! step) are bit-identical to those recorded in `tests/grid_golden.txt` before the model
-//! learned to end a step between grid points.
+//! step) are bit-identical to those recorded in `tests/grid_golden.txt`: first recorded before
+//! the model learned to end a step between grid points, re-recorded (`RECORD_GOLDEN=1`) at
+//! each deliberate model change since (the backlash as a play operator).
 
 use ema::common::*;
 use ema::fmi2_exports as exports;

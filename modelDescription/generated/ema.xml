@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="ema" guid="{3d41bb6c-6c0f-325b-d601-067023d91526}" description="Electromechanical actuator of a primary flight control with progressive faults (dry friction, backlash, coil short per phase, rotor static eccentricity): BLDC motor, control electronics, reducer and surface" author="EMA prognostics project" version="0.1.0" copyright="Copyright 2026 the EMA prognostics project contributors" license="MIT OR Apache-2.0" generationTool="EMA prognostics 0.1.0 (model-description, fmi2-cs)" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="ema" guid="{9af62314-55d0-b5a7-0e2b-78572a125046}" description="Electromechanical actuator of a primary flight control with progressive faults (dry friction, backlash, coil short per phase, rotor static eccentricity): BLDC motor, control electronics, reducer and surface" author="EMA prognostics project" version="0.1.0" copyright="Copyright 2026 the EMA prognostics project contributors" license="MIT OR Apache-2.0" generationTool="EMA prognostics 0.1.0 (model-description, fmi2-cs)" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="ema" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="rad">
@@ -196,7 +196,7 @@
       <Real unit="N.m/rad" min="100.0" max="1000000000.0" start="1000000.0"/>
     </ScalarVariable>
     <!-- Index 32 -->
-    <ScalarVariable name="transmission.damping" valueReference="1012" description="Structural damping of the transmission while in contact (outside the backlash dead band), at the user side" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="transmission.damping" valueReference="1012" description="Structural damping C_tr of the transmission shaft, between the backlash output and the surface, at the user side" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N.m.s/rad" min="0.0" max="100000.0" start="100.0"/>
     </ScalarVariable>
     <!-- Index 33 -->

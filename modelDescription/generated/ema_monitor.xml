@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="ema_monitor" guid="{8e73b5f0-6dc4-8b97-fcd0-0e8b2e9579db}" description="Ideal monitoring model of the electromechanical actuator: simplified single-phase motor, ideal transmission, no faults; the reference against which the detailed EMA is compared" author="EMA prognostics project" version="0.1.0" copyright="Copyright 2026 the EMA prognostics project contributors" license="MIT OR Apache-2.0" generationTool="EMA prognostics 0.1.0 (model-description, fmi2-cs)" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="ema_monitor" guid="{899eca3d-b6c2-e21c-1331-f84330d4873c}" description="Ideal monitoring model of the electromechanical actuator: simplified single-phase motor, ideal transmission, no faults; the reference against which the detailed EMA is compared" author="EMA prognostics project" version="0.1.0" copyright="Copyright 2026 the EMA prognostics project contributors" license="MIT OR Apache-2.0" generationTool="EMA prognostics 0.1.0 (model-description, fmi2-cs)" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="ema_monitor" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="rad">
@@ -164,7 +164,7 @@
       <Real unit="N.m/rad" min="100.0" max="1000000000.0" start="1000000.0"/>
     </ScalarVariable>
     <!-- Index 24 -->
-    <ScalarVariable name="transmission.damping" valueReference="1012" description="Structural damping of the transmission while in contact (outside the backlash dead band), at the user side" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="transmission.damping" valueReference="1012" description="Structural damping C_tr of the transmission shaft, between the backlash output and the surface, at the user side" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N.m.s/rad" min="0.0" max="100000.0" start="100.0"/>
     </ScalarVariable>
     <!-- Index 25 -->
