@@ -252,28 +252,56 @@ impl Ema {
         check_sub_grid(self)
     }
 
-    /// The fault levels in force.
+    /// The fault levels set, their growth rates and when they were set (the levels in force:
+    /// `fault_level`).
     pub fn faults(&self) -> &Faults {
         &self.faults
     }
 
-    /// Sets a fault level; allowed between steps (faults grow during a run). On error the
-    /// model is unchanged.
+    /// Sets a fault level, as set at `time()` (its growth, at its rate, counts from then);
+    /// allowed between steps (faults grow during a run). On error the model is unchanged.
     pub fn set_fault(&mut self, f: Fault, v: f64) -> Result<(), ModelError> {
         self.faults.set(f, v)?;
+        self.faults.set_since(f, self.time());
         self.refresh();
         Ok(())
     }
 
-    /// Sets every fault at once; all are checked before any is applied.
+    /// Sets a fault's growth rate (per simulated second) from `time()` on: the level in force
+    /// now becomes the level set, so the level stays continuous. On error nothing changes.
+    pub fn set_fault_rate(&mut self, f: Fault, rate: f64) -> Result<(), ModelError> {
+        let mut trial = self.faults.clone();
+        trial.anchor(f, self.time());
+        trial.set_rate(f, rate)?;
+        self.faults = trial;
+        self.refresh();
+        Ok(())
+    }
+
+    /// Sets every fault level and rate at once, as set at `time()`; all are checked before
+    /// any is applied.
     pub fn set_faults(&mut self, faults: &Faults) -> Result<(), ModelError> {
         let mut trial = self.faults.clone();
+        let now = self.time();
         for f in Fault::ALL {
             trial.set(f, faults.get(f))?;
+            trial.set_rate(f, faults.rate(f))?;
+            trial.set_since(f, now);
         }
         self.faults = trial;
         self.refresh();
         Ok(())
+    }
+
+    /// The level of fault `f` in force over the internal step from the last grid point
+    /// (the level set plus its growth, see `Faults::level_at`).
+    pub fn fault_level(&self, f: Fault) -> f64 {
+        self.faults.level_at(f, self.grid_time())
+    }
+
+    /// The time of the last grid point \[s\].
+    fn grid_time(&self) -> f64 {
+        self.state.steps as f64 * self.params.step
     }
 
     /// Closed loop (true) or the open-loop configuration (position feedback removed).
@@ -324,7 +352,7 @@ impl Ema {
             return;
         }
         if self.sub.is_none() && rest == 0.0 {
-            run_steps(&self.coeffs, &self.inputs, &mut self.state, whole);
+            self.whole_steps(whole);
             return;
         }
         advance_off_grid(self, whole, rest);
@@ -390,11 +418,12 @@ impl Ema {
         self.now().elec.angle * (std::f64::consts::PI / 6.0)
     }
 
-    /// The coefficients of a step held under `held`, of length `dt`.
+    /// The coefficients of a step from the grid state held under `held`, of length `dt`,
+    /// with the fault levels in force at the grid point.
     fn held_coeffs(&self, held: &EmaHeld, dt: f64) -> Coeffs {
         let mut p = self.params.clone();
         p.step = dt;
-        Coeffs::new(&p, &held.faults, held.closed_loop)
+        Coeffs::new(&p, &held.faults.at(self.grid_time()), held.closed_loop)
     }
 }
 
@@ -428,6 +457,11 @@ impl OnGrid for Ema {
         EmaHeld { inputs: self.inputs, faults: self.faults.clone(), closed_loop: self.closed_loop }
     }
     fn full_step(&mut self, held: &EmaHeld) {
+        let target = self.state.steps + 1;
+        if held.faults.growing() {
+            let (p, f, closed) = (&self.params, &held.faults, held.closed_loop);
+            return run_steps_growing(p, f, closed, &held.inputs, &mut self.state, target);
+        }
         // The held configuration is today's unless a fault or the loop switch changed
         // since the step's grid point.
         let own;
@@ -437,10 +471,13 @@ impl OnGrid for Ema {
             own = self.held_coeffs(held, self.params.step);
             &own
         };
-        let target = self.state.steps + 1;
         run_steps(c, &held.inputs, &mut self.state, target);
     }
     fn whole_steps(&mut self, target: u64) {
+        if self.faults.growing() {
+            let (p, f, closed) = (&self.params, &self.faults, self.closed_loop);
+            return run_steps_growing(p, f, closed, &self.inputs, &mut self.state, target);
+        }
         run_steps(&self.coeffs, &self.inputs, &mut self.state, target);
     }
     fn preview(&self, r: f64, held: &EmaHeld) -> EmaState {
@@ -476,11 +513,13 @@ macro_rules! grid_state {
 pub(crate) use grid_state;
 grid_state!(EmaState);
 
-/// Every fault level within its range.
+/// Every fault level and rate within its range, every time it was set finite.
 fn check_faults(f: &Faults) -> Result<(), ModelError> {
     let mut trial = Faults::nominal();
     for k in Fault::ALL {
         trial.set(k, f.get(k))?;
+        trial.set_rate(k, f.rate(k))?;
+        check("state.faults.since", f.since(k), -f64::MAX, f64::MAX)?;
     }
     Ok(())
 }
@@ -686,6 +725,29 @@ fn run_steps_plain(c: &Coeffs, inp: &Inputs, s: &mut EmaState, target: u64) {
     let (mut last_tq, mut last_ir) = (0.0, 0.0);
     for _ in 0..n {
         (last_tq, last_ir) = step(c, inp, s);
+        tq += last_tq;
+        ir += last_ir;
+    }
+    s.steps = target;
+    s.motor_torque = last_tq;
+    s.current_reference = last_ir;
+    let inv_n = 1.0 / n as f64;
+    s.mean_motor_torque = tq * inv_n;
+    s.mean_current_reference = ir * inv_n;
+}
+
+/// `run_steps` while a fault grows: each step's coefficients from the fault levels in force at
+/// its grid point (sample and hold, as for the inputs), then the plain step. Rebuilding the
+/// coefficients costs about as much as the step; growing faults are the rarer case, and with
+/// every rate at 0 this loop is never entered (the fast loop's bits stay today's).
+#[inline(never)]
+fn run_steps_growing(p: &Params, f: &Faults, closed: bool, inp: &Inputs, s: &mut EmaState, target: u64) {
+    let n = target - s.steps;
+    let (mut tq, mut ir) = (0.0, 0.0);
+    let (mut last_tq, mut last_ir) = (0.0, 0.0);
+    for k in s.steps..target {
+        let c = Coeffs::new(p, &f.at(k as f64 * p.step), closed);
+        (last_tq, last_ir) = step(&c, inp, s);
         tq += last_tq;
         ir += last_ir;
     }

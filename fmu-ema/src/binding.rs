@@ -38,9 +38,10 @@ impl Model for EmaFmu {
             VR_CURRENT_A => currents[0],
             VR_CURRENT_B => currents[1],
             VR_CURRENT_C => currents[2],
-            _ => match fault_of(vr) {
-                Some(f) => self.faults.get(f),
-                None => return Err(ModelError(format!("no Real variable with value reference {vr}"))),
+            _ => match (fault_of(vr), fault_rate_of(vr)) {
+                (Some(f), _) => self.faults.get(f),
+                (_, Some(f)) => self.faults.rate(f),
+                _ => return Err(ModelError(format!("no Real variable with value reference {vr}"))),
             },
         })
     }
@@ -49,12 +50,21 @@ impl Model for EmaFmu {
         if let Some(r) = self.base.set_real(vr, v) {
             return r;
         }
-        let f = fault_of(vr).ok_or_else(|| ModelError(format!("value reference {vr} is not settable")))?;
-        // Faults grow during a run: applied to the live model at once.
-        if let Some(m) = self.base.model_mut() {
-            m.set_fault(f, v).map_err(phys)?;
+        // Faults grow during a run: applied to the live model at once (from its next grid
+        // point), the level set (or rate) counting from the model's time; the binding keeps
+        // the model's fault set, so a saved state holds one copy of it.
+        let m = self.base.model_mut();
+        match (fault_of(vr), fault_rate_of(vr), m) {
+            (Some(f), _, Some(m)) => m.set_fault(f, v).map_err(phys)?,
+            (_, Some(f), Some(m)) => m.set_fault_rate(f, v).map_err(phys)?,
+            (Some(f), _, None) => return self.faults.set(f, v).map_err(phys),
+            (_, Some(f), None) => return self.faults.set_rate(f, v).map_err(phys),
+            _ => return Err(ModelError(format!("value reference {vr} is not settable"))),
         }
-        self.faults.set(f, v).map_err(phys)
+        if let Some(m) = self.base.model() {
+            self.faults = m.faults().clone();
+        }
+        Ok(())
     }
 
     fn get_boolean(&self, vr: u32) -> Result<bool, ModelError> {
@@ -75,7 +85,11 @@ impl Model for EmaFmu {
 
     fn exit_initialization(&mut self) -> Result<(), ModelError> {
         let faults = &self.faults;
-        self.base.initialize(|m| m.set_faults(faults))
+        self.base.initialize(|m| m.set_faults(faults))?;
+        if let Some(m) = self.base.model() {
+            self.faults = m.faults().clone();
+        }
+        Ok(())
     }
 
     fn check_step(&self, t_end: f64) -> Result<(), ModelError> {

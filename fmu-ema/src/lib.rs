@@ -33,7 +33,13 @@ mod tests {
     fn table_is_consistent() {
         let md = model_description();
         md.check().unwrap();
-        assert_eq!(md.variables.iter().filter(|v| v.name.starts_with("fault.")).count(), 6);
+        assert_eq!(md.variables.iter().filter(|v| v.name.starts_with("fault.")).count(), 12);
+        for f in ema_physics::Fault::ALL {
+            let rate = md.variables.iter().find(|v| v.name == f.rate_name()).expect("a rate per fault");
+            assert_eq!(rate.value_reference, fault_rate_vr(f));
+            assert_eq!(fault_rate_of(rate.value_reference), Some(f));
+            assert_eq!(fault_of(rate.value_reference), None);
+        }
         let solver: Vec<&str> =
             md.variables.iter().filter(|v| v.name.starts_with("solver.")).map(|v| v.name.as_str()).collect();
         assert_eq!(solver, ["solver.step"]);

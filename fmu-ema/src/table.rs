@@ -23,6 +23,17 @@ pub fn fault_of(vr: u32) -> Option<Fault> {
     vr.checked_sub(VR_FAULT0).and_then(|i| Fault::ALL.get(i as usize).copied())
 }
 
+/// `fault.*_rate` parameters: `VR_FAULT_RATE0 + index in Fault::ALL`.
+pub const VR_FAULT_RATE0: u32 = 210;
+
+pub fn fault_rate_vr(f: Fault) -> u32 {
+    VR_FAULT_RATE0 + f.index() as u32
+}
+
+pub fn fault_rate_of(vr: u32) -> Option<Fault> {
+    vr.checked_sub(VR_FAULT_RATE0).and_then(|i| Fault::ALL.get(i as usize).copied())
+}
+
 /// The EMA's model description: the single source of the XML, the GUID and the docs.
 pub fn model_description() -> ModelDescription {
     let mut vars = inputs();
@@ -45,6 +56,19 @@ pub fn model_description() -> ModelDescription {
             hi,
         ));
     }
+    for f in Fault::ALL {
+        let (lo, hi) = f.rate_range();
+        vars.push(Variable::real_parameter(
+            f.rate_name(),
+            fault_rate_vr(f),
+            Variability::Tunable,
+            fmi_unit(f.rate_unit()),
+            &f.rate_description(),
+            0.0,
+            lo,
+            hi,
+        ));
+    }
     vars.extend(parameters(UsedBy::ema));
     description(
         MODEL_IDENTIFIER,
@@ -59,17 +83,27 @@ pub fn doc_sections() -> Vec<DocSection> {
     vec![
         DocSection {
             title: "Faults".into(),
-            intro: "Tunable parameters: a master may grow them between steps. The start values are the nominal \
+            intro: "Tunable parameters: a master may change them between steps, or let each grow by itself at \
+                    its rate (fault.*_rate, per simulated second, default 0): the level in force is then the \
+                    level set + rate * time since the level or the rate was set, clamped to the fault's range, \
+                    sampled at each internal grid point like the inputs. The start values are the nominal \
                     conditions."
                 .into(),
             rows: Fault::ALL
                 .iter()
-                .map(|f| {
+                .flat_map(|f| {
                     let (lo, hi) = f.range();
-                    (
-                        f.name().to_string(),
-                        format!("{} [{}], nominal {}, range [{lo}, {hi}]", f.description(), f.unit(), f.nominal()),
-                    )
+                    let (rlo, rhi) = f.rate_range();
+                    [
+                        (
+                            f.name().to_string(),
+                            format!("{} [{}], nominal {}, range [{lo}, {hi}]", f.description(), f.unit(), f.nominal()),
+                        ),
+                        (
+                            f.rate_name().to_string(),
+                            format!("{} [{}], default 0, range [{rlo}, {rhi}]", f.rate_description(), f.rate_unit()),
+                        ),
+                    ]
                 })
                 .collect(),
         },

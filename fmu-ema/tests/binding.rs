@@ -1,6 +1,7 @@
-//! The EMA binding through its exported functions: faults tunable between steps, fixed
-//! parameters only before initialization, the open-loop switch, state restore bit for bit
-//! with faults set, and the grid discipline both FMU crates share (`harness::shared`).
+//! The EMA binding through its exported functions: faults tunable between steps, fault
+//! growth rates, fixed parameters only before initialization, the open-loop switch, state
+//! restore bit for bit with faults set and growing, and the grid discipline both FMU crates
+//! share (`harness::shared`).
 
 use ema::common::*;
 use ema::fmi2_exports as exports;
@@ -22,6 +23,7 @@ fn vr_param(name: &str) -> u32 {
 
 const VR_FRICTION: u32 = VR_FAULT0;
 const VR_BACKLASH: u32 = VR_FAULT0 + 1;
+const VR_FRICTION_RATE: u32 = ema::VR_FAULT_RATE0;
 
 fn outputs(s: &Slave) -> Vec<u64> {
     [
@@ -57,6 +59,58 @@ fn faults_are_tunable_between_steps_and_fixed_parameters_are_not() {
     assert!(s.last_log().contains("gear.ratio"));
     assert_eq!(s.set_bool(VR_CLOSED_LOOP, false), FMI2_ERROR);
     assert_eq!(s.step(0.002), FMI2_OK);
+}
+
+#[test]
+fn a_fault_rate_grows_the_fault_during_the_run() {
+    // The health example's case: friction 1 growing at 2.5 per second, 2 s in 1 ms steps, a
+    // 20 Hz sine. The FMU's run is the physics model's with the same rate, bit for bit, and
+    // that model's friction in force at 2 s is 6 (within the rounding of the time, 1e-14).
+    let sine = |t: f64| 2e-3 * (2.0 * std::f64::consts::PI * 20.0 * t).sin();
+    let mut s = Slave::new(&guid());
+    s.enter_init();
+    assert_eq!(s.set(VR_FRICTION_RATE, 2.5), FMI2_OK);
+    assert_eq!(s.get(VR_FRICTION_RATE), 2.5);
+    s.exit_init();
+    let mut e = ema_physics::Ema::new(ema_physics::Params::reference()).unwrap();
+    e.set_fault_rate(ema_physics::Fault::FrictionFactor, 2.5).unwrap();
+    let mut saved = None;
+    let mut at_1s = Vec::new();
+    for k in 0..2000 {
+        let t = k as f64 * 1e-3;
+        assert_eq!(s.set(VR_COMMAND_POSITION, sine(t)), FMI2_OK);
+        assert_eq!(s.step(1e-3), FMI2_OK, "{}", s.last_log());
+        e.set_inputs(ema_physics::Inputs { command_position: sine(t), load_torque: 0.0 }).unwrap();
+        e.advance_to((k + 1) as f64 * 1e-3);
+        if k == 999 {
+            saved = Some((s.get_state(), s.t));
+        }
+        if k >= 1000 {
+            at_1s.push(outputs(&s));
+        }
+    }
+    assert_eq!(s.get(VR_USER_POSITION).to_bits(), e.outputs().user_position.to_bits());
+    assert_eq!(s.get(VR_MOTOR_TORQUE).to_bits(), e.outputs().motor_torque.to_bits());
+    assert!((e.fault_level(ema_physics::Fault::FrictionFactor) - 6.0).abs() < 1e-14);
+    assert_eq!((s.get(VR_FRICTION), s.get(VR_FRICTION_RATE)), (1.0, 2.5), "the parameters keep their values");
+    // The state saved at 1 s carries the growth: the second second again, bit for bit.
+    let (state, t0) = saved.unwrap();
+    let mut b = Slave::new(&guid());
+    assert_eq!(b.set_state(&state), FMI2_OK, "{}", b.last_log());
+    b.t = t0;
+    assert_eq!(b.get(VR_FRICTION_RATE), 2.5);
+    for (i, k) in (1000..2000).enumerate() {
+        b.set(VR_COMMAND_POSITION, sine(k as f64 * 1e-3));
+        assert_eq!(b.step(1e-3), FMI2_OK);
+        assert_eq!(outputs(&b), at_1s[i], "step {k}");
+    }
+    // Out of range: refused, named, not applied.
+    assert_eq!(b.set(VR_FRICTION_RATE, 1e5), FMI2_ERROR);
+    assert!(b.last_log().contains("fault.friction_rate"), "{}", b.last_log());
+    assert_eq!(b.get(VR_FRICTION_RATE), 2.5);
+    // Set during the run: counts from the model's time; rate 0 stops the growth.
+    assert_eq!(b.set(VR_FRICTION_RATE, 0.0), FMI2_OK);
+    assert_eq!(b.step(1e-3), FMI2_OK);
 }
 
 #[test]

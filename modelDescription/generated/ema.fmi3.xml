@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="ema" instantiationToken="{afe86ca7-b73b-8dfe-efac-5a4e0aab31de}" description="Electromechanical actuator of a primary flight control with progressive faults (dry friction, backlash, coil short per phase, rotor static eccentricity): BLDC motor, control electronics, reducer and surface" author="EMA prognostics project" version="0.1.0" copyright="Copyright 2026 the EMA prognostics project contributors" license="MIT OR Apache-2.0" generationTool="EMA prognostics 0.1.0 (model-description, fmi2-cs)" variableNamingConvention="structured">
+<fmiModelDescription fmiVersion="3.0" modelName="ema" instantiationToken="{178e3713-dd2f-18d2-c9d1-933f466c4b48}" description="Electromechanical actuator of a primary flight control with progressive faults (dry friction, backlash, coil short per phase, rotor static eccentricity): BLDC motor, control electronics, reducer and surface" author="EMA prognostics project" version="0.1.0" copyright="Copyright 2026 the EMA prognostics project contributors" license="MIT OR Apache-2.0" generationTool="EMA prognostics 0.1.0 (model-description, fmi2-cs)" variableNamingConvention="structured">
   <CoSimulation modelIdentifier="ema_fmi3" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="true" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="false"/>
   <UnitDefinitions>
     <Unit name="rad">
@@ -18,6 +18,9 @@
     </Unit>
     <Unit name="1">
       <BaseUnit/>
+    </Unit>
+    <Unit name="1/s">
+      <BaseUnit s="-1"/>
     </Unit>
     <Unit name="V">
       <BaseUnit kg="1" m="2" s="-3" A="-1"/>
@@ -39,9 +42,6 @@
     </Unit>
     <Unit name="N.m/rad">
       <BaseUnit kg="1" m="2" s="-2" rad="-1"/>
-    </Unit>
-    <Unit name="1/s">
-      <BaseUnit s="-1"/>
     </Unit>
     <Unit name="A.s/rad">
       <BaseUnit s="1" A="1" rad="-1"/>
@@ -89,6 +89,12 @@
     <Float64 name="fault.coil_short_b" valueReference="203" description="Fraction of shorted turns in phase b (C_e,b = 1 - value)" causality="parameter" variability="tunable" initial="exact" unit="1" min="0.0" max="0.3" start="0.0"/>
     <Float64 name="fault.coil_short_c" valueReference="204" description="Fraction of shorted turns in phase c (C_e,c = 1 - value)" causality="parameter" variability="tunable" initial="exact" unit="1" min="0.0" max="0.3" start="0.0"/>
     <Float64 name="fault.eccentricity" valueReference="205" description="Static rotor eccentricity ratio zeta: k_e,i scaled by (1 + zeta cos theta_r)" causality="parameter" variability="tunable" initial="exact" unit="1" min="0.0" max="0.3" start="0.0"/>
+    <Float64 name="fault.friction_rate" valueReference="210" description="Growth of fault.friction_factor per simulated second: from the time the level (or this rate) is set, the level in force is the level set + rate * time since, clamped to [0, 10]; 0 = constant" causality="parameter" variability="tunable" initial="exact" unit="1/s" min="-10000.0" max="10000.0" start="0.0"/>
+    <Float64 name="fault.backlash_rate" valueReference="211" description="Growth of fault.backlash per simulated second: from the time the level (or this rate) is set, the level in force is the level set + rate * time since, clamped to [0, 0.001]; 0 = constant" causality="parameter" variability="tunable" initial="exact" unit="rad/s" displayUnit="deg/s" min="-1.0" max="1.0" start="0.0"/>
+    <Float64 name="fault.coil_short_a_rate" valueReference="212" description="Growth of fault.coil_short_a per simulated second: from the time the level (or this rate) is set, the level in force is the level set + rate * time since, clamped to [0, 0.3]; 0 = constant" causality="parameter" variability="tunable" initial="exact" unit="1/s" min="-300.0" max="300.0" start="0.0"/>
+    <Float64 name="fault.coil_short_b_rate" valueReference="213" description="Growth of fault.coil_short_b per simulated second: from the time the level (or this rate) is set, the level in force is the level set + rate * time since, clamped to [0, 0.3]; 0 = constant" causality="parameter" variability="tunable" initial="exact" unit="1/s" min="-300.0" max="300.0" start="0.0"/>
+    <Float64 name="fault.coil_short_c_rate" valueReference="214" description="Growth of fault.coil_short_c per simulated second: from the time the level (or this rate) is set, the level in force is the level set + rate * time since, clamped to [0, 0.3]; 0 = constant" causality="parameter" variability="tunable" initial="exact" unit="1/s" min="-300.0" max="300.0" start="0.0"/>
+    <Float64 name="fault.eccentricity_rate" valueReference="215" description="Growth of fault.eccentricity per simulated second: from the time the level (or this rate) is set, the level in force is the level set + rate * time since, clamped to [0, 0.3]; 0 = constant" causality="parameter" variability="tunable" initial="exact" unit="1/s" min="-300.0" max="300.0" start="0.0"/>
     <Float64 name="supply.voltage" valueReference="1000" description="DC bus voltage V_dc of the power drive electronics; each phase relay applies +-V_dc/2" causality="parameter" variability="fixed" initial="exact" unit="V" min="1.0" max="1000.0" start="48.0"/>
     <Float64 name="motor.phase_resistance" valueReference="1001" description="Phase winding resistance R (line-to-line R_LL = 2 R)" causality="parameter" variability="fixed" initial="exact" unit="Ohm" min="0.0001" max="100.0" start="0.1"/>
     <Float64 name="motor.phase_inductance" valueReference="1002" description="Phase winding inductance L (line-to-line L_LL = 2 L)" causality="parameter" variability="fixed" initial="exact" unit="H" min="1e-6" max="1.0" start="0.0005"/>
