@@ -18,3 +18,16 @@ def test_example_runs(script, args, expect):
                        capture_output=True, text=True, timeout=300)
     assert p.returncode == 0, f"{script} failed:\n{p.stdout}\n{p.stderr}"
     assert expect in p.stdout, p.stdout
+
+
+def test_health_in_the_loop_short():
+    """examples/health_in_the_loop.py in its short form: dist/ema_system.ssp in libcosimpy with the
+    friction growing at the full run's rate (1 -> 2.5 over 0.6 s, 2.5 /s), three estimates of the
+    health FMU, each holding the truth within its interval (the script exits 1 otherwise)."""
+    if not (REPO / "fmu-health" / "Cargo.toml").is_file():
+        pytest.skip("this checkout has no fmu-health crate, so the SSP has no health FMU")
+    script = REPO / "examples" / "health_in_the_loop.py"
+    p = subprocess.run([sys.executable, str(script), "--dist", str(DIST), "--t-end", "0.6", "--f-end", "2.5"],
+                       capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0, f"{script.name} failed:\n{p.stdout}\n{p.stderr}"
+    assert "3 of 3 estimates hold the truth within its interval" in p.stdout, p.stdout

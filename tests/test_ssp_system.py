@@ -21,7 +21,7 @@ import numpy as np
 import pytest
 from lxml import etree
 
-from conftest import COMM_STEP, DIST, load_fmu, run_slave, standard_command
+from conftest import COMM_STEP, DIST, REPO, load_fmu, run_slave, standard_command
 
 SSP = DIST / "ema_system.ssp"
 NS = {
@@ -36,6 +36,15 @@ FMU_OF = {"ema": "ema", "monitor": "ema_monitor"}  # component -> conftest key
 HOST_INPUTS = ("command.position", "load.torque")
 SINE = standard_command("sine")
 N_STEPS = int(round(SINE.t_end / COMM_STEP))  # the whole standard sine, 0.21 s
+
+
+def require_health(s) -> None:
+    """The health FMU is in the system whenever this checkout has its crate (fmu-pack then
+    packages it); a checkout without the crate has nothing to test here."""
+    if not (REPO / "fmu-health" / "Cargo.toml").is_file():
+        pytest.skip("this checkout has no fmu-health crate, so no health FMU in the system")
+    if "health" not in s.components:
+        pytest.fail("dist/ema_system.ssp has no health component though fmu-health exists: repackage", pytrace=False)
 
 
 def archive() -> zipfile.ZipFile:
@@ -233,17 +242,69 @@ def engines():
     return s, run_libcosim(s, N_STEPS), run_ecos(s, N_STEPS)
 
 
+# The engines' clocks differ: libcosim counts integer nanoseconds (communication point k h,
+# correctly rounded), ecos adds the step in doubles (k h off by up to 6.8e-15 s at 0.21 s).
+# The EMA and the monitor snap the points to their internal grid, so their outputs do not
+# see it; the health FMU weights each sample by t - t_previous (trapezoids of its sliding C),
+# a weight that then differs by up to one ulp of t over h: ulp(0.21 s) / 0.1 ms = 2.8e-13
+# relative. Its sums and their ratio differ by at most twice that; measured: 1.2e-15 of the
+# output's largest magnitude (correlation.user.velocity), its estimates and flags identical.
+CLOCK_RTOL = 2 * np.spacing(SINE.t_end) / COMM_STEP
+CLOCKED = ("health",)  # the components whose outputs depend on the communication points' doubles
+
+
 def test_libcosim_and_ecos_give_the_same_outputs(engines):
-    """Every output of every component, every sample of the 0.21 s sine: bit-identical in the
-    two engines (both call the same FMU binaries with the same inputs at the same
-    communication points; no tolerance is needed, so none is allowed)."""
+    """Every output of every component, every sample of the 0.21 s sine: the EMA and the monitor
+    bit-identical in the two engines (the same FMU binaries, the same inputs, points on their
+    grid), the health FMU's Integer and Boolean outputs identical and its Reals within the
+    engines' clock difference (CLOCK_RTOL of each output's largest magnitude, above)."""
     s, lc, ec = engines
     for name in s.components:
-        for j, n in enumerate(s.outputs(name)):
-            diff = np.flatnonzero(lc[name][:, j] != ec[name][:, j])
+        for j, (n, ty) in enumerate(zip(s.outputs(name), s.output_types(name))):
+            a, b = lc[name][:, j], ec[name][:, j]
+            if name in CLOCKED and ty == "Real":
+                bound = CLOCK_RTOL * max(np.max(np.abs(a)), np.finfo(float).tiny)
+                worst = float(np.max(np.abs(a - b)))
+                assert worst <= bound, f"{name}.{n}: libcosim and ecos differ by {worst:.3g} > {bound:.3g}"
+                continue
+            diff = np.flatnonzero(a != b)
             assert diff.size == 0, (
                 f"{name}.{n}: libcosim and ecos differ at {diff.size} samples, first at step {diff[0]}: "
-                f"{lc[name][diff[0], j]!r} vs {ec[name][diff[0], j]!r}")
+                f"{a[diff[0]]!r} vs {b[diff[0]]!r}")
+
+
+def sliding_c(a, m):
+    """Eq. 2 over one window as the health FMU forms it: trapezoids of a m over trapezoids of a a."""
+    return np.sum(a[:-1] * m[:-1] + a[1:] * m[1:]) / np.sum(a[:-1] ** 2 + a[1:] ** 2)
+
+
+# phm::online's sliding C equals the batch C to 2.5e-13 over 400k samples (its test's measured
+# figure); over these 1001-sample windows, measured 0 to 1e-16: 1e-12 relative is that bound
+# with margin, and a swapped or missing connection changes C by 1e-5 or more.
+C_RTOL = 1e-12
+
+
+def test_health_fmu_is_fed_by_both_models(engines):
+    """With the health FMU in the system: it has the twelve connections (six signals of each
+    model), and each of its six C outputs equals eq. 2 computed here on the EMA's and the
+    monitor's outputs of the same run, over its window (health.window 0.1 s = 1001 samples)
+    ending one step earlier (the engine hands outputs over after each step), every 100 steps
+    once the window is full: the connections carry the EMA into ema.* and the monitor into
+    monitor.*."""
+    s, lc, _ = engines
+    require_health(s)
+    signals = ("user.position", "user.velocity", "motor.position", "motor.velocity", "motor.torque",
+               "control.current_reference")
+    expected = {(m, x, "health", f"{m}.{x}") for m in ("ema", "monitor") for x in signals}
+    assert expected <= set(s.connections), expected - set(s.connections)
+    width = 1001
+    for x in signals:
+        c = lc["health"][:, s.outputs("health").index(f"correlation.{x}")]
+        a = lc["ema"][:, s.outputs("ema").index(x)]
+        m = lc["monitor"][:, s.outputs("monitor").index(x)]
+        for k in range(width + 1, N_STEPS, 100):
+            want = sliding_c(a[k - width:k], m[k - width:k])
+            assert abs(c[k] - want) <= C_RTOL * abs(want), f"correlation.{x} at step {k}: {c[k]!r} vs eq. 2 {want!r}"
 
 
 def test_engines_apply_the_fig18_set_and_drive_the_command(engines):
