@@ -11,11 +11,14 @@
 //! - [`identify`]: fault levels from measured P by intersecting the maps' bands (the paper's
 //!   two-fault method);
 //! - [`estimate`]: several faults at once from many features, with an error model, intervals
-//!   and a consistency figure (beyond the paper).
+//!   and a consistency figure (beyond the paper);
+//! - [`rul`]: degradation laws over flights (linear, exponential, seeded random walk), the
+//!   trend fitted to the estimated levels and the remaining useful life with its band.
 
 pub mod correlation;
 pub mod estimate;
 pub mod fault_map;
 pub mod identify;
+pub mod rul;
 pub mod spectrum;
 pub mod trend;
