@@ -300,6 +300,14 @@ pub struct Observation {
     pub sigma: f64,
 }
 
+impl Observation {
+    /// The standard error behind an interval of probability content `confidence`, read as
+    /// a normal one: its half-width over the normal quantile.
+    pub fn sigma_of_interval(low: f64, high: f64, confidence: f64) -> f64 {
+        0.5 * (high - low) / unit_normal().inverse_cdf(0.5 + 0.5 * confidence)
+    }
+}
+
 /// How the band is computed.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct RulOptions {
@@ -663,6 +671,12 @@ mod tests {
             (0..6).map(|k| Observation { flight: k as f64, value: 3.0 - 0.1 * k as f64, sigma: 0.01 }).collect();
         let r = predict(LawKind::Linear, &obs, 6.0, &RulOptions::default()).unwrap();
         assert!(r.rul.is_infinite() && r.low.is_infinite() && r.high.is_infinite(), "{r:?}");
+    }
+
+    #[test]
+    fn a_95_percent_interval_is_four_sigma_wide() {
+        // 1.959964 is the normal 97.5 % quantile (tables); 1e-6 is its last printed digit
+        assert!((Observation::sigma_of_interval(1.0, 1.0 + 2.0 * 1.959964, 0.95) - 1.0).abs() < 1e-6);
     }
 
     #[test]

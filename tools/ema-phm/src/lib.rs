@@ -44,3 +44,4 @@ pub mod standard;
 pub mod study;
 pub mod sweep;
 pub mod trace;
+pub mod track;

@@ -14,6 +14,7 @@ mod maps;
 mod run;
 mod standard;
 mod study;
+mod track;
 
 #[derive(Parser)]
 #[command(
@@ -122,6 +123,9 @@ enum Cmd {
     /// Print the standard commands (the table of ema_physics::command) and the windows the
     /// tool runs them over
     Commands(commands::CommandsArgs),
+    /// Fly histories of flights with a wearing friction factor, identify it after each
+    /// pre-flight test, predict the remaining useful life with its band and score it
+    Track(track::TrackArgs),
 }
 
 pub fn run(cli: Cli) -> Result<()> {
@@ -133,5 +137,6 @@ pub fn run(cli: Cli) -> Result<()> {
         Cmd::Run(a) => run::run(a),
         Cmd::Bench(a) => bench::run(a),
         Cmd::Commands(a) => commands::run(a),
+        Cmd::Track(a) => track::run(a),
     }
 }
