@@ -319,13 +319,18 @@ pub struct RulOptions {
     pub seed: u64,
     /// a draw that has not failed after this many flights counts as never failing
     pub horizon: f64,
+    /// trend laws: the given errors are a floor on the residual scatter (`true`: the band
+    /// is never narrower than they make it; for estimates whose error is partly the same
+    /// from flight to flight, which the scatter cannot see), or only relative weights
+    /// (`false`: the scale is the scatter's alone)
+    pub sigma_floor: bool,
 }
 
 impl Default for RulOptions {
     fn default() -> Self {
         // 4000 draws: the 5 % and 95 % quantiles then move by about 1 % of the band's width
         // between seeds (binomial standard error of a tail count of 200), well inside it
-        RulOptions { confidence: 0.9, draws: 4000, seed: 0, horizon: 1000.0 }
+        RulOptions { confidence: 0.9, draws: 4000, seed: 0, horizon: 1000.0, sigma_floor: false }
     }
 }
 
@@ -342,9 +347,10 @@ pub struct TrendFit {
     pub rate_sigma: f64,
     /// the walk's volatility per flight (0 for the trend laws)
     pub volatility: f64,
-    /// residual scatter relative to the given errors (sqrt of chi^2 / dof; the walk: 1)
+    /// the scale of the errors: the residual scatter relative to the given errors (sqrt of
+    /// chi^2 / dof), 1 where they were taken as known (floor, walk)
     pub scatter: f64,
-    /// degrees of freedom of the scatter
+    /// degrees of freedom of the scale (0: the given errors taken as known)
     pub dof: usize,
 }
 
@@ -399,22 +405,17 @@ fn check_data(law: LawKind, obs: &[Observation], threshold: f64, opts: &RulOptio
 }
 
 /// Predict the RUL to `threshold` from the levels estimated so far, with the law's trend.
-pub fn predict(
-    law: LawKind,
-    obs: &[Observation],
-    threshold: f64,
-    opts: &RulOptions,
-) -> Result<RulEstimate, RulError> {
+pub fn predict(law: LawKind, obs: &[Observation], threshold: f64, opts: &RulOptions) -> Result<RulEstimate, RulError> {
     check_data(law, obs, threshold, opts)?;
     match law {
-        LawKind::Linear => Ok(trend_rul(law, obs, threshold, opts.confidence)),
+        LawKind::Linear => Ok(trend_rul(law, obs, threshold, opts)),
         LawKind::Exponential => {
             // ln y has the error sigma / y to first order
             let logs: Vec<Observation> = obs
                 .iter()
                 .map(|o| Observation { flight: o.flight, value: o.value.ln(), sigma: o.sigma / o.value })
                 .collect();
-            let mut r = trend_rul(law, &logs, threshold.ln(), opts.confidence);
+            let mut r = trend_rul(law, &logs, threshold.ln(), opts);
             r.fit.level = r.fit.level.exp();
             Ok(r)
         }
@@ -431,10 +432,11 @@ struct Line {
     vab: f64,
     vbb: f64,
     s2: f64,
+    /// degrees of freedom of `s2`; 0: the given errors taken as known (scale 1)
     dof: usize,
 }
 
-fn fit_line(obs: &[Observation]) -> Line {
+fn fit_line(obs: &[Observation], floor: bool) -> Line {
     let t0 = obs[obs.len() - 1].flight;
     let (mut s, mut sx, mut sxx, mut sy, mut sxy) = (0.0, 0.0, 0.0, 0.0, 0.0);
     for o in obs {
@@ -451,16 +453,22 @@ fn fit_line(obs: &[Observation]) -> Line {
     let chi2: f64 = obs.iter().map(|o| ((o.value - a - b * (o.flight - t0)) / o.sigma).powi(2)).sum();
     let dof = obs.len() - 2;
     let s2 = chi2 / dof as f64;
+    // below the floor the errors are taken as known: scale 1 and no dof lost to the scatter
+    let (s2, dof) = if floor && s2 < 1.0 { (1.0, 0) } else { (s2, dof) };
     Line { a, b, vaa: s2 * sxx / d, vab: -s2 * sx / d, vbb: s2 * s / d, s2, dof }
 }
 
 /// The RUL of a straight-line trend, with the Fieller band: the flights tau (from the last)
 /// where (a + b tau - F)^2 <= q^2 var(a + b tau), q Student's t quantile on n - 2 dof.
-fn trend_rul(law: LawKind, obs: &[Observation], threshold: f64, confidence: f64) -> RulEstimate {
-    let l = fit_line(obs);
-    let q = StudentsT::new(0.0, 1.0, l.dof as f64)
-        .expect("dof >= 1 was checked")
-        .inverse_cdf(0.5 + 0.5 * confidence);
+fn trend_rul(law: LawKind, obs: &[Observation], threshold: f64, opts: &RulOptions) -> RulEstimate {
+    let confidence = opts.confidence;
+    let l = fit_line(obs, opts.sigma_floor);
+    let p = 0.5 + 0.5 * confidence;
+    let q = if l.dof == 0 {
+        unit_normal().inverse_cdf(p)
+    } else {
+        StudentsT::new(0.0, 1.0, l.dof as f64).expect("dof >= 1").inverse_cdf(p)
+    };
     let gap = l.a - threshold;
     let rul = if l.b > 0.0 { -gap / l.b } else { f64::INFINITY };
     let (qa, qb, qc) = (l.b * l.b - q * q * l.vbb, 2.0 * (l.b * gap - q * q * l.vab), gap * gap - q * q * l.vaa);
@@ -552,7 +560,7 @@ fn walk_rul(obs: &[Observation], threshold: f64, opts: &RulOptions) -> Result<Ru
         rate_sigma: vol / span.sqrt(),
         volatility: vol,
         scatter: 1.0,
-        dof: m - 1,
+        dof: 0,
     };
     Ok(RulEstimate {
         flight: last.flight,
@@ -636,7 +644,7 @@ mod tests {
     /// Coverage of the 90 % band over many seeded histories. The bound: with N histories the
     /// count inside is binomial, standard deviation sqrt(0.9 * 0.1 / N) = 1.5 % at N = 400;
     /// +-5 % is more than 3 of those.
-    fn coverage(kind: LawKind, noise: f64, n: usize) -> f64 {
+    fn coverage(kind: LawKind, noise: f64, n: usize, sigma_floor: bool) -> f64 {
         let mut rng = ChaCha8Rng::seed_from_u64(kind as u64 + 10);
         let mut inside = 0;
         for i in 0..n {
@@ -644,7 +652,7 @@ mod tests {
             let h = law.history(6.0, 200).unwrap();
             let now = (h.end_of_life / 2.0).floor() as usize;
             let obs = observe(&h, now, noise, &mut rng);
-            let opts = RulOptions { seed: i as u64, draws: 1000, ..RulOptions::default() };
+            let opts = RulOptions { seed: i as u64, draws: 1000, sigma_floor, ..RulOptions::default() };
             let r = predict(kind, &obs, 6.0, &opts).unwrap();
             inside += r.contains(h.true_rul(now as f64)) as usize;
         }
@@ -654,14 +662,18 @@ mod tests {
     #[test]
     fn the_trend_band_holds_its_confidence() {
         for kind in [LawKind::Linear, LawKind::Exponential] {
-            let c = coverage(kind, 0.1, 400);
+            let c = coverage(kind, 0.1, 400, false);
             assert!((c - 0.9).abs() < 0.05, "{kind:?}: {c}");
+            // with the true errors as a floor the band can only widen: at least 90 % (the
+            // scatter exceeds the truth in about half the histories, so not 100 %)
+            let c = coverage(kind, 0.1, 400, true);
+            assert!((0.9..0.99).contains(&c), "{kind:?} with the floor: {c}");
         }
     }
 
     #[test]
     fn the_walk_band_holds_its_confidence() {
-        let c = coverage(LawKind::RandomWalk, 0.02, 400);
+        let c = coverage(LawKind::RandomWalk, 0.02, 400, false);
         assert!((c - 0.9).abs() < 0.05, "{c}");
     }
 

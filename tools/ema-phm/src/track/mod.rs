@@ -9,19 +9,22 @@
 //! scatters the way that identification does. All flights of all histories are known before
 //! any is flown (the laws are seeded), so they run as one parallel campaign.
 
+mod config;
 pub mod output;
+
+pub use config::TrackConfig;
 
 use std::time::Instant;
 
 use anyhow::{anyhow, bail, Context, Result};
-use phm::estimate::{EstimateOptions, FaultEstimate};
+use phm::estimate::FaultEstimate;
 use phm::rul::{predict, History, Law, LawKind, Observation, RulEstimate, RulOptions};
 use rand::{Rng, SeedableRng};
 use serde::{Deserialize, Serialize};
 
 use crate::campaign::map_scenarios;
 use crate::levels::nominal_faults;
-use crate::multi_fault::{features, identify, MultiFaultConfig, MultiFaultMaps, SensorNoise, FRICTION};
+use crate::multi_fault::{features, identify, MultiFaultMaps, SensorNoise, FRICTION};
 use crate::sweep::{run_pool, Pair};
 use crate::trace::Trace;
 
@@ -35,57 +38,6 @@ pub const TARGET_MEDIAN_ERROR: f64 = 0.15;
 /// The targets at half of life: at least this fraction of histories with the truth in
 /// the band.
 pub const TARGET_COVERAGE: f64 = 0.8;
-
-/// What a track flies.
-#[derive(Debug, Clone, Serialize, Deserialize)]
-pub struct TrackConfig {
-    /// the degradation law of every history; `None`: linear, exponential, random walk in turn
-    pub law: Option<LawKind>,
-    /// number of histories
-    pub histories: usize,
-    /// nominal life in flights (the mean path reaches the threshold there)
-    pub life: f64,
-    /// each history's life is drawn uniformly in life * (1 +- spread)
-    pub life_spread: f64,
-    /// friction factor at flight 0
-    pub start: f64,
-    /// friction factor at which the actuator has failed
-    pub threshold: f64,
-    /// random walk: volatility per flight as a multiple of the drift
-    pub volatility_ratio: f64,
-    /// at most this many flights per history (flights 0 .. n-1); `None`: to the end of life
-    pub flights: Option<usize>,
-    /// the fraction of life the figures are taken at
-    pub at_life: f64,
-    /// seed of the histories (lives and walks)
-    pub seed: u64,
-    /// sensor noise of the pre-flight tests
-    pub noise: SensorNoise,
-    /// the identification's search (`multi_fault`'s default: resolution 41)
-    pub identify: EstimateOptions,
-    /// the RUL band
-    pub rul: RulOptions,
-}
-
-impl Default for TrackConfig {
-    fn default() -> Self {
-        TrackConfig {
-            law: None,
-            histories: 1,
-            life: 20.0,
-            life_spread: 0.25,
-            start: 1.0,
-            threshold: 6.0,
-            volatility_ratio: 0.5,
-            flights: None,
-            at_life: 0.5,
-            seed: 2026,
-            noise: SensorNoise::REALISTIC,
-            identify: MultiFaultConfig::default().options,
-            rul: RulOptions::default(),
-        }
-    }
-}
 
 /// One history before it is flown: its law, its true levels and how many flights it flies.
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -185,41 +137,6 @@ pub struct TrackResult {
     pub seconds: f64,
 }
 
-impl TrackConfig {
-    /// The checks that need no FMU: at least one history and one flight, a threshold above
-    /// the start, a positive life, a fraction of life in (0, 1).
-    pub fn check(&self) -> Result<()> {
-        if self.histories == 0 {
-            bail!("--histories must be at least 1");
-        }
-        if self.flights == Some(0) {
-            bail!("--flights 0: a track needs at least one flight");
-        }
-        if !(self.threshold.is_finite() && self.threshold > self.start) {
-            bail!(
-                "the failure threshold {} must be above the start level {} (the friction factor only grows)",
-                self.threshold,
-                self.start
-            );
-        }
-        if !(self.life.is_finite() && self.life >= 1.0) {
-            bail!("--life must be at least 1 flight (got {})", self.life);
-        }
-        if !(0.0..1.0).contains(&self.life_spread) {
-            bail!("the life spread must be in [0, 1) (got {})", self.life_spread);
-        }
-        if !(self.at_life > 0.0 && self.at_life < 1.0) {
-            bail!("the fraction of life must be in (0, 1) (got {})", self.at_life);
-        }
-        Ok(())
-    }
-
-    /// The law of history `i`.
-    fn kind(&self, i: usize) -> LawKind {
-        self.law.unwrap_or(LawKind::ALL[i % LawKind::ALL.len()])
-    }
-}
-
 /// Draw the histories: each its law, its life and (random walk) its seed, from `cfg.seed`.
 pub fn plan(cfg: &TrackConfig) -> Result<Vec<Planned>> {
     cfg.check()?;
@@ -279,10 +196,17 @@ fn sigma_of(f: &FaultEstimate, confidence: f64) -> f64 {
 }
 
 /// Identify the friction of every flight of `plan`, in parallel.
-fn fly(pair: &Pair, monitors: &[Trace], maps: &MultiFaultMaps, cfg: &TrackConfig, plan: &[Planned]) -> Result<Vec<Vec<FlightRecord>>> {
+fn fly(
+    pair: &Pair,
+    monitors: &[Trace],
+    maps: &MultiFaultMaps,
+    cfg: &TrackConfig,
+    plan: &[Planned],
+) -> Result<Vec<Vec<FlightRecord>>> {
     let nominal: Vec<(String, f64)> =
         nominal_faults(pair)?.into_iter().map(|(f, v)| (f.var().to_string(), v)).collect();
-    let cases: Vec<(usize, usize)> = plan.iter().enumerate().flat_map(|(h, p)| (0..p.flown).map(move |k| (h, k))).collect();
+    let cases: Vec<(usize, usize)> =
+        plan.iter().enumerate().flat_map(|(h, p)| (0..p.flown).map(move |k| (h, k))).collect();
     for &(h, k) in &cases {
         pair.ema.check_value(FRICTION, plan[h].history.levels[k])?;
     }
@@ -315,16 +239,26 @@ fn fly(pair: &Pair, monitors: &[Trace], maps: &MultiFaultMaps, cfg: &TrackConfig
 
 /// The RUL after each flight of a history (from the law's minimum flights on) and the figures
 /// at the chosen fraction of life.
-fn predict_history(cfg: &TrackConfig, index: usize, p: &Planned, mut flights: Vec<FlightRecord>) -> Result<TrackHistory> {
+fn predict_history(
+    cfg: &TrackConfig,
+    index: usize,
+    p: &Planned,
+    mut flights: Vec<FlightRecord>,
+) -> Result<TrackHistory> {
     let id_conf = cfg.identify.confidence;
     let obs: Vec<Observation> = flights
         .iter()
-        .map(|r| Observation { flight: r.flight as f64, value: r.friction.estimate, sigma: sigma_of(&r.friction, id_conf) })
+        .map(|r| Observation {
+            flight: r.flight as f64,
+            value: r.friction.estimate,
+            sigma: sigma_of(&r.friction, id_conf),
+        })
         .collect();
     let kind = p.law.kind();
     for k in kind.min_flights().saturating_sub(1)..flights.len() {
         let opts = RulOptions { seed: cfg.seed ^ ((index as u64) << 32 | k as u64), ..cfg.rul };
-        let r = predict(kind, &obs[..=k], cfg.threshold, &opts).with_context(|| format!("history {index}, flight {k}"))?;
+        let r =
+            predict(kind, &obs[..=k], cfg.threshold, &opts).with_context(|| format!("history {index}, flight {k}"))?;
         flights[k].rul = Some(r);
     }
     let k = (cfg.at_life * p.history.end_of_life).floor() as usize;
@@ -387,9 +321,8 @@ pub fn run_track(pair: &Pair, monitors: &[Trace], maps: &MultiFaultMaps, cfg: &T
         }
     }
     let all = &figs[0];
-    let targets_met = all.histories == histories.len()
-        && all.median_error <= TARGET_MEDIAN_ERROR
-        && all.coverage >= TARGET_COVERAGE;
+    let targets_met =
+        all.histories == histories.len() && all.median_error <= TARGET_MEDIAN_ERROR && all.coverage >= TARGET_COVERAGE;
     Ok(TrackResult {
         config: cfg.clone(),
         histories,

@@ -57,7 +57,8 @@ pub fn write_track(r: &TrackResult, out: &Path) -> Result<()> {
     }
     w.flush()?;
     let json = out.join("track.json");
-    std::fs::write(&json, serde_json::to_string_pretty(r)?).with_context(|| format!("cannot write {}", json.display()))?;
+    std::fs::write(&json, serde_json::to_string_pretty(r)?)
+        .with_context(|| format!("cannot write {}", json.display()))?;
     precursor_figure(r).render_svg(&out.join("precursor.svg"))?;
     if let Some(h) = r.histories.first() {
         rul_figure(h).render_svg(&out.join("rul.svg"))?;
@@ -91,7 +92,12 @@ fn precursor_figure(r: &TrackResult) -> Figure {
         let est: Vec<f64> = h.flights.iter().map(|f| f.friction.estimate).collect();
         let color = if i == 0 { 0 } else { 1 + i };
         let law = h.law.kind().name();
-        fig = fig.line(&format!("{i} ({law}) truth"), &x, &truth, color).scatter(&format!("{i} identified"), &x, &est, color);
+        fig = fig.line(&format!("{i} ({law}) truth"), &x, &truth, color).scatter(
+            &format!("{i} identified"),
+            &x,
+            &est,
+            color,
+        );
         if i == 0 {
             let low: Vec<f64> = h.flights.iter().map(|f| f.friction.low).collect();
             let high: Vec<f64> = h.flights.iter().map(|f| f.friction.high).collect();
@@ -103,7 +109,8 @@ fn precursor_figure(r: &TrackResult) -> Figure {
 
 /// The first history's predicted RUL after each flight, its band and the true RUL.
 fn rul_figure(h: &TrackHistory) -> Figure {
-    let title = format!("RUL of history {} ({}), end of life {:.1} flights", h.index, h.law.kind().name(), h.end_of_life);
+    let title =
+        format!("RUL of history {} ({}), end of life {:.1} flights", h.index, h.law.kind().name(), h.end_of_life);
     let with: Vec<_> = h.flights.iter().filter_map(|f| f.rul.map(|r| (f.flight as f64, r))).collect();
     let x: Vec<f64> = with.iter().map(|p| p.0).collect();
     let pick = |g: fn(&phm::rul::RulEstimate) -> f64| with.iter().map(|p| g(&p.1)).collect::<Vec<f64>>();
