@@ -97,7 +97,7 @@ pub struct TrackHistory {
     pub index: usize,
     /// the degradation law
     pub law: Law,
-    /// true end of life [flights]
+    /// true end of life, in flights
     pub end_of_life: f64,
     /// the flights flown
     pub flights: Vec<FlightRecord>,
@@ -133,7 +133,7 @@ pub struct TrackResult {
     pub targets_met: bool,
     /// EMA runs (three per flight)
     pub runs: usize,
-    /// wall time of the flights and predictions [s]
+    /// wall time of the flights and predictions, in seconds
     pub seconds: f64,
 }
 
