@@ -677,6 +677,22 @@ mod tests {
         assert!((c - 0.9).abs() < 0.05, "{c}");
     }
 
+    /// The identification's measured bias (estimates 0.5 % low, with an interval half-width of
+    /// about 0.1, sigma 0.05): a scatter-free but biased history. With the floor the band is
+    /// the errors' and holds the truth; from the scatter alone it has no width and misses it.
+    #[test]
+    fn the_floor_covers_an_error_the_scatter_cannot_see() {
+        let h = Law::Linear { start: 1.0, rate: 0.25 }.history(6.0, 100).unwrap();
+        let obs: Vec<Observation> =
+            (0..=10).map(|k| Observation { flight: k as f64, value: 0.995 * h.levels[k], sigma: 0.05 }).collect();
+        let truth = h.true_rul(10.0);
+        let floor = RulOptions { sigma_floor: true, ..RulOptions::default() };
+        let r = predict(LawKind::Linear, &obs, 6.0, &floor).unwrap();
+        assert!(r.contains(truth) && r.fit.dof == 0 && r.fit.scatter == 1.0, "{r:?} against {truth}");
+        let r = predict(LawKind::Linear, &obs, 6.0, &RulOptions::default()).unwrap();
+        assert!(!r.contains(truth) && r.rul > truth, "{r:?} against {truth}");
+    }
+
     #[test]
     fn a_falling_or_flat_trend_gives_no_finite_rul() {
         let obs: Vec<Observation> =
