@@ -332,3 +332,43 @@ pub fn run_track(pair: &Pair, monitors: &[Trace], maps: &MultiFaultMaps, cfg: &T
         seconds: t0.elapsed().as_secs_f64(),
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_plan_is_seeded_and_cycles_the_laws() {
+        let cfg = TrackConfig { histories: 6, ..TrackConfig::default() };
+        let (a, b) = (plan(&cfg).unwrap(), plan(&cfg).unwrap());
+        assert_eq!(serde_json::to_string(&a).unwrap(), serde_json::to_string(&b).unwrap());
+        let other = plan(&TrackConfig { seed: cfg.seed + 1, ..cfg.clone() }).unwrap();
+        assert_ne!(a[0].history.end_of_life, other[0].history.end_of_life);
+        for (i, p) in a.iter().enumerate() {
+            assert_eq!(p.law.kind(), LawKind::ALL[i % 3]);
+            let l = p.history.levels.len();
+            assert_eq!(p.flown, l, "flown to the end of life");
+            assert!(p.history.levels[l - 1] >= cfg.threshold && p.history.levels[l - 2] < cfg.threshold);
+            if p.law.kind() != LawKind::RandomWalk {
+                // the mean path's life is drawn within +-25 % of 20 flights
+                assert!((15.0..=25.0).contains(&p.history.end_of_life), "{p:?}");
+            }
+        }
+        let capped = plan(&TrackConfig { flights: Some(4), ..cfg.clone() }).unwrap();
+        assert!(capped.iter().all(|p| p.flown == 4));
+    }
+
+    #[test]
+    fn bad_configurations_are_refused() {
+        let ok = TrackConfig::default();
+        for (bad, what) in [
+            (TrackConfig { flights: Some(0), ..ok.clone() }, "at least one flight"),
+            (TrackConfig { threshold: 0.5, ..ok.clone() }, "above the start level"),
+            (TrackConfig { histories: 0, ..ok.clone() }, "--histories"),
+            (TrackConfig { life: 0.0, ..ok.clone() }, "--life"),
+        ] {
+            let e = plan(&bad).unwrap_err().to_string();
+            assert!(e.contains(what), "{e}");
+        }
+    }
+}
