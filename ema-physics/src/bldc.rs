@@ -289,6 +289,23 @@ fn advance_sector_angle(angle: &mut f64, sector: &mut u8, d: f64) {
 }
 
 impl ElecCoeffs {
+    /// Eq. 6's eccentricity factor 1 + zeta cos theta_r at an angle in sector units (exactly
+    /// 1 without eccentricity).
+    #[inline(always)]
+    pub(crate) fn eccentricity_factor(&self, angle: f64) -> f64 {
+        if self.eccentricity != 0.0 {
+            1.0 + self.eccentricity * libm::cos(angle * (std::f64::consts::PI / 6.0))
+        } else {
+            1.0
+        }
+    }
+
+    /// `saturate` for the coil-short model's step.
+    #[inline(always)]
+    pub(crate) fn saturate_torque(&self, mean: f64, lo: f64, hi: f64) -> StepTorque {
+        self.saturate(mean, lo, hi)
+    }
+
     /// Back-EMF constants k_e,i (eq. 6) at an angle in sector units.
     #[inline(always)]
     pub fn ke_at(&self, angle: f64) -> [f64; 3] {

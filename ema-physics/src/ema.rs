@@ -13,6 +13,7 @@
 //! grid only, and a call that ends between grid points shows a preview computed on a copy.
 
 use crate::bldc::{self, CarriedElec, ElecCoeffs, ElecState};
+use crate::coil_short::{ShortCoeffs, ShortState};
 use crate::controller::Controller;
 use crate::error::{check, ModelError};
 use crate::faults::{Fault, Faults};
@@ -79,6 +80,9 @@ pub struct EmaState {
     pub motor_torque: f64,
     /// Reference current of the last internal step (of the shortened step in a preview) \[A\].
     pub current_reference: f64,
+    /// The shorted turns' loops: their currents and the heat released in them (all zero
+    /// without a coil short).
+    pub short: ShortState,
     /// Mean motor torque over the last `advance_to` interval (the `Outputs` value) \[N.m\].
     pub mean_motor_torque: f64,
     /// Mean reference current over the last `advance_to` interval (the `Outputs` value) \[A\].
@@ -89,6 +93,8 @@ pub struct EmaState {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 struct Coeffs {
     elec: ElecCoeffs,
+    /// The per-phase coil model with the shorted loops, while any phase has a short.
+    short: Option<ShortCoeffs>,
     mech: MechCoeffs,
     ctrl: Controller,
     sens: Sensors,
@@ -122,6 +128,7 @@ impl Coeffs {
                 eccentricity: f.eccentricity,
                 torque_max: p.torque_max,
             },
+            short: f.coil_short.iter().any(|&v| v > 0.0).then(|| ShortCoeffs::new(p, f.coil_short, h)),
             mech: MechCoeffs {
                 h,
                 inv_ratio: 1.0 / p.gear_ratio,
@@ -226,6 +233,7 @@ impl Ema {
             rng: Rng::new(params.noise_seed as u64),
             motor_torque: 0.0,
             current_reference: 0.0,
+            short: ShortState::default(),
             mean_motor_torque: 0.0,
             mean_current_reference: 0.0,
         };
@@ -258,31 +266,33 @@ impl Ema {
         &self.faults
     }
 
-    /// Sets a fault level, as set at `time()` (its growth, at its rate, counts from then);
-    /// allowed between steps (faults grow during a run). On error the model is unchanged.
+    /// Sets a fault level; allowed between steps (faults grow during a run). Like an input it
+    /// acts from the next grid point (`advance_to`), and its growth, at its rate, counts from
+    /// there. On error the model is unchanged.
     pub fn set_fault(&mut self, f: Fault, v: f64) -> Result<(), ModelError> {
         self.faults.set(f, v)?;
-        self.faults.set_since(f, self.time());
+        self.faults.set_since(f, self.effect_time());
         self.refresh();
         Ok(())
     }
 
-    /// Sets a fault's growth rate (per simulated second) from `time()` on: the level in force
-    /// now becomes the level set, so the level stays continuous. On error nothing changes.
+    /// Sets a fault's growth rate (per simulated second) from the next grid point on: the
+    /// level in force there becomes the level set, so the level stays continuous. On error
+    /// nothing changes.
     pub fn set_fault_rate(&mut self, f: Fault, rate: f64) -> Result<(), ModelError> {
         let mut trial = self.faults.clone();
-        trial.anchor(f, self.time());
+        trial.anchor(f, self.effect_time());
         trial.set_rate(f, rate)?;
         self.faults = trial;
         self.refresh();
         Ok(())
     }
 
-    /// Sets every fault level and rate at once, as set at `time()`; all are checked before
-    /// any is applied.
+    /// Sets every fault level and rate at once, acting (and growing) from the next grid
+    /// point; all are checked before any is applied.
     pub fn set_faults(&mut self, faults: &Faults) -> Result<(), ModelError> {
         let mut trial = self.faults.clone();
-        let now = self.time();
+        let now = self.effect_time();
         for f in Fault::ALL {
             trial.set(f, faults.get(f))?;
             trial.set_rate(f, faults.rate(f))?;
@@ -302,6 +312,12 @@ impl Ema {
     /// The time of the last grid point \[s\].
     fn grid_time(&self) -> f64 {
         self.state.steps as f64 * self.params.step
+    }
+
+    /// The grid point from which a value set now acts: now on a grid point, else the next one.
+    fn effect_time(&self) -> f64 {
+        let k = self.state.steps + u64::from(self.sub.is_some());
+        k as f64 * self.params.step
     }
 
     /// Closed loop (true) or the open-loop configuration (position feedback removed).
@@ -406,6 +422,34 @@ impl Ema {
     /// The step in progress, if the last `advance_to` ended between grid points.
     pub fn sub_grid(&self) -> Option<&SubGrid<EmaHeld, EmaState>> {
         self.sub.as_ref()
+    }
+
+    /// Circulating current in each phase's shorted turns \[A\] (0 for a phase without a
+    /// short).
+    pub fn short_currents(&self) -> [f64; 3] {
+        self.now().short.loop_current
+    }
+
+    /// Braking torque of the shorted loops at the motor shaft, in the current state \[N.m\]
+    /// (part of the motor torque): sum of K_e s_i f_i(theta_r) (eccentricity included) times
+    /// the loop currents.
+    pub fn short_torque(&self) -> f64 {
+        let s = self.now();
+        self.coeffs.short.map_or(0.0, |c| {
+            let x = s.elec.angle;
+            c.loop_torque(&s.short.loop_current, x, self.coeffs.elec.eccentricity_factor(x))
+        })
+    }
+
+    /// Heat power released in the shorted loops, sum of (s_i R + R_c) i_i^2, in the current
+    /// state \[W\].
+    pub fn short_heat_power(&self) -> f64 {
+        self.coeffs.short.map_or(0.0, |c| c.heat_power(&self.now().short.loop_current))
+    }
+
+    /// Heat released in the shorted loops since the start \[J\].
+    pub fn short_heat_energy(&self) -> f64 {
+        self.now().short.heat_energy
     }
 
     /// Transmission reaction torque T_reaz at the user side \[N.m\] in the current state.
@@ -657,9 +701,11 @@ pub(crate) fn check_sub_grid<M: OnGrid>(m: &M) -> Result<(), ModelError> {
 /// with other relay values runs the plain loop.
 #[inline(never)]
 fn run_steps(c: &Coeffs, inp: &Inputs, s: &mut EmaState, target: u64) {
-    if !bldc::relays_at_unit(&s.elec) {
+    if c.short.is_some() || !bldc::relays_at_unit(&s.elec) {
         return run_steps_plain(c, inp, s, target);
     }
+    // A short that healed leaves no loop: its current stops (the fast loop has none).
+    s.short.loop_current = [0.0; 3];
     match (c.elec.eccentricity != 0.0, c.sens.noisy()) {
         (false, false) => run_steps_carried::<false, false>(c, inp, s, target),
         (false, true) => run_steps_carried::<false, true>(c, inp, s, target),
@@ -767,7 +813,14 @@ fn step(c: &Coeffs, inp: &Inputs, s: &mut EmaState) -> (f64, f64) {
     let spd = c.sens.speed(s.mech.motor_velocity, &mut s.rng);
     let iref = c.ctrl.reference_current(inp.command_position, pos, spd, c.feedback);
     let w0 = s.mech.motor_velocity;
-    let tm = c.elec.step(&mut s.elec, w0, iref);
+    let tm = match &c.short {
+        None => {
+            // No short (or it healed): no loop.
+            s.short.loop_current = [0.0; 3];
+            c.elec.step(&mut s.elec, w0, iref)
+        }
+        Some(sc) => sc.step(&c.elec, &mut s.elec, &mut s.short, w0, iref),
+    };
     c.mech.step(&mut s.mech, tm, inp.load_torque);
     // The electrical angle advances with the speed at the start of the step (the motor
     // position uses the end speed): the angle for the next step is then ready while this
@@ -820,9 +873,13 @@ pub(crate) fn grid_target(t_end: f64, h: f64) -> Option<(u64, f64)> {
 }
 
 #[cfg(test)]
+#[allow(clippy::needless_range_loop)] // per-phase and matrix indices
 mod tests {
     use super::*;
     use crate::monitor::Monitor;
+
+    /// Per step of `spun`: see there.
+    type SpunStep = (f64, f64, f64, [f64; 5]);
 
     /// The preview's limits: at r = h it is the full step from the grid state, at r = 0
     /// (`at_zero`) the grid state, both bit for bit (step counter, time past the grid and
@@ -918,6 +975,7 @@ mod tests {
             rng: Rng::new(7),
             motor_torque: 0.0,
             current_reference: 0.0,
+            short: ShortState { loop_current: [u(5.0), u(5.0), u(5.0)], heat_energy: 0.0 },
             mean_motor_torque: 0.0,
             mean_current_reference: 0.0,
         };
@@ -970,6 +1028,220 @@ mod tests {
         }
         // The comparison covered the relay-event path, not only the common step.
         assert!(steps > 300_000 && events > 500, "{steps} steps, {events} relays changed");
+    }
+
+    /// The sine with a 20 Hz, 2 mrad command and a load, `n` steps of the plain loop, from rest:
+    /// the positions, speeds and line currents of every step.
+    fn trajectory(c: &Coeffs, n: u64) -> Vec<[f64; 7]> {
+        let mut s = Ema::new(Params::reference()).unwrap().state;
+        let mut out = Vec::new();
+        for k in 0..n {
+            let t = k as f64 * c.mech.h;
+            let inp = Inputs { command_position: 2e-3 * (125.66 * t).sin(), load_torque: 30.0 };
+            run_steps_plain(c, &inp, &mut s, k + 1);
+            let (m, l) = (s.mech, s.elec.line_current);
+            out.push([m.user_position, m.user_velocity, m.motor_position, m.motor_velocity, l[0], l[1], l[2]]);
+        }
+        out
+    }
+
+    #[test]
+    fn zero_short_is_the_healthy_model() {
+        // The coil-short model forced on with no short (its loops decoupled, their currents 0)
+        // against bldc's healthy step. Its transition is a Taylor matrix exponential, not
+        // libm's exp, so the bits may differ: one step from 20 000 random states differs by
+        // rounding only where no relay flips (measured: 1.1e-14 relative in the line currents,
+        // 2.1e-16 in the motor speed; with a flip see below, 4.8e-6 A); over a run the relay
+        // chatter amplifies any such difference as it does a 1e-9 N.m load
+        // (ema-physics/README.md, "Accuracy"), so the run is compared the way that spread is:
+        // positions within 1 % RMS (measured 1.1e-4 and 9.4e-5 over 50 ms).
+        let p = Params::reference();
+        let healthy = Coeffs::new(&p, &Faults::nominal(), true);
+        let mut forced = healthy;
+        forced.short = Some(ShortCoeffs::new(&p, [0.0; 3], p.step));
+        let mut r = Rng::new(99);
+        let (mut worst, mut worst_event) = ([0.0f64; 4], 0.0f64);
+        for _ in 0..20_000 {
+            let start = random_state(&mut r, &p);
+            let start = EmaState { short: ShortState::default(), ..start };
+            let inp = Inputs { command_position: 0.06 * r.symmetric(), load_torque: 200.0 * r.symmetric() };
+            let (mut a, mut b) = (start, start);
+            run_steps_plain(&healthy, &inp, &mut a, 1);
+            run_steps_plain(&forced, &inp, &mut b, 1);
+            if a.elec.relay != b.elec.relay {
+                continue; // a crossing within rounding of its threshold: not comparable
+            }
+            let d = |x: f64, y: f64| (x - y).abs() / x.abs().max(1.0);
+            if a.elec.relay != start.elec.relay {
+                // A relay flip: bldc shifts the rest of the step by its first-order response
+                // (1 - tau) Gamma(h), this model by Gamma((1 - tau) h); they differ by about
+                // tau (1 - tau) h R_LL / (2 L_LL) of the 0.1 A kick, at most 5e-6 A.
+                for i in 0..3 {
+                    worst_event = worst_event.max((a.elec.line_current[i] - b.elec.line_current[i]).abs());
+                }
+                continue;
+            }
+            for i in 0..3 {
+                worst[i] = worst[i].max(d(a.elec.line_current[i], b.elec.line_current[i]));
+            }
+            worst[3] = worst[3].max(d(a.mech.motor_velocity, b.mech.motor_velocity));
+            assert_eq!(b.short.loop_current, [0.0; 3]);
+        }
+        println!(
+            "one step, largest relative differences (lines, motor speed): {worst:?}; with a flip {worst_event:e} A"
+        );
+        assert!(worst.iter().all(|&w| w < 1e-13), "{worst:?}");
+        assert!(worst_event < 1e-5, "{worst_event}");
+        let (a, b) = (trajectory(&healthy, 25_000), trajectory(&forced, 25_000));
+        for i in [0, 2] {
+            let (x, y): (Vec<f64>, Vec<f64>) = a.iter().zip(&b).map(|(u, v)| (u[i], v[i])).unzip();
+            let e = crate::sim::rms_relative_error(&y, &x);
+            println!("run, signal {i}: RMS relative difference {e:e}");
+            assert!(e < 0.01, "signal {i}: {e}");
+        }
+        // The decoupled loops' own transition: exp(-h) to rounding, no coupling; the lines'
+        // exact decay and gain as bldc has them.
+        let sc = forced.short.unwrap();
+        assert!((sc.phi[3][3] - (-p.step).exp()).abs() < 1e-15 && sc.phi[3][0] == 0.0 && sc.gamma[0][3] == 0.0);
+        assert!((sc.phi[0][0] - healthy.elec.decay).abs() < 1e-15);
+        assert!((sc.gamma[0][0] - healthy.elec.gain).abs() < 1e-13 * healthy.elec.gain);
+    }
+
+    /// A model with a short of `s` in phase a, turning at a held speed `w` with no current
+    /// asked: `n` electrical steps, the loop current and the heat of each.
+    /// Per step: loop current and phase a current at its start, the loop's back-EMF, then at
+    /// its end loop current, phase a current, heat so far, loop torque, and 1 if a relay
+    /// switched in the step.
+    fn spun(s: f64, w: f64, n: usize) -> (Coeffs, Vec<SpunStep>) {
+        spun_at(s, w, n, Params::reference().step)
+    }
+
+    fn spun_at(s: f64, w: f64, n: usize, h: f64) -> (Coeffs, Vec<SpunStep>) {
+        let mut p = Params::reference();
+        p.step = h;
+        let mut f = Faults::nominal();
+        f.set(Fault::CoilShortA, s).unwrap();
+        let c = Coeffs::new(&p, &f, true);
+        let sc = c.short.unwrap();
+        let (mut e, mut sh) = (ElecState::default(), ShortState::default());
+        let mut out = Vec::new();
+        for _ in 0..n {
+            let before = (sh.loop_current[0], phase_currents_of(&e)[0]);
+            let x = e.angle;
+            let ef = sc.ke_loop[0] * (bldc::SHAPE_A[bldc::sector(x)][0] + bldc::SHAPE_B[bldc::sector(x)][0] * x) * w;
+            let relays = e.relay;
+            sc.step(&c.elec, &mut e, &mut sh, w, 0.0);
+            let tl = sc.loop_torque(&sh.loop_current, e.angle, 1.0);
+            let event = if e.relay != relays { 1.0 } else { 0.0 };
+            ElecCoeffs::advance_angle(&mut e, c.angle_gain * w * c.mech.h);
+            out.push((
+                before.0,
+                before.1,
+                ef,
+                [sh.loop_current[0], phase_currents_of(&e)[0], sh.heat_energy, tl, event],
+            ));
+        }
+        (c, out)
+    }
+
+    fn phase_currents_of(e: &ElecState) -> [f64; 3] {
+        bldc::phase_currents(&e.line_current)
+    }
+
+    #[test]
+    fn a_short_circulates_a_current_growing_with_speed() {
+        // Spun at 100, 200, 400 rad/s with no current asked, a 5 % short in phase a. The
+        // relays chatter the phases around zero, and through the coupling M that chatter
+        // drives the loop too (about 4.5 A RMS already at 100 rad/s); the part the speed
+        // drives is the one in phase with the loop's back-EMF, which brakes: its mean torque
+        // grows as the speed (back-EMF ~ w, the loop's reactance s^2 L w_el below its 0.105
+        // Ohm up to about 900 rad/s), and so does the current's RMS.
+        let run = |w: f64| {
+            let (_, out) = spun(0.05, w, 20_000);
+            let n = out.len() as f64;
+            let rms = (out.iter().map(|o| o.3[0] * o.3[0]).sum::<f64>() / n).sqrt();
+            (rms, out.iter().map(|o| o.3[3]).sum::<f64>() / n)
+        };
+        let r: Vec<(f64, f64)> = [100.0, 200.0, 400.0].iter().map(|&w| run(w)).collect();
+        println!("loop current RMS and mean loop torque at 100, 200, 400 rad/s: {r:?}");
+        for k in 0..2 {
+            assert!(r[k + 1].0 > r[k].0, "the current grows with speed: {r:?}");
+            let ratio = r[k + 1].1 / r[k].1;
+            assert!(r[k].1 < 0.0 && (1.6..2.4).contains(&ratio), "braking torque ~ w: {r:?}");
+        }
+        // No short, no loop.
+        assert!(Coeffs::new(&Params::reference(), &Faults::nominal(), true).short.is_none());
+    }
+
+    #[test]
+    fn the_loop_heat_is_its_i2r_and_balances_its_power() {
+        let (c, out) = spun(0.05, 300.0, 20_000);
+        let sc = c.short.unwrap();
+        let h = c.mech.h;
+        let r = sc.r_loop[0];
+        assert!((r - (0.05 * 0.1 + 0.1)).abs() < 1e-15, "loop resistance s R + R_c: {r}");
+        assert_eq!(sc.heat_power(&[2.0, 0.0, 0.0]), r * 4.0);
+        // Heat: in every step without a relay switch the heat grows by the step's trapezoid of
+        // (s R + R_c) i^2 (a switch splits the step at its crossing).
+        let (mut prev, mut quiet, mut events) = (0.0, 0, 0);
+        for o in &out {
+            let dq = o.3[2] - prev;
+            prev = o.3[2];
+            if o.3[4] == 0.0 {
+                let expect = r * 0.5 * (o.0 * o.0 + o.3[0] * o.3[0]) * h;
+                // To rounding: of the step's sum, and of the running total the step is read from.
+                let tol = 1e-14 * expect + 4.0 * f64::EPSILON * o.3[2];
+                assert!((dq - expect).abs() <= tol, "{dq} vs {expect}");
+                quiet += 1;
+            } else {
+                events += 1;
+            }
+        }
+        assert!(quiet > 1000 && events > 100, "{quiet} quiet steps, {events} with a switch");
+        // Power balance of the loop over 40 ms: what its back-EMF and the transformer coupling
+        // give it, -int (e_f + M dI_a/dt) i dt, is its heat plus the change of its magnetic
+        // energy 1/2 L i^2. The step-wise quadratures resolve the loop's 8 us transients to
+        // second order in the step: measured misses 2.0 % at 2 us, 0.029 % at 0.2 us; checked
+        // at 0.2 us within 0.5 %, and shrinking with the step (at least tenfold).
+        let miss = |h: f64| {
+            let n = (0.04 / h) as usize;
+            let (c, out) = spun_at(0.05, 300.0, n, h);
+            let sc = c.short.unwrap();
+            let heat = out.last().unwrap().3[2];
+            let (m, l) = (sc.m_loop[0], sc.l_loop[0]);
+            let given: f64 = out.iter().map(|o| -(o.2 * h + m * (o.3[1] - o.1)) * 0.5 * (o.0 + o.3[0])).sum();
+            let last = out.last().unwrap().3;
+            let stored = 0.5 * l * last[0] * last[0];
+            println!("h {h:e}: given {given:e} J, heat {heat:e} J, stored {stored:e} J");
+            assert!(heat > 0.0);
+            (given - heat - stored) / heat
+        };
+        let (coarse, fine) = (miss(2e-6), miss(2e-7));
+        println!("loop power balance misses: {coarse:e} at 2 us, {fine:e} at 0.2 us");
+        assert!(fine.abs() < 0.005 && fine.abs() < 0.1 * coarse.abs(), "{coarse} {fine}");
+    }
+
+    #[test]
+    fn a_short_lowers_the_phase_resistance() {
+        // At rest, a DC voltage on line a-b: the line current settles at V / (R_a + R_b) with
+        // R_a = (1 - s) R, the loop's current decaying to 0 (no flux change at DC).
+        let p = Params::reference();
+        let s = 0.2;
+        let sc = ShortCoeffs::new(&p, [s, 0.0, 0.0], p.step);
+        let mut x = [0.0; 6];
+        let u = [1.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+        // 150 ms: 33 time constants of the line (L_ab / R_ab = 4.6 ms).
+        for _ in 0..75_000 {
+            let mut y = [0.0; 6];
+            for i in 0..6 {
+                y[i] = (0..6).map(|j| sc.phi[i][j] * x[j] + sc.gamma[i][j] * u[j]).sum();
+            }
+            x = y;
+        }
+        let r_eff = 1.0 / x[0];
+        println!("R_ab with a 0.2 short in a: {r_eff} Ohm (healthy {})", 2.0 * p.phase_resistance);
+        assert!((r_eff - (2.0 - s) * p.phase_resistance).abs() < 1e-6, "{r_eff}");
+        assert!(x[3].abs() < 1e-6, "loop current at DC {}", x[3]);
     }
 
     #[test]

@@ -12,7 +12,8 @@
 //! (driving a model through a command, the model trait, signal measures), and the items
 //! re-exported at the root: the contract of docs/architecture.md. Inside, free to change:
 //! `params` (the one parameter table), `faults`, `controller` (the ACE, shared by both
-//! models), `bldc` (back-EMF, Table 1, relays, R-L lines, torque), `friction` (Borello),
+//! models), `bldc` (back-EMF, Table 1, relays, R-L lines, torque), `coil_short` (the per-phase
+//! coil model with the shorted turns' loops), `friction` (Borello),
 //! `mechanics` (2-DOF, backlash, stops), `sensors` (ADC, seeded noise, offset), `ema` (the
 //! detailed model), `monitor`.
 //!
@@ -24,6 +25,7 @@
 // The contract (docs/architecture.md) is what the crate root re-exports, plus `command` and
 // `sim`; the model's parts stay inside, free to change.
 mod bldc;
+mod coil_short;
 pub mod command;
 mod controller;
 mod ema;

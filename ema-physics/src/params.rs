@@ -237,6 +237,17 @@ param_table! {
             communication steps cut the run";
         "the monitor's current loop is treated exactly (Filippov sliding \
             mode), so only the mechanics and the controller limit the step"; monitor_only
+    short_contact_resistance: "motor.short_contact_resistance" ["Ohm"] (1e-6, 100.0) = 0.1;
+        "Contact resistance R_c of a turn-to-turn short (the insulation breakdown): a phase's shorted turns \
+            form a loop of resistance s R + R_c";
+        "an incipient fault's contact of the order of the winding resistance: under the high-slope ramp \
+            (540 rad/s) a 5 % short then circulates 10.6 A RMS, of the order of the phase current, heats \
+            by 11.9 W and brakes by 0.020 N.m; a bolted short (R_c -> 0) would circulate hundreds of \
+            amperes"; ema_only
+    short_coupling: "motor.short_coupling" ["1"] (0.0, 0.999) = 0.95;
+        "Magnetic coupling coefficient k between a phase's shorted turns and its healthy turns: mutual \
+            inductance M = k s (1 - s) L' with L' = 2/3 L, the phase inductance of the line formulation";
+        "turns of one coil share its slots: about 5 % leakage between them"; ema_only
 }
 
 impl Default for Params {

@@ -382,27 +382,33 @@ fn pushing_into_the_hard_stop_with_every_fault_at_its_maximum() {
     for f in Fault::ALL {
         e.set_fault(f, f.range().1).unwrap();
     }
-    let tr = run(&mut e, &StandardCommand::Ramp.command(), 0.0, 1.2, 1e-4);
+    // Three 30 % shorts brake the motor (their loops) and weaken it: the surface reaches the
+    // stop at 0.97 s (0.42 s nominal), so the run lasts 1.8 s.
+    let tr = run(&mut e, &StandardCommand::Ramp.command(), 0.0, 1.8, 1e-4);
     assert!(tr.y.iter().all(finite));
     assert!(tr.y.iter().all(|y| y.user_position <= p.stop_max));
+    let arrival = tr.y.iter().position(|y| y.user_position == p.stop_max).expect("the surface reached the stop");
+    println!("at the stop from {} s", arrival as f64 * 1e-4);
+    assert!(arrival < 13_000, "{arrival}");
     // With the 1 mrad play the surface is pulled off its stop again and again (the play
     // operator's motor feels the held shaft torque across the band, see the mechanics module):
     // by less than the play plus the twist that holds the motor's kinetic energy at the
-    // ramp's speed, sqrt(J_M w^2 / K_tr) (4.6 mrad at 654 rad/s; measured 3.6 mrad).
+    // ramp's speed, sqrt(J_M w^2 / K_tr) (1.9 mrad at 269 rad/s; measured 1.5 mrad; 3.6
+    // mrad at 654 rad/s before the shorts braked the motor).
     let w = tr.y.iter().map(|y| y.motor_velocity).fold(0.0, f64::max);
-    let rebound = p.stop_max - tr.y[7000..].iter().map(|y| y.user_position).fold(f64::MAX, f64::min);
+    let rebound = p.stop_max - tr.y[arrival..].iter().map(|y| y.user_position).fold(f64::MAX, f64::min);
     let bound = Fault::Backlash.range().1 + (p.motor_inertia * w * w / p.transmission_stiffness).sqrt();
     println!("rebound from the stop {rebound:e} rad, bound {bound:e} (motor up to {w} rad/s)");
     assert!(rebound < bound, "rebound {rebound} vs {bound}");
-    // With a play of 0.2 mrad (every other fault at its maximum) it stays on the stop for the
-    // last half second.
+    // With a play of 0.2 mrad (every other fault at its maximum) it stays on the stop from
+    // 1.3 s on.
     e = Ema::new(p.clone()).unwrap();
     for f in Fault::ALL {
         e.set_fault(f, f.range().1).unwrap();
     }
     e.set_fault(Fault::Backlash, 2e-4).unwrap();
-    let tr = run(&mut e, &StandardCommand::Ramp.command(), 0.0, 1.2, 1e-4);
-    assert!(tr.y[7000..].iter().all(|y| y.user_position == p.stop_max), "held at the stop");
+    let tr = run(&mut e, &StandardCommand::Ramp.command(), 0.0, 1.8, 1e-4);
+    assert!(tr.y[13_000..].iter().all(|y| y.user_position == p.stop_max), "held at the stop");
     assert!(tr.y.last().unwrap().user_velocity <= 0.0 + 1e-12);
     let mut m = Monitor::new(p.clone()).unwrap();
     let tm = run(&mut m, &StandardCommand::Ramp.command(), 0.0, 1.2, 1e-4);

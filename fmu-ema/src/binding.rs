@@ -34,10 +34,19 @@ impl Model for EmaFmu {
         }
         // Before initialization the model is at rest.
         let currents = self.base.model().map(|m| m.phase_currents()).unwrap_or([0.0; 3]);
+        let m = self.base.model();
+        let short = |f: fn(&Ema) -> f64| m.map_or(0.0, f);
+        let loops = m.map(|m| m.short_currents()).unwrap_or([0.0; 3]);
         Ok(match vr {
             VR_CURRENT_A => currents[0],
             VR_CURRENT_B => currents[1],
             VR_CURRENT_C => currents[2],
+            VR_SHORT_CURRENT_A => loops[0],
+            VR_SHORT_CURRENT_B => loops[1],
+            VR_SHORT_CURRENT_C => loops[2],
+            VR_SHORT_TORQUE => short(Ema::short_torque),
+            VR_SHORT_HEAT_POWER => short(Ema::short_heat_power),
+            VR_SHORT_HEAT_ENERGY => short(Ema::short_heat_energy),
             _ => match (fault_of(vr), fault_rate_of(vr)) {
                 (Some(f), _) => self.faults.get(f),
                 (_, Some(f)) => self.faults.rate(f),
@@ -111,6 +120,7 @@ impl Model for EmaFmu {
         let m = self.base.advance(t_end)?;
         let o = m.outputs();
         let i = m.phase_currents();
+        let l = m.short_currents();
         check_finite_outputs(&[
             o.user_position,
             o.user_velocity,
@@ -121,6 +131,10 @@ impl Model for EmaFmu {
             i[0],
             i[1],
             i[2],
+            l[0],
+            l[1],
+            l[2],
+            m.short_heat_energy(),
         ])
     }
 

@@ -45,7 +45,7 @@ mod tests {
         assert_eq!(solver, ["solver.step"]);
         let outputs = md.variables.iter().filter(|v| v.causality == model_description::Causality::Output);
         assert!(
-            outputs.clone().count() == 9
+            outputs.clone().count() == 15
                 && outputs.clone().all(|v| v.dependencies == model_description::Dependencies::none())
         );
     }

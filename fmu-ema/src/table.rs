@@ -14,6 +14,13 @@ pub const MODEL_IDENTIFIER: &str = "ema";
 pub const VR_CURRENT_A: u32 = 16;
 pub const VR_CURRENT_B: u32 = 17;
 pub const VR_CURRENT_C: u32 = 18;
+/// `motor.short_current_a` .. `_c`: the shorted turns' loop currents.
+pub const VR_SHORT_CURRENT_A: u32 = 19;
+pub const VR_SHORT_CURRENT_B: u32 = 20;
+pub const VR_SHORT_CURRENT_C: u32 = 21;
+pub const VR_SHORT_TORQUE: u32 = 22;
+pub const VR_SHORT_HEAT_POWER: u32 = 23;
+pub const VR_SHORT_HEAT_ENERGY: u32 = 24;
 
 pub fn fault_vr(f: Fault) -> u32 {
     VR_FAULT0 + Fault::ALL.iter().position(|&g| g == f).expect("fault in ALL") as u32
@@ -41,6 +48,35 @@ pub fn model_description() -> ModelDescription {
     vars.push(output("motor.current_a", VR_CURRENT_A, "A", "Phase a current I_a"));
     vars.push(output("motor.current_b", VR_CURRENT_B, "A", "Phase b current I_b"));
     vars.push(output("motor.current_c", VR_CURRENT_C, "A", "Phase c current I_c"));
+    for (name, vr, phase) in [
+        ("motor.short_current_a", VR_SHORT_CURRENT_A, 'a'),
+        ("motor.short_current_b", VR_SHORT_CURRENT_B, 'b'),
+        ("motor.short_current_c", VR_SHORT_CURRENT_C, 'c'),
+    ] {
+        let what = format!(
+            "Current circulating in the shorted turns of phase {phase} (a closed loop coupled with the phase's \
+             healthy turns; 0 without a short)"
+        );
+        vars.push(output(name, vr, "A", &what));
+    }
+    vars.push(output(
+        "motor.short_torque",
+        VR_SHORT_TORQUE,
+        "N.m",
+        "Braking torque of the shorted loops at the motor shaft (part of motor.torque): sum of K_e s_i f_i I_short,i",
+    ));
+    vars.push(output(
+        "motor.short_heat_power",
+        VR_SHORT_HEAT_POWER,
+        "W",
+        "Heat released in the shorted loops, sum of (s_i R + R_c) I_short,i^2",
+    ));
+    vars.push(output(
+        "motor.short_heat_energy",
+        VR_SHORT_HEAT_ENERGY,
+        "J",
+        "Heat released in the shorted loops since the start of the run",
+    ));
     vars.push(closed_loop());
     vars.push(builtin_command());
     for f in Fault::ALL {

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="ema" instantiationToken="{178e3713-dd2f-18d2-c9d1-933f466c4b48}" description="Electromechanical actuator of a primary flight control with progressive faults (dry friction, backlash, coil short per phase, rotor static eccentricity): BLDC motor, control electronics, reducer and surface" author="EMA prognostics project" version="0.1.0" copyright="Copyright 2026 the EMA prognostics project contributors" license="MIT OR Apache-2.0" generationTool="EMA prognostics 0.1.0 (model-description, fmi2-cs)" variableNamingConvention="structured">
+<fmiModelDescription fmiVersion="3.0" modelName="ema" instantiationToken="{f45634c7-e7b6-9eca-9017-0e9b06d2a0fe}" description="Electromechanical actuator of a primary flight control with progressive faults (dry friction, backlash, coil short per phase, rotor static eccentricity): BLDC motor, control electronics, reducer and surface" author="EMA prognostics project" version="0.1.0" copyright="Copyright 2026 the EMA prognostics project contributors" license="MIT OR Apache-2.0" generationTool="EMA prognostics 0.1.0 (model-description, fmi2-cs)" variableNamingConvention="structured">
   <CoSimulation modelIdentifier="ema_fmi3" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="true" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="false"/>
   <UnitDefinitions>
     <Unit name="rad">
@@ -15,6 +15,12 @@
     </Unit>
     <Unit name="A">
       <BaseUnit A="1"/>
+    </Unit>
+    <Unit name="W">
+      <BaseUnit kg="1" m="2" s="-3"/>
+    </Unit>
+    <Unit name="J">
+      <BaseUnit kg="1" m="2" s="-2"/>
     </Unit>
     <Unit name="1">
       <BaseUnit/>
@@ -81,6 +87,12 @@
     <Float64 name="motor.current_a" valueReference="16" description="Phase a current I_a" causality="output" variability="continuous" initial="calculated" unit="A"/>
     <Float64 name="motor.current_b" valueReference="17" description="Phase b current I_b" causality="output" variability="continuous" initial="calculated" unit="A"/>
     <Float64 name="motor.current_c" valueReference="18" description="Phase c current I_c" causality="output" variability="continuous" initial="calculated" unit="A"/>
+    <Float64 name="motor.short_current_a" valueReference="19" description="Current circulating in the shorted turns of phase a (a closed loop coupled with the phase&apos;s healthy turns; 0 without a short)" causality="output" variability="continuous" initial="calculated" unit="A"/>
+    <Float64 name="motor.short_current_b" valueReference="20" description="Current circulating in the shorted turns of phase b (a closed loop coupled with the phase&apos;s healthy turns; 0 without a short)" causality="output" variability="continuous" initial="calculated" unit="A"/>
+    <Float64 name="motor.short_current_c" valueReference="21" description="Current circulating in the shorted turns of phase c (a closed loop coupled with the phase&apos;s healthy turns; 0 without a short)" causality="output" variability="continuous" initial="calculated" unit="A"/>
+    <Float64 name="motor.short_torque" valueReference="22" description="Braking torque of the shorted loops at the motor shaft (part of motor.torque): sum of K_e s_i f_i I_short,i" causality="output" variability="continuous" initial="calculated" unit="N.m"/>
+    <Float64 name="motor.short_heat_power" valueReference="23" description="Heat released in the shorted loops, sum of (s_i R + R_c) I_short,i^2" causality="output" variability="continuous" initial="calculated" unit="W"/>
+    <Float64 name="motor.short_heat_energy" valueReference="24" description="Heat released in the shorted loops since the start of the run" causality="output" variability="continuous" initial="calculated" unit="J"/>
     <Boolean name="control.closed_loop" valueReference="100" description="Position loop closed (true) or the open-loop configuration with the position feedback removed (false); ignored while command.builtin selects a test command, which brings its own configuration" causality="parameter" variability="fixed" initial="exact" start="true"/>
     <Enumeration name="command.builtin" valueReference="101" description="Built-in test command for a stand-alone run with nothing connected. none (default): the input command.position drives the actuator. Any other item: that standard command of the paper replaces command.position (which is then ignored), sampled at the start of each communication step with the time counted from the experiment&apos;s start, and sets the loop configuration it is defined with (open loop for ol_step, closed otherwise; control.closed_loop is then ignored); load.torque still applies" causality="parameter" variability="fixed" initial="exact" declaredType="BuiltinCommand" start="0"/>
     <Float64 name="fault.friction_factor" valueReference="200" description="Dry friction (static and dynamic, motor and user) as a multiple of the nominal friction (1 = nominal, the paper&apos;s NC)" causality="parameter" variability="tunable" initial="exact" unit="1" min="0.0" max="10.0" start="1.0"/>
@@ -126,6 +138,8 @@
     <Float64 name="sensor.position_offset" valueReference="1028" description="Electrical offset of the position transducer" causality="parameter" variability="fixed" initial="exact" unit="rad" displayUnit="deg" min="-0.1" max="0.1" start="0.0"/>
     <Int32 name="sensor.noise_seed" valueReference="1029" description="Seed of the noise generator; the same seed gives the same run" causality="parameter" variability="fixed" initial="exact" min="0" max="2147483647" start="1"/>
     <Float64 name="solver.step" valueReference="1030" description="Internal step h of the detailed model: each communication step is integrated with steps of h; a communication step that is not a multiple of h ends with a shortened last internal step, so the outputs are the state at exactly tc + hc. Sensors, controller and relays act at the grid points k h only, inputs set between grid points take effect from the next one (sample and hold), and the shortened step is a preview from the last grid point, so the state at a grid point does not depend on how the communication steps cut the run" causality="parameter" variability="fixed" initial="exact" unit="s" min="1e-8" max="5e-6" start="2e-6"/>
+    <Float64 name="motor.short_contact_resistance" valueReference="1032" description="Contact resistance R_c of a turn-to-turn short (the insulation breakdown): a phase&apos;s shorted turns form a loop of resistance s R + R_c" causality="parameter" variability="fixed" initial="exact" unit="Ohm" min="1e-6" max="100.0" start="0.1"/>
+    <Float64 name="motor.short_coupling" valueReference="1033" description="Magnetic coupling coefficient k between a phase&apos;s shorted turns and its healthy turns: mutual inductance M = k s (1 - s) L&apos; with L&apos; = 2/3 L, the phase inductance of the line formulation" causality="parameter" variability="fixed" initial="exact" unit="1" min="0.0" max="0.999" start="0.95"/>
   </ModelVariables>
   <ModelStructure>
     <Output valueReference="10" dependencies="" dependenciesKind=""/>
@@ -137,6 +151,12 @@
     <Output valueReference="16" dependencies="" dependenciesKind=""/>
     <Output valueReference="17" dependencies="" dependenciesKind=""/>
     <Output valueReference="18" dependencies="" dependenciesKind=""/>
+    <Output valueReference="19" dependencies="" dependenciesKind=""/>
+    <Output valueReference="20" dependencies="" dependenciesKind=""/>
+    <Output valueReference="21" dependencies="" dependenciesKind=""/>
+    <Output valueReference="22" dependencies="" dependenciesKind=""/>
+    <Output valueReference="23" dependencies="" dependenciesKind=""/>
+    <Output valueReference="24" dependencies="" dependenciesKind=""/>
     <InitialUnknown valueReference="10" dependencies="" dependenciesKind=""/>
     <InitialUnknown valueReference="11" dependencies="" dependenciesKind=""/>
     <InitialUnknown valueReference="12" dependencies="" dependenciesKind=""/>
@@ -146,5 +166,11 @@
     <InitialUnknown valueReference="16" dependencies="" dependenciesKind=""/>
     <InitialUnknown valueReference="17" dependencies="" dependenciesKind=""/>
     <InitialUnknown valueReference="18" dependencies="" dependenciesKind=""/>
+    <InitialUnknown valueReference="19" dependencies="" dependenciesKind=""/>
+    <InitialUnknown valueReference="20" dependencies="" dependenciesKind=""/>
+    <InitialUnknown valueReference="21" dependencies="" dependenciesKind=""/>
+    <InitialUnknown valueReference="22" dependencies="" dependenciesKind=""/>
+    <InitialUnknown valueReference="23" dependencies="" dependenciesKind=""/>
+    <InitialUnknown valueReference="24" dependencies="" dependenciesKind=""/>
   </ModelStructure>
 </fmiModelDescription>

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="ema" guid="{18ddfe6b-8cc2-222e-37b1-8bdf31e6a194}" description="Electromechanical actuator of a primary flight control with progressive faults (dry friction, backlash, coil short per phase, rotor static eccentricity): BLDC motor, control electronics, reducer and surface" author="EMA prognostics project" version="0.1.0" copyright="Copyright 2026 the EMA prognostics project contributors" license="MIT OR Apache-2.0" generationTool="EMA prognostics 0.1.0 (model-description, fmi2-cs)" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="ema" guid="{c91c3060-fd4e-cddf-74b8-0c3b78ce4e9b}" description="Electromechanical actuator of a primary flight control with progressive faults (dry friction, backlash, coil short per phase, rotor static eccentricity): BLDC motor, control electronics, reducer and surface" author="EMA prognostics project" version="0.1.0" copyright="Copyright 2026 the EMA prognostics project contributors" license="MIT OR Apache-2.0" generationTool="EMA prognostics 0.1.0 (model-description, fmi2-cs)" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="ema" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="rad">
@@ -15,6 +15,12 @@
     </Unit>
     <Unit name="A">
       <BaseUnit A="1"/>
+    </Unit>
+    <Unit name="W">
+      <BaseUnit kg="1" m="2" s="-3"/>
+    </Unit>
+    <Unit name="J">
+      <BaseUnit kg="1" m="2" s="-2"/>
     </Unit>
     <Unit name="1">
       <BaseUnit/>
@@ -116,184 +122,216 @@
       <Real unit="A"/>
     </ScalarVariable>
     <!-- Index 12 -->
+    <ScalarVariable name="motor.short_current_a" valueReference="19" description="Current circulating in the shorted turns of phase a (a closed loop coupled with the phase&apos;s healthy turns; 0 without a short)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="A"/>
+    </ScalarVariable>
+    <!-- Index 13 -->
+    <ScalarVariable name="motor.short_current_b" valueReference="20" description="Current circulating in the shorted turns of phase b (a closed loop coupled with the phase&apos;s healthy turns; 0 without a short)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="A"/>
+    </ScalarVariable>
+    <!-- Index 14 -->
+    <ScalarVariable name="motor.short_current_c" valueReference="21" description="Current circulating in the shorted turns of phase c (a closed loop coupled with the phase&apos;s healthy turns; 0 without a short)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="A"/>
+    </ScalarVariable>
+    <!-- Index 15 -->
+    <ScalarVariable name="motor.short_torque" valueReference="22" description="Braking torque of the shorted loops at the motor shaft (part of motor.torque): sum of K_e s_i f_i I_short,i" causality="output" variability="continuous" initial="calculated">
+      <Real unit="N.m"/>
+    </ScalarVariable>
+    <!-- Index 16 -->
+    <ScalarVariable name="motor.short_heat_power" valueReference="23" description="Heat released in the shorted loops, sum of (s_i R + R_c) I_short,i^2" causality="output" variability="continuous" initial="calculated">
+      <Real unit="W"/>
+    </ScalarVariable>
+    <!-- Index 17 -->
+    <ScalarVariable name="motor.short_heat_energy" valueReference="24" description="Heat released in the shorted loops since the start of the run" causality="output" variability="continuous" initial="calculated">
+      <Real unit="J"/>
+    </ScalarVariable>
+    <!-- Index 18 -->
     <ScalarVariable name="control.closed_loop" valueReference="100" description="Position loop closed (true) or the open-loop configuration with the position feedback removed (false); ignored while command.builtin selects a test command, which brings its own configuration" causality="parameter" variability="fixed" initial="exact">
       <Boolean start="true"/>
     </ScalarVariable>
-    <!-- Index 13 -->
+    <!-- Index 19 -->
     <ScalarVariable name="command.builtin" valueReference="101" description="Built-in test command for a stand-alone run with nothing connected. none (default): the input command.position drives the actuator. Any other item: that standard command of the paper replaces command.position (which is then ignored), sampled at the start of each communication step with the time counted from the experiment&apos;s start, and sets the loop configuration it is defined with (open loop for ol_step, closed otherwise; control.closed_loop is then ignored); load.torque still applies" causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="BuiltinCommand" start="0"/>
     </ScalarVariable>
-    <!-- Index 14 -->
+    <!-- Index 20 -->
     <ScalarVariable name="fault.friction_factor" valueReference="200" description="Dry friction (static and dynamic, motor and user) as a multiple of the nominal friction (1 = nominal, the paper&apos;s NC)" causality="parameter" variability="tunable" initial="exact">
       <Real unit="1" min="0.0" max="10.0" start="1.0"/>
     </ScalarVariable>
-    <!-- Index 15 -->
+    <!-- Index 21 -->
     <ScalarVariable name="fault.backlash" valueReference="201" description="Total free play of the transmission downstream of the reducer, at the user side" causality="parameter" variability="tunable" initial="exact">
       <Real unit="rad" displayUnit="deg" min="0.0" max="0.001" start="1e-5"/>
     </ScalarVariable>
-    <!-- Index 16 -->
+    <!-- Index 22 -->
     <ScalarVariable name="fault.coil_short_a" valueReference="202" description="Fraction of shorted turns in phase a (C_e,a = 1 - value)" causality="parameter" variability="tunable" initial="exact">
       <Real unit="1" min="0.0" max="0.3" start="0.0"/>
     </ScalarVariable>
-    <!-- Index 17 -->
+    <!-- Index 23 -->
     <ScalarVariable name="fault.coil_short_b" valueReference="203" description="Fraction of shorted turns in phase b (C_e,b = 1 - value)" causality="parameter" variability="tunable" initial="exact">
       <Real unit="1" min="0.0" max="0.3" start="0.0"/>
     </ScalarVariable>
-    <!-- Index 18 -->
+    <!-- Index 24 -->
     <ScalarVariable name="fault.coil_short_c" valueReference="204" description="Fraction of shorted turns in phase c (C_e,c = 1 - value)" causality="parameter" variability="tunable" initial="exact">
       <Real unit="1" min="0.0" max="0.3" start="0.0"/>
     </ScalarVariable>
-    <!-- Index 19 -->
+    <!-- Index 25 -->
     <ScalarVariable name="fault.eccentricity" valueReference="205" description="Static rotor eccentricity ratio zeta: k_e,i scaled by (1 + zeta cos theta_r)" causality="parameter" variability="tunable" initial="exact">
       <Real unit="1" min="0.0" max="0.3" start="0.0"/>
     </ScalarVariable>
-    <!-- Index 20 -->
+    <!-- Index 26 -->
     <ScalarVariable name="fault.friction_rate" valueReference="210" description="Growth of fault.friction_factor per simulated second: from the time the level (or this rate) is set, the level in force is the level set + rate * time since, clamped to [0, 10]; 0 = constant" causality="parameter" variability="tunable" initial="exact">
       <Real unit="1/s" min="-10000.0" max="10000.0" start="0.0"/>
     </ScalarVariable>
-    <!-- Index 21 -->
+    <!-- Index 27 -->
     <ScalarVariable name="fault.backlash_rate" valueReference="211" description="Growth of fault.backlash per simulated second: from the time the level (or this rate) is set, the level in force is the level set + rate * time since, clamped to [0, 0.001]; 0 = constant" causality="parameter" variability="tunable" initial="exact">
       <Real unit="rad/s" displayUnit="deg/s" min="-1.0" max="1.0" start="0.0"/>
     </ScalarVariable>
-    <!-- Index 22 -->
+    <!-- Index 28 -->
     <ScalarVariable name="fault.coil_short_a_rate" valueReference="212" description="Growth of fault.coil_short_a per simulated second: from the time the level (or this rate) is set, the level in force is the level set + rate * time since, clamped to [0, 0.3]; 0 = constant" causality="parameter" variability="tunable" initial="exact">
       <Real unit="1/s" min="-300.0" max="300.0" start="0.0"/>
     </ScalarVariable>
-    <!-- Index 23 -->
+    <!-- Index 29 -->
     <ScalarVariable name="fault.coil_short_b_rate" valueReference="213" description="Growth of fault.coil_short_b per simulated second: from the time the level (or this rate) is set, the level in force is the level set + rate * time since, clamped to [0, 0.3]; 0 = constant" causality="parameter" variability="tunable" initial="exact">
       <Real unit="1/s" min="-300.0" max="300.0" start="0.0"/>
     </ScalarVariable>
-    <!-- Index 24 -->
+    <!-- Index 30 -->
     <ScalarVariable name="fault.coil_short_c_rate" valueReference="214" description="Growth of fault.coil_short_c per simulated second: from the time the level (or this rate) is set, the level in force is the level set + rate * time since, clamped to [0, 0.3]; 0 = constant" causality="parameter" variability="tunable" initial="exact">
       <Real unit="1/s" min="-300.0" max="300.0" start="0.0"/>
     </ScalarVariable>
-    <!-- Index 25 -->
+    <!-- Index 31 -->
     <ScalarVariable name="fault.eccentricity_rate" valueReference="215" description="Growth of fault.eccentricity per simulated second: from the time the level (or this rate) is set, the level in force is the level set + rate * time since, clamped to [0, 0.3]; 0 = constant" causality="parameter" variability="tunable" initial="exact">
       <Real unit="1/s" min="-300.0" max="300.0" start="0.0"/>
     </ScalarVariable>
-    <!-- Index 26 -->
+    <!-- Index 32 -->
     <ScalarVariable name="supply.voltage" valueReference="1000" description="DC bus voltage V_dc of the power drive electronics; each phase relay applies +-V_dc/2" causality="parameter" variability="fixed" initial="exact">
       <Real unit="V" min="1.0" max="1000.0" start="48.0"/>
     </ScalarVariable>
-    <!-- Index 27 -->
+    <!-- Index 33 -->
     <ScalarVariable name="motor.phase_resistance" valueReference="1001" description="Phase winding resistance R (line-to-line R_LL = 2 R)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="Ohm" min="0.0001" max="100.0" start="0.1"/>
     </ScalarVariable>
-    <!-- Index 28 -->
+    <!-- Index 34 -->
     <ScalarVariable name="motor.phase_inductance" valueReference="1002" description="Phase winding inductance L (line-to-line L_LL = 2 L)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="H" min="1e-6" max="1.0" start="0.0005"/>
     </ScalarVariable>
-    <!-- Index 29 -->
+    <!-- Index 35 -->
     <ScalarVariable name="motor.back_emf_constant" valueReference="1003" description="Per-phase back-EMF constant K_e (flat top of the trapezoid per rad/s of shaft speed); torque constant 2 K_e" causality="parameter" variability="fixed" initial="exact">
       <Real unit="V.s/rad" min="0.0001" max="10.0" start="0.0443"/>
     </ScalarVariable>
-    <!-- Index 30 -->
+    <!-- Index 36 -->
     <ScalarVariable name="motor.pole_pairs" valueReference="1004" description="Number of pole pairs p; electrical angle theta_r = p theta_M" causality="parameter" variability="fixed" initial="exact">
       <Integer min="1" max="16" start="4"/>
     </ScalarVariable>
-    <!-- Index 31 -->
+    <!-- Index 37 -->
     <ScalarVariable name="motor.torque_max" valueReference="1005" description="Saturation of the electromagnetic motor torque T_max; friction levels are fractions of it" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N.m" min="0.001" max="1000.0" start="1.7"/>
     </ScalarVariable>
-    <!-- Index 32 -->
+    <!-- Index 38 -->
     <ScalarVariable name="motor.inertia" valueReference="1006" description="Inertia J_M of rotor plus gear train, at the motor shaft" causality="parameter" variability="fixed" initial="exact">
       <Real unit="kg.m2" min="1e-9" max="1.0" start="5e-5"/>
     </ScalarVariable>
-    <!-- Index 33 -->
+    <!-- Index 39 -->
     <ScalarVariable name="motor.damping" valueReference="1007" description="Viscous damping C_M at the motor shaft (bearings, windage, gear churning)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N.m.s/rad" min="0.0" max="1.0" start="1e-5"/>
     </ScalarVariable>
-    <!-- Index 34 -->
+    <!-- Index 40 -->
     <ScalarVariable name="motor.friction_dynamic" valueReference="1008" description="Nominal dynamic (Coulomb) friction of motor and gears, as a fraction of T_max (the paper&apos;s CFR); scaled by fault.friction_factor" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0.0" max="0.5" start="0.012"/>
     </ScalarVariable>
-    <!-- Index 35 -->
+    <!-- Index 41 -->
     <ScalarVariable name="motor.friction_static" valueReference="1009" description="Nominal static (break-away) friction of motor and gears, as a fraction of T_max; must be &gt;= the dynamic one" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0.0" max="0.5" start="0.02"/>
     </ScalarVariable>
-    <!-- Index 36 -->
+    <!-- Index 42 -->
     <ScalarVariable name="gear.ratio" valueReference="1010" description="Reduction ratio tau = theta_M / theta_U" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="1.0" max="10000.0" start="500.0"/>
     </ScalarVariable>
-    <!-- Index 37 -->
+    <!-- Index 43 -->
     <ScalarVariable name="transmission.stiffness" valueReference="1011" description="Torsional stiffness K_tr of the transmission downstream of the reducer, at the user side" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N.m/rad" min="100.0" max="1000000000.0" start="1000000.0"/>
     </ScalarVariable>
-    <!-- Index 38 -->
+    <!-- Index 44 -->
     <ScalarVariable name="transmission.damping" valueReference="1012" description="Structural damping C_tr of the transmission shaft, between the backlash output and the surface, at the user side" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N.m.s/rad" min="0.0" max="100000.0" start="100.0"/>
     </ScalarVariable>
-    <!-- Index 39 -->
+    <!-- Index 45 -->
     <ScalarVariable name="user.inertia" valueReference="1013" description="Inertia J_U of the control surface about its hinge" causality="parameter" variability="fixed" initial="exact">
       <Real unit="kg.m2" min="1e-6" max="1000.0" start="1.0"/>
     </ScalarVariable>
-    <!-- Index 40 -->
+    <!-- Index 46 -->
     <ScalarVariable name="user.damping" valueReference="1014" description="Viscous damping C_U of the surface (hinge bearings, aerodynamic damping)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N.m.s/rad" min="0.0" max="100000.0" start="10.0"/>
     </ScalarVariable>
-    <!-- Index 41 -->
+    <!-- Index 47 -->
     <ScalarVariable name="user.friction_dynamic" valueReference="1015" description="Nominal dynamic friction of hinge and screw, as a fraction of the maximum torque at the user (T_max times gear.ratio); scaled by fault.friction_factor" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0.0" max="0.5" start="0.008"/>
     </ScalarVariable>
-    <!-- Index 42 -->
+    <!-- Index 48 -->
     <ScalarVariable name="user.friction_static" valueReference="1016" description="Nominal static friction of hinge and screw, as a fraction of tau T_max; must be &gt;= the dynamic one" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0.0" max="0.5" start="0.014"/>
     </ScalarVariable>
-    <!-- Index 43 -->
+    <!-- Index 49 -->
     <ScalarVariable name="user.stop_min" valueReference="1017" description="Lower hard stop of the surface (must be &lt; user.stop_max)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad" displayUnit="deg" min="-10.0" max="10.0" start="-0.5"/>
     </ScalarVariable>
-    <!-- Index 44 -->
+    <!-- Index 50 -->
     <ScalarVariable name="user.stop_max" valueReference="1018" description="Upper hard stop of the surface" causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad" displayUnit="deg" min="-10.0" max="10.0" start="0.5"/>
     </ScalarVariable>
-    <!-- Index 45 -->
+    <!-- Index 51 -->
     <ScalarVariable name="load.hinge_stiffness" valueReference="1019" description="Aerodynamic hinge-moment stiffness: adds K_h theta_U to the load torque" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N.m/rad" min="0.0" max="1000000.0" start="0.0"/>
     </ScalarVariable>
-    <!-- Index 46 -->
+    <!-- Index 52 -->
     <ScalarVariable name="control.position_gain" valueReference="1020" description="Outer position loop gain K_p: user speed reference per rad of position error (times gear.ratio at the motor)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1/s" min="0.0" max="10000.0" start="150.0"/>
     </ScalarVariable>
-    <!-- Index 47 -->
+    <!-- Index 53 -->
     <ScalarVariable name="control.speed_gain" valueReference="1021" description="Inner speed loop gain K_v: reference current per rad/s of motor speed error" causality="parameter" variability="fixed" initial="exact">
       <Real unit="A.s/rad" min="0.0" max="1000.0" start="0.9"/>
     </ScalarVariable>
-    <!-- Index 48 -->
+    <!-- Index 54 -->
     <ScalarVariable name="control.current_max" valueReference="1022" description="Saturation I_max of the reference current" causality="parameter" variability="fixed" initial="exact">
       <Real unit="A" min="0.01" max="1000.0" start="20.0"/>
     </ScalarVariable>
-    <!-- Index 49 -->
+    <!-- Index 55 -->
     <ScalarVariable name="pwm.hysteresis" valueReference="1023" description="Half-width of each phase relay&apos;s hysteresis band: switch to +V_dc/2 when I_ref,i - I_i &gt; band, to -V_dc/2 when &lt; -band" causality="parameter" variability="fixed" initial="exact">
       <Real unit="A" min="0.001" max="100.0" start="0.5"/>
     </ScalarVariable>
-    <!-- Index 50 -->
+    <!-- Index 56 -->
     <ScalarVariable name="sensor.position_quantum" valueReference="1024" description="ADC quantisation step of the user position transducer (0 disables quantisation)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad" displayUnit="deg" min="0.0" max="0.01" start="1e-9"/>
     </ScalarVariable>
-    <!-- Index 51 -->
+    <!-- Index 57 -->
     <ScalarVariable name="sensor.speed_quantum" valueReference="1025" description="ADC quantisation step of the motor speed sensor (0 disables quantisation)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad/s" displayUnit="deg/s" min="0.0" max="10.0" start="0.001"/>
     </ScalarVariable>
-    <!-- Index 52 -->
+    <!-- Index 58 -->
     <ScalarVariable name="sensor.position_noise" valueReference="1026" description="Amplitude of the uniform electrical noise on the position signal" causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad" displayUnit="deg" min="0.0" max="0.01" start="0.0"/>
     </ScalarVariable>
-    <!-- Index 53 -->
+    <!-- Index 59 -->
     <ScalarVariable name="sensor.speed_noise" valueReference="1027" description="Amplitude of the uniform electrical noise on the speed signal" causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad/s" displayUnit="deg/s" min="0.0" max="100.0" start="0.0"/>
     </ScalarVariable>
-    <!-- Index 54 -->
+    <!-- Index 60 -->
     <ScalarVariable name="sensor.position_offset" valueReference="1028" description="Electrical offset of the position transducer" causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad" displayUnit="deg" min="-0.1" max="0.1" start="0.0"/>
     </ScalarVariable>
-    <!-- Index 55 -->
+    <!-- Index 61 -->
     <ScalarVariable name="sensor.noise_seed" valueReference="1029" description="Seed of the noise generator; the same seed gives the same run" causality="parameter" variability="fixed" initial="exact">
       <Integer min="0" max="2147483647" start="1"/>
     </ScalarVariable>
-    <!-- Index 56 -->
+    <!-- Index 62 -->
     <ScalarVariable name="solver.step" valueReference="1030" description="Internal step h of the detailed model: each communication step is integrated with steps of h; a communication step that is not a multiple of h ends with a shortened last internal step, so the outputs are the state at exactly tc + hc. Sensors, controller and relays act at the grid points k h only, inputs set between grid points take effect from the next one (sample and hold), and the shortened step is a preview from the last grid point, so the state at a grid point does not depend on how the communication steps cut the run" causality="parameter" variability="fixed" initial="exact">
       <Real unit="s" min="1e-8" max="5e-6" start="2e-6"/>
+    </ScalarVariable>
+    <!-- Index 63 -->
+    <ScalarVariable name="motor.short_contact_resistance" valueReference="1032" description="Contact resistance R_c of a turn-to-turn short (the insulation breakdown): a phase&apos;s shorted turns form a loop of resistance s R + R_c" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="Ohm" min="1e-6" max="100.0" start="0.1"/>
+    </ScalarVariable>
+    <!-- Index 64 -->
+    <ScalarVariable name="motor.short_coupling" valueReference="1033" description="Magnetic coupling coefficient k between a phase&apos;s shorted turns and its healthy turns: mutual inductance M = k s (1 - s) L&apos; with L&apos; = 2/3 L, the phase inductance of the line formulation" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0.0" max="0.999" start="0.95"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
@@ -307,6 +345,12 @@
       <Unknown index="9" dependencies="" dependenciesKind=""/>
       <Unknown index="10" dependencies="" dependenciesKind=""/>
       <Unknown index="11" dependencies="" dependenciesKind=""/>
+      <Unknown index="12" dependencies="" dependenciesKind=""/>
+      <Unknown index="13" dependencies="" dependenciesKind=""/>
+      <Unknown index="14" dependencies="" dependenciesKind=""/>
+      <Unknown index="15" dependencies="" dependenciesKind=""/>
+      <Unknown index="16" dependencies="" dependenciesKind=""/>
+      <Unknown index="17" dependencies="" dependenciesKind=""/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="3" dependencies="" dependenciesKind=""/>
@@ -318,6 +362,12 @@
       <Unknown index="9" dependencies="" dependenciesKind=""/>
       <Unknown index="10" dependencies="" dependenciesKind=""/>
       <Unknown index="11" dependencies="" dependenciesKind=""/>
+      <Unknown index="12" dependencies="" dependenciesKind=""/>
+      <Unknown index="13" dependencies="" dependenciesKind=""/>
+      <Unknown index="14" dependencies="" dependenciesKind=""/>
+      <Unknown index="15" dependencies="" dependenciesKind=""/>
+      <Unknown index="16" dependencies="" dependenciesKind=""/>
+      <Unknown index="17" dependencies="" dependenciesKind=""/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

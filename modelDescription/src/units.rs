@@ -74,6 +74,7 @@ pub const UNITS: &[UnitDef] = &[
     u("rad/s/A", 0, 0, -1, -1, 1, &[]),
     u("m", 0, 1, 0, 0, 0, &[]),
     u("W", 1, 2, -3, 0, 0, &[]),
+    u("J", 1, 2, -2, 0, 0, &[]),
 ];
 
 /// The definition of a unit name, if the table has it.

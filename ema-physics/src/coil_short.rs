@@ -1,0 +1,349 @@
+//! The per-phase coil model with shorted turns (paper section 5c: "since into short-circuited
+//! coils the voltage remains the same and the resistance decreases, a high circulating current
+//! arises, generating a localized heating").
+//!
+//! A short of fraction s in phase i splits its coil: the healthy part, (1 - s) of the turns,
+//! stays in the phase circuit with R_i = (1 - s) R, L_i = (1 - s)^2 L and back-EMF constant
+//! K_e (1 - s) (eq. 6's C_e,i, with its eccentricity modulation); the shorted turns, s of them,
+//! form a closed loop of resistance s R + R_c (their own copper plus the contact resistance of
+//! the insulation breakdown), self inductance s^2 L', back-EMF constant K_e s, magnetically
+//! coupled with the healthy part by M = k s (1 - s) L' (k < 1: the leakage between the turns).
+//! L' = 2/3 L is a phase's inductance as the paper's line formulation has it (three lines of
+//! 2 L carry the phase currents' magnetic energy as 1/3 L |I_phase|^2, a star of L would as
+//! 1/2 L |I_phase|^2): the loop couples with that inductance. Taken from L itself, three
+//! shorted phases made the inductance matrix indefinite (with k above sqrt(2/3)) and the
+//! currents diverged.
+//! The lines keep the paper's formulation (eqs. 4-5), each with the sum of its two phases'
+//! R and L; a loop acts on the two lines its phase belongs to through M. With the voltages and
+//! back-EMFs held over a step, the six currents (three lines, three loops) follow a linear ODE
+//! L x' = -R x + u, advanced by its exact solution x' = Phi x + Gamma u, Phi and Gamma computed
+//! once per fault level (matrix exponential). The loop current gives a braking torque
+//! K_e s f_i i_loop (its back-EMF power over the speed) and heat (s R + R_c) i_loop^2.
+//!
+//! Relay crossings are located as in `bldc` (linear interpolation of the current error over the
+//! step). A flip at fraction tau adds Gamma((1 - tau) h) times the voltage change to the
+//! end-of-step currents, Gamma of the remaining time read from a table of 16 fractions of the
+//! step (linear in between): exact superposition for the end state, where `bldc`'s first-order
+//! form (1 - tau) Gamma(h) is not, since a relay flip kicks the loop through the coupling M (by
+//! up to k (1 - s) / s times the phase's change: the turns ratio) into a transient of
+//! L_loop / R_loop, 8 us for a 5 % short, four steps. The step-wise quadratures of torque and
+//! heat (trapezoids, split at the crossings) resolve that transient only to second order in
+//! the step: the loop's power balance over a 40 ms run at 300 rad/s misses by 2.0 % at the
+//! 2 us step and 0.029 % at 0.2 us (test `the_loop_heat_is_its_i2r_and_balances_its_power`).
+//!
+//! Only used while some phase has a short: the healthy motor keeps `bldc`'s fast path (with
+//! zero shorts the two agree within rounding, test `zero_short_is_the_healthy_model`).
+
+// Matrix code: the loops' indices are the matrices' row and column numbers.
+#![allow(clippy::needless_range_loop)]
+
+use crate::bldc::{fmax, fmin, phase_currents, ElecCoeffs, ElecState, StepTorque, REFERENCE_SIGNS, SHAPE_A, SHAPE_B};
+use crate::params::Params;
+use serde::{Deserialize, Serialize};
+
+/// States of the linear system: line currents I_1..I_3, then loop currents of phases a, b, c.
+const N: usize = 6;
+type Mat = [[f64; N]; N];
+/// Fractions of the step tabulated for a relay flip inside it.
+const PARTS: usize = 16;
+
+/// The shorted loops' coefficients: the exact step of the six currents and what the torque and
+/// heat need.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ShortCoeffs {
+    /// Transition of the six currents over one step with the drives held.
+    pub phi: Mat,
+    /// Response of the six currents to the drives held over one step.
+    pub gamma: Mat,
+    /// Response to drives held over the last k/16 of the step, k = 0..16 (`gamma_tail`).
+    pub gamma_part: [Mat; PARTS + 1],
+    /// Back-EMF constant of each phase's shorted turns, K_e s_i (before eccentricity).
+    pub ke_loop: [f64; 3],
+    /// Resistance of each loop, s_i R + R_c (0 for a phase without a short) \[Ohm\].
+    pub r_loop: [f64; 3],
+    /// Self inductance of each loop s_i^2 L' \[H\].
+    pub l_loop: [f64; 3],
+    /// Mutual inductance M_i = k s_i (1 - s_i) L' between loop i and its phase's healthy part.
+    pub m_loop: [f64; 3],
+}
+
+/// The loops' state and what they did over the last step.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct ShortState {
+    /// Circulating current in each phase's shorted turns \[A\].
+    pub loop_current: [f64; 3],
+    /// Heat released in the shorts since the start \[J\].
+    pub heat_energy: f64,
+}
+
+impl ShortCoeffs {
+    /// The coefficients for shorts `s` (fractions per phase, at least one > 0) at step `h`.
+    pub fn new(p: &Params, s: [f64; 3], h: f64) -> ShortCoeffs {
+        let (r, l) = (p.phase_resistance, p.phase_inductance);
+        // The phase's inductance in the line formulation (see the module comment).
+        let l_eff = 2.0 / 3.0 * l;
+        let rp: [f64; 3] = std::array::from_fn(|i| (1.0 - s[i]) * r);
+        let lp: [f64; 3] = std::array::from_fn(|i| (1.0 - s[i]) * (1.0 - s[i]) * l);
+        let mut lm = [[0.0; N]; N];
+        let mut rm = [[0.0; N]; N];
+        let mut out = ShortCoeffs {
+            phi: [[0.0; N]; N],
+            gamma: [[0.0; N]; N],
+            gamma_part: [[[0.0; N]; N]; PARTS + 1],
+            ke_loop: std::array::from_fn(|i| p.back_emf_constant * s[i]),
+            r_loop: [0.0; 3],
+            l_loop: [0.0; 3],
+            m_loop: [0.0; 3],
+        };
+        for k in 0..3 {
+            let j = (k + 1) % 3;
+            lm[k][k] = lp[k] + lp[j];
+            rm[k][k] = rp[k] + rp[j];
+            let q = 3 + k;
+            if s[k] > 0.0 {
+                let m = p.short_coupling * s[k] * (1.0 - s[k]) * l_eff;
+                out.r_loop[k] = s[k] * r + p.short_contact_resistance;
+                out.l_loop[k] = s[k] * s[k] * l_eff;
+                out.m_loop[k] = m;
+                lm[q][q] = out.l_loop[k];
+                rm[q][q] = out.r_loop[k];
+                // Phase k enters line k with + and line k - 1 with -.
+                let prev = (k + 2) % 3;
+                for (line, sign) in [(k, 1.0), (prev, -1.0)] {
+                    lm[line][q] = sign * m;
+                    lm[q][line] = sign * m;
+                }
+            } else {
+                // No loop: a decoupled unit state with no drive, so its current stays 0.
+                lm[q][q] = 1.0;
+                rm[q][q] = 1.0;
+            }
+        }
+        let b = invert(&lm);
+        // exp of [[-B R d, B d], [0, 0]] for d = h / 16: Phi(d) in the upper left, Gamma(d) in
+        // the upper right; its k-th power is the same for k d.
+        let d = h / PARTS as f64;
+        let mut aug = [[0.0; 2 * N]; 2 * N];
+        for i in 0..N {
+            for j in 0..N {
+                aug[i][j] = -d * (0..N).map(|k| b[i][k] * rm[k][j]).sum::<f64>();
+                aug[i][N + j] = d * b[i][j];
+            }
+        }
+        let e1 = expm(&aug);
+        let mut e = e1;
+        for k in 1..=PARTS {
+            if k > 1 {
+                e = mul(&e, &e1);
+            }
+            for i in 0..N {
+                for j in 0..N {
+                    out.gamma_part[k][i][j] = e[i][N + j];
+                }
+            }
+        }
+        for i in 0..N {
+            for j in 0..N {
+                out.phi[i][j] = e[i][j];
+                out.gamma[i][j] = e[i][N + j];
+            }
+        }
+        out
+    }
+
+    /// Row `i`, column `j` of Gamma over the last fraction `rest` (in [0, 1]) of the step,
+    /// interpolated linearly in the table.
+    fn gamma_tail(&self, rest: f64, i: usize, j: usize) -> f64 {
+        let x = rest.clamp(0.0, 1.0) * PARTS as f64;
+        let k = (x as usize).min(PARTS - 1);
+        let f = x - k as f64;
+        let (a, b) = (self.gamma_part[k][i][j], self.gamma_part[k + 1][i][j]);
+        a + f * (b - a)
+    }
+
+    /// Heat power of the loops at currents `i` \[W\].
+    pub fn heat_power(&self, i: &[f64; 3]) -> f64 {
+        (0..3).map(|k| self.r_loop[k] * i[k] * i[k]).sum()
+    }
+
+    /// The loops' torque at loop currents `i`, angle `x` (sector units), eccentricity factor `m`.
+    pub fn loop_torque(&self, i: &[f64; 3], x: f64, m: f64) -> f64 {
+        let k = crate::bldc::sector(x);
+        (0..3).map(|j| self.ke_loop[j] * m * (SHAPE_A[k][j] + SHAPE_B[k][j] * x) * i[j]).sum()
+    }
+
+    /// One step of the shorted motor: like `ElecCoeffs::step`, with the loops. Returns the
+    /// saturated motor torque (phases and loops) and advances the loops' heat.
+    pub fn step(&self, c: &ElecCoeffs, s: &mut ElecState, sh: &mut ShortState, w: f64, iref: f64) -> StepTorque {
+        let k = s.sector as usize;
+        let x = s.angle;
+        let f: [f64; 3] = std::array::from_fn(|i| SHAPE_A[k][i] + SHAPE_B[k][i] * x);
+        let m = c.eccentricity_factor(x);
+        let kf: [f64; 3] = std::array::from_fn(|i| c.ke[i] * m * f[i]);
+        let kl: [f64; 3] = std::array::from_fn(|i| self.ke_loop[i] * m * f[i]);
+        let sg = &REFERENCE_SIGNS[k];
+        let ir = [sg[0] * iref, sg[1] * iref, sg[2] * iref];
+        let r = s.relay;
+        let v = c.half_vdc;
+        let mut u = [0.0; N];
+        for j in 0..3 {
+            let n = (j + 1) % 3;
+            u[j] = (r[j] - r[n]) * v - (kf[j] - kf[n]) * w;
+            u[3 + j] = -kl[j] * w;
+        }
+        let x0 = [
+            s.line_current[0],
+            s.line_current[1],
+            s.line_current[2],
+            sh.loop_current[0],
+            sh.loop_current[1],
+            sh.loop_current[2],
+        ];
+        let mut x1 = [0.0; N];
+        for i in 0..N {
+            x1[i] = (0..N).map(|j| self.phi[i][j] * x0[j] + self.gamma[i][j] * u[j]).sum();
+        }
+        let inst = |x: &[f64; N]| {
+            let p = phase_currents(&[x[0], x[1], x[2]]);
+            (0..3).map(|i| kf[i] * p[i] + kl[i] * x[3 + i]).sum::<f64>()
+        };
+        let heat = |x: &[f64; N]| self.heat_power(&[x[3], x[4], x[5]]);
+        let mut relay = r;
+        let mut start = x0;
+        let (mut t_start, mut q_start) = (inst(&start), heat(&start));
+        let (mut lo, mut hi) = (t_start, t_start);
+        let (mut tq, mut q, mut tau0) = (0.0, 0.0, 0.0f64);
+        for _ in 0..6 {
+            let (p0, p1) = (phase_currents(&[start[0], start[1], start[2]]), phase_currents(&[x1[0], x1[1], x1[2]]));
+            let (mut first, mut who) = (f64::INFINITY, 3usize);
+            for i in 0..3 {
+                let thr = -relay[i] * c.band;
+                let e1 = ir[i] - p1[i];
+                if relay[i] * (e1 - thr) < 0.0 {
+                    let e0 = ir[i] - p0[i];
+                    let fr = if relay[i] * (e0 - thr) <= 0.0 { 0.0 } else { (e0 - thr) / (e0 - e1) };
+                    if fr < first {
+                        (first, who) = (fr, i);
+                    }
+                }
+            }
+            if who == 3 {
+                break;
+            }
+            let mid: [f64; N] = std::array::from_fn(|j| start[j] + first * (x1[j] - start[j]));
+            let tau_c = tau0 + first * (1.0 - tau0);
+            let (t_mid, q_mid) = (inst(&mid), heat(&mid));
+            tq += (tau_c - tau0) * 0.5 * (t_start + t_mid);
+            q += (tau_c - tau0) * 0.5 * (q_start + q_mid);
+            (lo, hi) = (fmin(lo, t_mid), fmax(hi, t_mid));
+            // The phase voltage changes by -2 r V_dc/2: line `who` by that, line `who - 1` by
+            // minus that, over the rest of the step.
+            let dv = -relay[who] * 2.0 * v;
+            relay[who] = -relay[who];
+            let prev = (who + 2) % 3;
+            for (i, xi) in x1.iter_mut().enumerate() {
+                let rest = 1.0 - tau_c;
+                *xi += dv * (self.gamma_tail(rest, i, who) - self.gamma_tail(rest, i, prev));
+            }
+            (start, t_start, q_start, tau0) = (mid, t_mid, q_mid, tau_c);
+        }
+        let (t_end, q_end) = (inst(&x1), heat(&x1));
+        tq += (1.0 - tau0) * 0.5 * (t_start + t_end);
+        q += (1.0 - tau0) * 0.5 * (q_start + q_end);
+        (lo, hi) = (fmin(lo, t_end), fmax(hi, t_end));
+        s.line_current = [x1[0], x1[1], x1[2]];
+        s.relay = relay;
+        sh.loop_current = [x1[3], x1[4], x1[5]];
+        sh.heat_energy += q * c.h;
+        c.saturate_torque(tq, lo, hi)
+    }
+}
+
+/// Gauss-Jordan inverse with partial pivoting of a symmetric positive definite matrix (the
+/// inductance matrix: never singular, the loops' leakage k < 1 keeps it definite).
+fn invert(a: &Mat) -> Mat {
+    let mut m = *a;
+    let mut inv = [[0.0; N]; N];
+    for (i, row) in inv.iter_mut().enumerate() {
+        row[i] = 1.0;
+    }
+    for col in 0..N {
+        let piv = (col..N).max_by(|&x, &y| m[x][col].abs().total_cmp(&m[y][col].abs())).expect("rows left");
+        m.swap(col, piv);
+        inv.swap(col, piv);
+        let d = m[col][col];
+        for j in 0..N {
+            m[col][j] /= d;
+            inv[col][j] /= d;
+        }
+        for r in 0..N {
+            if r != col {
+                let f = m[r][col];
+                if f != 0.0 {
+                    for j in 0..N {
+                        m[r][j] -= f * m[col][j];
+                        inv[r][j] -= f * inv[col][j];
+                    }
+                }
+            }
+        }
+    }
+    inv
+}
+
+type Big = [[f64; 2 * N]; 2 * N];
+
+fn mul(a: &Big, b: &Big) -> Big {
+    let mut c = [[0.0; 2 * N]; 2 * N];
+    for i in 0..2 * N {
+        for k in 0..2 * N {
+            if a[i][k] != 0.0 {
+                for j in 0..2 * N {
+                    c[i][j] += a[i][k] * b[k][j];
+                }
+            }
+        }
+    }
+    c
+}
+
+/// Matrix exponential by scaling and squaring with an 18-term Taylor series: after scaling the
+/// norm is at most 1/2, where the series' truncation (2^-18 / 18!) is far below rounding.
+fn expm(a: &Big) -> Big {
+    let norm = a.iter().map(|r| r.iter().map(|v| v.abs()).sum::<f64>()).fold(0.0, f64::max);
+    let mut sq = 0;
+    let mut scale = 1.0;
+    while norm * scale > 0.5 {
+        scale *= 0.5;
+        sq += 1;
+    }
+    let mut x = *a;
+    for row in x.iter_mut() {
+        for v in row.iter_mut() {
+            *v *= scale;
+        }
+    }
+    let mut e = [[0.0; 2 * N]; 2 * N];
+    let mut term = [[0.0; 2 * N]; 2 * N];
+    for i in 0..2 * N {
+        e[i][i] = 1.0;
+        term[i][i] = 1.0;
+    }
+    for n in 1..=18 {
+        term = mul(&term, &x);
+        for row in term.iter_mut() {
+            for v in row.iter_mut() {
+                *v /= n as f64;
+            }
+        }
+        for i in 0..2 * N {
+            for j in 0..2 * N {
+                e[i][j] += term[i][j];
+            }
+        }
+    }
+    for _ in 0..sq {
+        e = mul(&e, &e);
+    }
+    e
+}
