@@ -47,6 +47,15 @@ COMMON_OUTPUTS = (
 )
 EMA_ONLY_OUTPUTS = ("motor.current_a", "motor.current_b", "motor.current_c")
 MONITOR_ONLY_OUTPUTS = ("motor.current",)  # single-phase-equivalent current
+# EMA outputs of the shorted turns' loops: 0 without a coil short (tests/test_faults.py)
+SHORT_OUTPUTS = (
+    "motor.short_current_a",
+    "motor.short_current_b",
+    "motor.short_current_c",
+    "motor.short_torque",
+    "motor.short_heat_power",
+    "motor.short_heat_energy",
+)
 FAULTS = (
     "fault.friction_factor",
     "fault.backlash",
@@ -173,6 +182,11 @@ class Fmu:
     @property
     def outputs(self) -> tuple:
         return COMMON_OUTPUTS + (EMA_ONLY_OUTPUTS if self.key == "ema" else MONITOR_ONLY_OUTPUTS)
+
+    @property
+    def all_outputs(self) -> tuple:
+        """`outputs` and, for the EMA, the coil-short loops' outputs."""
+        return self.outputs + (SHORT_OUTPUTS if self.key == "ema" else ())
 
     def real_parameters(self):
         """Real parameters (fixed or tunable) with their declared range."""

@@ -155,6 +155,10 @@ MID_RUN = {  # fault -> value raised at T_FAULT
 }
 N_BEFORE = 300  # steps before the fault (30 ms: the ramp has reached the speed limit)
 N_AFTER = 400  # 40 ms after it: 25 Hz resolution, enough to separate f_M/6, f_M/3, f_M
+# A coil short's loops set in with a transient (the motor speed first drops by about 27 rad/s,
+# then settles 12 rad/s above the reference in about 20 ms): its lines are read over the
+# 40 ms from 20 ms after the fault.
+N_SETTLE = 200
 
 
 def _column(rows, fmu, name):
@@ -173,6 +177,10 @@ def _expect_direction(fmu, fault, value, before, after, reference, faulty):
     reference run, in the direction the physics gives. The margins are below the measured
     effects (in brackets) and far above numerical noise (identical runs are bit-equal)."""
     col = lambda rows, n: _column(rows, fmu, n)
+    if fault.startswith("fault.coil_short"):
+        reference, faulty = reference[N_SETTLE:], faulty[N_SETTLE:]
+    else:
+        reference, faulty = reference[:N_AFTER], faulty[:N_AFTER]
     if fault == "fault.friction_factor":
         # More dry friction at the speed limit: more torque, a little less speed
         # [torque x1.83, surface speed x0.984].
@@ -188,8 +196,10 @@ def _expect_direction(fmu, fault, value, before, after, reference, faulty):
         grown = (sep(faulty) - sep(reference)) / ((value - before) / 2)
         assert 0.5 < grown < 1.25, f"separation grew by {grown:.3f} x half the added play"
     elif fault.startswith("fault.coil_short"):
-        # Unequal phases: a line at f_M/3 in the motor speed [x14.3, x16.4, x17.3 the
-        # reference's line for phases a, b, c].
+        # Unequal phases: a line at f_M/3 in the motor speed [x23.3, x17.0, x15.9 the
+        # reference's line for phases a, b, c, 20-60 ms after the short; over the first 40 ms
+        # the onset transient leaves x17.1, x12.6, x3.0, depending on the electrical angle at
+        # the onset; x14.3, x16.4, x17.3 before the shorted turns were a loop of their own].
         r = _subharmonic(fmu, faulty, 3) / _subharmonic(fmu, reference, 3)
         assert r > 5, f"{fault}: f_M/3 line x{r:.1f}"
     elif fault == "fault.eccentricity":
@@ -216,7 +226,82 @@ def test_fault_raised_mid_run_takes_effect_from_that_step(ema, fault):
         before = flt.get(fault)
         flt.set(fault, value)
         assert flt.get(fault) == value
-        a1 = ref.run(cmd, N_AFTER)
-        b1 = flt.run(cmd, N_AFTER)
+        a1 = ref.run(cmd, N_SETTLE + N_AFTER)
+        b1 = flt.run(cmd, N_SETTLE + N_AFTER)
     assert not np.array_equal(a1[0], b1[0]), f"{fault}={value} had no effect on the first step after it was set"
     _expect_direction(ema, fault, value, before, N_BEFORE, a1, b1)
+
+
+RATES = (
+    "fault.friction_rate",
+    "fault.backlash_rate",
+    "fault.coil_short_a_rate",
+    "fault.coil_short_b_rate",
+    "fault.coil_short_c_rate",
+    "fault.eccentricity_rate",
+)
+
+
+def test_each_fault_has_a_tunable_rate_defaulting_to_zero(ema):
+    """The rates follow the fault table: one per fault, tunable, start 0, its unit the fault's
+    per second."""
+    for fault, rate in zip(FAULTS, RATES):
+        v = ema.var(rate)
+        assert v.causality == "parameter" and v.variability == "tunable", rate
+        assert float(v.start) == 0.0, rate
+        unit = "rad/s" if fault == "fault.backlash" else "1/s"
+        assert (v.unit or v.declaredType.unit) == unit, rate
+        assert fault in v.description, f"{rate} names its fault"
+
+
+def test_a_friction_rate_grows_the_friction_during_the_run(ema):
+    """Friction 1 growing at 2.5 / s: at 2 s it is 6. Over the ramp's last 10 ms at 0.19-0.2 s
+    (friction about 1.48) the torque is up on the reference run's, and below that of a run
+    at friction 1.5 held from the start [measured x1.258 and x0.987]; rate 0 changes no bit."""
+    cmd = standard_command("ramp")
+    n = 2000  # 0.2 s
+    runs = {}
+    for name, params in {
+        "reference": {},
+        "zero_rate": {"fault.friction_rate": 0.0},
+        "growing": {"fault.friction_rate": 2.5},
+        "held_1.5": {"fault.friction_factor": 1.5},
+    }.items():
+        with Slave(ema, name) as s:
+            s.init(params)
+            runs[name] = s.run(cmd, n)
+            if name == "growing":
+                assert s.get("fault.friction_factor") == 1.0 and s.get("fault.friction_rate") == 2.5
+    assert np.array_equal(runs["reference"], runs["zero_rate"])
+    tq = {k: _column(r, ema, "motor.torque")[-100:].mean() for k, r in runs.items()}
+    grown, held = tq["growing"] / tq["reference"], tq["growing"] / tq["held_1.5"]
+    assert grown > 1.1 and held < 1.0, f"torque x{grown:.3f} on nominal, x{held:.3f} on friction 1.5"
+
+
+def test_a_coil_short_circulates_a_current_that_brakes_and_heats(ema):
+    """Under the ramp, a 5 % short in phase b: its loop carries a current (phase a's loop
+    none), brakes the motor on average and heats [the physics measures 10.6 A RMS, -0.020 N.m
+    and 11.9 W at 540 rad/s for the same short in phase a]; without a short every loop output
+    stays 0. Bounds: a factor of about 2 around those figures."""
+    cmd = standard_command("ramp")
+    loop = ("motor.short_current_a", "motor.short_current_b", "motor.short_torque", "motor.short_heat_power")
+    with Slave(ema, "short") as s:
+        s.init({"fault.coil_short_b": 0.05})
+        samples = []
+        for _ in range(4000):  # 0.4 s, read from 0.1 s on (the speed limit)
+            s.step(float(cmd.value(s.t)))
+            samples.append([s.get(n) for n in loop])
+        energy = s.get("motor.short_heat_energy")
+    x = np.array(samples)[1000:]
+    i_rms = np.sqrt((x[:, 1] ** 2).mean())
+    assert np.all(x[:, 0] == 0.0), "phase a has no short, no loop"
+    assert 5.0 < i_rms < 20.0, f"loop current {i_rms:.2f} A RMS"
+    assert -0.04 < x[:, 2].mean() < -0.01, f"braking torque {x[:, 2].mean():.4f} N.m"
+    assert 6.0 < x[:, 3].mean() < 24.0, f"heat {x[:, 3].mean():.2f} W"
+    # The energy is the heat power's integral: about its mean over the run's 0.4 s.
+    assert 0.5 * x[:, 3].mean() * 0.3 < energy < 2.0 * x[:, 3].mean() * 0.4, f"{energy} J"
+    with Slave(ema, "healthy") as h:
+        h.init()
+        h.run(cmd, 400)
+        names = loop + ("motor.short_current_c", "motor.short_heat_energy")
+        assert all(h.get(n) == 0.0 for n in names)

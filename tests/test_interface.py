@@ -180,7 +180,7 @@ def test_model_structure_declares_no_direct_feedthrough(model):
     """Every output is in <Outputs> and <InitialUnknowns> with empty dependencies and
     dependenciesKind (fmpy gives [] for an empty attribute, None for a missing one)."""
     for unknowns in (model.md.outputs, model.md.initialUnknowns):
-        assert sorted(u.variable.name for u in unknowns) == sorted(model.outputs)
+        assert sorted(u.variable.name for u in unknowns) == sorted(model.all_outputs)
         for u in unknowns:
             assert u.dependencies == [] and u.dependenciesKind == [], u.variable.name
 
