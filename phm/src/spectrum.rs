@@ -202,42 +202,92 @@ impl Spectrum {
 /// searched within +-`half` Hz of `f` by golden section (40 steps: the frequency to 1e-8 of
 /// the band, the amplitude of an isolated sinusoid to rounding, as the test shows).
 pub fn refined_line(x: &[f64], dt: f64, f: f64, half: f64) -> Option<Line> {
-    let n = x.len();
-    if n < 4 || !(f > 0.0 && half > 0.0 && dt > 0.0) {
+    if x.len() < 4 || !(f > 0.0 && half > 0.0 && dt > 0.0) {
         return None;
     }
-    let mean = x.iter().sum::<f64>() / n as f64;
-    let w: Vec<f64> = (0..n).map(|k| 0.5 - 0.5 * (2.0 * std::f64::consts::PI * k as f64 / n as f64).cos()).collect();
-    let gain: f64 = w.iter().sum::<f64>() / n as f64;
-    let amp = |freq: f64| {
+    Some(Windowed::new(x).peak(dt, f, half))
+}
+
+/// A signal with its mean removed and the Hann window applied, ready to be read at any
+/// frequency (computed once for the several lines of one spectrum).
+struct Windowed {
+    y: Vec<f64>,
+    /// n times the window's coherent gain: the divisor of a single-sided amplitude
+    norm: f64,
+}
+
+impl Windowed {
+    fn new(x: &[f64]) -> Windowed {
+        let n = x.len();
+        let mean = x.iter().sum::<f64>() / n as f64;
+        let w = |k: usize| 0.5 - 0.5 * (2.0 * std::f64::consts::PI * k as f64 / n as f64).cos();
+        let gain: f64 = (0..n).map(w).sum::<f64>() / n as f64;
+        Windowed { y: x.iter().enumerate().map(|(k, v)| (v - mean) * w(k)).collect(), norm: n as f64 * gain }
+    }
+
+    /// Single-sided amplitude of the windowed DTFT at `freq` (Hz).
+    fn amp(&self, dt: f64, freq: f64) -> f64 {
         let (s, c) = (2.0 * std::f64::consts::PI * freq * dt).sin_cos();
         // the phasor e^(-j w k) by recurrence: one complex multiply per sample
         let (mut re, mut im, mut pr, mut pi) = (0.0, 0.0, 1.0, 0.0);
-        for (v, wk) in x.iter().zip(&w) {
-            let y = (v - mean) * wk;
+        for y in &self.y {
             re += y * pr;
             im += y * pi;
             (pr, pi) = (pr * c + pi * s, pi * c - pr * s);
         }
-        2.0 * (re * re + im * im).sqrt() / (n as f64 * gain)
-    };
-    let golden = 0.5 * (5f64.sqrt() - 1.0);
-    let (mut a, mut b) = ((f - half).max(0.0), f + half);
-    let (mut c, mut d) = (b - golden * (b - a), a + golden * (b - a));
-    let (mut fc, mut fd) = (amp(c), amp(d));
-    for _ in 0..40 {
-        if fc > fd {
-            (b, d, fd) = (d, c, fc);
-            c = b - golden * (b - a);
-            fc = amp(c);
-        } else {
-            (a, c, fc) = (c, d, fd);
-            d = a + golden * (b - a);
-            fd = amp(d);
+        2.0 * (re * re + im * im).sqrt() / self.norm
+    }
+
+    /// The peak within +-half of f by golden section (40 steps).
+    fn peak(&self, dt: f64, f: f64, half: f64) -> Line {
+        let golden = 0.5 * (5f64.sqrt() - 1.0);
+        let (mut a, mut b) = ((f - half).max(0.0), f + half);
+        let (mut c, mut d) = (b - golden * (b - a), a + golden * (b - a));
+        let (mut fc, mut fd) = (self.amp(dt, c), self.amp(dt, d));
+        for _ in 0..40 {
+            if fc > fd {
+                (b, d, fd) = (d, c, fc);
+                c = b - golden * (b - a);
+                fc = self.amp(dt, c);
+            } else {
+                (a, c, fc) = (c, d, fd);
+                d = a + golden * (b - a);
+                fd = self.amp(dt, d);
+            }
+        }
+        let freq = 0.5 * (a + b);
+        Line { expected: f, freq, amp: self.amp(dt, freq) }
+    }
+}
+
+impl Lines {
+    /// The same lines with frequency and amplitude read at each line's peak (the DTFT within
+    /// one bin of the located bin, as [`refined_line`]) instead of at the bin, from the
+    /// signal `x` (sampled at `dt`) the spectrum was computed from. Unresolved (NaN) lines
+    /// stay unresolved; `expected` is kept.
+    pub fn refined(&self, x: &[f64], dt: f64) -> Lines {
+        if x.len() < 4 || dt <= 0.0 {
+            return self.clone();
+        }
+        let w = Windowed::new(x);
+        let r = |l: Line| {
+            if l.freq.is_finite() {
+                Line { expected: l.expected, ..w.peak(dt, l.freq, self.resolution) }
+            } else {
+                l
+            }
+        };
+        Lines {
+            fundamental: r(self.fundamental),
+            h2: r(self.h2),
+            h3: r(self.h3),
+            sub6: r(self.sub6),
+            sub3: r(self.sub3),
+            sub2: r(self.sub2),
+            sub23: r(self.sub23),
+            resolution: self.resolution,
         }
     }
-    let freq = 0.5 * (a + b);
-    Some(Line { expected: f, freq, amp: amp(freq) })
 }
 
 /// Expected electrical fundamental of the motor velocity ripple from eq. 7:
@@ -269,6 +319,44 @@ mod tests {
         // the bins read it low: what the refinement is for (the measured scalloping loss)
         assert!(binned.amp < 0.01 * 0.97, "{binned:?}");
         assert!(refined_line(&x, dt, 0.0, 5.0).is_none() && refined_line(&x[..3], dt, f1, 5.0).is_none());
+    }
+
+    #[test]
+    fn refined_lines_read_the_study_window_between_bins() {
+        // the ramp's window (0.28 s at 2e-5 s: 3.57 Hz bins) with f_M between two bins
+        let (dt, n, f0) = (2e-5, 14000, 2036.3);
+        let comps = [
+            (1.0, 0.02),
+            (2.0, 0.006),
+            (3.0, 0.003),
+            (1.0 / 6.0, 0.1),
+            (1.0 / 3.0, 0.05),
+            (0.5, 0.002),
+            (2.0 / 3.0, 0.01),
+        ];
+        let x: Vec<f64> = (0..n)
+            .map(|k| {
+                let t = k as f64 * dt;
+                530.0 + comps.iter().map(|(r, a)| a * (2.0 * PI * f0 * r * t + r).sin()).sum::<f64>()
+            })
+            .collect();
+        let binned = amplitude_spectrum(&x, dt).lines(2040.0).unwrap();
+        let fine = binned.refined(&x, dt);
+        let mut worst_bin: f64 = 0.0;
+        for ((b, l), (r, a)) in binned.all().iter().zip(fine.all()).zip(comps) {
+            // the neighbours' Hann leakage at >= 339 Hz (95 bins) is below 1e-6 of the largest
+            // line; the weakest line is 1/50 of it: 1e-4 relative bounds the refined reading
+            assert!((l.amp - a).abs() < 1e-4 * a, "{l:?} vs {a}");
+            assert!((l.freq - f0 * r).abs() < 1e-3, "{l:?} vs {}", f0 * r);
+            worst_bin = worst_bin.max((a - b.amp) / a);
+        }
+        // the bins read some line several % low: the scalloping the refinement removes
+        assert!(worst_bin > 0.03, "{worst_bin}");
+        // an unresolved line stays unresolved
+        let mut gap = binned.clone();
+        gap.sub2 = Line { expected: gap.sub2.expected, freq: f64::NAN, amp: f64::NAN };
+        let g = gap.refined(&x, dt).sub2;
+        assert!(g.amp.is_nan() && g.freq.is_nan());
     }
 
     #[test]

@@ -1,6 +1,8 @@
 //! What one EMA run against the monitor reduces to (`RunAnalysis`): the correlation
 //! coefficient of every common output and the spectral lines of the motor and user
-//! velocities over the steady part. Pure: works on any pair of traces on one grid (FMU runs
+//! velocities over the steady part, each line located at an FFT bin and then read at its peak
+//! (`phm::spectrum::Lines::refined`: a bin reads a line between bins up to 15 % low, by an
+//! amount that moves with the motor's speed, which would add a spurious trend). Pure: works on any pair of traces on one grid (FMU runs
 //! or CSV recordings).
 
 use anyhow::{anyhow, Result};
@@ -33,8 +35,15 @@ pub struct RunAnalysis {
     /// C of eq. 2 per common output (NaN where undefined)
     pub corr: Vec<(String, f64)>,
     pub mean_motor_speed: f64,
+    /// the lines read at their peaks
     pub motor_lines: Option<Lines>,
     pub user_lines: Option<Lines>,
+    /// the lines as the FFT bins read them (the report's amplitude error, and the findings
+    /// checked on them to tell what the refinement changed)
+    #[serde(default)]
+    pub motor_lines_binned: Option<Lines>,
+    #[serde(default)]
+    pub user_lines_binned: Option<Lines>,
     /// largest line of the whole steady spectrum (above 2 bins)
     pub motor_dominant: Option<Line>,
     pub user_dominant: Option<Line>,
@@ -49,8 +58,8 @@ impl RunAnalysis {
     }
 }
 
-/// Spectrum of a signal over the scenario's steady part.
-pub fn steady_spectrum(sc: &Scenario, tr: &Trace, signal: &str) -> Option<Spectrum> {
+/// The samples of a signal over the scenario's steady part, the spectra's window.
+pub fn steady_part<'a>(sc: &Scenario, tr: &'a Trace, signal: &str) -> Option<&'a [f64]> {
     let x = tr.get(signal)?;
     // window [steady_from, duration): a whole number of samples, so that the resolution is
     // exactly 1 / (duration - steady_from)
@@ -59,7 +68,12 @@ pub fn steady_spectrum(sc: &Scenario, tr: &Trace, signal: &str) -> Option<Spectr
     if end - i0 < 16 {
         return None;
     }
-    Some(amplitude_spectrum(&x[i0..end], tr.dt()))
+    Some(&x[i0..end])
+}
+
+/// Spectrum of a signal over the scenario's steady part.
+pub fn steady_spectrum(sc: &Scenario, tr: &Trace, signal: &str) -> Option<Spectrum> {
+    Some(amplitude_spectrum(steady_part(sc, tr, signal)?, tr.dt()))
 }
 
 /// The guess of the fundamental: the command frequency for a periodic command, else the
@@ -96,7 +110,7 @@ pub fn analyse(
         corr.push((s.to_string(), c));
     }
     let (guess, mean) = fundamental_guess(sc, ema, motor);
-    let lines = |sig: &str| -> Option<Lines> {
+    let binned = |sig: &str| -> Option<Lines> {
         let spec = steady_spectrum(sc, ema, sig)?;
         if guess < 2.0 * spec.resolution {
             // the motor is (nearly) at rest: take the dominant line above 2 bins
@@ -106,13 +120,20 @@ pub fn analyse(
             spec.lines(guess)
         }
     };
+    let refined = |sig: &str, lines: &Option<Lines>| -> Option<Lines> {
+        let x = steady_part(sc, ema, sig)?;
+        lines.as_ref().map(|l| l.refined(x, ema.dt()))
+    };
+    let (motor_binned, user_binned) = (binned(MOTOR_VELOCITY), binned(USER_VELOCITY));
     Ok(RunAnalysis {
         scenario: sc.name.clone(),
         faults: faults.to_vec(),
         corr,
         mean_motor_speed: mean,
-        motor_lines: lines(MOTOR_VELOCITY),
-        user_lines: lines(USER_VELOCITY),
+        motor_lines: refined(MOTOR_VELOCITY, &motor_binned),
+        user_lines: refined(USER_VELOCITY, &user_binned),
+        motor_lines_binned: motor_binned,
+        user_lines_binned: user_binned,
         motor_dominant: steady_spectrum(sc, ema, MOTOR_VELOCITY).and_then(|s| s.dominant(2.0 * s.resolution)),
         user_dominant: steady_spectrum(sc, ema, USER_VELOCITY).and_then(|s| s.dominant(2.0 * s.resolution)),
     })

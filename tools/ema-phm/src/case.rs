@@ -1,6 +1,8 @@
-//! Identification of one case with the three default fault maps: the maps (built now, or
-//! read from a file written by `ema-phm maps`), the measured parameters (from an EMA FMU run
-//! at given fault levels, or from recorded CSV signals) and the identification itself.
+//! Identification of one case: with the paper's three friction x coil short maps (built now,
+//! or read from a file written by `ema-phm maps`; the reproduction of section 6), and, for an
+//! EMA FMU run, with the three-fault method of `multi_fault` (friction, coil short with its
+//! phase, eccentricity; its maps built once into a cache file). The measured parameters come
+//! from an EMA FMU run at given fault levels or from recorded CSV signals.
 
 use std::path::{Path, PathBuf};
 
@@ -12,6 +14,7 @@ use crate::fault_map::FaultMap;
 use crate::identify::{identify, Identification};
 use crate::levels::{fault_set, nominal_faults};
 use crate::measured::measured_from_csv;
+use crate::multi_fault::{self, MapsSource, MultiFaultConfig, MultiFaultResult, SensorNoise};
 use crate::sweep::{monitor_traces, Pair};
 use crate::trace::Trace;
 
@@ -26,9 +29,26 @@ pub enum Source {
     Csv { sine: PathBuf, ol_step: PathBuf, ramp: PathBuf },
 }
 
+/// The three-fault identification of a case simulated with the EMA FMU.
+pub struct ThreeFaultCase {
+    /// friction, coil short (level in the shorted phase), the phase, eccentricity, consistency
+    pub result: MultiFaultResult,
+    /// the sensor noise the case was simulated with (that of the maps) and its seed
+    pub noise: SensorNoise,
+    /// the noise seed
+    pub seed: u32,
+    /// whether the maps were read from the cache file or built now
+    pub maps: MapsSource,
+}
+
 /// The identification of a case with what it was computed from.
 pub struct Case {
+    /// the paper's two-fault identification (friction, coil short in phase a)
     pub identification: Identification,
+    /// the three-fault identification (None for recorded signals: see `three_fault_unavailable`)
+    pub three_fault: Option<ThreeFaultCase>,
+    /// why there is no three-fault identification
+    pub three_fault_unavailable: Option<String>,
     /// the measured parameter of each map, labelled
     pub measured: Labelled,
     /// the fault levels of an FMU run (empty for recorded signals)
@@ -104,9 +124,31 @@ fn measure(pair: &Pair, monitors: &[Trace], source: &Source, params: &[MapParam;
     }
 }
 
-/// Identify friction and coil short of a case with the default maps (from `maps`, or built
-/// now with the default campaign).
-pub fn identify_case(pair: &Pair, source: &Source, maps: Option<&Path>) -> Result<Case> {
+/// The three-fault identification of an FMU run at `given` (the others nominal), simulated
+/// with the maps' sensor noise and the seed of the study's Fig. 18 case.
+fn three_fault(
+    pair: &Pair,
+    monitors: &[Trace],
+    given: &[(String, f64)],
+    cache: Option<&Path>,
+) -> Result<ThreeFaultCase> {
+    let cfg = MultiFaultConfig::default();
+    let (maps, source) = multi_fault::load_or_build(pair, monitors, &cfg, cache)?;
+    let seed = multi_fault::CASE_SEED;
+    let measured = multi_fault::measure(pair, monitors, given, cfg.noise, seed)?;
+    let result = multi_fault::identify(&maps, &measured, &cfg.options)?;
+    Ok(ThreeFaultCase { result, noise: cfg.noise, seed, maps: source })
+}
+
+/// Identify a case: friction and coil short with the paper's maps (from `maps`, or built now
+/// with the default campaign), and for an FMU run the three faults with the three-fault maps
+/// (read from `three_fault_maps` if it holds them, else built and written there).
+pub fn identify_case(
+    pair: &Pair,
+    source: &Source,
+    maps: Option<&Path>,
+    three_fault_maps: Option<&Path>,
+) -> Result<Case> {
     check_source(pair, source)?;
     let params = MapParam::paper_default();
     let cfg = StudyConfig::default();
@@ -119,5 +161,16 @@ pub fn identify_case(pair: &Pair, source: &Source, maps: Option<&Path>) -> Resul
     let identification =
         identify(&maps, &values, cfg.identify_resolution).map_err(|e| anyhow!("identification: {e}"))?;
     let measured = params.iter().map(|p| p.label()).zip(values).collect();
-    Ok(Case { identification, measured, truth })
+    let (three_fault, three_fault_unavailable) = match source {
+        Source::Faults(given) => (Some(three_fault(pair, &monitors, given, three_fault_maps)?), None),
+        Source::Csv { .. } => (
+            None,
+            Some(
+                "the three-fault method reads the motor torque, motor position and phase currents under the \
+                ramp, which the recorded files do not hold; only the paper's two-fault identification is made"
+                    .to_string(),
+            ),
+        ),
+    };
+    Ok(Case { identification, three_fault, three_fault_unavailable, measured, truth })
 }

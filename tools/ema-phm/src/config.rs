@@ -25,6 +25,17 @@ pub struct StudyConfig {
     /// the identification of friction, coil short (and phase) and eccentricity together, beyond
     /// the paper (None: skip it)
     pub three_fault: Option<crate::multi_fault::MultiFaultConfig>,
+    /// reruns of the nominal case that give the noise floors (numerical and sensor noise)
+    #[serde(default = "default_noise_reruns")]
+    pub noise_reruns: usize,
+    /// the sensor noise the study's parts are repeated with (None: skip that repetition)
+    #[serde(default)]
+    pub sensor_noise: Option<crate::multi_fault::SensorNoise>,
+}
+
+/// Ten reruns: the figure, and enough for 3 sigma to be known within about 25 %.
+fn default_noise_reruns() -> usize {
+    10
 }
 
 impl Default for StudyConfig {
@@ -41,6 +52,8 @@ impl Default for StudyConfig {
             identify_resolution: 241,
             min_map_sensitivity: 1e-3,
             three_fault: Some(Default::default()),
+            noise_reruns: default_noise_reruns(),
+            sensor_noise: Some(crate::multi_fault::SensorNoise::REALISTIC),
         }
     }
 }
@@ -55,6 +68,8 @@ impl StudyConfig {
             pair_g1_levels: 0,
             pair_g2_levels: 0,
             three_fault: None,
+            noise_reruns: 4,
+            sensor_noise: None,
             ..Default::default()
         }
     }

@@ -39,7 +39,8 @@ impl FaultKind {
             FaultKind::Eccentricity => "static eccentricity ratio",
         }
     }
-    /// Cap of the map domain (the paper's maps span small BLDC fault ratios).
+    /// Cap of the map domain and of the paper's range the findings are judged over (the
+    /// paper's maps span friction to 8 x nominal and small BLDC fault ratios, to 0.1).
     pub fn map_cap(self) -> f64 {
         match self {
             FaultKind::Friction => 8.0,
@@ -54,6 +55,10 @@ impl FaultKind {
             FaultKind::Eccentricity => &[0.005, 0.01, 0.02],
             _ => &[],
         }
+    }
+    /// Whether a level lies in the paper's range (at most the map cap).
+    pub fn in_paper_range(self, level: f64) -> bool {
+        level <= self.map_cap() * (1.0 + 1e-12)
     }
     pub fn from_var(v: &str) -> Option<FaultKind> {
         FaultKind::ALL.into_iter().find(|f| f.var() == v)

@@ -12,14 +12,21 @@ pub fn nominal_faults(pair: &Pair) -> Result<Vec<(FaultKind, f64)>> {
     FaultKind::ALL.iter().map(|&f| Ok((f, pair.ema.start(f.var())?))).collect()
 }
 
-/// Single-fault levels: nominal .. FMU max, plus extra small levels inside the range.
+/// Single-fault levels: `n` from nominal to the paper's range (the map cap, e.g. 8 x nominal
+/// friction, a 0.1 coil short), two more on to the FMU's max when it lies beyond (the findings
+/// are judged over the paper's range and reported over the FMU's beside), plus extra small
+/// levels inside the range.
 pub fn single_levels(pair: &Pair, f: FaultKind, n: usize) -> Result<Vec<f64>> {
     let nom = pair.ema.start(f.var())?;
     let (_, hi) = pair.ema.range(f.var())?;
     if !hi.is_finite() {
         bail!("{} of {} has no max: cannot sweep it over its range", f.var(), pair.ema.path.display());
     }
-    let mut v = linspace(nom, hi, n);
+    let cap = hi.min(f.map_cap());
+    let mut v = linspace(nom, cap, n);
+    if hi > cap {
+        v.extend(linspace(cap, hi, 3).into_iter().skip(1));
+    }
     v.extend(f.extra_levels().iter().copied().filter(|&x| x > nom && x < hi));
     v.sort_by(f64::total_cmp);
     v.dedup_by(|a, b| (*a - *b).abs() < 1e-12);

@@ -13,7 +13,7 @@
 //!   `phm` crate), `analysis` (one run pair's C and lines);
 //! - FMI: `model_description` (reading the FMU's variables), `fmu_runner` (driving one
 //!   instance), `fmu_log` (the FMU's messages), `sweep` (parallel campaigns);
-//! - the study: `faults`, `levels`, `config`, `precursors`, `campaign`, `results`,
+//! - the study: `faults`, `levels`, `config`, `precursors`, `campaign`, `noise`, `results`,
 //!   `findings`, `measured`, `case`, `study`;
 //! - output: `format`, `plots`, `report`, `standard`.
 
@@ -34,6 +34,7 @@ pub mod levels;
 pub mod measured;
 pub mod model_description;
 pub mod multi_fault;
+pub mod noise;
 pub mod plots;
 pub mod precursors;
 pub mod report;

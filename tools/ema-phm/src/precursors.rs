@@ -72,8 +72,9 @@ impl Quantity {
         }
     }
 
-    /// Tolerance below which a step of the quantity counts as no change.
-    pub fn trend_tolerance(self, values: &[f64]) -> f64 {
+    /// The fixed tolerance the study used before issue 10 (2e-5 for C, 0.5 % of the largest
+    /// value for the rest), kept to show which verdicts the noise threshold changes.
+    pub fn legacy_tolerance(self, values: &[f64]) -> f64 {
         match self {
             Quantity::C(_) => 2e-5,
             _ => 5e-3 * values.iter().fold(0.0f64, |a, v| a.max(v.abs())),
@@ -110,6 +111,91 @@ impl<'de> Deserialize<'de> for Quantity {
     }
 }
 
+/// The spread of one quantity under one command over reruns that differ imperceptibly (the
+/// model's own numerical noise) or by their sensor-noise draw.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct NoiseRow {
+    /// the command
+    pub command: StdCommand,
+    /// the quantity
+    pub quantity: Quantity,
+    /// mean over the reruns
+    pub mean: f64,
+    /// sample standard deviation over the reruns
+    pub sigma: f64,
+}
+
+/// The noise floor of every quantity: what a step between fault levels must exceed to count.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct NoiseFloor {
+    /// how the reruns differ, for the report
+    pub source: String,
+    /// number of reruns per command
+    pub reruns: usize,
+    /// one row per command and quantity
+    pub rows: Vec<NoiseRow>,
+}
+
+/// How many standard deviations of the noise a step must exceed to count as a change.
+pub const NOISE_SIGMAS: f64 = 3.0;
+
+impl NoiseFloor {
+    /// The spread of every quantity over reruns of the same case (each run with its command).
+    pub fn from_runs(source: &str, runs: &[(StdCommand, RunAnalysis)]) -> NoiseFloor {
+        let mut rows = Vec::new();
+        let mut reruns = usize::MAX;
+        for c in StdCommand::MAP_COMMANDS {
+            let of_c: Vec<&RunAnalysis> = runs.iter().filter(|(k, _)| *k == c).map(|(_, r)| r).collect();
+            if of_c.len() < 2 {
+                continue;
+            }
+            reruns = reruns.min(of_c.len());
+            for q in Quantity::all() {
+                let x: Vec<f64> = of_c.iter().map(|r| q.of(r)).collect();
+                let n = x.len() as f64;
+                let mean = x.iter().sum::<f64>() / n;
+                let sigma = (x.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt();
+                rows.push(NoiseRow { command: c, quantity: q, mean, sigma });
+            }
+        }
+        NoiseFloor { source: source.into(), reruns: if rows.is_empty() { 0 } else { reruns }, rows }
+    }
+
+    /// The standard deviation of a quantity under a command (NaN if not measured).
+    pub fn sigma(&self, c: StdCommand, q: Quantity) -> f64 {
+        self.rows.iter().find(|r| r.command == c && r.quantity == q).map_or(f64::NAN, |r| r.sigma)
+    }
+
+    /// The step a trend must exceed: `NOISE_SIGMAS` standard deviations (0 where the reruns
+    /// agree to the bit: then any change is the fault's).
+    pub fn threshold(&self, c: StdCommand, q: Quantity) -> f64 {
+        let s = self.sigma(c, q);
+        if s.is_finite() {
+            NOISE_SIGMAS * s
+        } else {
+            0.0
+        }
+    }
+}
+
+/// Which tolerance the trends are classified with.
+#[derive(Debug, Clone, Copy)]
+pub enum Tolerance<'a> {
+    /// 3 sigma of the quantity over the reruns
+    Noise(&'a NoiseFloor),
+    /// the fixed tolerance of the study before issue 10 ([`Quantity::legacy_tolerance`])
+    Legacy,
+}
+
+impl Tolerance<'_> {
+    fn of(self, c: StdCommand, q: Quantity, values: &[f64]) -> f64 {
+        match self {
+            Tolerance::Noise(floor) => floor.threshold(c, q),
+            Tolerance::Legacy => q.legacy_tolerance(values),
+        }
+    }
+}
+
 /// A single-fault sweep result row.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct SingleRow {
@@ -119,6 +205,7 @@ pub struct SingleRow {
     pub run: RunAnalysis,
 }
 
+/// The trend of one quantity of one fault under one command.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct TrendRow {
     pub fault: FaultKind,
@@ -127,6 +214,9 @@ pub struct TrendRow {
     pub levels: Vec<f64>,
     pub values: Vec<f64>,
     pub trend: Trend,
+    /// the step below which a change between levels counts as none
+    #[serde(default)]
+    pub tolerance: f64,
     pub relative_span: f64,
     /// a spectral line that reaches at least 1 % of the nominal fundamental of its spectrum
     /// (always true for C and frequencies)
@@ -136,10 +226,11 @@ pub struct TrendRow {
 }
 
 /// The trend of one quantity over the sorted levels of one fault under one command.
-fn trend_row(fault: FaultKind, command: StdCommand, rows: &[&SingleRow], q: Quantity) -> TrendRow {
+fn trend_row(fault: FaultKind, command: StdCommand, rows: &[&SingleRow], q: Quantity, tol: Tolerance) -> TrendRow {
     let levels: Vec<f64> = rows.iter().map(|r| r.level).collect();
     let values: Vec<f64> = rows.iter().map(|r| q.of(&r.run)).collect();
-    let trend = classify(&values, q.trend_tolerance(&values));
+    let tolerance = tol.of(command, q, &values);
+    let trend = classify(&values, tolerance);
     let rs = relative_span(&values);
     // a line below 1 % of its spectrum's nominal fundamental is noise floor
     let significant = match q {
@@ -156,23 +247,25 @@ fn trend_row(fault: FaultKind, command: StdCommand, rows: &[&SingleRow], q: Quan
         levels,
         values,
         trend,
+        tolerance,
         relative_span: rs,
         significant,
         usable_precursor: trend.is_monotonic() && rs >= 0.01 && significant,
     }
 }
 
-/// The trends of every quantity, per fault and map command.
-pub fn group_trends(single: &[SingleRow]) -> Vec<TrendRow> {
+/// The trends of every quantity, per fault and map command, over the levels `keep` accepts.
+pub fn group_trends(single: &[SingleRow], tol: Tolerance, keep: impl Fn(FaultKind, f64) -> bool) -> Vec<TrendRow> {
     let mut out = Vec::new();
     for f in FaultKind::ALL {
         for c in StdCommand::MAP_COMMANDS {
-            let mut rows: Vec<&SingleRow> = single.iter().filter(|r| r.fault == f && r.command == c).collect();
+            let mut rows: Vec<&SingleRow> =
+                single.iter().filter(|r| r.fault == f && r.command == c && keep(f, r.level)).collect();
             rows.sort_by(|a, b| a.level.total_cmp(&b.level));
             if rows.is_empty() {
                 continue;
             }
-            out.extend(Quantity::all().into_iter().map(|q| trend_row(f, c, &rows, q)));
+            out.extend(Quantity::all().into_iter().map(|q| trend_row(f, c, &rows, q, tol)));
         }
     }
     out

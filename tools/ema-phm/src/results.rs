@@ -39,14 +39,46 @@ pub struct Fig18 {
     pub control_measured: Vec<(String, f64)>,
 }
 
+/// One of the paper's findings checked against the study's numbers.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Finding {
+    /// "F1", "F2a", ...
     pub id: String,
+    /// the paper's claim
     pub paper: String,
+    /// what this implementation measures (over the paper's fault range)
     pub this_implementation: String,
-    /// None: could not be evaluated (data missing)
+    /// whether the check passes over the paper's fault range (None: could not be evaluated)
     pub agrees: Option<bool>,
+    /// why it agrees or not
     pub why: String,
+    /// Some(reason): the check holds by construction of the model or the method, so passing
+    /// it is no agreement with the paper
+    #[serde(default)]
+    pub by_construction: Option<String>,
+    /// what the check now demands beyond the study before issue 10, if it was made stricter
+    #[serde(default)]
+    pub stricter: Option<String>,
+    /// the same check over the FMU's whole fault range
+    #[serde(default)]
+    pub full_range: Option<RangeCheck>,
+    /// the check over the whole range with the fixed tolerance of the study before issue 10
+    /// (2e-5 for C), to tell in the change table what the noise threshold changed
+    #[serde(default)]
+    pub legacy_tolerance_agrees: Option<bool>,
+    /// the same with the spectral lines read at the FFT bins instead of at their peaks (what
+    /// the refinement changed)
+    #[serde(default)]
+    pub binned_agrees: Option<bool>,
+}
+
+/// A finding's check over another range of fault levels.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct RangeCheck {
+    /// whether the check passes there
+    pub agrees: Option<bool>,
+    /// what is measured there
+    pub this_implementation: String,
 }
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -80,6 +112,15 @@ pub struct StudyResults {
     #[serde(default)]
     pub three_fault: Option<crate::multi_fault::ThreeFaultStudy>,
     pub findings: Vec<Finding>,
+    /// the findings whose verdict differs from the study before issue 10, and why
+    #[serde(default)]
+    pub changes: Vec<crate::findings::Change>,
+    /// the model's numerical noise: the spread of every quantity over reruns of the nominal
+    /// case that differ imperceptibly; 3 sigma of it is the step a trend must exceed
+    pub noise_floor: crate::precursors::NoiseFloor,
+    /// the study's parts repeated with realistic sensor noise (None: skipped)
+    #[serde(default)]
+    pub sensor_noise: Option<crate::noise::NoiseStudy>,
     pub timings: Timings,
     /// traces kept for the figures: (label, scenario index in map_scenarios(), EMA trace)
     #[serde(skip)]
@@ -99,7 +140,44 @@ impl StudyResults {
 }
 
 impl Finding {
+    /// A finding with its check's outcome.
     pub fn new(id: &str, paper: &str, this: String, agrees: Option<bool>, why: String) -> Finding {
-        Finding { id: id.into(), paper: paper.into(), this_implementation: this, agrees, why }
+        Finding {
+            id: id.into(),
+            paper: paper.into(),
+            this_implementation: this,
+            agrees,
+            why,
+            by_construction: None,
+            stricter: None,
+            full_range: None,
+            legacy_tolerance_agrees: None,
+            binned_agrees: None,
+        }
+    }
+
+    /// Mark the finding as holding by construction, with the reason.
+    pub fn by_construction(mut self, reason: &str) -> Finding {
+        self.by_construction = Some(reason.into());
+        self
+    }
+
+    /// Say what the check demands beyond the previous study's.
+    pub fn stricter(mut self, what: &str) -> Finding {
+        self.stricter = Some(what.into());
+        self
+    }
+
+    /// The judgement in one word: "agrees", "disagrees", "by construction" (the check passes
+    /// but shows no agreement), "fails by construction" (a check that should hold by
+    /// construction fails: a bug) or "n/a".
+    pub fn verdict(&self) -> &'static str {
+        match (self.by_construction.is_some(), self.agrees) {
+            (true, Some(true)) => "by construction",
+            (true, Some(false)) => "fails by construction",
+            (false, Some(true)) => "agrees",
+            (false, Some(false)) => "disagrees",
+            (_, None) => "n/a",
+        }
     }
 }

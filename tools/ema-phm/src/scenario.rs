@@ -5,12 +5,14 @@
 //! durations) are those of the one table, `ema_physics::command::StandardCommand`; this
 //! module adds only how the tool samples and analyses them:
 //! - communication step 2e-5 s (Nyquist 25 kHz: the 3rd multiple of ~2040 Hz is resolved);
-//! - the three map commands run over shorter windows than the table's durations, so that the
-//!   default three-map campaign (8 x 6 fault levels x 3 commands) stays within its time
-//!   budget: sine 0.16 s (3 periods), high-slope ramp 0.26 s (FFT window 0.2 s from 0.06 s:
-//!   5 Hz resolution; the surface travels about 0.25 rad, clear of its stops), open-loop step
-//!   0.16 s; the closed-loop step runs over the table's duration;
-//! - spectra use the steady part from 0.06 s.
+//! - the sine and the open-loop step run over shorter windows than the table's durations, so
+//!   that the map campaigns stay within their time budget: sine 0.16 s (3 periods), open-loop
+//!   step 0.16 s; the high-slope ramp runs 0.42 s (issue 10): its start-up transient ends
+//!   before its spectrum window, 0.14-0.42 s (0.28 s: 3.57 Hz resolution), and the surface,
+//!   at about 1.07 rad/s, stays clear of the +-0.5 rad stop (the study measures both and its
+//!   report states them); the closed-loop step runs over the table's duration;
+//! - spectra use the steady part: from 0.06 s for the sine and the steps (one sine period
+//!   after the start), from 0.14 s for the ramp.
 //!
 //! The samples are computed here with the platform's `sin` (as an importer feeding the input
 //! would); the FMU's built-in commands use `libm`, which differs by at most 2 ulps on some
@@ -156,11 +158,30 @@ impl StdCommand {
     pub fn window(self) -> f64 {
         match self {
             StdCommand::Sine | StdCommand::OlStep => 0.16,
-            StdCommand::Ramp => 0.26,
+            StdCommand::Ramp => 0.42,
             StdCommand::ClStep => self.standard().duration(),
         }
     }
 
+    /// Start of the steady part the spectra use (s) (see the module comment).
+    pub fn steady_from(self) -> f64 {
+        match self {
+            StdCommand::Ramp => 0.14,
+            _ => 0.06,
+        }
+    }
+
+    /// What the spectrum window of the command holds, for the report.
+    pub fn window_contents(self) -> &'static str {
+        match self {
+            StdCommand::Sine => "periods 2 and 3 of the 20 Hz sine, after the first period's transient",
+            StdCommand::Ramp => "the motor at its speed limit only, the start-up transient before it",
+            StdCommand::OlStep => "the open-loop constant-speed regime, after the step's transient",
+            StdCommand::ClStep => "the settling and the friction-held position after the step",
+        }
+    }
+
+    /// The sampled scenario of the command.
     pub fn scenario(self) -> Scenario {
         let c = self.standard();
         Scenario {
@@ -169,7 +190,7 @@ impl StdCommand {
             closed_loop: c.closed_loop(),
             duration: self.window(),
             dt: DEFAULT_DT,
-            steady_from: 0.06,
+            steady_from: self.steady_from(),
         }
     }
 }
@@ -240,9 +261,9 @@ mod tests {
         assert_eq!(st.command.at(0.01), 0.005);
         assert!(!st.closed_loop);
         assert_eq!(r.grid().len(), r.steps() + 1);
-        assert!((r.grid()[r.steps()] - 0.26).abs() < 1e-12);
-        // 0.2 s steady window at 2e-5 s: 5 Hz resolution
-        assert_eq!(r.steps() - r.steady_index(), 10000);
+        assert!((r.grid()[r.steps()] - 0.42).abs() < 1e-12);
+        // 0.28 s steady window at 2e-5 s: 3.57 Hz resolution
+        assert_eq!(r.steps() - r.steady_index(), 14000);
     }
 
     #[test]

@@ -19,7 +19,8 @@ use crate::faults::FaultKind;
 use crate::findings::findings;
 use crate::identify::{identify, identify_with};
 use crate::levels::{fault_set, map_levels, nominal_faults, single_levels};
-use crate::precursors::{group_trends, rank, SingleRow};
+use crate::noise::{noise_floor, noise_study, NoiseInputs};
+use crate::precursors::{group_trends, rank, SingleRow, Tolerance};
 use crate::results::{Fig18, PairResult, StudyResults, Timings};
 use crate::scenario::{Scenario, StdCommand};
 use crate::sweep::{monitor_traces, run_jobs, run_pool, Job, Pair};
@@ -174,10 +175,29 @@ pub fn run_study(pair: &Pair, cfg: &StudyConfig) -> Result<StudyResults> {
     let x = Ctx { pair, cfg, scenarios, monitors, nominal };
 
     let t0 = Instant::now();
+    let floor = noise_floor(pair, &x.scenarios, &x.monitors, &x.nominal, cfg.noise_reruns, None)?;
     let single = single_fault_sweeps(&x)?;
     let single_fault_s = secs(t0);
-    let trends = group_trends(&single);
+    // the tables over every level; the findings judge the paper's range apart
+    let trends = group_trends(&single, Tolerance::Noise(&floor), |_, _| true);
     let rankings = rank(&trends);
+    let sensor_noise = match cfg.sensor_noise {
+        Some(n) => {
+            let inputs = NoiseInputs {
+                pair,
+                cfg,
+                scenarios: &x.scenarios,
+                monitors: &x.monitors,
+                nominal: &x.nominal,
+                single: &single,
+                ideal: &floor,
+            };
+            Some(noise_study(&inputs, n, cfg.noise_reruns)?)
+        }
+        None => None,
+    };
+    let noise_runs = 3 * cfg.noise_reruns * (1 + usize::from(sensor_noise.is_some()))
+        + sensor_noise.as_ref().map_or(0, |_| 3 * cfg.map_g1_levels * cfg.map_g2_levels + 3);
 
     let t0 = Instant::now();
     let camp = default_campaign(pair, &x.monitors, cfg)?;
@@ -205,7 +225,8 @@ pub fn run_study(pair: &Pair, cfg: &StudyConfig) -> Result<StudyResults> {
     let three_fault_runs = three_fault.as_ref().map_or(0, |t| t.map_runs + 3 * (t.validation.cases.len() + 1));
 
     let mut kept = figure_traces(&x)?;
-    let runs = x.monitors.len() + single.len() + camp.runs.len() + pair_runs + 6 + kept.len() + three_fault_runs;
+    let runs =
+        x.monitors.len() + single.len() + camp.runs.len() + pair_runs + 6 + kept.len() + three_fault_runs + noise_runs;
     kept.extend(
         fig18_traces.into_iter().map(|(ci, t)| (format!("fig18 {}", StdCommand::MAP_COMMANDS[ci].name()), ci, t)),
     );
@@ -231,6 +252,9 @@ pub fn run_study(pair: &Pair, cfg: &StudyConfig) -> Result<StudyResults> {
         fig18: Some(fig18),
         three_fault,
         findings: Vec::new(),
+        changes: Vec::new(),
+        noise_floor: floor,
+        sensor_noise,
         timings: Timings {
             monitor_s,
             single_fault_s,
@@ -245,6 +269,7 @@ pub fn run_study(pair: &Pair, cfg: &StudyConfig) -> Result<StudyResults> {
         monitors: x.monitors,
     };
     results.findings = findings(&results);
+    results.changes = crate::findings::changes(&results)?;
     results.timings.total_s = t_all.elapsed().as_secs_f64();
     Ok(results)
 }

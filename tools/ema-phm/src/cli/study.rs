@@ -58,14 +58,17 @@ pub fn run(a: StudyArgs) -> Result<()> {
     let pair = a.fmus.open()?;
     let r = run_study(&pair, &cfg)?;
     write_study(&r, &a.out)?;
-    let agree = r.findings.iter().filter(|f| f.agrees == Some(true)).count();
+    let count = |v: &str| r.findings.iter().filter(|f| f.verdict() == v).count();
+    let (agree, construction) = (count("agrees"), count("by construction"));
     let report = a.out.join("report.md");
     match a.format.format {
         Format::Text => {
             print!("{}", findings_text(&r));
             println!(
-                "{agree} of {} findings agree; {} runs in {:.1} s; report in {}",
+                "{agree} of {} findings agree, {construction} hold by construction, {} changed against the \
+                previous study; {} runs in {:.1} s; report in {}",
                 r.findings.len(),
+                r.changes.len(),
                 r.timings.runs,
                 r.timings.total_s,
                 report.display()
@@ -74,6 +77,7 @@ pub fn run(a: StudyArgs) -> Result<()> {
         }
         Format::Json => print_json(&json!({
             "out": a.out, "report": report, "findings": r.findings, "agree": agree,
+            "by_construction": construction, "changes": r.changes,
             "runs": r.timings.runs, "total_s": r.timings.total_s,
         })),
     }

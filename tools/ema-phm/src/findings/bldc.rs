@@ -18,42 +18,59 @@ pub(super) fn f9_coil_short_sub_harmonics(r: &StudyResults, out: &mut Vec<Findin
         let rise = s3.values.last() > s3.values.first() && s23.values.last() > s23.values.first();
         let (lv, dom) = dominance(r, CoilShort, L::Sub3, &[L::Sub6, L::Sub2, L::Sub23], 0.02);
         let dom_ok = !dom.is_empty() && dom.iter().all(|d| *d);
-        out.push(Finding::new(
-            "F9a",
-            "Coil short brings the f_M/3 and 2 f_M/3 sub-harmonics (monotonic)",
-            format!(
-                "f_M/3: {} ({}); 2f_M/3: {} ({}) over coil short {}",
-                seq(s3),
-                s3.trend.label(),
-                seq(s23),
-                s23.trend.label(),
-                seq_levels(s3)
-            ),
-            Some(rise && s3.trend == Trend::Increasing),
-            if rise {
-                "the weaker phase lowers the torque in the two of six \
+        out.push(
+            Finding::new(
+                "F9a",
+                "Coil short brings the f_M/3 and 2 f_M/3 sub-harmonics (monotonic)",
+                format!(
+                    "f_M/3: {} ({}); 2f_M/3: {} ({}) over coil short {}",
+                    seq(s3),
+                    s3.trend.label(),
+                    seq(s23),
+                    s23.trend.label(),
+                    seq_levels(s3)
+                ),
+                Some(rise && s3.trend == Trend::Increasing && s23.trend == Trend::Increasing),
+                if rise && s3.trend == Trend::Increasing && s23.trend == Trend::Increasing {
+                    "the weaker phase lowers the torque in the two of six \
                 commutation sectors per electrical period where it conducts: \
-                ripple at 2 f_e = f_M/3 and its multiple 2 f_M/3"
-                    .into()
-            } else {
-                "the sub-harmonics do not rise".into()
-            },
-        ));
-        out.push(Finding::new(
-            "F9b",
-            "Coil short: f_M/3 is the dominant sub-harmonic above a 0.02 fault ratio",
-            format!(
-                "f_M/3 largest of the sub-harmonics at levels {}: {}",
-                lv.iter().map(|v| f3(*v)).collect::<Vec<_>>().join(", "),
-                dom.iter().map(|d| if *d { "yes" } else { "no" }).collect::<Vec<_>>().join(", ")
+                ripple at 2 f_e = f_M/3 and its multiple 2 f_M/3, both growing at every step"
+                        .into()
+                } else if rise {
+                    format!(
+                        "both lines are larger at the largest short, but not both at every step (f_M/3 {}, 2f_M/3 {})",
+                        s3.trend.label(),
+                        s23.trend.label()
+                    )
+                } else {
+                    "the sub-harmonics do not rise".into()
+                },
+            )
+            .stricter(
+                "both lines must grow at every step (before: f_M/3 at every step, 2f_M/3 only last against first)",
             ),
-            Some(dom_ok),
-            if dom_ok {
-                "as in the paper's Fig. 13".into()
-            } else {
-                "f_M/3 is not the largest sub-harmonic at every level above 0.02".into()
-            },
-        ));
+        );
+        out.push(
+            Finding::new(
+                "F9b",
+                "Coil short: f_M/3 is the dominant sub-harmonic above a 0.02 fault ratio",
+                format!(
+                    "f_M/3 largest of the sub-harmonics at levels {}: {}",
+                    lv.iter().map(|v| f3(*v)).collect::<Vec<_>>().join(", "),
+                    dom.iter().map(|d| if *d { "yes" } else { "no" }).collect::<Vec<_>>().join(", ")
+                ),
+                Some(dom_ok),
+                if dom_ok {
+                    "as in the paper's Fig. 13".into()
+                } else {
+                    "f_M/3 is not the largest sub-harmonic at every level above 0.02".into()
+                },
+            )
+            .by_construction(
+                "at first order in the short ratio the coil short modulates the torque at f_M/3 and its \
+            multiples only, so its own line dominates whatever the model's numbers",
+            ),
+        );
     }
 }
 
@@ -82,13 +99,16 @@ pub(super) fn f10_eccentricity_sub_harmonics(r: &StudyResults, out: &mut Vec<Fin
                 "k_e modulated by (1 + zeta cos theta_r) puts lines at f_M/6 and \
                 f_M/2, both growing with zeta"
                     .into()
-            } else if rise && s6.trend == Trend::Increasing {
+            } else if s6.trend == Trend::Increasing {
                 let ratio = s6.values.last().unwrap() / s2.values.last().unwrap().max(1e-300);
                 format!(
-                    "f_M/6 grows monotonically, but f_M/2 only grows overall ({}): \
-                    in this model it stays about {:.0} times smaller than f_M/6, a \
-                    weak line whose amplitude does not follow the fault level step \
-                    by step",
+                    "f_M/6 grows monotonically, but f_M/2 does not ({}; about {:.0} times smaller than f_M/6 \
+                    at the largest level): Eq. 6 puts one factor (1 + zeta cos theta_r) on the back-EMF of \
+                    the three phases, which modulates the torque at the mechanical frequency f_M/6 at first \
+                    order in zeta; an f_M/2 line needs the three phases to differ and appears only at \
+                    third order, in the noise. Reading the factor per phase angle would make f_M/2 but \
+                    remove f_M/6; this model keeps the reading that follows the paper's equation, so F10a \
+                    cannot agree",
                     s2.trend.label(),
                     ratio
                 )
@@ -96,21 +116,27 @@ pub(super) fn f10_eccentricity_sub_harmonics(r: &StudyResults, out: &mut Vec<Fin
                 "the sub-harmonics do not rise".into()
             },
         ));
-        out.push(Finding::new(
-            "F10b",
-            "Eccentricity: f_M/6 is the dominant sub-harmonic above 1 %",
-            format!(
-                "f_M/6 largest of the sub-harmonics at levels {}: {}",
-                lv.iter().map(|v| f3(*v)).collect::<Vec<_>>().join(", "),
-                dom.iter().map(|d| if *d { "yes" } else { "no" }).collect::<Vec<_>>().join(", ")
+        out.push(
+            Finding::new(
+                "F10b",
+                "Eccentricity: f_M/6 is the dominant sub-harmonic above 1 %",
+                format!(
+                    "f_M/6 largest of the sub-harmonics at levels {}: {}",
+                    lv.iter().map(|v| f3(*v)).collect::<Vec<_>>().join(", "),
+                    dom.iter().map(|d| if *d { "yes" } else { "no" }).collect::<Vec<_>>().join(", ")
+                ),
+                Some(dom_ok),
+                if dom_ok {
+                    "as in the paper's Fig. 14".into()
+                } else {
+                    "f_M/6 is not the largest sub-harmonic at every level above 1 %".into()
+                },
+            )
+            .by_construction(
+                "at first order in zeta the eccentricity of Eq. 6 modulates the torque at f_M/6 only, so \
+            its own line dominates whatever the model's numbers",
             ),
-            Some(dom_ok),
-            if dom_ok {
-                "as in the paper's Fig. 14".into()
-            } else {
-                "f_M/6 is not the largest sub-harmonic at every level above 1 %".into()
-            },
-        ));
+        );
     }
 }
 

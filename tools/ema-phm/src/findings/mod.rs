@@ -1,18 +1,101 @@
 //! The paper's findings checked one by one against the study's numbers: one function per
 //! finding (grouped by command in the submodules), each giving the paper's claim, what this
-//! implementation finds, whether they agree and why.
+//! implementation finds, whether they agree and why. Each check runs on three views of the
+//! results: the paper's fault range (the verdict), the FMU's whole range (reported beside),
+//! and, to attribute the changes against the previous study (`changes`), the whole range with
+//! the pre-issue-10 fixed tolerance, with the lines read at the bins or at their peaks.
 
 use std::fmt::Write as _;
 
-use crate::results::{Finding, StudyResults};
+use crate::precursors::{group_trends, Tolerance};
+use crate::results::{Finding, RangeCheck, StudyResults};
 
 mod bldc;
+mod changes;
 mod maps;
 mod ramp;
 mod sine;
 
-/// Check the paper's findings on the study's numbers, in report order.
+pub use changes::{changes, Change};
+
+/// How the results are seen by one run of the checks.
+#[derive(Clone, Copy)]
+struct View<'a> {
+    tol: Tolerance<'a>,
+    /// the paper's fault range only (else the FMU's whole range)
+    paper_range: bool,
+    /// the lines as the FFT bins read them (else at their peaks)
+    binned: bool,
+}
+
+/// The results seen over a range of levels with a tolerance: the single-fault rows outside
+/// the range dropped, the lines read at the bins if asked, and the trends classified again
+/// (the traces are not needed).
+fn view(r: &StudyResults, v: View) -> StudyResults {
+    let keep = |f: crate::faults::FaultKind, lv: f64| !v.paper_range || f.in_paper_range(lv);
+    let single: Vec<_> = r
+        .single
+        .iter()
+        .filter(|s| keep(s.fault, s.level))
+        .cloned()
+        .map(|mut s| {
+            if v.binned {
+                s.run.motor_lines = s.run.motor_lines_binned.clone();
+                s.run.user_lines = s.run.user_lines_binned.clone();
+            }
+            s
+        })
+        .collect();
+    let tol = v.tol;
+    let trends = group_trends(&single, tol, keep);
+    StudyResults {
+        config: r.config.clone(),
+        ema_fmu: r.ema_fmu.clone(),
+        monitor_fmu: r.monitor_fmu.clone(),
+        nominal: r.nominal.clone(),
+        ranges: r.ranges.clone(),
+        single,
+        trends,
+        rankings: Default::default(),
+        default_maps: r.default_maps.clone(),
+        friction_coil_candidates: Vec::new(),
+        pairs: r.pairs.clone(),
+        fig18: r.fig18.clone(),
+        three_fault: None,
+        findings: Vec::new(),
+        changes: Vec::new(),
+        noise_floor: r.noise_floor.clone(),
+        sensor_noise: None,
+        timings: r.timings.clone(),
+        traces: Vec::new(),
+        monitors: Vec::new(),
+    }
+}
+
+/// Check the paper's findings: the verdict over the paper's fault range, with the FMU's whole
+/// range and the legacy tolerance beside.
 pub fn findings(r: &StudyResults) -> Vec<Finding> {
+    let noise = Tolerance::Noise(&r.noise_floor);
+    let paper = checks(&view(r, View { tol: noise, paper_range: true, binned: false }));
+    let full = checks(&view(r, View { tol: noise, paper_range: false, binned: false }));
+    let legacy = checks(&view(r, View { tol: Tolerance::Legacy, paper_range: false, binned: false }));
+    let binned = checks(&view(r, View { tol: Tolerance::Legacy, paper_range: false, binned: true }));
+    paper
+        .into_iter()
+        .map(|mut f| {
+            if let Some(g) = full.iter().find(|g| g.id == f.id) {
+                f.full_range =
+                    Some(RangeCheck { agrees: g.agrees, this_implementation: g.this_implementation.clone() });
+            }
+            f.legacy_tolerance_agrees = legacy.iter().find(|g| g.id == f.id).and_then(|g| g.agrees);
+            f.binned_agrees = binned.iter().find(|g| g.id == f.id).and_then(|g| g.agrees);
+            f
+        })
+        .collect()
+}
+
+/// The checks on one view, in report order.
+fn checks(r: &StudyResults) -> Vec<Finding> {
     let checks: [fn(&StudyResults, &mut Vec<Finding>); 18] = [
         ramp::f1_nominal_fundamental,
         ramp::f2_fundamental_vs_friction,
@@ -44,12 +127,7 @@ pub fn findings(r: &StudyResults) -> Vec<Finding> {
 pub fn findings_text(r: &StudyResults) -> String {
     let mut s = String::new();
     for f in &r.findings {
-        let a = match f.agrees {
-            Some(true) => "agrees",
-            Some(false) => "DISAGREES",
-            None => "n/a",
-        };
-        let _ = writeln!(s, "{:<5} {:<10} {}\n      -> {}", f.id, a, f.paper, f.this_implementation);
+        let _ = writeln!(s, "{:<5} {:<22} {}\n      -> {}", f.id, f.verdict(), f.paper, f.this_implementation);
     }
     s
 }

@@ -17,25 +17,31 @@ pub(super) fn f1_nominal_fundamental(r: &StudyResults, out: &mut Vec<Finding>) {
     if let Some(t) = tr(Friction, Ramp, Q::FundamentalFreq) {
         let f0 = t.values[0];
         let ok = (f0 - 2040.0).abs() / 2040.0 < 0.05;
-        out.push(Finding::new(
-            "F1",
-            "Nominal high-slope ramp: fundamental of the velocity spectrum near 2040 Hz",
-            format!(
-                "{} Hz (motor velocity, resolution {} Hz)",
-                f3(f0),
-                f3(r.single
-                    .iter()
-                    .filter(|s| s.command == Ramp)
-                    .find_map(|s| s.run.motor_lines.as_ref().map(|l| l.resolution))
-                    .unwrap_or(f64::NAN))
+        out.push(
+            Finding::new(
+                "F1",
+                "Nominal high-slope ramp: fundamental of the velocity spectrum near 2040 Hz",
+                format!(
+                    "{} Hz (motor velocity, resolution {} Hz)",
+                    f3(f0),
+                    f3(r.single
+                        .iter()
+                        .filter(|s| s.command == Ramp)
+                        .find_map(|s| s.run.motor_lines.as_ref().map(|l| l.resolution))
+                        .unwrap_or(f64::NAN))
+                ),
+                Some(ok),
+                if ok {
+                    "within 5 % of 2040 Hz: the motor runs at its speed limit, f_M = 2 p n f_wM (eq. 7)".into()
+                } else {
+                    "more than 5 % from 2040 Hz: the model's speed limit differs from the paper's calibration".into()
+                },
+            )
+            .by_construction(
+                "the back-EMF constant K_e is calibrated so that the speed limit puts f_M at 2040 Hz \
+            (ema-reference.md), so the line's place is an input, not a prediction",
             ),
-            Some(ok),
-            if ok {
-                "within 5 % of 2040 Hz: the motor runs at its speed limit, f_M = 2 p n f_wM (eq. 7)".into()
-            } else {
-                "more than 5 % from 2040 Hz: the model's speed limit differs from the paper's calibration".into()
-            },
-        ));
+        );
     }
 }
 
@@ -46,10 +52,8 @@ pub(super) fn f2_fundamental_vs_friction(r: &StudyResults, out: &mut Vec<Finding
     if let (Some(tf), Some(ta)) = (tr(Friction, Ramp, Q::FundamentalFreq), tr(Friction, Ramp, Q::motor(L::Fundamental)))
     {
         let drop = (tf.values[0] - tf.values.last().unwrap()) / tf.values[0];
-        let ok_f = drop > 0.0
-            && drop < 0.15
-            && matches!(tf.trend, Trend::Decreasing | Trend::Constant | Trend::NonMonotonic)
-            && tf.values.last() < tf.values.first();
+        // every step down by more than the noise threshold, and slight (under 15 %)
+        let ok_f = drop > 0.0 && drop < 0.15 && tf.trend == Trend::Decreasing;
         out.push(Finding::new(
             "F2a",
             "Ramp: the fundamental slightly decreases as friction grows",
@@ -62,11 +66,14 @@ pub(super) fn f2_fundamental_vs_friction(r: &StudyResults, out: &mut Vec<Finding
             ),
             Some(ok_f),
             if ok_f {
-                "friction lowers the saturated motor speed, so f_M = 2 p n f_wM falls a little".into()
+                "friction lowers the saturated motor speed, so f_M = 2 p n f_wM falls a little at every step".into()
+            } else if tf.trend != Trend::Decreasing {
+                format!("f_M does not fall at every step ({}, steps under {} Hz count as none)", tf.trend.label(), f3(tf.tolerance))
             } else {
-                "f_M does not fall slightly with friction in this model".into()
+                "f_M falls by 15 % or more: not slightly".into()
             },
-        ));
+        )
+        .stricter("every step must fall by more than the noise threshold (before: any trend with the last below the first)"));
         let ok_a = ta.trend == Trend::Increasing;
         out.push(Finding::new(
             "F2b",
@@ -91,24 +98,30 @@ pub(super) fn f2c_multiples_vs_friction(r: &StudyResults, out: &mut Vec<Finding>
     let tr = |f, c, q| r.trend(f, c, q);
     if let (Some(h2), Some(h3)) = (tr(Friction, Ramp, Q::motor(L::H2)), tr(Friction, Ramp, Q::motor(L::H3))) {
         let up = |t: &TrendRow| t.values.last().unwrap() > t.values.first().unwrap();
-        let ok = up(h2) && up(h3);
-        out.push(Finding::new(
-            "F2c",
-            "Ramp: increasing, non-monotonic 2nd and 3rd multiples arise with friction",
-            format!("2f_M: {} ({}); 3f_M: {} ({})", seq(h2), h2.trend.label(), seq(h3), h3.trend.label()),
-            Some(ok),
-            if ok {
-                if h2.trend == Trend::Increasing && h3.trend == Trend::Increasing {
-                    "both multiples grow with friction; here they grow \
-                    monotonically, where the paper calls them non-monotonic"
+        // the paper's words: increasing overall, and non-monotonic
+        let ok = up(h2) && up(h3) && h2.trend == Trend::NonMonotonic && h3.trend == Trend::NonMonotonic;
+        out.push(
+            Finding::new(
+                "F2c",
+                "Ramp: increasing, non-monotonic 2nd and 3rd multiples arise with friction",
+                format!("2f_M: {} ({}); 3f_M: {} ({})", seq(h2), h2.trend.label(), seq(h3), h3.trend.label()),
+                Some(ok),
+                if ok {
+                    "both multiples are larger at the highest friction than at nominal and go up and down on the way"
                         .into()
+                } else if up(h2) && up(h3) {
+                    format!(
+                        "both multiples grow with friction, but not both non-monotonically as the paper says \
+                    (2f_M {}, 3f_M {}; steps under 3 sigma of the numerical noise count as none)",
+                        h2.trend.label(),
+                        h3.trend.label()
+                    )
                 } else {
-                    "both multiples are larger at the highest friction than at nominal".into()
-                }
-            } else {
-                "the multiples do not grow with friction here".into()
-            },
-        ));
+                    "the multiples do not grow with friction here".into()
+                },
+            )
+            .stricter("both multiples must be non-monotonic, as the paper says (before: only larger at the end)"),
+        );
     }
 }
 
@@ -211,22 +224,28 @@ pub(super) fn f5_current_reference_c_is_one(r: &StudyResults, out: &mut Vec<Find
     if let Some(t) = tr(Friction, Ramp, Q::C(CURRENT_REFERENCE)) {
         let dev = t.values.iter().map(|v| (v - 1.0).abs()).fold(0.0, f64::max);
         let ok = dev < 1e-3;
-        out.push(Finding::new(
-            "F5",
-            "Ramp: C of reference current is always 1",
-            format!("max |C - 1| = {} over friction {}", f3(dev), seq_levels(t)),
-            Some(ok),
-            if ok {
-                "both controllers saturate the current reference at I_max during \
+        out.push(
+            Finding::new(
+                "F5",
+                "Ramp: C of reference current is always 1",
+                format!("max |C - 1| = {} over friction {}", f3(dev), seq_levels(t)),
+                Some(ok),
+                if ok {
+                    "both controllers saturate the current reference at I_max during \
                 the ramp (velocity regime)"
-                    .into()
-            } else {
-                "the current reference is not saturated for the whole run in \
+                        .into()
+                } else {
+                    "the current reference is not saturated for the whole run in \
                 both models: the start transient and the approach to saturation \
                 differ"
-                    .into()
-            },
-        ));
+                        .into()
+                },
+            )
+            .by_construction(
+                "EMA and monitor share the controller and its current limit I_max, and the ramp asks for more \
+            speed than either can give, so both references sit at I_max: C = 1 follows from the set-up",
+            ),
+        );
     }
 }
 
@@ -237,25 +256,40 @@ pub(super) fn f6_kinematic_c_vs_friction(r: &StudyResults, out: &mut Vec<Finding
     if let (Some(p), Some(v)) = (tr(Friction, Ramp, Q::C(USER_POSITION)), tr(Friction, Ramp, Q::C(USER_VELOCITY))) {
         let dp = p.values.last().unwrap() - p.values[0];
         let dv = v.values.last().unwrap() - v.values[0];
-        let ok = dp >= -1e-4 && dv >= -1e-4 && dp.abs() < 0.05 && dv.abs() < 0.05;
-        out.push(Finding::new(
-            "F6",
-            "Ramp: C of user position and velocity shows a negligible increase with friction",
-            format!("change over the friction range: user position {:+.4}, user velocity {:+.4}", dp, dv),
-            Some(ok),
-            if ok {
-                "friction slows the surface slightly: x_T shrinks and C rises a little".into()
-            } else if dp > 0.0 && dv > 0.0 {
+        // an increase (no fall beyond the noise threshold) that stays negligible: a relative span
+        // under 1 %, the bound below which the study calls a C no usable precursor
+        let ok = dp >= -p.tolerance && dv >= -v.tolerance && p.relative_span < 0.01 && v.relative_span < 0.01;
+        out.push(
+            Finding::new(
+                "F6",
+                "Ramp: C of user position and velocity shows a negligible increase with friction",
                 format!(
-                    "C does rise with friction, but by more than a negligible amount \
+                "change over friction {}: user position {:+.4} (span {:.2} %), user velocity {:+.4} (span {:.2} %); \
+                3 sigma of the numerical noise {} and {}",
+                seq_levels(p),
+                dp,
+                100.0 * p.relative_span,
+                dv,
+                100.0 * v.relative_span,
+                f3(p.tolerance),
+                f3(v.tolerance)
+            ),
+                Some(ok),
+                if ok {
+                    "friction slows the surface slightly: x_T shrinks and C rises a little".into()
+                } else if dp > 0.0 && dv > 0.0 {
+                    format!(
+                        "C does rise with friction, but by more than a negligible amount \
                 over this FMU's friction range (up to {} x nominal): the \
                 saturated speed falls with friction (see F2a), so the EMA lags \
                 the monitor more and more during the ramp",
-                    f3(*p.levels.last().unwrap())
-                )
-            } else {
-                "C does not rise with friction in this model".into()
-            },
-        ));
+                        f3(*p.levels.last().unwrap())
+                    )
+                } else {
+                    "C does not rise with friction in this model".into()
+                },
+            )
+            .stricter("negligible: a relative span under 1 % and no fall beyond 3 sigma (before: a change under 0.05)"),
+        );
     }
 }

@@ -6,29 +6,30 @@ use std::path::Path;
 
 use anyhow::Result;
 
-use super::figures::{figure_lines, figure_trend, spectrum_figure};
-use crate::faults::FaultKind;
-use crate::format::{f3, seq, seq_levels};
+use super::figures::spectrum_figure;
+use crate::format::f3;
 use crate::plots::Figure;
-use crate::precursors::Quantity;
 use crate::results::StudyResults;
-use crate::scenario::{Scenario, StdCommand};
+use crate::scenario::Scenario;
 use crate::signals::{short_label, CURRENT_REFERENCE, MOTOR_TORQUE, MOTOR_VELOCITY, USER_POSITION};
 
 /// A section writer: the Markdown text, the results, the figures folder, the map scenarios.
 type Section = fn(&mut String, &StudyResults, &Path, &[Scenario]) -> Result<()>;
 
 /// The sections in report order.
-const SECTIONS: [Section; 9] = [
+const SECTIONS: [Section; 12] = [
     header_and_method,
-    findings_table,
+    super::findings::findings_table,
+    super::findings::changes_table,
+    super::noise::windows_and_lines,
     time_responses,
     spectra,
-    single_fault,
-    fault_maps,
-    fig18_identification,
+    super::single_fault::single_fault,
+    super::noise::noise_section,
+    super::maps::fault_maps,
+    super::maps::fig18_identification,
     super::three_fault::three_fault_identification,
-    candidates_and_pairs,
+    super::maps::candidates_and_pairs,
 ];
 
 /// The whole report.md text (figures written to `figs` on the way).
@@ -41,7 +42,7 @@ pub fn study_markdown(r: &StudyResults, figs: &Path, scen: &[Scenario]) -> Resul
 }
 
 /// Escape the pipes of a table cell.
-fn md_escape(s: &str) -> String {
+pub(super) fn md_escape(s: &str) -> String {
     s.replace('|', "\\|")
 }
 
@@ -90,7 +91,8 @@ fn header_and_method(md: &mut String, r: &StudyResults, figs: &Path, scen: &[Sce
         within +-8 % of 2 p n f_wM (eq. 7, p = 4, n = 3, f_wM from the \
         mean motor speed) or at the command frequency for the sine; the \
         multiples and sub-harmonics within +-3 % of their ratio to the \
-        located f_M.",
+        located f_M; each line's frequency and amplitude then read at its \
+        peak (section \"Windows and line amplitudes\").",
         f3(1.0 / (scen[2].duration - scen[2].steady_from))
     )?;
     writeln!(
@@ -106,10 +108,10 @@ fn header_and_method(md: &mut String, r: &StudyResults, figs: &Path, scen: &[Sce
     writeln!(
         md,
         "- A trend is monotonic if every step between successive levels \
-        has the same sign (steps below 2e-5 for C, below 0.5 % of the \
-        largest value for spectral amplitudes, count as no change). A \
-        usable precursor is monotonic with a relative span of at least \
-        1 %; a spectral line must also reach 1 % of the nominal \
+        has the same sign; a step within 3 sigma of the model's numerical \
+        noise for that quantity and command (section \"Noise\") counts as \
+        no change. A usable precursor is monotonic with a relative span of \
+        at least 1 %; a spectral line must also reach 1 % of the nominal \
         fundamental of its spectrum (lines below that are noise-floor)."
     )?;
     writeln!(
@@ -127,34 +129,6 @@ fn header_and_method(md: &mut String, r: &StudyResults, figs: &Path, scen: &[Sce
         over the region.\n",
         r.config.min_map_sensitivity, r.config.identify_resolution, r.config.identify_resolution
     )?;
-
-    Ok(())
-}
-
-/// The findings table and the agreement count.
-fn findings_table(md: &mut String, r: &StudyResults, figs: &Path, scen: &[Scenario]) -> Result<()> {
-    let _ = (figs, scen);
-    // findings
-    writeln!(md, "## Findings\n")?;
-    writeln!(md, "| # | paper | this implementation | agrees | why |\n|---|---|---|---|---|")?;
-    for f in &r.findings {
-        let a = match f.agrees {
-            Some(true) => "yes",
-            Some(false) => "**no**",
-            None => "n/a",
-        };
-        writeln!(
-            md,
-            "| {} | {} | {} | {} | {} |",
-            f.id,
-            md_escape(&f.paper),
-            md_escape(&f.this_implementation),
-            a,
-            md_escape(&f.why)
-        )?;
-    }
-    let agree = r.findings.iter().filter(|f| f.agrees == Some(true)).count();
-    writeln!(md, "\n{} of {} findings agree.\n", agree, r.findings.len())?;
 
     Ok(())
 }
@@ -193,219 +167,6 @@ fn spectra(md: &mut String, r: &StudyResults, figs: &Path, scen: &[Scenario]) ->
         if spectrum_figure(&scen[ri], tr, &r.monitors[ri], MOTOR_VELOCITY, label, &figs.join(&name))? {
             writeln!(md, "![{label}](figures/{name})")?;
         }
-    }
-    Ok(())
-}
-
-/// Single-fault trends: figures, tables, ranked precursors.
-fn single_fault(md: &mut String, r: &StudyResults, figs: &Path, scen: &[Scenario]) -> Result<()> {
-    let _ = (figs, scen);
-    // single-fault trends
-    writeln!(md, "\n## Single-fault study\n")?;
-    for f in FaultKind::ALL {
-        writeln!(md, "### {}\n", f.key())?;
-        for c in StdCommand::MAP_COMMANDS {
-            let name = format!("trend_{}_{}.svg", f.key(), c.name());
-            figure_trend(r, f, c, &figs.join(&name))?;
-            writeln!(md, "![C vs {} {}](figures/{name})", f.key(), c.name())?;
-        }
-        let name = format!("lines_{}_ramp.svg", f.key());
-        figure_lines(r, f, &figs.join(&name))?;
-        writeln!(md, "![lines vs {}](figures/{name})\n", f.key())?;
-        writeln!(
-            md,
-            "| command | quantity | values over levels {} | trend | rel. span |\n|---|---|---|---|---|",
-            r.trend(f, StdCommand::Sine, Quantity::C(USER_POSITION)).map(seq_levels).unwrap_or_default()
-        )?;
-        for t in r.trends.iter().filter(|t| t.fault == f) {
-            writeln!(
-                md,
-                "| {} | {} | {} | {} | {:.2} % |",
-                t.command.name(),
-                t.quantity,
-                seq(t),
-                t.trend.label(),
-                100.0 * t.relative_span
-            )?;
-        }
-        writeln!(
-            md,
-            "\nUsable precursors of {} (monotonic, span >= 1 %, spectral \
-            lines above 1 % of the nominal fundamental), best first: {}\n",
-            f.key(),
-            r.rankings
-                .get(f.key())
-                .map(|v| if v.is_empty() {
-                    "none".to_string()
-                } else {
-                    v.iter()
-                        .take(8)
-                        .map(|t| {
-                            format!(
-                                "{} / {} ({:.1} %, {})",
-                                t.quantity,
-                                t.command.name(),
-                                100.0 * t.relative_span,
-                                t.trend.label()
-                            )
-                        })
-                        .collect::<Vec<_>>()
-                        .join("; ")
-                })
-                .unwrap_or_default()
-        )?;
-    }
-    Ok(())
-}
-
-/// The default fault maps with the Fig. 18 bands.
-fn fault_maps(md: &mut String, r: &StudyResults, figs: &Path, scen: &[Scenario]) -> Result<()> {
-    let _ = (figs, scen);
-    // fault maps
-    writeln!(md, "## Fault maps: friction x coil short\n")?;
-    let fig18 = r.fig18.as_ref();
-    for (k, m) in r.default_maps.iter().enumerate() {
-        let name = format!("map_{}.svg", k + 1);
-        let mut fig = Figure::new(
-            &format!("fault map {}: {}", k + 1, m.param.label()),
-            FaultKind::Friction.label(),
-            &m.param.label(),
-        );
-        for (j, lv) in m.map.g2_levels.iter().enumerate() {
-            fig = fig.line_points(&format!("coil short {}", f3(*lv)), &m.map.g1_levels, &m.map.values[j], j);
-        }
-        if let Some(f) = fig18 {
-            let st = &f.identification.stages[k];
-            fig.hband = Some((st.measured - st.dispersion, st.measured + st.dispersion, "measured P +- 5 %".into()));
-            if let (Some(a), Some(b)) = (f.identification.g1.low, f.identification.g1.high) {
-                fig.vband = Some((a, b, "identified friction interval".into()));
-            }
-            fig.crosses.push((r.config.fig18_friction, st.measured, " X (Fig. 18 case)".into()));
-        }
-        fig.render_svg(&figs.join(&name))?;
-        writeln!(md, "![map {}](figures/{name})\n", k + 1)?;
-        writeln!(
-            md,
-            "{}: non-intersecting {}, monotonic in friction {}, spread {}, usable {}{}\n",
-            m.param.label(),
-            m.quality.non_intersecting,
-            m.quality.monotonic_g1,
-            f3(m.quality.spread),
-            m.quality.usable,
-            if m.quality.reason.is_empty() { String::new() } else { format!(" ({})", m.quality.reason) }
-        )?;
-    }
-    Ok(())
-}
-
-/// The Fig. 18 identification: stages, result, region.
-fn fig18_identification(md: &mut String, r: &StudyResults, figs: &Path, scen: &[Scenario]) -> Result<()> {
-    let _ = (figs, scen);
-    let fig18 = r.fig18.as_ref();
-    if let Some(f) = fig18 {
-        let id = &f.identification;
-        // identified region in the (friction, coil) plane
-        let mut xs = Vec::new();
-        let mut ys = Vec::new();
-        for (j, row) in id.mask.iter().enumerate() {
-            for (i, ok) in row.chars().map(|c| c == '1').enumerate() {
-                if ok && (i % 4 == 0) && (j % 4 == 0) {
-                    xs.push(id.grid_g1[i]);
-                    ys.push(id.grid_g2[j]);
-                }
-            }
-        }
-        let mut fig = Figure::new(
-            "identified region (friction x coil short)",
-            FaultKind::Friction.label(),
-            FaultKind::CoilShort.label(),
-        );
-        fig = fig.scatter("feasible region (every 4th grid point)", &xs, &ys, 2);
-        fig.x_range = Some((id.grid_g1[0], *id.grid_g1.last().unwrap()));
-        fig.crosses.push((r.config.fig18_friction, r.config.fig18_coil, " truth".into()));
-        fig.crosses.push((id.g1.estimate, id.g2.estimate, " estimate".into()));
-        fig.render_svg(&figs.join("identified_region.svg"))?;
-        writeln!(md, "## Fig. 18 case: identification\n")?;
-        writeln!(
-            md,
-            "Truth (not seen by the identification): {}. Measured: {}.\n",
-            f.truth.iter().map(|(k, v)| format!("{k} = {}", f3(*v))).collect::<Vec<_>>().join(", "),
-            f.measured.iter().map(|(k, v)| format!("{k} = {:.6}", v)).collect::<Vec<_>>().join(", ")
-        )?;
-        writeln!(
-            md,
-            "| after map | P measured | dispersion | friction interval | \
-            coil interval | area left |\n|---|---|---|---|---|---|"
-        )?;
-        for s in &id.stages {
-            let iv =
-                |b: Option<(f64, f64)>| b.map(|(a, b)| format!("[{}, {}]", f3(a), f3(b))).unwrap_or("empty".into());
-            writeln!(
-                md,
-                "| {} | {:.6} | {:.2e} | {} | {} | {:.1} % |",
-                s.parameter,
-                s.measured,
-                s.dispersion,
-                iv(s.g1),
-                iv(s.g2),
-                100.0 * s.area_fraction
-            )?;
-        }
-        writeln!(
-            md,
-            "\nResult: friction factor {:?} (estimate {}), coil short {:?} \
-            (estimate {}), region empty: {}. True values inside: friction \
-            {}, coil {}.\n",
-            (id.g1.low, id.g1.high),
-            f3(id.g1.estimate),
-            (id.g2.low, id.g2.high),
-            f3(id.g2.estimate),
-            id.empty,
-            f.friction_in_interval,
-            f.coil_in_interval
-        )?;
-        writeln!(md, "![identified region](figures/identified_region.svg)\n")?;
-    }
-    Ok(())
-}
-
-/// All friction x coil short candidate maps and the pair search.
-fn candidates_and_pairs(md: &mut String, r: &StudyResults, figs: &Path, scen: &[Scenario]) -> Result<()> {
-    let _ = (figs, scen);
-    writeln!(
-        md,
-        "## All friction x coil short candidate maps\n\n| parameter | \
-        non-intersecting | monotonic in G1 | spread | usable | reason \
-        |\n|---|---|---|---|---|---|"
-    )?;
-    for m in &r.friction_coil_candidates {
-        writeln!(
-            md,
-            "| {} | {} | {} | {} | {} | {} |",
-            m.param.label(),
-            m.quality.non_intersecting,
-            m.quality.monotonic_g1,
-            f3(m.quality.spread),
-            m.quality.usable,
-            md_escape(&m.quality.reason)
-        )?;
-    }
-    writeln!(
-        md,
-        "\n## Pair search: usable maps per fault pair\n\n| G1 | G2 | \
-        usable maps | independent commands | three independent \
-        |\n|---|---|---|---|---|"
-    )?;
-    for p in &r.pairs {
-        writeln!(
-            md,
-            "| {} | {} | {} | {} | {} |",
-            p.g1.key(),
-            p.g2.key(),
-            if p.usable.is_empty() { "none".into() } else { p.usable.join(", ") },
-            p.independent,
-            p.three_independent
-        )?;
     }
     Ok(())
 }

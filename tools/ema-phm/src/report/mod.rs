@@ -9,8 +9,12 @@ use crate::campaign::map_scenarios;
 use crate::results::StudyResults;
 
 pub mod figures;
+mod findings;
 pub mod html;
+mod maps;
 mod markdown;
+mod noise;
+mod single_fault;
 mod tables;
 mod three_fault;
 

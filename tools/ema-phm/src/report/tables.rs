@@ -1,4 +1,4 @@
-//! The study's CSV tables: single-fault sweeps, trends, fault maps, findings.
+//! The study's CSV tables: single-fault sweeps, trends, fault maps, findings, changed findings.
 
 use std::path::Path;
 
@@ -7,7 +7,7 @@ use anyhow::Result;
 use crate::precursors::Quantity;
 use crate::results::StudyResults;
 
-/// Write single_fault.csv, trends.csv, fault_maps.csv and findings.csv into `out`.
+/// Write single_fault.csv, trends.csv, fault_maps.csv, findings.csv and changes.csv into `out`.
 pub fn write_tables(r: &StudyResults, out: &Path) -> Result<()> {
     // CSV: single-fault sweeps
     let mut w = csv::Writer::from_path(out.join("single_fault.csv"))?;
@@ -54,15 +54,23 @@ pub fn write_tables(r: &StudyResults, out: &Path) -> Result<()> {
     }
     w.flush()?;
     let mut w = csv::Writer::from_path(out.join("findings.csv"))?;
-    w.write_record(["id", "paper", "this_implementation", "agrees", "why"])?;
+    w.write_record(["id", "paper", "this_implementation", "agrees", "verdict", "full_range_agrees", "why"])?;
     for f in &r.findings {
         w.write_record([
             f.id.clone(),
             f.paper.clone(),
             f.this_implementation.clone(),
             f.agrees.map(|a| a.to_string()).unwrap_or("n/a".into()),
+            f.verdict().into(),
+            f.full_range.as_ref().and_then(|g| g.agrees).map(|a| a.to_string()).unwrap_or("n/a".into()),
             f.why.clone(),
         ])?;
+    }
+    w.flush()?;
+    let mut w = csv::Writer::from_path(out.join("changes.csv"))?;
+    w.write_record(["id", "before", "now", "why"])?;
+    for c in &r.changes {
+        w.write_record([c.id.clone(), c.before.clone(), c.after.clone(), c.why.join("; ")])?;
     }
     w.flush()?;
     Ok(())

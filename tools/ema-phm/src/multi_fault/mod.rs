@@ -1,0 +1,232 @@
+//! Identification of friction, coil short (level and phase) and eccentricity together, beyond
+//! the paper's two-fault maps (issue 10): the features of a case, their maps over the three
+//! faults for each shorted phase, the error model, the identification and its off-grid
+//! validation with sensor noise.
+//!
+//! Features (all from the three map commands, EMA against the monitor):
+//! - the paper's map parameters, C of the current reference under the sine, of the user
+//!   position under the open-loop step and of the user velocity under the ramp, plus C of the
+//!   motor torque under the ramp;
+//! - the precursor lines the paper names for the BLDC faults, f_M/3 (coil short) and f_M/6
+//!   (eccentricity), in the motor-velocity spectrum of the ramp;
+//! - the balance of the three phase currents (rms of a and b against the mean of the three):
+//!   a shorted phase draws more current;
+//! - the torque ripple at twice the electrical angle (real and imaginary part of its phasor
+//!   against p theta_M, over the ramp's steady part). Each phase conducts in four of the six
+//!   commutation sectors; a weak phase lowers the torque there and leaves the two sectors,
+//!   half an electrical period apart, where it is off: the pattern repeats every half period,
+//!   and phases 120 electrical degrees apart put this phasor 240 degrees apart, so it tells
+//!   which phase is shorted (measured: 130, -110 and 10 degrees for a 0.02 short in a, b, c).
+//!
+//! The maps are tabulated for a short in each phase (the eccentricity breaks the symmetry
+//! between phases, so one phase's maps cannot stand for the others); the phase whose maps
+//! explain the case best (smallest chi^2) is the identified one.
+//!
+//! Split by job: `features` (a case's features from its runs), `maps` (the maps of each phase
+//! and the error model), `validation` (the off-grid validation and the study's phase), `cache`
+//! (the maps kept in a file for `ema-phm identify`).
+
+use anyhow::{anyhow, Result};
+use phm::estimate::{estimate, ErrorModel, Estimate, EstimateOptions, FaultEstimate, FeatureMaps, Interpolation};
+use serde::{Deserialize, Serialize};
+
+use crate::sweep::Pair;
+use crate::trace::Trace;
+
+mod cache;
+mod features;
+mod maps;
+mod validation;
+
+pub use cache::{load_or_build, CacheKey, MapsCache, Source as MapsSource};
+pub use features::features;
+pub use maps::build_maps;
+pub use validation::{study, validate, ThreeFaultStudy, Validation, ValidationCase};
+
+use maps::{nominal, run_cases};
+
+/// The friction factor's FMU variable.
+pub const FRICTION: &str = "fault.friction_factor";
+
+/// Noise seeds of the map nodes, the noise reruns, the interpolation checks and the
+/// validation cases: apart, so that no two runs share a noise sequence.
+const NODE_SEEDS: u32 = 1;
+const RERUN_SEEDS: u32 = 100_000;
+const CHECK_SEEDS: u32 = 200_000;
+const VALIDATION_SEEDS: u32 = 300_000;
+/// The noise seed of the Fig. 18 case in the study, and of a case `ema-phm identify` simulates.
+pub const CASE_SEED: u32 = VALIDATION_SEEDS - 1;
+/// The eccentricity's FMU variable.
+pub const ECCENTRICITY: &str = "fault.eccentricity";
+/// The backlash's FMU variable.
+pub const BACKLASH: &str = "fault.backlash";
+/// The shorted phase's label and its FMU variable.
+pub const PHASES: [(&str, &str); 3] =
+    [("a", "fault.coil_short_a"), ("b", "fault.coil_short_b"), ("c", "fault.coil_short_c")];
+
+/// Feature names, in the order of [`features`].
+pub const FEATURES: [&str; 10] = [
+    "C current_reference / sine",
+    "C user.position / ol_step",
+    "C user.velocity / ramp",
+    "C motor.torque / ramp",
+    "motor velocity f_M/3 / ramp [rad/s]",
+    "motor velocity f_M/6 / ramp [rad/s]",
+    "torque 2 theta_e phasor, real / ramp [N.m]",
+    "torque 2 theta_e phasor, imaginary / ramp [N.m]",
+    "phase a rms current / mean of the three - 1 / ramp",
+    "phase b rms current / mean of the three - 1 / ramp",
+];
+
+/// Sensor noise of the loops, as FMU parameters (the seed chosen per run).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct SensorNoise {
+    /// `sensor.position_noise`, rad
+    pub position: f64,
+    /// `sensor.speed_noise`, rad/s
+    pub speed: f64,
+}
+
+impl SensorNoise {
+    pub const NONE: SensorNoise = SensorNoise { position: 0.0, speed: 0.0 };
+
+    /// The noise the study identifies under, an assumption stated with its basis (the paper
+    /// names ADC, electrical noise and offset but gives no levels): the surface position from
+    /// an RVDT read by a 16-bit converter over its +-0.5 rad stroke, 1 LSB = 1.5e-5 rad, with
+    /// noise of about 1.3 LSB (2e-5 rad); the motor speed from a resolver-to-digital
+    /// converter, noise 0.1 % of the 530 rad/s the ramp reaches (0.5 rad/s). Both uniform in
+    /// +-amplitude, drawn afresh at every internal step of the model's loops.
+    pub const REALISTIC: SensorNoise = SensorNoise { position: 2e-5, speed: 0.5 };
+
+    /// The FMU parameters of this noise with the given seed (none for no noise).
+    pub fn params(&self, seed: u32) -> Vec<(String, f64)> {
+        if self.position == 0.0 && self.speed == 0.0 {
+            return Vec::new();
+        }
+        vec![
+            ("sensor.position_noise".into(), self.position),
+            ("sensor.speed_noise".into(), self.speed),
+            ("sensor.noise_seed".into(), seed as f64),
+        ]
+    }
+}
+
+/// What the identification is built from.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct MultiFaultConfig {
+    pub friction_levels: Vec<f64>,
+    pub coil_levels: Vec<f64>,
+    pub eccentricity_levels: Vec<f64>,
+    /// the sensor noise of the measured cases and of the maps' runs (each node its own draw)
+    pub noise: SensorNoise,
+    /// reruns with other noise seeds that give the noise part of the error model
+    pub noise_reruns: usize,
+    /// the case the noise spread is measured at (friction, coil short in phase a, eccentricity)
+    pub noise_case: [f64; 3],
+    /// the backlash the identification must tolerate (the maps hold the nominal one): its
+    /// effect on each feature at `noise_case` is the unmodelled part of the error model
+    pub tolerated_backlash: f64,
+    /// noise-free runs at random points between the nodes: the maps' miss there is the
+    /// interpolation part of the error model (a measured figure, not an assumption)
+    pub interpolation_checks: usize,
+    pub options: EstimateOptions,
+    /// how the maps are read between the nodes
+    pub interpolation: Interpolation,
+    /// the off-grid validation: number of random cases and the seed that draws them
+    pub validation_cases: usize,
+    pub validation_seed: u64,
+}
+
+impl Default for MultiFaultConfig {
+    fn default() -> Self {
+        MultiFaultConfig {
+            // Six friction levels suffice (its estimate errs by 0.5 % of the range); the coil
+            // short gets nine: on 20 validation cases its largest error was 4.9 % of the range
+            // with these levels and 7.5 % with 8 x 5 x 5 (seed 2026), 9.8 % and 13.4 % with
+            // another draw (seed 7), at the same number of runs within 40 %.
+            friction_levels: (0..6).map(|k| 1.0 + 1.4 * k as f64).collect(),
+            coil_levels: (0..9).map(|k| 0.0125 * k as f64).collect(),
+            eccentricity_levels: vec![0.0, 0.025, 0.05, 0.075, 0.1],
+            noise: SensorNoise::REALISTIC,
+            noise_reruns: 10,
+            noise_case: [4.0, 0.04, 0.05],
+            tolerated_backlash: 2e-5,
+            interpolation_checks: 24,
+            options: EstimateOptions::default(),
+            interpolation: Interpolation::Linear,
+            validation_cases: 20,
+            validation_seed: 2026,
+        }
+    }
+}
+
+/// The maps of each shorted phase and the error model.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct MultiFaultMaps {
+    /// per phase of [`PHASES`]: axes friction, coil short in that phase, eccentricity
+    pub phases: Vec<FeatureMaps>,
+    pub errors: ErrorModel,
+    pub runs: usize,
+}
+
+/// The identification of one case.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct MultiFaultResult {
+    /// "a", "b" or "c": the phase whose maps explain the case best
+    pub coil_phase: String,
+    /// friction, coil short (in `coil_phase`), eccentricity
+    pub friction: FaultEstimate,
+    pub coil_short: FaultEstimate,
+    pub eccentricity: FaultEstimate,
+    /// chi^2 at the estimate with each phase's maps
+    pub chi2_by_phase: Vec<(String, f64)>,
+    pub best: Estimate,
+}
+
+/// Identify a case from its features: each phase's maps, the best explanation kept.
+pub fn identify(maps: &MultiFaultMaps, measured: &[f64], opts: &EstimateOptions) -> Result<MultiFaultResult> {
+    let mut by_phase = Vec::new();
+    for m in &maps.phases {
+        by_phase.push(estimate(m, measured, &maps.errors, opts).map_err(|e| anyhow!("identification: {e}"))?);
+    }
+    let k = (0..by_phase.len()).min_by(|&a, &b| by_phase[a].chi2.total_cmp(&by_phase[b].chi2)).expect("3 phases");
+    let best = by_phase[k].clone();
+    Ok(MultiFaultResult {
+        coil_phase: PHASES[k].0.to_string(),
+        friction: best.faults[0].clone(),
+        coil_short: best.faults[1].clone(),
+        eccentricity: best.faults[2].clone(),
+        chi2_by_phase: PHASES.iter().zip(&by_phase).map(|((p, _), e)| (p.to_string(), e.chi2)).collect(),
+        best,
+    })
+}
+
+/// The features of an EMA run at `faults` (any fault variables; the rest nominal) with the
+/// given noise and seed.
+pub fn measure(
+    pair: &Pair,
+    monitors: &[Trace],
+    faults: &[(String, f64)],
+    noise: SensorNoise,
+    seed: u32,
+) -> Result<Vec<f64>> {
+    let mut set = nominal(pair)?;
+    for (n, v) in faults.iter().cloned().chain(noise.params(seed)) {
+        match set.iter_mut().find(|(m, _)| *m == n) {
+            Some(p) => p.1 = v,
+            None => set.push((n, v)),
+        }
+    }
+    Ok(run_cases(pair, monitors, &[set], "measured case")?.remove(0))
+}
+
+/// How a fault estimate reads in the report: "0.0412 [0.0301, 0.0498]".
+pub trait FaultEstimateExt {
+    fn show(&self) -> String;
+}
+
+impl FaultEstimateExt for FaultEstimate {
+    fn show(&self) -> String {
+        format!("{:.4} [{:.4}, {:.4}]", self.estimate, self.low, self.high)
+    }
+}
