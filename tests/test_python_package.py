@@ -86,12 +86,18 @@ def test_identification_equals_the_cli(cli_maps, tmp_path):
 
     (tmp_path / "maps.json").write_text(json.dumps([{k: v for k, v in m.items() if k != "quality"} for m in cli_maps]))
     want = cli("identify", "--friction-factor", "4", "--coil-short-a", "0.04", "--eccentricity", "0.05",
-               "--maps", str(tmp_path))
+               "--maps", str(tmp_path), "--three-fault-maps", str(tmp_path / "three_fault_maps.json"))
     assert [want["measured"][label] for _, _, label in params] == measured
-    assert got["empty"] == want["region_empty"] is False
+    # the paper's two-fault identification, under its own key since the three-fault one leads
+    paper = want["paper_two_fault"]
+    assert got["empty"] == want["region_empty"] == paper["region_empty"] is False
     for key, g in (("friction_factor", got["g1"]), ("coil_short", got["g2"])):
-        assert {k: g[k] for k in ("low", "high", "estimate")} == want[key]
+        assert {k: g[k] for k in ("low", "high", "estimate")} == paper[key]
     assert [s["dispersion"] for s in got["stages"]] == [s["dispersion"] for s in want["stages"]]
+    # the three-fault keys the package does not compute: the phase and the eccentricity found
+    assert want["method"] == "three-fault" and want["coil_phase"] == "a"
+    assert want["eccentricity"]["low"] <= 0.05 <= want["eccentricity"]["high"]
+    assert 0.0 <= want["consistency"] <= 1.0
 
 
 def test_a_command_signal_in_numpy_replays_the_standard_command():

@@ -3,21 +3,27 @@
 
 use serde::{Deserialize, Serialize};
 
+/// The shape of a quantity's sequence over increasing fault levels.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub enum Trend {
     /// total variation below the noise floor
     Constant,
+    /// no step down beyond the tolerance, and a rise beyond it
     Increasing,
+    /// no step up beyond the tolerance, and a fall beyond it
     Decreasing,
+    /// steps beyond the tolerance both ways, or a bump that ends where it started
     NonMonotonic,
     /// some values are undefined (e.g. a spectral line that is not resolved)
     Undefined,
 }
 
 impl Trend {
+    /// Increasing or decreasing.
     pub fn is_monotonic(self) -> bool {
         matches!(self, Trend::Increasing | Trend::Decreasing)
     }
+    /// The trend's name in reports ("increasing", "non-monotonic", ...).
     pub fn label(self) -> &'static str {
         match self {
             Trend::Constant => "constant",
@@ -30,7 +36,9 @@ impl Trend {
 }
 
 /// Classify a sequence ordered by increasing fault level. Steps smaller than `tol` (absolute)
-/// are ignored; a sequence whose max - min is below `tol` is constant.
+/// are ignored; a sequence whose max - min is below `tol` is constant. When no step exceeds
+/// `tol` but the sequence does, it is monotonic if its last value differs from its first by
+/// more than `tol` (a slow drift whose every step is within the noise), else non-monotonic.
 pub fn classify(values: &[f64], tol: f64) -> Trend {
     let finite: Vec<f64> = values.iter().copied().filter(|v| v.is_finite()).collect();
     if finite.len() != values.len() {
@@ -52,9 +60,12 @@ pub fn classify(values: &[f64], tol: f64) -> Trend {
             down = true;
         }
     }
+    let drift = finite[finite.len() - 1] - finite[0];
     match (up, down) {
         (true, false) => Trend::Increasing,
         (false, true) => Trend::Decreasing,
+        (false, false) if drift > tol => Trend::Increasing,
+        (false, false) if drift < -tol => Trend::Decreasing,
         _ => Trend::NonMonotonic,
     }
 }
@@ -91,6 +102,11 @@ mod tests {
         assert_eq!(classify(&[1.0, 1.1, 1.1, 1.3], 1e-6), Trend::Increasing);
         assert_eq!(classify(&[1.0, 1.1, 1.0], 1e-6), Trend::NonMonotonic);
         assert_eq!(classify(&[1.0, f64::NAN], 1e-6), Trend::Undefined);
+        // every step within the tolerance, the drift beyond it: monotonic
+        assert_eq!(classify(&[1.0, 1.5, 2.0], 0.6), Trend::Increasing);
+        assert_eq!(classify(&[2.0, 1.5, 1.0], 0.6), Trend::Decreasing);
+        // a bump beyond the tolerance that ends where it started: not monotonic
+        assert_eq!(classify(&[1.0, 1.5, 2.0, 1.5, 1.0], 0.6), Trend::NonMonotonic);
         assert!((relative_span(&[1.0, 0.5]) - 0.5).abs() < 1e-12);
     }
 }

@@ -111,6 +111,82 @@ fn finite_range(vals: impl Iterator<Item = f64>, log: bool) -> (f64, f64) {
     }
 }
 
+/// Draw a figure's mesh, bands, series, marks and legend on a chart (a macro, not a function:
+/// the linear and the logarithmic charts are different types). `?` returns from the caller.
+macro_rules! draw_all {
+    ($fig:expr, $chart:expr, $extent:expr) => {{
+        let fig = $fig;
+        let (x0, x1, y0, y1) = $extent;
+        let mut chart = $chart;
+        chart
+            .configure_mesh()
+            .x_desc(&fig.x_label)
+            .y_desc(&fig.y_label)
+            .x_label_formatter(&|v: &f64| tick(*v))
+            .y_label_formatter(&|v: &f64| tick(*v))
+            .draw()?;
+        if let Some((a, b, label)) = &fig.vband {
+            chart
+                .draw_series(std::iter::once(Rectangle::new(
+                    [(*a, y0), (*b, y1)],
+                    RGBColor(255, 200, 0).mix(0.25).filled(),
+                )))?
+                .label(label.as_str())
+                .legend(|(x, y)| {
+                    Rectangle::new([(x, y - 5), (x + 18, y + 5)], RGBColor(255, 200, 0).mix(0.4).filled())
+                });
+        }
+        if let Some((a, b, label)) = &fig.hband {
+            chart
+                .draw_series(std::iter::once(Rectangle::new(
+                    [(x0, *a), (x1, *b)],
+                    RGBColor(120, 120, 120).mix(0.2).filled(),
+                )))?
+                .label(label.as_str())
+                .legend(|(x, y)| {
+                    Rectangle::new([(x, y - 5), (x + 18, y + 5)], RGBColor(120, 120, 120).mix(0.3).filled())
+                });
+        }
+        for s in &fig.series {
+            let c = PALETTE[s.color % PALETTE.len()];
+            let pts = fig.drawable(s);
+            if s.line {
+                chart
+                    .draw_series(LineSeries::new(pts.clone(), c.stroke_width(2)))?
+                    .label(s.label.as_str())
+                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(2)));
+            }
+            if s.points {
+                let a = chart.draw_series(pts.iter().map(|p| Circle::new(*p, 3, c.filled())))?;
+                if !s.line {
+                    a.label(s.label.as_str()).legend(move |(x, y)| Circle::new((x + 9, y), 3, c.filled()));
+                }
+            }
+        }
+        for (x, label) in &fig.vlines {
+            if *x >= x0 && *x <= x1 {
+                chart.draw_series(std::iter::once(PathElement::new(vec![(*x, y0), (*x, y1)], BLACK.mix(0.35))))?;
+                chart.draw_series(std::iter::once(Text::new(
+                    label.clone(),
+                    (*x, y1),
+                    ("sans-serif", 13).into_font(),
+                )))?;
+            }
+        }
+        for (x, y, label) in &fig.crosses {
+            chart.draw_series(std::iter::once(Cross::new((*x, *y), 8, BLACK.stroke_width(3))))?;
+            chart.draw_series(std::iter::once(Text::new(label.clone(), (*x, *y), ("sans-serif", 14).into_font())))?;
+        }
+        chart
+            .configure_series_labels()
+            .position(fig.legend_position((x0, x1), (y0, y1)))
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK.mix(0.4))
+            .label_font(("sans-serif", 13))
+            .draw()?;
+    }};
+}
+
 impl Figure {
     pub fn new(title: &str, x_label: &str, y_label: &str) -> Figure {
         Figure {
@@ -214,88 +290,10 @@ impl Figure {
         let (y0, y1) = self.y_extent(x0, x1);
         let mut cb = ChartBuilder::on(&root);
         cb.caption(&self.title, ("sans-serif", 20)).margin(12).x_label_area_size(45).y_label_area_size(80);
-        macro_rules! draw_all {
-            ($chart:expr) => {{
-                let mut chart = $chart;
-                chart
-                    .configure_mesh()
-                    .x_desc(&self.x_label)
-                    .y_desc(&self.y_label)
-                    .x_label_formatter(&|v: &f64| tick(*v))
-                    .y_label_formatter(&|v: &f64| tick(*v))
-                    .draw()?;
-                if let Some((a, b, label)) = &self.vband {
-                    chart
-                        .draw_series(std::iter::once(Rectangle::new(
-                            [(*a, y0), (*b, y1)],
-                            RGBColor(255, 200, 0).mix(0.25).filled(),
-                        )))?
-                        .label(label.as_str())
-                        .legend(|(x, y)| {
-                            Rectangle::new([(x, y - 5), (x + 18, y + 5)], RGBColor(255, 200, 0).mix(0.4).filled())
-                        });
-                }
-                if let Some((a, b, label)) = &self.hband {
-                    chart
-                        .draw_series(std::iter::once(Rectangle::new(
-                            [(x0, *a), (x1, *b)],
-                            RGBColor(120, 120, 120).mix(0.2).filled(),
-                        )))?
-                        .label(label.as_str())
-                        .legend(|(x, y)| {
-                            Rectangle::new([(x, y - 5), (x + 18, y + 5)], RGBColor(120, 120, 120).mix(0.3).filled())
-                        });
-                }
-                for s in &self.series {
-                    let c = PALETTE[s.color % PALETTE.len()];
-                    let pts = self.drawable(s);
-                    if s.line {
-                        chart
-                            .draw_series(LineSeries::new(pts.clone(), c.stroke_width(2)))?
-                            .label(s.label.as_str())
-                            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(2)));
-                    }
-                    if s.points {
-                        let a = chart.draw_series(pts.iter().map(|p| Circle::new(*p, 3, c.filled())))?;
-                        if !s.line {
-                            a.label(s.label.as_str()).legend(move |(x, y)| Circle::new((x + 9, y), 3, c.filled()));
-                        }
-                    }
-                }
-                for (x, label) in &self.vlines {
-                    if *x >= x0 && *x <= x1 {
-                        chart.draw_series(std::iter::once(PathElement::new(
-                            vec![(*x, y0), (*x, y1)],
-                            BLACK.mix(0.35),
-                        )))?;
-                        chart.draw_series(std::iter::once(Text::new(
-                            label.clone(),
-                            (*x, y1),
-                            ("sans-serif", 13).into_font(),
-                        )))?;
-                    }
-                }
-                for (x, y, label) in &self.crosses {
-                    chart.draw_series(std::iter::once(Cross::new((*x, *y), 8, BLACK.stroke_width(3))))?;
-                    chart.draw_series(std::iter::once(Text::new(
-                        label.clone(),
-                        (*x, *y),
-                        ("sans-serif", 14).into_font(),
-                    )))?;
-                }
-                chart
-                    .configure_series_labels()
-                    .position(self.legend_position((x0, x1), (y0, y1)))
-                    .background_style(WHITE.mix(0.85))
-                    .border_style(BLACK.mix(0.4))
-                    .label_font(("sans-serif", 13))
-                    .draw()?;
-            }};
-        }
         if self.log_y {
-            draw_all!(cb.build_cartesian_2d(x0..x1, (y0..y1).log_scale())?);
+            draw_all!(self, cb.build_cartesian_2d(x0..x1, (y0..y1).log_scale())?, (x0, x1, y0, y1));
         } else {
-            draw_all!(cb.build_cartesian_2d(x0..x1, y0..y1)?);
+            draw_all!(self, cb.build_cartesian_2d(x0..x1, y0..y1)?, (x0, x1, y0, y1));
         }
         root.present()?;
         Ok(())

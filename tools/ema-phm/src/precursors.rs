@@ -290,6 +290,55 @@ pub fn rank(trends: &[TrendRow]) -> BTreeMap<String, Vec<TrendRow>> {
 mod tests {
     use super::*;
 
+    fn run(c: [f64; 6]) -> RunAnalysis {
+        RunAnalysis {
+            scenario: "ramp".into(),
+            faults: vec![],
+            corr: COMMON_OUTPUTS.iter().zip(c).map(|(s, v)| (s.to_string(), v)).collect(),
+            mean_motor_speed: 0.0,
+            motor_lines: None,
+            user_lines: None,
+            motor_lines_binned: None,
+            user_lines_binned: None,
+            motor_dominant: None,
+            user_dominant: None,
+        }
+    }
+
+    #[test]
+    fn noise_floor_is_three_sigma_of_the_reruns_and_sets_the_trend_tolerance() {
+        // C of user.position 1, 1.002, 1.004 over three reruns: sample sigma 0.002; the other
+        // C the same in every rerun
+        let runs: Vec<(StdCommand, RunAnalysis)> =
+            [1.0, 1.002, 1.004].iter().map(|&v| (StdCommand::Ramp, run([v, 1.0, 1.0, 1.0, 1.0, 1.0]))).collect();
+        let f = NoiseFloor::from_runs("test", &runs);
+        assert_eq!(f.reruns, 3);
+        let q = Quantity::C(COMMON_OUTPUTS[0]);
+        assert!((f.sigma(StdCommand::Ramp, q) - 0.002).abs() < 1e-15, "{}", f.sigma(StdCommand::Ramp, q));
+        assert!((f.threshold(StdCommand::Ramp, q) - 0.006).abs() < 1e-15);
+        assert_eq!(f.threshold(StdCommand::Ramp, Quantity::C(COMMON_OUTPUTS[1])), 0.0);
+        // not measured under the sine: no threshold
+        assert_eq!(f.threshold(StdCommand::Sine, q), 0.0);
+        // a sweep that wanders within 3 sigma (0.006) is constant; the legacy 2e-5 calls it
+        // non-monotonic
+        let rows: Vec<SingleRow> = [1.0, 1.003, 1.001, 1.004]
+            .iter()
+            .enumerate()
+            .map(|(k, &v)| SingleRow {
+                fault: FaultKind::Friction,
+                level: 1.0 + k as f64,
+                command: StdCommand::Ramp,
+                run: run([v, 1.0, 1.0, 1.0, 1.0, 1.0]),
+            })
+            .collect();
+        let t = |tol| group_trends(&rows, tol, |_, _| true).into_iter().find(|t| t.quantity == q).unwrap().trend;
+        assert_eq!(t(Tolerance::Noise(&f)), Trend::Constant);
+        assert_eq!(t(Tolerance::Legacy), Trend::NonMonotonic);
+        // the paper's range keeps the first two levels only
+        let kept = group_trends(&rows, Tolerance::Legacy, |_, lv| lv <= 2.0);
+        assert_eq!(kept.iter().find(|t| t.quantity == q).unwrap().levels, [1.0, 2.0]);
+    }
+
     #[test]
     fn quantity_labels_round_trip() {
         let all = Quantity::all();

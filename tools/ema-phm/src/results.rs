@@ -90,6 +90,9 @@ pub struct Timings {
     pub fig18_s: f64,
     #[serde(default)]
     pub three_fault_s: f64,
+    /// the sensor-noise repetition (its noise floor, maps and Fig. 18 case)
+    #[serde(default)]
+    pub noise_s: f64,
     pub total_s: f64,
     pub runs: usize,
 }

@@ -19,8 +19,8 @@ use crate::faults::FaultKind;
 use crate::findings::findings;
 use crate::identify::{identify, identify_with};
 use crate::levels::{fault_set, map_levels, nominal_faults, single_levels};
-use crate::noise::{noise_floor, noise_study, NoiseInputs};
-use crate::precursors::{group_trends, rank, SingleRow, Tolerance};
+use crate::noise::{noise_floor, noise_study, NoiseInputs, NoiseStudy};
+use crate::precursors::{group_trends, rank, NoiseFloor, SingleRow, Tolerance};
 use crate::results::{Fig18, PairResult, StudyResults, Timings};
 use crate::scenario::{Scenario, StdCommand};
 use crate::sweep::{monitor_traces, run_jobs, run_pool, Job, Pair};
@@ -159,6 +159,35 @@ fn figure_traces(x: &Ctx) -> Result<Vec<(String, usize, Trace)>> {
     Ok(labels.into_iter().zip(jobs.iter()).zip(traces).map(|((l, j), t)| (l, j.scenario, t)).collect())
 }
 
+/// The study's parts repeated with the configured sensor noise (None: not configured), and
+/// the runs of both noise floors (the numerical one run before) and of the repetition.
+fn sensor_noise_phase(x: &Ctx, single: &[SingleRow], floor: &NoiseFloor) -> Result<(Option<NoiseStudy>, usize)> {
+    let floor_runs = 3 * x.cfg.noise_reruns;
+    let Some(n) = x.cfg.sensor_noise else { return Ok((None, floor_runs)) };
+    let inputs = NoiseInputs {
+        pair: x.pair,
+        cfg: x.cfg,
+        scenarios: &x.scenarios,
+        monitors: &x.monitors,
+        nominal: &x.nominal,
+        single,
+        ideal: floor,
+    };
+    let runs = 2 * floor_runs + 3 * x.cfg.map_g1_levels * x.cfg.map_g2_levels + 3;
+    Ok((Some(noise_study(&inputs, n, x.cfg.noise_reruns)?), runs))
+}
+
+/// Each fault's range as the FMU declares it (NaN where it declares none).
+fn fault_ranges(pair: &Pair) -> Vec<(String, f64, f64)> {
+    FaultKind::ALL
+        .iter()
+        .map(|f| {
+            let (a, b) = pair.ema.range(f.var()).unwrap_or((f64::NAN, f64::NAN));
+            (f.key().to_string(), a, b)
+        })
+        .collect()
+}
+
 /// Seconds since `t0`.
 fn secs(t0: Instant) -> f64 {
     t0.elapsed().as_secs_f64()
@@ -181,23 +210,9 @@ pub fn run_study(pair: &Pair, cfg: &StudyConfig) -> Result<StudyResults> {
     // the tables over every level; the findings judge the paper's range apart
     let trends = group_trends(&single, Tolerance::Noise(&floor), |_, _| true);
     let rankings = rank(&trends);
-    let sensor_noise = match cfg.sensor_noise {
-        Some(n) => {
-            let inputs = NoiseInputs {
-                pair,
-                cfg,
-                scenarios: &x.scenarios,
-                monitors: &x.monitors,
-                nominal: &x.nominal,
-                single: &single,
-                ideal: &floor,
-            };
-            Some(noise_study(&inputs, n, cfg.noise_reruns)?)
-        }
-        None => None,
-    };
-    let noise_runs = 3 * cfg.noise_reruns * (1 + usize::from(sensor_noise.is_some()))
-        + sensor_noise.as_ref().map_or(0, |_| 3 * cfg.map_g1_levels * cfg.map_g2_levels + 3);
+    let t0 = Instant::now();
+    let (sensor_noise, noise_runs) = sensor_noise_phase(&x, &single, &floor)?;
+    let noise_s = secs(t0);
 
     let t0 = Instant::now();
     let camp = default_campaign(pair, &x.monitors, cfg)?;
@@ -212,15 +227,9 @@ pub fn run_study(pair: &Pair, cfg: &StudyConfig) -> Result<StudyResults> {
     let fig18_s = secs(t0);
 
     let t0 = Instant::now();
-    let three_fault = match &cfg.three_fault {
-        Some(c) => Some(crate::multi_fault::study(
-            pair,
-            &x.monitors,
-            c,
-            [cfg.fig18_friction, cfg.fig18_coil, cfg.fig18_eccentricity],
-        )?),
-        None => None,
-    };
+    let case = [cfg.fig18_friction, cfg.fig18_coil, cfg.fig18_eccentricity];
+    let three_fault =
+        cfg.three_fault.as_ref().map(|c| crate::multi_fault::study(pair, &x.monitors, c, case)).transpose()?;
     let three_fault_s = secs(t0);
     let three_fault_runs = three_fault.as_ref().map_or(0, |t| t.map_runs + 3 * (t.validation.cases.len() + 1));
 
@@ -236,13 +245,7 @@ pub fn run_study(pair: &Pair, cfg: &StudyConfig) -> Result<StudyResults> {
         ema_fmu: pair.ema.path.display().to_string(),
         monitor_fmu: pair.monitor.path.display().to_string(),
         nominal: x.nominal.iter().map(|(f, v)| (f.key().to_string(), *v)).collect(),
-        ranges: FaultKind::ALL
-            .iter()
-            .map(|f| {
-                let (a, b) = pair.ema.range(f.var()).unwrap_or((f64::NAN, f64::NAN));
-                (f.key().to_string(), a, b)
-            })
-            .collect(),
+        ranges: fault_ranges(pair),
         single,
         trends,
         rankings,
@@ -262,6 +265,7 @@ pub fn run_study(pair: &Pair, cfg: &StudyConfig) -> Result<StudyResults> {
             pair_search_s,
             fig18_s,
             three_fault_s,
+            noise_s,
             total_s: 0.0,
             runs,
         },

@@ -4,31 +4,13 @@
 //! instances' logging off.
 
 use std::path::Path;
-use std::process::Output;
 
 use ema_phm::fmu_runner::FmuInstance;
 use ema_phm::scenario::StdCommand;
 use serde_json::Value;
 
 mod common;
-use common::{bin, fmus, pair};
-
-/// Run the CLI (with the FMUs, for the subcommands that run them); stdout of a success, or
-/// the failure's stderr as Err.
-fn cli(args: &[&str]) -> Result<String, String> {
-    let mut c = bin();
-    c.args(args);
-    if args[0] != "commands" {
-        let (e, m) = fmus();
-        c.arg("--ema").arg(&e).arg("--monitor").arg(&m);
-    }
-    let out: Output = c.output().unwrap();
-    if out.status.success() {
-        Ok(String::from_utf8(out.stdout).unwrap())
-    } else {
-        Err(String::from_utf8_lossy(&out.stderr).into_owned())
-    }
-}
+use common::{cli, pair, three_fault_cache};
 
 /// `--format json` prints exactly one JSON object on stdout.
 fn json(args: &[&str]) -> Value {
@@ -85,8 +67,20 @@ fn maps_out_is_a_folder_and_json_formats() {
     let e = cli(&["maps", "--out", dir.path().join("x.json").to_str().unwrap()]).unwrap_err();
     assert!(e.contains("folder") && e.contains("maps.json"), "{e}");
 
-    let id = json(&["identify", "--friction-factor", "4", "--coil-short-a", "0.04", "--maps", m]);
+    let cache = three_fault_cache();
+    let id = json(&[
+        "identify",
+        "--friction-factor",
+        "4",
+        "--coil-short-a",
+        "0.04",
+        "--maps",
+        m,
+        "--three-fault-maps",
+        &cache,
+    ]);
     assert!(id["friction_factor"]["estimate"].is_f64() && id["region_empty"].is_boolean(), "{id}");
+    assert!(id["paper_two_fault"]["coil_short"]["estimate"].is_f64() && id["coil_phase"].is_string(), "{id}");
     assert_eq!(id["truth"]["fault.coil_short_a"], 0.04);
 }
 

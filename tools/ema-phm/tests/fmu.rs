@@ -17,7 +17,7 @@ use ema_phm::study;
 use ema_phm::trend::Trend;
 
 mod common;
-use common::{bin, fmus, pair};
+use common::{bin, cli, pair, three_fault_cache};
 
 fn study() -> &'static StudyResults {
     static S: OnceLock<StudyResults> = OnceLock::new();
@@ -41,41 +41,18 @@ fn cli_errors_are_clear() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("FMU not found") && err.contains("/nonexistent/ema.fmu"), "{err}");
 
-    let (e, m) = fmus();
-    let out = bin()
-        .args(["run", "--command", "ramp", "--friction-factor", "1e6"])
-        .arg("--ema")
-        .arg(&e)
-        .arg("--monitor")
-        .arg(&m)
-        .output()
-        .unwrap();
-    assert!(!out.status.success());
-    let err = String::from_utf8_lossy(&out.stderr);
+    let err = cli(&["run", "--command", "ramp", "--friction-factor", "1e6"]).unwrap_err();
     assert!(err.contains("fault.friction_factor") && err.contains("outside the FMU's range"), "{err}");
 
     let dir = tempfile::tempdir().unwrap();
     let bad = dir.path().join("bad.csv");
     std::fs::write(&bad, "time,command.position\n0,0\n0.1,oops\n").unwrap();
-    let out =
-        bin().args(["run", "--command-csv"]).arg(&bad).arg("--ema").arg(&e).arg("--monitor").arg(&m).output().unwrap();
-    assert!(!out.status.success());
-    let err = String::from_utf8_lossy(&out.stderr);
+    let err = cli(&["run", "--command-csv", bad.to_str().unwrap()]).unwrap_err();
     assert!(err.contains("not a number") && err.contains("oops"), "{err}");
 
     let missing = dir.path().join("missing.csv");
     std::fs::write(&missing, "time,x\n0,0\n0.1,1\n").unwrap();
-    let out = bin()
-        .args(["run", "--command-csv"])
-        .arg(&missing)
-        .arg("--ema")
-        .arg(&e)
-        .arg("--monitor")
-        .arg(&m)
-        .output()
-        .unwrap();
-    assert!(!out.status.success());
-    let err = String::from_utf8_lossy(&out.stderr);
+    let err = cli(&["run", "--command-csv", missing.to_str().unwrap()]).unwrap_err();
     assert!(err.contains("no column `command.position`"), "{err}");
 }
 
@@ -111,6 +88,22 @@ fn study_findings_hold() {
     for id in ["F1", "F2b", "F4", "F5", "F9b", "F10b", "F11", "F13", "F15"] {
         assert_eq!(agrees(id), Some(true), "{id}");
     }
+    // the four that hold by construction are listed as such, not as agreements
+    let verdict = |id: &str| r.findings.iter().find(|f| f.id == id).unwrap().verdict();
+    for id in ["F1", "F5", "F9b", "F10b"] {
+        assert_eq!(verdict(id), "by construction", "{id}");
+    }
+    // each finding is also checked over the FMU's whole range; each change has its causes
+    assert!(r.findings.iter().all(|f| f.full_range.is_some()));
+    assert!(r.changes.iter().all(|c| !c.why.is_empty() && c.before != c.after), "{:?}", r.changes);
+    // the numerical noise floor: 10 reruns under each map command; the ramp's C of the
+    // saturated current reference is the same to the bit in every rerun (threshold 0), the
+    // others spread
+    assert_eq!(r.noise_floor.reruns, 10);
+    assert_eq!(r.noise_floor.threshold(Ramp, Q::C(CURRENT_REFERENCE)), 0.0);
+    assert!(r.noise_floor.threshold(Sine, Q::C(MOTOR_TORQUE)) > 2e-5, "below the previous fixed tolerance");
+    let sn = r.sensor_noise.as_ref().expect("the default study repeats its parts with sensor noise");
+    assert!(sn.maps.len() == 3 && sn.c_trends > 0 && sn.floor.reruns == 10);
     let t = |f, c, q: Q| r.trend(f, c, q).unwrap_or_else(|| panic!("no trend {q}"));
     use FaultKind::*;
     use StdCommand::*;
@@ -165,52 +158,52 @@ fn study_findings_hold() {
         "trends.csv",
         "fault_maps.csv",
         "findings.csv",
+        "changes.csv",
         "figures/map_1.svg",
         "figures/identified_region.svg",
     ] {
         assert!(dir.path().join(name).is_file(), "{name} missing");
     }
     let md = std::fs::read_to_string(dir.path().join("report.md")).unwrap();
-    assert!(md.contains("| F15 |") && md.contains("findings agree"));
+    assert!(md.contains("| F15 |") && md.contains("findings agree") && md.contains("hold by construction"));
+    assert!(md.contains("## Findings changed against the previous study") && md.contains("## Noise"));
 }
 
+/// The paper's two-fault identification and the three-fault one of `identify --json`, from an
+/// FMU run and from recorded CSV signals (which hold only the paper's signals: the two-fault
+/// result alone). The three-fault result of the Fig. 18 case is the study's, to the bit: same
+/// maps, same noise seed.
 #[test]
 fn identify_json_from_fmu_run_and_from_csv() {
-    let (e, m) = fmus();
     let dir = tempfile::tempdir().unwrap();
     let maps = dir.path().join("maps");
-    let out = bin().args(["maps", "--out"]).arg(&maps).arg("--ema").arg(&e).arg("--monitor").arg(&m).output().unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-
-    let out = bin()
-        .args([
-            "identify",
-            "--friction-factor",
-            "4",
-            "--coil-short",
-            "0.04",
-            "--eccentricity",
-            "0.05",
-            "--json",
-            "--maps",
-        ])
-        .arg(&maps)
-        .arg("--ema")
-        .arg(&e)
-        .arg("--monitor")
-        .arg(&m)
-        .output()
-        .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("one JSON object on stdout");
-    for (key, truth) in [("friction_factor", 4.0), ("coil_short", 0.04)] {
-        let o = &v[key];
+    let maps = maps.to_str().unwrap();
+    cli(&["maps", "--out", maps]).unwrap();
+    let cache = three_fault_cache();
+    let case = ["--friction-factor", "4", "--coil-short", "0.04", "--eccentricity", "0.05"];
+    let mut args = vec!["identify", "--json", "--maps", maps, "--three-fault-maps", &cache];
+    args.extend(case);
+    let v: serde_json::Value = serde_json::from_str(&cli(&args).unwrap()).expect("one JSON object on stdout");
+    let within = |o: &serde_json::Value, truth: f64, key: &str| {
         let (lo, hi, est) = (o["low"].as_f64().unwrap(), o["high"].as_f64().unwrap(), o["estimate"].as_f64().unwrap());
         assert!(lo <= est && est <= hi, "{key}: {o}");
         assert!(lo <= truth && truth <= hi, "{key}: {o} does not contain {truth}");
+    };
+    within(&v["paper_two_fault"]["friction_factor"], 4.0, "paper friction");
+    within(&v["paper_two_fault"]["coil_short"], 0.04, "paper coil short");
+    for (key, truth) in [("friction_factor", 4.0), ("coil_short", 0.04), ("eccentricity", 0.05)] {
+        within(&v[key], truth, key);
     }
+    assert_eq!((v["method"].as_str(), v["coil_phase"].as_str()), (Some("three-fault"), Some("a")), "{v}");
+    let study_case = &study().three_fault.as_ref().unwrap().fig18;
+    assert_eq!(v["coil_short"]["estimate"].as_f64(), Some(study_case.coil_short.estimate));
+    assert_eq!(v["consistency"].as_f64(), Some(study_case.best.consistency));
+    // a cached second call reads the maps and gives the same result
+    let w: serde_json::Value = serde_json::from_str(&cli(&args).unwrap()).unwrap();
+    assert_eq!(w["three_fault"]["maps"], "read from the cache file");
+    assert_eq!(w["eccentricity"], v["eccentricity"]);
 
-    // the same case recorded as CSV gives the same identification
+    // the same case recorded as CSV gives the same two-fault identification
     let p = pair();
     let nominal = levels::nominal_faults(&p).unwrap();
     let faults = levels::fault_set(
@@ -223,28 +216,27 @@ fn identify_json_from_fmu_run_and_from_csv() {
         let tr = ema.simulate(&c.scenario(), &faults, &p.ema_outputs()).unwrap();
         let path = dir.path().join(format!("{}.csv", c.name()));
         tr.write_csv(&path).unwrap();
-        paths.push(path);
+        paths.push(path.to_str().unwrap().to_string());
     }
-    let out = bin()
-        .args(["identify", "--json", "--maps"])
-        .arg(&maps)
-        .arg("--measured-sine")
-        .arg(&paths[0])
-        .arg("--measured-ol-step")
-        .arg(&paths[1])
-        .arg("--measured-ramp")
-        .arg(&paths[2])
-        .arg("--ema")
-        .arg(&e)
-        .arg("--monitor")
-        .arg(&m)
-        .output()
-        .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    let w: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let out = cli(&[
+        "identify",
+        "--json",
+        "--maps",
+        maps,
+        "--measured-sine",
+        &paths[0],
+        "--measured-ol-step",
+        &paths[1],
+        "--measured-ramp",
+        &paths[2],
+    ])
+    .unwrap();
+    let w: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(w["method"], "paper two-fault");
+    assert!(w["eccentricity"].is_null() && w["three_fault_unavailable"].is_string(), "{w}");
     for key in ["friction_factor", "coil_short"] {
         for f in ["low", "high", "estimate"] {
-            let (a, b) = (v[key][f].as_f64().unwrap(), w[key][f].as_f64().unwrap());
+            let (a, b) = (v["paper_two_fault"][key][f].as_f64().unwrap(), w[key][f].as_f64().unwrap());
             assert!((a - b).abs() <= 1e-3 * a.abs().max(1e-2), "{key}.{f}: FMU run {a}, CSV {b}");
         }
     }
@@ -252,19 +244,8 @@ fn identify_json_from_fmu_run_and_from_csv() {
 
 #[test]
 fn standard_writes_csv_and_figures() {
-    let (e, m) = fmus();
     let dir = tempfile::tempdir().unwrap();
-    let out = bin()
-        .args(["standard", "--out"])
-        .arg(dir.path())
-        .arg("--ema")
-        .arg(&e)
-        .arg("--monitor")
-        .arg(&m)
-        .output()
-        .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    let table = String::from_utf8_lossy(&out.stdout);
+    let table = cli(&["standard", "--out", dir.path().to_str().unwrap()]).unwrap();
     for c in ["sine", "ramp", "ol_step", "cl_step"] {
         assert!(table.contains(c), "{table}");
         assert!(dir.path().join(format!("ema_{c}.csv")).is_file());

@@ -70,6 +70,11 @@ fn header_and_method(md: &mut String, r: &StudyResults, figs: &Path, scen: &[Sce
         r.timings.pair_search_s,
         r.timings.fig18_s
     )?;
+    method(md, r, scen)
+}
+
+/// The method: commands, C, spectra, fault levels, trends, maps.
+fn method(md: &mut String, r: &StudyResults, scen: &[Scenario]) -> Result<()> {
     writeln!(md, "## Method\n")?;
     writeln!(
         md,

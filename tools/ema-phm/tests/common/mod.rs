@@ -4,7 +4,7 @@
 #![allow(dead_code)]
 
 use std::path::PathBuf;
-use std::process::Command;
+use std::process::{Command, Output};
 
 use ema_phm::sweep::Pair;
 
@@ -39,4 +39,27 @@ pub fn bin() -> Command {
     let mut c = Command::new(env!("CARGO_BIN_EXE_ema-phm"));
     c.env("EMA_PHM_NO_PROGRESS", "1");
     c
+}
+
+/// Run the CLI with `args` and, for the subcommands that run FMUs, `--ema` and `--monitor`
+/// the packaged ones: stdout of a success, or the failure's stderr as Err.
+pub fn cli(args: &[&str]) -> Result<String, String> {
+    let mut c = bin();
+    c.args(args);
+    if args[0] != "commands" {
+        let (e, m) = fmus();
+        c.arg("--ema").arg(&e).arg("--monitor").arg(&m);
+    }
+    let out: Output = c.output().unwrap();
+    if out.status.success() {
+        Ok(String::from_utf8(out.stdout).unwrap())
+    } else {
+        Err(String::from_utf8_lossy(&out.stderr).into_owned())
+    }
+}
+
+/// The three-fault maps' cache file the tests share (in the target's test folder; a file
+/// built from other FMUs is rebuilt by the CLI, never used).
+pub fn three_fault_cache() -> String {
+    PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("three_fault_maps.json").to_string_lossy().into_owned()
 }
