@@ -36,9 +36,11 @@ impl Trend {
 }
 
 /// Classify a sequence ordered by increasing fault level. Steps smaller than `tol` (absolute)
-/// are ignored; a sequence whose max - min is below `tol` is constant. When no step exceeds
-/// `tol` but the sequence does, it is monotonic if its last value differs from its first by
-/// more than `tol` (a slow drift whose every step is within the noise), else non-monotonic.
+/// are ignored; a sequence whose max - min is below `tol` is constant. It is increasing if no
+/// step falls by more than `tol` and its last value exceeds its first by more than `tol` (a
+/// slow drift whose every step is within the noise counts), decreasing likewise, and
+/// non-monotonic otherwise (steps beyond `tol` both ways, a step one way against a drift the
+/// other, or a bump that ends where it started).
 pub fn classify(values: &[f64], tol: f64) -> Trend {
     let finite: Vec<f64> = values.iter().copied().filter(|v| v.is_finite()).collect();
     if finite.len() != values.len() {
@@ -61,12 +63,12 @@ pub fn classify(values: &[f64], tol: f64) -> Trend {
         }
     }
     let drift = finite[finite.len() - 1] - finite[0];
-    match (up, down) {
-        (true, false) => Trend::Increasing,
-        (false, true) => Trend::Decreasing,
-        (false, false) if drift > tol => Trend::Increasing,
-        (false, false) if drift < -tol => Trend::Decreasing,
-        _ => Trend::NonMonotonic,
+    if !down && drift > tol {
+        Trend::Increasing
+    } else if !up && drift < -tol {
+        Trend::Decreasing
+    } else {
+        Trend::NonMonotonic
     }
 }
 
@@ -107,6 +109,8 @@ mod tests {
         assert_eq!(classify(&[2.0, 1.5, 1.0], 0.6), Trend::Decreasing);
         // a bump beyond the tolerance that ends where it started: not monotonic
         assert_eq!(classify(&[1.0, 1.5, 2.0, 1.5, 1.0], 0.6), Trend::NonMonotonic);
+        // one step down beyond the tolerance against a drift up: not monotonic
+        assert_eq!(classify(&[1.0, 1.5, 0.8, 1.3, 1.8], 0.6), Trend::NonMonotonic);
         assert!((relative_span(&[1.0, 0.5]) - 0.5).abs() < 1e-12);
     }
 }

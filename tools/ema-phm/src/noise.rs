@@ -49,7 +49,9 @@ fn rerun_jobs(nominal: &[(FaultKind, f64)], reruns: usize, noise: Option<SensorN
     jobs
 }
 
-/// The spread of every quantity over reruns of the nominal case (see [`rerun_jobs`]).
+/// The spread of every quantity over reruns of the nominal case: `reruns` under each map
+/// command, the k-th with the friction factor x (1 + k PERTURBATION) (`noise` None) or with
+/// the k-th sensor-noise draw.
 pub fn noise_floor(
     pair: &Pair,
     scenarios: &[Scenario],
