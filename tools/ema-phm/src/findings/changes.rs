@@ -127,9 +127,9 @@ fn causes(f: &Finding, b: &BaselineFinding, model: f64) -> Vec<String> {
             ));
         } else if f.stricter.is_none() {
             why.push(
-                "window: the ramp runs 0.42 s with spectra from 0.14 s, clear of the start-up transient (before \
-                0.26 s from 0.06 s); the model is unchanged (C at nominal faults under the sine and the open-loop \
-                step equal the previous study's to the bit)"
+                "window: the ramp's spectrum now spans 0.14-0.42 s (3.57 Hz bins) instead of 0.06-0.26 s (5 Hz); \
+                neither the refinement nor the tolerance explains the change, and the model is unchanged (C at \
+                nominal faults under the sine and the open-loop step equal the previous study's to the bit)"
                     .into(),
             );
         }
