@@ -19,6 +19,7 @@ use crate::faults::FaultKind;
 use crate::findings::findings;
 use crate::identify::{identify, identify_with};
 use crate::levels::{fault_set, map_levels, nominal_faults, single_levels};
+use crate::multi_fault::ThreeFaultStudy;
 use crate::noise::{noise_floor, noise_study, NoiseInputs, NoiseStudy};
 use crate::precursors::{group_trends, rank, NoiseFloor, SingleRow, Tolerance};
 use crate::results::{Fig18, PairResult, StudyResults, Timings};
@@ -177,6 +178,16 @@ fn sensor_noise_phase(x: &Ctx, single: &[SingleRow], floor: &NoiseFloor) -> Resu
     Ok((Some(noise_study(&inputs, n, x.cfg.noise_reruns)?), runs))
 }
 
+/// The three-fault identification and its validation, if configured, and its runs.
+fn three_fault_phase(x: &Ctx) -> Result<(Option<ThreeFaultStudy>, usize)> {
+    let cfg = x.cfg;
+    let case = [cfg.fig18_friction, cfg.fig18_coil, cfg.fig18_eccentricity];
+    let Some(c) = cfg.three_fault.as_ref() else { return Ok((None, 0)) };
+    let t = crate::multi_fault::study(x.pair, &x.monitors, c, case)?;
+    let runs = t.map_runs + 3 * (t.validation.cases.len() + 1);
+    Ok((Some(t), runs))
+}
+
 /// Each fault's range as the FMU declares it (NaN where it declares none).
 fn fault_ranges(pair: &Pair) -> Vec<(String, f64, f64)> {
     FaultKind::ALL
@@ -227,11 +238,8 @@ pub fn run_study(pair: &Pair, cfg: &StudyConfig) -> Result<StudyResults> {
     let fig18_s = secs(t0);
 
     let t0 = Instant::now();
-    let case = [cfg.fig18_friction, cfg.fig18_coil, cfg.fig18_eccentricity];
-    let three_fault =
-        cfg.three_fault.as_ref().map(|c| crate::multi_fault::study(pair, &x.monitors, c, case)).transpose()?;
+    let (three_fault, three_fault_runs) = three_fault_phase(&x)?;
     let three_fault_s = secs(t0);
-    let three_fault_runs = three_fault.as_ref().map_or(0, |t| t.map_runs + 3 * (t.validation.cases.len() + 1));
 
     let mut kept = figure_traces(&x)?;
     let runs =
