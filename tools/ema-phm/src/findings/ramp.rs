@@ -280,7 +280,7 @@ pub(super) fn f6_kinematic_c_vs_friction(r: &StudyResults, out: &mut Vec<Finding
                 } else if dp > 0.0 && dv > 0.0 {
                     format!(
                         "C does rise with friction, but by more than a negligible amount \
-                over this FMU's friction range (up to {} x nominal): the \
+                over the friction range judged (up to {} x nominal): the \
                 saturated speed falls with friction (see F2a), so the EMA lags \
                 the monitor more and more during the ramp",
                         f3(*p.levels.last().unwrap())
