@@ -11,11 +11,15 @@
 //! - [`identify`]: fault levels from measured P by intersecting the maps' bands (the paper's
 //!   two-fault method);
 //! - [`estimate`]: several faults at once from many features, with an error model, intervals
-//!   and a consistency figure (beyond the paper).
+//!   and a consistency figure (beyond the paper);
+//! - [`online`]: the same quantities online, sample by sample: C over a sliding window by
+//!   running sums, precursor lines by Goertzel filters, the estimate and health state from
+//!   maps built for a periodic command (the health FMU's model).
 
 pub mod correlation;
 pub mod estimate;
 pub mod fault_map;
 pub mod identify;
+pub mod online;
 pub mod spectrum;
 pub mod trend;

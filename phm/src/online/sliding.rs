@@ -1,0 +1,353 @@
+//! The correlation coefficient C of eq. 2 over a sliding window of the last `n` samples,
+//! kept up to date with running sums: each new sample adds the trapezoid of its interval to
+//! the numerator and denominator integrals, and the interval that leaves the window is taken
+//! off again.
+//!
+//! Adding and removing terms in plain floating point lets the rounding errors of every term
+//! that ever passed through the window pile up, and a window whose energy has fallen far
+//! below what it held before (a transient, then a quiet regime) would read them as a large
+//! relative error (cancellation). Two measures keep the sums sound: the running sums are
+//! compensated (Neumaier's variant of Kahan summation, so a sum carries its own rounding
+//! error to second order), and every `n` samples they are recomputed from the window's
+//! samples, so no error is older than two windows.
+
+use std::collections::VecDeque;
+
+use serde::{Deserialize, Serialize};
+
+use crate::correlation::CorrelationError;
+
+/// A sum with Neumaier compensation: `value()` is the exact sum of the terms to about one
+/// rounding of the result plus n eps^2 times the sum of their magnitudes.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct CompensatedSum {
+    sum: f64,
+    compensation: f64,
+}
+
+impl CompensatedSum {
+    /// Adds one term (a negative one removes it).
+    #[inline]
+    pub fn add(&mut self, x: f64) {
+        let t = self.sum + x;
+        // the low-order part lost by the addition, from whichever operand is larger
+        if self.sum.abs() >= x.abs() {
+            self.compensation += (self.sum - t) + x;
+        } else {
+            self.compensation += (x - t) + self.sum;
+        }
+        self.sum = t;
+    }
+
+    /// The compensated value of the sum.
+    #[inline]
+    pub fn value(&self) -> f64 {
+        self.sum + self.compensation
+    }
+}
+
+/// C of eq. 2 for a number of channel pairs (actual, monitor) over the last `capacity`
+/// samples of one time grid: equal to [`crate::correlation::correlation`] on the same samples.
+/// The samples are stored flat, `channels` values per sample, oldest first.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SlidingCorrelation {
+    channels: usize,
+    capacity: usize,
+    time: VecDeque<f64>,
+    actual: VecDeque<f64>,
+    monitor: VecDeque<f64>,
+    num: Vec<CompensatedSum>,
+    den: Vec<CompensatedSum>,
+    /// samples of the actual signal in the window that are not zero, per channel: an exact
+    /// count, so an all-zero window is recognised whatever the sums' rounding left in them
+    nonzero: Vec<usize>,
+    /// samples pushed since the sums were last recomputed from the window
+    since_recompute: usize,
+}
+
+/// Why a sample was refused.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SampleError {
+    /// A value of the sample is NaN or infinite.
+    #[error("non-finite value in the sample at t = {0}")]
+    NonFinite(f64),
+    /// The sample's time is not after the previous one.
+    #[error("sample time {t} is not after the previous sample's {previous}")]
+    TimeOrder {
+        /// the refused sample's time
+        t: f64,
+        /// the last accepted sample's time
+        previous: f64,
+    },
+    /// The sample has another number of channels than the window.
+    #[error("sample of {found} values per signal, the window has {expected} channels")]
+    Channels {
+        /// values given
+        found: usize,
+        /// the window's channels
+        expected: usize,
+    },
+}
+
+/// The trapezoid of `f` over one interval, written as `phm::correlation`'s rule writes it.
+#[inline]
+fn trapezoid(f0: f64, f1: f64, dt: f64) -> f64 {
+    0.5 * (f0 + f1) * dt
+}
+
+impl SlidingCorrelation {
+    /// An empty window of `capacity` samples (at least 2: C needs one interval) of
+    /// `channels` signal pairs.
+    pub fn new(channels: usize, capacity: usize) -> SlidingCorrelation {
+        let capacity = capacity.max(2);
+        SlidingCorrelation {
+            channels,
+            capacity,
+            time: VecDeque::with_capacity(capacity + 1),
+            actual: VecDeque::with_capacity(channels * (capacity + 1)),
+            monitor: VecDeque::with_capacity(channels * (capacity + 1)),
+            num: vec![CompensatedSum::default(); channels],
+            den: vec![CompensatedSum::default(); channels],
+            nonzero: vec![0; channels],
+            since_recompute: 0,
+        }
+    }
+
+    /// Samples in a full window.
+    pub fn capacity(&self) -> usize {
+        self.capacity
+    }
+
+    /// Samples in the window now.
+    pub fn len(&self) -> usize {
+        self.time.len()
+    }
+
+    /// No sample yet.
+    pub fn is_empty(&self) -> bool {
+        self.time.is_empty()
+    }
+
+    /// The window holds `capacity` samples.
+    pub fn is_full(&self) -> bool {
+        self.time.len() == self.capacity
+    }
+
+    /// The sample times in the window, oldest first.
+    pub fn times(&self) -> &VecDeque<f64> {
+        &self.time
+    }
+
+    /// The actual (EMA) samples of channel `c` in the window, oldest first.
+    pub fn actual(&self, c: usize) -> impl Iterator<Item = f64> + '_ {
+        self.actual.iter().skip(c).step_by(self.channels).copied()
+    }
+
+    /// The monitor samples of channel `c` in the window, oldest first.
+    pub fn monitor(&self, c: usize) -> impl Iterator<Item = f64> + '_ {
+        self.monitor.iter().skip(c).step_by(self.channels).copied()
+    }
+
+    /// Appends a sample; the oldest leaves once the window is full. A refused sample leaves
+    /// the window as it was.
+    pub fn push(&mut self, t: f64, actual: &[f64], monitor: &[f64]) -> Result<(), SampleError> {
+        let ch = self.channels;
+        if actual.len() != ch || monitor.len() != ch {
+            return Err(SampleError::Channels { found: actual.len().min(monitor.len()), expected: ch });
+        }
+        if !(t.is_finite() && actual.iter().chain(monitor).all(|v| v.is_finite())) {
+            return Err(SampleError::NonFinite(t));
+        }
+        if let Some(&previous) = self.time.back() {
+            if t <= previous {
+                return Err(SampleError::TimeOrder { t, previous });
+            }
+            let base = self.actual.len() - ch;
+            for c in 0..ch {
+                let (a0, m0) = (self.actual[base + c], self.monitor[base + c]);
+                self.num[c].add(trapezoid(a0 * m0, actual[c] * monitor[c], t - previous));
+                self.den[c].add(trapezoid(a0 * a0, actual[c] * actual[c], t - previous));
+            }
+        }
+        for c in 0..ch {
+            self.nonzero[c] += usize::from(actual[c] != 0.0);
+        }
+        self.time.push_back(t);
+        self.actual.extend(actual);
+        self.monitor.extend(monitor);
+        if self.time.len() > self.capacity {
+            self.pop_oldest();
+        }
+        self.since_recompute += 1;
+        if self.since_recompute >= self.capacity {
+            self.recompute();
+        }
+        Ok(())
+    }
+
+    /// Takes the oldest sample and its interval out of the sums.
+    fn pop_oldest(&mut self) {
+        let Some(t0) = self.time.pop_front() else { return };
+        let (t1, ch) = (self.time[0], self.channels);
+        for c in 0..ch {
+            let (a0, m0, a1, m1) = (self.actual[c], self.monitor[c], self.actual[ch + c], self.monitor[ch + c]);
+            self.num[c].add(-trapezoid(a0 * m0, a1 * m1, t1 - t0));
+            self.den[c].add(-trapezoid(a0 * a0, a1 * a1, t1 - t0));
+            self.nonzero[c] -= usize::from(a0 != 0.0);
+        }
+        self.actual.drain(..ch);
+        self.monitor.drain(..ch);
+    }
+
+    /// The sums computed afresh from the window's samples.
+    pub fn recompute(&mut self) {
+        let ch = self.channels;
+        self.num = vec![CompensatedSum::default(); ch];
+        self.den = vec![CompensatedSum::default(); ch];
+        for k in 1..self.time.len() {
+            let dt = self.time[k] - self.time[k - 1];
+            for c in 0..ch {
+                let (i0, i1) = ((k - 1) * ch + c, k * ch + c);
+                let (a0, m0, a1, m1) = (self.actual[i0], self.monitor[i0], self.actual[i1], self.monitor[i1]);
+                self.num[c].add(trapezoid(a0 * m0, a1 * m1, dt));
+                self.den[c].add(trapezoid(a0 * a0, a1 * a1, dt));
+            }
+        }
+        self.since_recompute = 0;
+    }
+
+    /// C of channel `c` over the window, with the errors of `phm::correlation`.
+    pub fn correlation(&self, c: usize) -> Result<f64, CorrelationError> {
+        if self.time.len() < 2 {
+            return Err(CorrelationError::TooShort);
+        }
+        let den = self.den[c].value();
+        // phm::correlation's tests: an identically zero actual signal, or an energy below
+        // 1e-300 (the same threshold, so both give an error on the same windows)
+        if self.nonzero[c] == 0 || den <= 1e-300 {
+            return Err(CorrelationError::ZeroEnergy);
+        }
+        Ok(self.num[c].value() / den)
+    }
+
+    /// Checks a window decoded from a saved state: the queues agree in length, hold at most
+    /// `capacity` samples in increasing time, and the counts are the samples'.
+    pub fn check(&self) -> Result<(), String> {
+        let (n, ch) = (self.time.len(), self.channels);
+        let sizes = self.actual.len() == n * ch
+            && self.monitor.len() == n * ch
+            && self.num.len() == ch
+            && self.den.len() == ch
+            && self.nonzero.len() == ch;
+        if self.capacity < 2 || n > self.capacity || !sizes {
+            return Err(format!("window of {n} samples inconsistent with its capacity {} or channels", self.capacity));
+        }
+        if self.time.iter().zip(self.time.iter().skip(1)).any(|(a, b)| b <= a) {
+            return Err("window sample times are not increasing".into());
+        }
+        for c in 0..ch {
+            if self.nonzero[c] != self.actual(c).filter(|&a| a != 0.0).count() {
+                return Err(format!("window count of non-zero samples of channel {c} is not the samples'"));
+            }
+        }
+        if self.since_recompute > self.capacity {
+            return Err("window recompute counter beyond its capacity".into());
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::correlation::correlation;
+
+    /// The batch C of the last `n` samples of (t, a, m), channel c.
+    fn batch(t: &[f64], a: &[[f64; 2]], m: &[[f64; 2]], n: usize, c: usize) -> Result<f64, CorrelationError> {
+        let k0 = t.len().saturating_sub(n);
+        let x: Vec<f64> = a[k0..].iter().map(|r| r[c]).collect();
+        let y: Vec<f64> = m[k0..].iter().map(|r| r[c]).collect();
+        correlation(&x, &y, &t[k0..])
+    }
+
+    #[test]
+    fn equals_the_batch_form_over_a_long_run_with_a_transient() {
+        // 400 000 samples, a window of 1000: a large transient (amplitude 1e6) decaying to a
+        // ripple of 1e-3, so the window's energy falls by 1e18 from what the sums once held,
+        // the cancellation a plain running sum cannot survive. Irregular steps, as a master
+        // with a variable communication step gives.
+        let n = 1000;
+        let mut w = SlidingCorrelation::new(2, n);
+        let (mut t, mut tv, mut av, mut mv) = (0.0, Vec::new(), Vec::new(), Vec::new());
+        let mut worst: f64 = 0.0;
+        for k in 0..400_000usize {
+            t += 1e-4 * (1.0 + 0.3 * ((k as f64) * 0.37).sin());
+            let env = 1e6 * (-t / 2.0).exp() + 1e-3;
+            let a = [env * (2.0 * std::f64::consts::PI * 20.0 * t).sin(), 1.0 + (3.0 * t).cos()];
+            let m = [0.9 * a[0] + 1e-4 * env * (150.0 * t).cos(), a[1] * 1.01];
+            w.push(t, &a, &m).unwrap();
+            tv.push(t);
+            av.push(a);
+            mv.push(m);
+            if k % 997 == 1 || k > 399_000 {
+                for c in 0..2 {
+                    let (s, b) = (w.correlation(c).unwrap(), batch(&tv, &av, &mv, n, c).unwrap());
+                    worst = worst.max((s - b).abs() / b.abs().max(1.0));
+                }
+            }
+        }
+        // measured: 2.5e-13 at worst, while the window still holds part of the 1e6 transient
+        // (the batch form's own rounding over 1000 terms of that size); a plain running sum
+        // misses such a run by far more (next test)
+        assert!(worst < 1e-12, "worst relative difference {worst:e}");
+        assert_eq!(w.len(), n);
+        w.check().unwrap();
+    }
+
+    #[test]
+    fn plain_running_sums_fail_on_that_run() {
+        // what the compensation and recompute are for: the same kind of run with plain sums
+        let n = 1000;
+        let (mut num, mut den) = (0.0f64, 0.0f64);
+        let mut q: VecDeque<(f64, f64)> = VecDeque::new();
+        let dt = 1e-4;
+        let mut last = 0.0;
+        for k in 0..100_000usize {
+            let t = k as f64 * dt;
+            let env = 1e6 * (-t / 0.5).exp() + 1e-3;
+            let a = env * (2.0 * std::f64::consts::PI * 20.0 * t + 0.1).sin();
+            if let Some(&(a0, _)) = q.back() {
+                num += trapezoid(a0 * a0 * 0.9, a * a * 0.9, dt);
+                den += trapezoid(a0 * a0, a * a, dt);
+            }
+            q.push_back((a, 0.9 * a));
+            if q.len() > n {
+                let (a0, _) = q.pop_front().unwrap();
+                let a1 = q[0].0;
+                num -= trapezoid(a0 * a0 * 0.9, a1 * a1 * 0.9, dt);
+                den -= trapezoid(a0 * a0, a1 * a1, dt);
+            }
+            last = num / den;
+        }
+        assert!((last - 0.9).abs() > 1e-6, "plain sums happened to survive: {last}");
+    }
+
+    #[test]
+    fn errors_as_the_batch_form() {
+        let mut w = SlidingCorrelation::new(1, 4);
+        assert_eq!(w.correlation(0), Err(CorrelationError::TooShort));
+        w.push(0.0, &[0.0], &[1.0]).unwrap();
+        w.push(0.1, &[0.0], &[1.0]).unwrap();
+        assert_eq!(w.correlation(0), Err(CorrelationError::ZeroEnergy));
+        w.push(0.2, &[2.0], &[1.0]).unwrap();
+        assert!((w.correlation(0).unwrap() - 0.5).abs() < 1e-15);
+        // the non-zero sample leaves the window: zero energy again, exactly
+        for k in 3..8 {
+            w.push(0.1 * k as f64, &[0.0], &[1.0]).unwrap();
+        }
+        assert_eq!(w.correlation(0), Err(CorrelationError::ZeroEnergy));
+        assert!(matches!(w.push(0.7, &[1.0], &[1.0]), Err(SampleError::TimeOrder { .. })));
+        assert_eq!(w.push(0.8, &[f64::NAN], &[1.0]), Err(SampleError::NonFinite(0.8)));
+        assert_eq!(w.len(), 4, "refused samples are not kept");
+    }
+}
