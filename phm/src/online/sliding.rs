@@ -296,10 +296,9 @@ mod tests {
                 }
             }
         }
-        // measured: 2.5e-13 at worst, while the window still holds part of the 1e6 transient
-        // (the batch form's own rounding over 1000 terms of that size); a plain running sum
-        // misses such a run by far more (next test)
-        assert!(worst < 1e-12, "worst relative difference {worst:e}");
+        // measured: 4.8e-15 at worst (the batch form's own rounding over 1000 terms); a plain
+        // running sum misses such a run by far more (next test)
+        assert!(worst < 1e-13, "worst relative difference {worst:e}");
         assert_eq!(w.len(), n);
         w.check().unwrap();
     }
