@@ -220,6 +220,8 @@ pub struct InstantiateArgs {
     pub token_name: &'static str,
     pub token: *const c_char,
     pub logging_on: bool,
+    /// The resource location (URI or path, as the layer's standard says), NULL allowed.
+    pub resource_location: *const c_char,
 }
 
 /// The shared body of the instantiate functions: checks the arguments (the layer's own
@@ -272,6 +274,10 @@ pub unsafe fn instantiate<M: Model, L: Layer>(
             ));
         }
         let mut inst = Box::new(Instance::<M, L>::new(name.clone(), callbacks, a.logging_on));
+        let location = (!a.resource_location.is_null())
+            // SAFETY: non-NULL and NUL-terminated by the caller's contract.
+            .then(|| unsafe { CStr::from_ptr(a.resource_location) }.to_string_lossy().into_owned());
+        inst.set_resource_location(location);
         inst.log_call(|| a.func.into());
         let mail = inst.take_messages();
         let p = Box::into_raw(inst);

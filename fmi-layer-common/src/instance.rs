@@ -139,6 +139,8 @@ pub struct Instance<M: Model, L: Layer> {
     /// is looked up, never dereferenced.
     pub saved: HashMap<usize, Snapshot<M, L::State>>,
     pub pending: Vec<Message>,
+    /// The resource location given at instantiation, handed to the model again on reset.
+    pub resource_location: Option<String>,
 }
 
 /// Turns text into a C string, replacing interior NULs so the text is never cut short.
@@ -159,7 +161,14 @@ impl<M: Model, L: Layer> Instance<M, L> {
             model: M::new(),
             saved: HashMap::new(),
             pending: Vec::new(),
+            resource_location: None,
         }
+    }
+
+    /// Keeps the resource location and hands it to the model.
+    pub fn set_resource_location(&mut self, location: Option<String>) {
+        self.model.set_resource_location(location.as_deref());
+        self.resource_location = location;
     }
 
     pub fn state(&self) -> L::State {
@@ -173,6 +182,7 @@ impl<M: Model, L: Layer> Instance<M, L> {
     /// Back to the instantiated state with start values (the reset functions).
     pub fn reset(&mut self) {
         self.model = M::new();
+        self.model.set_resource_location(self.resource_location.as_deref());
         self.clock = Clock::default();
         self.state = L::INSTANTIATED;
         self.log_model("reset to the instantiated state with start values");

@@ -140,6 +140,12 @@ pub trait Model: Clone + Send + serde::Serialize + serde::de::DeserializeOwned +
         Err(ModelError(format!("no Integer variable with value reference {vr}")))
     }
 
+    /// Receives the FMU's resource location as the importer passed it at instantiation (FMI 2:
+    /// the `fmuResourceLocation` URI; FMI 3: the `resourcePath`; None when NULL), after
+    /// [`Model::new`] and again after a reset. A model that reads no resources ignores it;
+    /// one that does reads them when it needs them and reports a missing file then.
+    fn set_resource_location(&mut self, _location: Option<&str>) {}
+
     /// Called when initialization mode is left: validate the parameters and build the model.
     /// An error keeps the instance in initialization mode, so the importer can correct a
     /// parameter and try again.

@@ -100,7 +100,7 @@ pub unsafe fn instantiate<M: Model>(
     instance_name: fmi2String,
     fmu_type: fmi2Type,
     guid: fmi2String,
-    _resource_location: fmi2String,
+    resource_location: fmi2String,
     functions: *const fmi2CallbackFunctions,
     _visible: fmi2Boolean,
     logging_on: fmi2Boolean,
@@ -116,6 +116,7 @@ pub unsafe fn instantiate<M: Model>(
         token_name: "fmuGUID",
         token: guid,
         logging_on: bool_of(logging_on),
+        resource_location,
     };
     let check = || {
         if fmu_type != FMI2_CO_SIMULATION {

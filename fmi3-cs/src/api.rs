@@ -93,7 +93,7 @@ pub unsafe fn set_debug_logging<M: Model>(
 pub unsafe fn instantiate_co_simulation<M: Model>(
     instance_name: fmi3String,
     token: fmi3String,
-    _resource_path: fmi3String,
+    resource_path: fmi3String,
     _visible: fmi3Boolean,
     logging_on: fmi3Boolean,
     event_mode_used: fmi3Boolean,
@@ -111,6 +111,7 @@ pub unsafe fn instantiate_co_simulation<M: Model>(
         token_name: "instantiationToken",
         token,
         logging_on: bool_of(logging_on),
+        resource_location: resource_path,
     };
     let check = || {
         if bool_of(event_mode_used) {
