@@ -336,6 +336,7 @@ pub fn doc_sections() -> Vec<DocSection> {
                 ("estimate".into(), "phm::estimate on the maps: point, 95 % joint-region intervals, consistency".into()),
             ],
         },
+        standard_commands_section(),
         usage_section(),
     ]
 }
