@@ -99,14 +99,14 @@ pub fn health_state_type() -> EnumerationType {
         description: "Health state of the actuator from the fault estimates".into(),
         items: vec![
             item("unknown", 0, "no valid estimate yet"),
-            item("nominal", 1, "every fault estimate below its degraded threshold, and the maps explain the signals"),
+            item("nominal", 1, "no fault's interval at or above its degraded threshold, and the maps explain the signals"),
             item(
                 "degraded",
                 2,
-                "a fault estimate at or above its degraded threshold (none at its fault threshold), or signals the \
-                 maps cannot explain (consistency below the maps' threshold)",
+                "a fault's interval (its lower end) at or above its degraded threshold, none at its fault threshold; or \
+                 signals the maps cannot explain (consistency below the maps' threshold)",
             ),
-            item("fault", 3, "a fault estimate at or above its fault threshold"),
+            item("fault", 3, "a fault's interval (its lower end) at or above its fault threshold"),
         ],
     }
 }
@@ -296,7 +296,7 @@ fn parameters() -> Vec<Variable> {
                 VR_THRESHOLD0 + 2 * f as u32 + j as u32,
                 Variability::Tunable,
                 Some(unit),
-                &format!("Threshold of {name}: an estimate at or above it is {level}"),
+                &format!("Threshold of {name}: an interval whose lower end is at or above it is {level}"),
                 **start,
                 *min,
                 *max,

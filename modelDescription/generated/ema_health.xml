@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="ema_health" guid="{09d0e7a9-a111-aa85-a7c9-af3d07d12a91}" description="Online health monitor of the electromechanical actuator: correlation coefficients of EMA against monitor over a sliding window, precursor lines of the motor speed, fault estimates with intervals from the fault maps in resources/, and a health state" author="EMA prognostics project" version="0.1.0" copyright="Copyright 2026 the EMA prognostics project contributors" license="MIT OR Apache-2.0" generationTool="EMA prognostics 0.1.0 (model-description, fmi2-cs)" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="ema_health" guid="{0c861a3e-069e-bbcb-d11a-00f3e2e7c02a}" description="Online health monitor of the electromechanical actuator: correlation coefficients of EMA against monitor over a sliding window, precursor lines of the motor speed, fault estimates with intervals from the fault maps in resources/, and a health state" author="EMA prognostics project" version="0.1.0" copyright="Copyright 2026 the EMA prognostics project contributors" license="MIT OR Apache-2.0" generationTool="EMA prognostics 0.1.0 (model-description, fmi2-cs)" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="ema_health" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="rad">
@@ -30,9 +30,9 @@
     <SimpleType name="HealthState" description="Health state of the actuator from the fault estimates">
       <Enumeration>
         <Item name="unknown" value="0" description="no valid estimate yet"/>
-        <Item name="nominal" value="1" description="every fault estimate below its degraded threshold, and the maps explain the signals"/>
-        <Item name="degraded" value="2" description="a fault estimate at or above its degraded threshold (none at its fault threshold), or signals the maps cannot explain (consistency below the maps&apos; threshold)"/>
-        <Item name="fault" value="3" description="a fault estimate at or above its fault threshold"/>
+        <Item name="nominal" value="1" description="no fault&apos;s interval at or above its degraded threshold, and the maps explain the signals"/>
+        <Item name="degraded" value="2" description="a fault&apos;s interval (its lower end) at or above its degraded threshold, none at its fault threshold; or signals the maps cannot explain (consistency below the maps&apos; threshold)"/>
+        <Item name="fault" value="3" description="a fault&apos;s interval (its lower end) at or above its fault threshold"/>
       </Enumeration>
     </SimpleType>
     <SimpleType name="HealthCommand" description="The periodic command the actuator flies, whose maps the estimate reads (values as command.builtin)">
@@ -228,27 +228,27 @@
       <Integer min="1" max="16" start="4"/>
     </ScalarVariable>
     <!-- Index 44 -->
-    <ScalarVariable name="health.friction_factor.degraded" valueReference="110" description="Threshold of friction_factor: an estimate at or above it is degraded" causality="parameter" variability="tunable" initial="exact">
+    <ScalarVariable name="health.friction_factor.degraded" valueReference="110" description="Threshold of friction_factor: an interval whose lower end is at or above it is degraded" causality="parameter" variability="tunable" initial="exact">
       <Real unit="1" min="0.0" max="10.0" start="2.0"/>
     </ScalarVariable>
     <!-- Index 45 -->
-    <ScalarVariable name="health.friction_factor.fault" valueReference="111" description="Threshold of friction_factor: an estimate at or above it is fault" causality="parameter" variability="tunable" initial="exact">
+    <ScalarVariable name="health.friction_factor.fault" valueReference="111" description="Threshold of friction_factor: an interval whose lower end is at or above it is fault" causality="parameter" variability="tunable" initial="exact">
       <Real unit="1" min="0.0" max="10.0" start="4.0"/>
     </ScalarVariable>
     <!-- Index 46 -->
-    <ScalarVariable name="health.coil_short.degraded" valueReference="112" description="Threshold of coil_short: an estimate at or above it is degraded" causality="parameter" variability="tunable" initial="exact">
+    <ScalarVariable name="health.coil_short.degraded" valueReference="112" description="Threshold of coil_short: an interval whose lower end is at or above it is degraded" causality="parameter" variability="tunable" initial="exact">
       <Real unit="1" min="0.0" max="0.3" start="0.02"/>
     </ScalarVariable>
     <!-- Index 47 -->
-    <ScalarVariable name="health.coil_short.fault" valueReference="113" description="Threshold of coil_short: an estimate at or above it is fault" causality="parameter" variability="tunable" initial="exact">
+    <ScalarVariable name="health.coil_short.fault" valueReference="113" description="Threshold of coil_short: an interval whose lower end is at or above it is fault" causality="parameter" variability="tunable" initial="exact">
       <Real unit="1" min="0.0" max="0.3" start="0.05"/>
     </ScalarVariable>
     <!-- Index 48 -->
-    <ScalarVariable name="health.eccentricity.degraded" valueReference="114" description="Threshold of eccentricity: an estimate at or above it is degraded" causality="parameter" variability="tunable" initial="exact">
+    <ScalarVariable name="health.eccentricity.degraded" valueReference="114" description="Threshold of eccentricity: an interval whose lower end is at or above it is degraded" causality="parameter" variability="tunable" initial="exact">
       <Real unit="1" min="0.0" max="0.3" start="0.02"/>
     </ScalarVariable>
     <!-- Index 49 -->
-    <ScalarVariable name="health.eccentricity.fault" valueReference="115" description="Threshold of eccentricity: an estimate at or above it is fault" causality="parameter" variability="tunable" initial="exact">
+    <ScalarVariable name="health.eccentricity.fault" valueReference="115" description="Threshold of eccentricity: an interval whose lower end is at or above it is fault" causality="parameter" variability="tunable" initial="exact">
       <Real unit="1" min="0.0" max="0.3" start="0.05"/>
     </ScalarVariable>
   </ModelVariables>

@@ -140,16 +140,21 @@ pub enum HealthState {
     /// no valid estimate yet
     #[default]
     Unknown = 0,
-    /// every fault estimate below its degraded threshold, and the maps explain the signals
+    /// no fault's interval lies at or above its degraded threshold, and the maps explain
+    /// the signals
     Nominal = 1,
-    /// a fault at or above its degraded threshold (none at its fault threshold), or
-    /// signals the maps cannot explain (consistency below the maps' threshold)
+    /// a fault's interval lies at or above its degraded threshold (none at its fault
+    /// threshold), or the maps cannot explain the signals (consistency below the maps'
+    /// threshold)
     Degraded = 2,
-    /// a fault estimate at or above its fault threshold
+    /// a fault's interval lies at or above its fault threshold
     Fault = 3,
 }
 
-/// Thresholds of the health state, per fault of [`FAULTS`].
+/// Thresholds of the health state, per fault of [`FAULTS`]. A fault counts as reaching a
+/// threshold when its whole interval does (its lower end is at or above it): a fault the
+/// maps barely see (eccentricity under the sine) has a wide interval whose point estimate
+/// wanders, and must not raise the state on its own.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Thresholds {
     /// a fault estimate at or above this is degraded
@@ -159,11 +164,11 @@ pub struct Thresholds {
 }
 
 impl Thresholds {
-    /// The state of a set of fault estimates (in [`FAULTS`] order).
-    pub fn classify(&self, estimates: &[f64; 3], consistent: bool) -> HealthState {
-        if estimates.iter().zip(&self.fault).any(|(e, t)| e >= t) {
+    /// The state of a set of fault intervals' lower ends (in [`FAULTS`] order).
+    pub fn classify(&self, lows: &[f64; 3], consistent: bool) -> HealthState {
+        if lows.iter().zip(&self.fault).any(|(e, t)| e >= t) {
             HealthState::Fault
-        } else if !consistent || estimates.iter().zip(&self.degraded).any(|(e, t)| e >= t) {
+        } else if !consistent || lows.iter().zip(&self.degraded).any(|(e, t)| e >= t) {
             HealthState::Degraded
         } else {
             HealthState::Nominal
@@ -242,8 +247,11 @@ pub struct HealthMonitor {
     pushes: u64,
     /// the first sample interval, the reference of uniform sampling
     interval: Option<f64>,
-    /// value of `pushes` at the last sample whose interval was not `interval`
+    /// value of `pushes` at the last sample whose interval was not `interval`, or which
+    /// the host marked as off the command
     last_irregular: u64,
+    /// value of `pushes` at the last sample whose interval was not `interval`
+    last_irregular_interval: u64,
     /// samples since the last update
     since_update: usize,
     outputs: HealthOutputs,
@@ -268,6 +276,7 @@ impl HealthMonitor {
             pushes: 0,
             interval: None,
             last_irregular: 0,
+            last_irregular_interval: 0,
             since_update: 0,
             outputs: HealthOutputs::default(),
         })
@@ -299,16 +308,30 @@ impl HealthMonitor {
     }
 
     /// Takes one sample of the EMA's and the monitor's signals at time `t`, updates C, and
-    /// every `update_samples` samples (window full) the lines and the estimate.
-    pub fn push(&mut self, t: f64, ema: [f64; CHANNELS], monitor: [f64; CHANNELS]) -> Result<(), SampleError> {
+    /// every `update_samples` samples (window full) the lines and the estimate. `on_command`
+    /// false says the command flown at this sample is not the configured one: no estimate
+    /// until the sample has left the window.
+    pub fn push(
+        &mut self,
+        t: f64,
+        ema: [f64; CHANNELS],
+        monitor: [f64; CHANNELS],
+        on_command: bool,
+    ) -> Result<(), SampleError> {
         let previous = self.window.times().back().copied();
         self.window.push(t, &ema, &monitor)?;
         self.pushes += 1;
+        if !on_command {
+            self.last_irregular = self.pushes;
+        }
         if let Some(p) = previous {
             let dt = t - p;
             match self.interval {
                 None => self.interval = Some(dt),
-                Some(h) if (dt - h).abs() > UNIFORM * h => self.last_irregular = self.pushes,
+                Some(h) if (dt - h).abs() > UNIFORM * h => {
+                    self.last_irregular = self.pushes;
+                    self.last_irregular_interval = self.pushes;
+                }
                 Some(_) => {}
             }
         }
@@ -337,9 +360,15 @@ impl HealthMonitor {
         self.outputs.correlation_valid = all;
     }
 
-    /// The window's samples are uniform: no irregular interval is left in it.
+    /// No irregular interval and no sample off the command is left in the window.
     fn uniform(&self) -> bool {
         self.pushes - self.last_irregular >= self.window.len() as u64 && self.interval.is_some()
+    }
+
+    /// No irregular interval is left in the window (samples off the command may be: the
+    /// lines are read from whatever speed the window holds).
+    fn uniform_sampling(&self) -> bool {
+        self.pushes - self.last_irregular_interval >= self.window.len() as u64 && self.interval.is_some()
     }
 
     fn update_lines_and_estimate(&mut self) {
@@ -349,6 +378,7 @@ impl HealthMonitor {
         let mean = w.iter().sum::<f64>() / n;
         let spread = (w.iter().map(|v| (v - mean) * (v - mean)).sum::<f64>() / n).sqrt();
         let f_m = crate::spectrum::expected_fundamental(mean, self.config.pole_pairs, 3.0);
+        let uniform = self.uniform_sampling();
         let o = &mut self.outputs;
         o.line_frequency = f_m;
         for (k, (_, ratio)) in PRECURSORS.iter().enumerate() {
@@ -358,7 +388,7 @@ impl HealthMonitor {
         o.lines_valid = self.window.is_full()
             && spread <= STEADY_SPEED * mean.abs()
             && f_m * dt < 0.5
-            && (self.pushes - self.last_irregular) >= self.window.len() as u64;
+            && uniform;
         self.outputs.estimate_valid = false;
         if self.estimate_applies(dt) {
             self.update_estimate();
@@ -388,8 +418,8 @@ impl HealthMonitor {
         o.consistency = e.consistency;
         o.estimate_valid = true;
         o.estimates += 1;
-        let points = [o.faults[0].estimate, o.faults[1].estimate, o.faults[2].estimate];
-        o.state = self.config.thresholds.classify(&points, e.consistent);
+        let lows = [o.faults[0].low, o.faults[1].low, o.faults[2].low];
+        o.state = self.config.thresholds.classify(&lows, e.consistent);
     }
 
     /// Checks a value decoded from a saved state: the window, the maps and the counters.
@@ -401,7 +431,10 @@ impl HealthMonitor {
         if let Some(m) = &self.maps {
             m.check()?;
         }
-        if self.last_irregular > self.pushes || self.since_update > self.config.update_samples {
+        if self.last_irregular > self.pushes
+            || self.last_irregular_interval > self.last_irregular
+            || self.since_update > self.config.update_samples
+        {
             return Err("sample counters inconsistent".into());
         }
         Ok(())

@@ -63,7 +63,7 @@ fn run(h: &mut HealthMonitor, steps: usize, dt: f64, x: impl Fn(f64) -> [f64; 3]
         let ema = [s; CHANNELS];
         let xs = x(t);
         let mon: [f64; CHANNELS] = std::array::from_fn(|c| truth_c(c, &xs) * s);
-        h.push(t, ema, mon).unwrap();
+        h.push(t, ema, mon, true).unwrap();
     }
 }
 
@@ -84,7 +84,7 @@ fn estimates_the_faults_behind_the_signals_and_classes_them() {
     // the maps are exact for these signals: only the search grid's spacing leaves a misfit,
     // and the case is consistent (above the maps' threshold)
     assert!(o.consistency >= 0.01, "{}", o.consistency);
-    assert_eq!(o.state, HealthState::Degraded, "friction 3 >= 2 and coil short 0.03 >= 0.02");
+    assert_eq!(o.state, HealthState::Degraded, "the friction interval (about 3) lies above 2");
     // the estimate follows a friction that grows during the run
     run(&mut h2, 20_000, dt, |t| [1.0 + 2.5 * t, 0.0, 0.0]);
     let f = h2.outputs().faults[0];
@@ -114,13 +114,24 @@ fn no_estimate_for_another_command_window_or_sampling() {
     let mut h = HealthMonitor::new(config(n), Some(maps(n, dt))).unwrap();
     run(&mut h, 3000, dt, |_| [3.0, 0.03, 0.01]);
     let before = h.outputs().estimates;
-    h.push(0.30005, [1.0; CHANNELS], [1.0; CHANNELS]).unwrap();
+    h.push(0.30005, [1.0; CHANNELS], [1.0; CHANNELS], true).unwrap();
     for k in 1..1000 {
         let t = 0.30005 + k as f64 * dt;
-        h.push(t, [1.0; CHANNELS], [1.0; CHANNELS]).unwrap();
+        h.push(t, [1.0; CHANNELS], [1.0; CHANNELS], true).unwrap();
         assert!(!h.outputs().estimate_valid, "sample {k}");
     }
     assert_eq!(h.outputs().estimates, before);
+    // a sample the host marks off the command does the same
+    let mut h = HealthMonitor::new(config(n), Some(maps(n, dt))).unwrap();
+    run(&mut h, 3000, dt, |_| [3.0, 0.03, 0.01]);
+    assert!(h.outputs().estimate_valid);
+    h.push(3000.0 * dt, [1.0; CHANNELS], [1.0; CHANNELS], false).unwrap();
+    assert!(!h.outputs().estimate_valid);
+    let before = h.outputs().estimates;
+    run(&mut h, 999, dt, |_| [3.0, 0.03, 0.01]);
+    assert_eq!(h.outputs().estimates, before, "the off-command sample is still in the window");
+    run(&mut h, 200, dt, |_| [3.0, 0.03, 0.01]);
+    assert!(h.outputs().estimate_valid && h.outputs().estimates > before);
 }
 
 #[test]
@@ -134,13 +145,13 @@ fn lines_of_a_steady_speed() {
         let t = k as f64 * dt;
         let v = w + 3.0 * (2.0 * PI * 2040.0 * t).sin() + 0.2 * (2.0 * PI * 680.0 * t).sin();
         let row = [0.0, 0.0, 0.0, v, 0.0, 0.0];
-        h.push(t, row, row).unwrap();
+        h.push(t, row, row, true).unwrap();
     }
     // one update happens once the window has been full for update_samples samples
     for k in n..n + 100 {
         let t = k as f64 * dt;
         let v = w + 3.0 * (2.0 * PI * 2040.0 * t).sin() + 0.2 * (2.0 * PI * 680.0 * t).sin();
-        h.push(t, [0.0, 0.0, 0.0, v, 0.0, 0.0], [0.0, 0.0, 0.0, v, 0.0, 0.0]).unwrap();
+        h.push(t, [0.0, 0.0, 0.0, v, 0.0, 0.0], [0.0, 0.0, 0.0, v, 0.0, 0.0], true).unwrap();
     }
     let o = h.outputs();
     assert!(o.lines_valid, "{o:?}");
