@@ -11,9 +11,9 @@ fail() { echo "main.sh: ERROR: $*" >&2; exit 1; }
 step "set-up (scripts/setup.sh)"
 bash scripts/setup.sh
 
-step "package the FMUs: cargo run --release -p fmu-pack -- --out dist"
+step "package the FMUs (EMA, monitor, health with its maps): cargo run --release -p fmu-pack -- --out dist"
 cargo run --release -p fmu-pack -- --out dist
-for f in dist/ema.fmu dist/ema_monitor.fmu; do
+for f in dist/ema.fmu dist/ema_monitor.fmu dist/ema_health.fmu; do
     [ -s "$f" ] || fail "the packager did not produce $f"
 done
 ls -l dist/*.fmu

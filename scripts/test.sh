@@ -9,9 +9,9 @@ step() { echo; echo "==> $*"; }
 step "set-up (scripts/setup.sh)"
 bash scripts/setup.sh
 
-step "package the FMUs: cargo run --release -p fmu-pack -- --out dist"
+step "package the FMUs (EMA, monitor, health with its maps): cargo run --release -p fmu-pack -- --out dist"
 cargo run --release -p fmu-pack -- --out dist
-for f in dist/ema.fmu dist/ema_monitor.fmu; do
+for f in dist/ema.fmu dist/ema_monitor.fmu dist/ema_health.fmu; do
     [ -s "$f" ] || { echo "test.sh: ERROR: the packager did not produce $f" >&2; exit 1; }
 done
 

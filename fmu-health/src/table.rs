@@ -17,14 +17,8 @@ pub const MODEL_IDENTIFIER: &str = "ema_health";
 /// order: their units.
 pub const SIGNAL_UNITS: [&str; 6] = ["rad", "rad/s", "rad", "rad/s", "N.m", "A"];
 /// The same signals' names (`phm::online::SIGNALS`; a test checks they agree).
-pub const SIGNAL_NAMES: [&str; 6] = [
-    "user.position",
-    "user.velocity",
-    "motor.position",
-    "motor.velocity",
-    "motor.torque",
-    "control.current_reference",
-];
+pub const SIGNAL_NAMES: [&str; 6] =
+    ["user.position", "user.velocity", "motor.position", "motor.velocity", "motor.torque", "control.current_reference"];
 
 /// `command.position`, the command flown.
 pub const VR_COMMAND: u32 = 1;
@@ -333,7 +327,10 @@ pub fn doc_sections() -> Vec<DocSection> {
                 .into(),
             rows: vec![
                 ("maps".into(), "resources/health_maps.json".into()),
-                ("estimate".into(), "phm::estimate on the maps: point, 95 % joint-region intervals, consistency".into()),
+                (
+                    "estimate".into(),
+                    "phm::estimate on the maps: point, 95 % joint-region intervals, consistency".into(),
+                ),
             ],
         },
         standard_commands_section(),

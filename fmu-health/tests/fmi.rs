@@ -165,7 +165,11 @@ fn resources_with_maps(n: usize) -> std::path::PathBuf {
         settle: 0.05,
         sources: (0..CHANNELS).map(FeatureSource::Correlation).collect(),
         maps: FeatureMaps::new(axes, features).unwrap(),
-        errors: ErrorModel { noise: vec![1e-3; CHANNELS], interpolation: vec![0.0; CHANNELS], unmodelled: vec![0.0; 6] },
+        errors: ErrorModel {
+            noise: vec![1e-3; CHANNELS],
+            interpolation: vec![0.0; CHANNELS],
+            unmodelled: vec![0.0; 6],
+        },
         options: EstimateOptions { resolution: 21, ..Default::default() },
     };
     let dir = std::env::temp_dir().join(format!("ema-health-test-{}", std::process::id()));
@@ -200,8 +204,12 @@ fn the_estimate_reads_the_maps_in_resources() {
     assert!(m.get_boolean(VR_ESTIMATE_VALID).unwrap());
     for f in 0..3 {
         let value = m.get_real(VR_ESTIMATE0 + 3 * f).unwrap();
-        let (low, high) = (m.get_real(VR_ESTIMATE0 + 3 * f + 1).unwrap(), m.get_real(VR_ESTIMATE0 + 3 * f + 2).unwrap());
-        assert!(low <= x[f as usize] && x[f as usize] <= high && low <= value && value <= high, "{f}: {low} {value} {high}");
+        let (low, high) =
+            (m.get_real(VR_ESTIMATE0 + 3 * f + 1).unwrap(), m.get_real(VR_ESTIMATE0 + 3 * f + 2).unwrap());
+        assert!(
+            low <= x[f as usize] && x[f as usize] <= high && low <= value && value <= high,
+            "{f}: {low} {value} {high}"
+        );
     }
     assert_eq!(m.get_integer(VR_STATE).unwrap(), 3, "friction 5 >= 4: fault");
     // a step other than the maps' is refused at the first step, with what the maps need

@@ -385,10 +385,7 @@ impl HealthMonitor {
             let a = goertzel::line_amplitude(&w, dt, f_m * ratio);
             o.line_amplitude[k] = if a.is_finite() { a } else { 0.0 };
         }
-        o.lines_valid = self.window.is_full()
-            && spread <= STEADY_SPEED * mean.abs()
-            && f_m * dt < 0.5
-            && uniform;
+        o.lines_valid = self.window.is_full() && spread <= STEADY_SPEED * mean.abs() && f_m * dt < 0.5 && uniform;
         self.outputs.estimate_valid = false;
         if self.estimate_applies(dt) {
             self.update_estimate();

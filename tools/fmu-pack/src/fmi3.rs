@@ -12,12 +12,19 @@ use crate::{Flavour, FmuSpec};
 /// The FMI 3 FMUs: modelIdentifier (= the crate's library name), package, faults, and the
 /// archive's name in `fmi3/` (also the stem of the description, `<name>.fmi3.xml`).
 pub const FMI3_FMUS: [FmuSpec; 2] = [
-    FmuSpec { model_identifier: "ema_fmi3", package: "fmu-ema-fmi3", carries_faults: true, name: "ema" },
+    FmuSpec {
+        model_identifier: "ema_fmi3",
+        package: "fmu-ema-fmi3",
+        carries_faults: true,
+        name: "ema",
+        resources: crate::Resources::None,
+    },
     FmuSpec {
         model_identifier: "ema_monitor_fmi3",
         package: "fmu-monitor-fmi3",
         carries_faults: false,
         name: "ema_monitor",
+        resources: crate::Resources::None,
     },
 ];
 

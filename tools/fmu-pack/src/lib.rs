@@ -13,7 +13,9 @@
 //! An archive holds, in this order: `modelDescription.xml` (the committed, test-checked
 //! `modelDescription/generated/<id>.xml` with `generationDateAndTime` set to the commit
 //! date), `model.png`, `binaries/<platform>/<id>.<ext>` for each platform built,
-//! `documentation/index.html` and `documentation/licenses/`, plus their folder entries.
+//! `documentation/index.html` and `documentation/licenses/`, then `resources/` for an FMU
+//! that reads files (the health FMU's fault maps, see [`Resources`]), plus their folder
+//! entries.
 //! Entries have fixed timestamps (1980-01-01), permissions, order and compression level,
 //! and names use '/' with no leading "./", so the same inputs give a byte-identical archive.
 //!
@@ -46,20 +48,50 @@ use platform::Toolchains;
 
 /// One FMU to package: its modelIdentifier (also its crate's library name), the cargo
 /// package that builds its library, whether it is the model that carries faults (its icon
-/// shows a fault mark), and the stem of its archive's name and of its files in
-/// `modelDescription/generated/`.
+/// shows a fault mark), the stem of its archive's name and of its files in
+/// `modelDescription/generated/`, and what its `resources/` folder holds.
 #[derive(Debug, Clone, Copy)]
 pub struct FmuSpec {
     pub model_identifier: &'static str,
     pub package: &'static str,
     pub carries_faults: bool,
     pub name: &'static str,
+    pub resources: Resources,
 }
 
-/// The FMI 2.0 FMUs.
-pub const FMUS: [FmuSpec; 2] = [
-    FmuSpec { model_identifier: "ema", package: "fmu-ema", carries_faults: true, name: "ema" },
-    FmuSpec { model_identifier: "ema_monitor", package: "fmu-monitor", carries_faults: false, name: "ema_monitor" },
+/// What an archive's `resources/` folder holds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Resources {
+    /// No `resources/` folder.
+    None,
+    /// `health_maps.json`, the health FMU's fault maps, written by `ema-phm maps --health`
+    /// from the EMA and monitor archives of the same run (so they come first in [`FMUS`]).
+    HealthMaps,
+}
+
+/// The FMI 2.0 FMUs, in packaging order: the health FMU's maps are computed from the first two.
+pub const FMUS: [FmuSpec; 3] = [
+    FmuSpec {
+        model_identifier: "ema",
+        package: "fmu-ema",
+        carries_faults: true,
+        name: "ema",
+        resources: Resources::None,
+    },
+    FmuSpec {
+        model_identifier: "ema_monitor",
+        package: "fmu-monitor",
+        carries_faults: false,
+        name: "ema_monitor",
+        resources: Resources::None,
+    },
+    FmuSpec {
+        model_identifier: "ema_health",
+        package: "fmu-health",
+        carries_faults: false,
+        name: "ema_health",
+        resources: Resources::HealthMaps,
+    },
 ];
 
 /// What differs between the archives of one FMI version and another; the packaging loop
@@ -82,7 +114,7 @@ pub struct Flavour {
     pub checks_guid: bool,
 }
 
-/// The FMI 2.0 archives: `<out>/ema.fmu`, `<out>/ema_monitor.fmu`.
+/// The FMI 2.0 archives: `<out>/ema.fmu`, `<out>/ema_monitor.fmu`, `<out>/ema_health.fmu`.
 pub const FMI2: Flavour = Flavour {
     name: "FMI 2",
     fmus: &FMUS,
@@ -219,6 +251,8 @@ pub struct Contents<'a> {
     pub libraries: &'a [(Platform, Vec<u8>)],
     pub html: &'a [u8],
     pub licenses: &'a [licenses::LicenseFile],
+    /// Files of `resources/` (name inside it, bytes), in the order given.
+    pub resources: &'a [(String, Vec<u8>)],
 }
 
 /// The archive's bytes for one FMU, each library in the platform folders `folders` gives
@@ -263,6 +297,13 @@ pub fn archive(spec: &FmuSpec, c: &Contents, folders: fn(Platform) -> Vec<&'stat
         z.start_file(format!("documentation/licenses/{}", l.name), file)?;
         z.write_all(&l.text)?;
     }
+    if !c.resources.is_empty() {
+        z.add_directory("resources/", dir)?;
+        for (name, bytes) in c.resources {
+            z.start_file(format!("resources/{name}"), file)?;
+            z.write_all(bytes)?;
+        }
+    }
     Ok(z.finish()?.into_inner())
 }
 
@@ -276,7 +317,7 @@ pub fn guid_of(xml: &str) -> Result<&str> {
 fn stale_guid_message(library: &Path, guid: &str) -> String {
     format!(
         "{} does not accept GUID {guid} of the committed modelDescription.xml: the generated files are stale. \
-         Regenerate them with `UPDATE_GENERATED=1 cargo test --release -p fmu-ema -p fmu-monitor --lib` \
+         Regenerate them with `UPDATE_GENERATED=1 cargo test --release -p fmu-ema -p fmu-monitor -p fmu-health --lib` \
          (or run fmu-pack with --update-generated) and commit modelDescription/generated/",
         library.display()
     )
@@ -488,12 +529,60 @@ fn package(cx: &Run, flavour: &Flavour, platforms: &[(Platform, Build)]) -> Resu
         let platforms: Vec<Platform> = built.iter().map(|(p, _, _)| *p).collect();
         let license_files = licenses::collect(cx.root, cx.tools, spec.package, &platforms)?;
         let icon = icon::model_png(spec.carries_faults)?;
-        let contents =
-            Contents { xml: xml.as_bytes(), icon: &icon, libraries: &libraries, html: &html, licenses: &license_files };
+        let resources = resources(cx, spec, &written, &platforms)?;
+        let contents = Contents {
+            xml: xml.as_bytes(),
+            icon: &icon,
+            libraries: &libraries,
+            html: &html,
+            licenses: &license_files,
+            resources: &resources,
+        };
         let bytes = archive(spec, &contents, flavour.folders)?;
         written.push(write_atomically(&cx.opts.out.join(flavour.subfolder), &format!("{}.fmu", spec.name), &bytes)?);
     }
     Ok(written)
+}
+
+/// The files of an FMU's `resources/`. The health FMU's maps come from running the EMA and
+/// monitor archives just written (`written`, in [`FMUS`] order) with `ema-phm maps --health`
+/// (built first unless `--no-build`), so they need this machine's platform in the archives.
+fn resources(cx: &Run, spec: &FmuSpec, written: &[PathBuf], platforms: &[Platform]) -> Result<Vec<(String, Vec<u8>)>> {
+    if spec.resources == Resources::None {
+        return Ok(Vec::new());
+    }
+    ensure!(
+        platforms.iter().any(|p| p.is_native()) && written.len() >= 2,
+        "the maps of {} are computed by running the EMA and monitor archives on this machine: include its platform",
+        spec.model_identifier
+    );
+    let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
+    if cx.opts.build {
+        let status = Command::new(&cargo)
+            .current_dir(cx.root)
+            .args(["build", "--release", "-p", "ema-phm", "--bin", "ema-phm"])
+            .status()
+            .context("running cargo build -p ema-phm")?;
+        ensure!(status.success(), "cargo build --release -p ema-phm failed ({status})");
+    }
+    let out = cx.target.join("health-resources");
+    let exe = cx.target.join("release").join(format!("ema-phm{}", std::env::consts::EXE_SUFFIX));
+    eprintln!("fmu-pack: computing the maps of {} (ema-phm maps --health)", spec.model_identifier);
+    let status = Command::new(&exe)
+        .current_dir(cx.root)
+        .env("EMA_PHM_NO_PROGRESS", "1")
+        .arg("maps")
+        .arg("--health")
+        .arg("--ema")
+        .arg(&written[0])
+        .arg("--monitor")
+        .arg(&written[1])
+        .arg("--out")
+        .arg(&out)
+        .status()
+        .with_context(|| format!("running {}", exe.display()))?;
+    ensure!(status.success(), "{} maps --health failed ({status})", exe.display());
+    Ok(vec![("health_maps.json".to_string(), read(&out.join("health_maps.json"))?)])
 }
 
 /// Writes then renames, so a reader never sees a half-written file.

@@ -1,5 +1,6 @@
 //! `fmu-pack`: builds the FMU libraries for the chosen platforms and writes
-//! `DIR/ema.fmu`, `DIR/ema_monitor.fmu` and `DIR/platforms.json`; `fmu-pack inspect` prints
+//! `DIR/ema.fmu`, `DIR/ema_monitor.fmu`, `DIR/ema_health.fmu` (with its maps in
+//! `resources/`) and `DIR/platforms.json`; `fmu-pack inspect` prints
 //! what a host sees in each binary of an archive.
 
 use std::io::Read;

@@ -17,7 +17,7 @@ fn read_entry(z: &mut zip::ZipArchive<std::io::Cursor<Vec<u8>>>, name: &str) -> 
 fn archives_are_byte_identical_and_well_formed() {
     let (out, packaged) = common::packaged();
     let native = common::native();
-    assert_eq!(packaged.files.len(), 2);
+    assert_eq!(packaged.files.len(), 3);
     assert!(
         matches!(packaged.platforms.get(native.folder()), Some(PlatformStatus::Built { .. })),
         "{:?}",
@@ -56,7 +56,14 @@ fn archives_are_byte_identical_and_well_formed() {
             in_order.push(n);
         }
         assert_eq!(&in_order[..head.len()], head, "{name}: entries");
-        assert!(in_order[head.len()..].iter().all(|n| n.starts_with("documentation/licenses/")), "{in_order:?}");
+        // the licenses, then (for an FMU that reads files) resources/ last
+        let rest = &in_order[head.len()..];
+        let licenses = rest.iter().take_while(|n| n.starts_with("documentation/licenses/")).count();
+        let expected_resources: Vec<String> = match spec.resources {
+            fmu_pack::Resources::None => vec![],
+            fmu_pack::Resources::HealthMaps => vec!["resources/".into(), "resources/health_maps.json".into()],
+        };
+        assert_eq!(&rest[licenses..], expected_resources, "{name}: {in_order:?}");
 
         let xml = String::from_utf8(read_entry(&mut z, "modelDescription.xml")).unwrap();
         let committed = std::fs::read_to_string(
