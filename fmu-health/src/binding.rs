@@ -79,8 +79,11 @@ pub struct HealthFmu {
 }
 
 impl HealthFmu {
-    fn outputs(&self) -> HealthOutputs {
-        self.monitor.as_ref().map(|m| m.outputs().clone()).unwrap_or_default()
+    /// The outputs (the rest values before the first step). A reference: every get call
+    /// reads it, and a copy per value read was half the cost of a step with 25 outputs.
+    fn outputs(&self) -> &HealthOutputs {
+        static REST: OnceLock<HealthOutputs> = OnceLock::new();
+        self.monitor.as_ref().map_or_else(|| REST.get_or_init(HealthOutputs::default), |m| m.outputs())
     }
 
     /// Builds the window at the first step, of size `h`.

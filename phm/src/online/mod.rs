@@ -318,7 +318,7 @@ impl HealthMonitor {
         monitor: [f64; CHANNELS],
         on_command: bool,
     ) -> Result<(), SampleError> {
-        let previous = self.window.times().back().copied();
+        let previous = self.window.last_time();
         self.window.push(t, &ema, &monitor)?;
         self.pushes += 1;
         if !on_command {
@@ -400,7 +400,7 @@ impl HealthMonitor {
             && self.uniform()
             && m.window_samples == self.window.len()
             && (dt - m.sample_period).abs() <= UNIFORM * m.sample_period
-            && self.window.times()[0] >= m.settle - UNIFORM * m.sample_period
+            && self.window.time(0).is_some_and(|t0| t0 >= m.settle - UNIFORM * m.sample_period)
             && self.outputs.correlation_valid
     }
 

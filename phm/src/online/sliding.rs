@@ -11,8 +11,6 @@
 //! error to second order), and every `n` samples they are recomputed from the window's
 //! samples, so no error is older than two windows.
 
-use std::collections::VecDeque;
-
 use serde::{Deserialize, Serialize};
 
 use crate::correlation::CorrelationError;
@@ -48,14 +46,19 @@ impl CompensatedSum {
 
 /// C of eq. 2 for a number of channel pairs (actual, monitor) over the last `capacity`
 /// samples of one time grid: equal to [`crate::correlation::correlation`] on the same samples.
-/// The samples are stored flat, `channels` values per sample, oldest first.
+/// The samples are kept in a ring of `capacity` slots, `channels` values per slot (a
+/// `VecDeque` per value cost a third of the health FMU's step).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SlidingCorrelation {
     channels: usize,
     capacity: usize,
-    time: VecDeque<f64>,
-    actual: VecDeque<f64>,
-    monitor: VecDeque<f64>,
+    /// slot of the oldest sample
+    head: usize,
+    /// samples in the window
+    len: usize,
+    time: Vec<f64>,
+    actual: Vec<f64>,
+    monitor: Vec<f64>,
     num: Vec<CompensatedSum>,
     den: Vec<CompensatedSum>,
     /// samples of the actual signal in the window that are not zero, per channel: an exact
@@ -103,9 +106,11 @@ impl SlidingCorrelation {
         SlidingCorrelation {
             channels,
             capacity,
-            time: VecDeque::with_capacity(capacity + 1),
-            actual: VecDeque::with_capacity(channels * (capacity + 1)),
-            monitor: VecDeque::with_capacity(channels * (capacity + 1)),
+            head: 0,
+            len: 0,
+            time: vec![0.0; capacity],
+            actual: vec![0.0; channels * capacity],
+            monitor: vec![0.0; channels * capacity],
             num: vec![CompensatedSum::default(); channels],
             den: vec![CompensatedSum::default(); channels],
             nonzero: vec![0; channels],
@@ -120,32 +125,48 @@ impl SlidingCorrelation {
 
     /// Samples in the window now.
     pub fn len(&self) -> usize {
-        self.time.len()
+        self.len
     }
 
     /// No sample yet.
     pub fn is_empty(&self) -> bool {
-        self.time.is_empty()
+        self.len == 0
     }
 
     /// The window holds `capacity` samples.
     pub fn is_full(&self) -> bool {
-        self.time.len() == self.capacity
+        self.len == self.capacity
     }
 
-    /// The sample times in the window, oldest first.
-    pub fn times(&self) -> &VecDeque<f64> {
-        &self.time
+    /// The slot of the `i`-th oldest sample.
+    #[inline]
+    fn slot(&self, i: usize) -> usize {
+        let s = self.head + i;
+        if s >= self.capacity {
+            s - self.capacity
+        } else {
+            s
+        }
+    }
+
+    /// The time of the `i`-th oldest sample in the window.
+    pub fn time(&self, i: usize) -> Option<f64> {
+        (i < self.len).then(|| self.time[self.slot(i)])
+    }
+
+    /// The time of the newest sample.
+    pub fn last_time(&self) -> Option<f64> {
+        self.len.checked_sub(1).and_then(|i| self.time(i))
     }
 
     /// The actual (EMA) samples of channel `c` in the window, oldest first.
     pub fn actual(&self, c: usize) -> impl Iterator<Item = f64> + '_ {
-        self.actual.iter().skip(c).step_by(self.channels).copied()
+        (0..self.len).map(move |i| self.actual[self.slot(i) * self.channels + c])
     }
 
     /// The monitor samples of channel `c` in the window, oldest first.
     pub fn monitor(&self, c: usize) -> impl Iterator<Item = f64> + '_ {
-        self.monitor.iter().skip(c).step_by(self.channels).copied()
+        (0..self.len).map(move |i| self.monitor[self.slot(i) * self.channels + c])
     }
 
     /// Appends a sample; the oldest leaves once the window is full. A refused sample leaves
@@ -158,25 +179,27 @@ impl SlidingCorrelation {
         if !(t.is_finite() && actual.iter().chain(monitor).all(|v| v.is_finite())) {
             return Err(SampleError::NonFinite(t));
         }
-        if let Some(&previous) = self.time.back() {
+        if let Some(previous) = self.last_time() {
             if t <= previous {
                 return Err(SampleError::TimeOrder { t, previous });
             }
-            let base = self.actual.len() - ch;
+            let base = self.slot(self.len - 1) * ch;
             for c in 0..ch {
                 let (a0, m0) = (self.actual[base + c], self.monitor[base + c]);
                 self.num[c].add(trapezoid(a0 * m0, actual[c] * monitor[c], t - previous));
                 self.den[c].add(trapezoid(a0 * a0, actual[c] * actual[c], t - previous));
             }
         }
+        if self.len == self.capacity {
+            self.pop_oldest();
+        }
+        let slot = self.slot(self.len);
+        self.time[slot] = t;
+        self.actual[slot * ch..(slot + 1) * ch].copy_from_slice(actual);
+        self.monitor[slot * ch..(slot + 1) * ch].copy_from_slice(monitor);
+        self.len += 1;
         for c in 0..ch {
             self.nonzero[c] += usize::from(actual[c] != 0.0);
-        }
-        self.time.push_back(t);
-        self.actual.extend(actual);
-        self.monitor.extend(monitor);
-        if self.time.len() > self.capacity {
-            self.pop_oldest();
         }
         self.since_recompute += 1;
         if self.since_recompute >= self.capacity {
@@ -187,16 +210,20 @@ impl SlidingCorrelation {
 
     /// Takes the oldest sample and its interval out of the sums.
     fn pop_oldest(&mut self) {
-        let Some(t0) = self.time.pop_front() else { return };
-        let (t1, ch) = (self.time[0], self.channels);
+        if self.len < 2 {
+            return;
+        }
+        let (s0, s1, ch) = (self.slot(0), self.slot(1), self.channels);
+        let dt = self.time[s1] - self.time[s0];
         for c in 0..ch {
-            let (a0, m0, a1, m1) = (self.actual[c], self.monitor[c], self.actual[ch + c], self.monitor[ch + c]);
-            self.num[c].add(-trapezoid(a0 * m0, a1 * m1, t1 - t0));
-            self.den[c].add(-trapezoid(a0 * a0, a1 * a1, t1 - t0));
+            let (a0, m0) = (self.actual[s0 * ch + c], self.monitor[s0 * ch + c]);
+            let (a1, m1) = (self.actual[s1 * ch + c], self.monitor[s1 * ch + c]);
+            self.num[c].add(-trapezoid(a0 * m0, a1 * m1, dt));
+            self.den[c].add(-trapezoid(a0 * a0, a1 * a1, dt));
             self.nonzero[c] -= usize::from(a0 != 0.0);
         }
-        self.actual.drain(..ch);
-        self.monitor.drain(..ch);
+        self.head = s1;
+        self.len -= 1;
     }
 
     /// The sums computed afresh from the window's samples.
@@ -204,11 +231,12 @@ impl SlidingCorrelation {
         let ch = self.channels;
         self.num = vec![CompensatedSum::default(); ch];
         self.den = vec![CompensatedSum::default(); ch];
-        for k in 1..self.time.len() {
-            let dt = self.time[k] - self.time[k - 1];
+        for k in 1..self.len {
+            let (s0, s1) = (self.slot(k - 1), self.slot(k));
+            let dt = self.time[s1] - self.time[s0];
             for c in 0..ch {
-                let (i0, i1) = ((k - 1) * ch + c, k * ch + c);
-                let (a0, m0, a1, m1) = (self.actual[i0], self.monitor[i0], self.actual[i1], self.monitor[i1]);
+                let (a0, m0) = (self.actual[s0 * ch + c], self.monitor[s0 * ch + c]);
+                let (a1, m1) = (self.actual[s1 * ch + c], self.monitor[s1 * ch + c]);
                 self.num[c].add(trapezoid(a0 * m0, a1 * m1, dt));
                 self.den[c].add(trapezoid(a0 * a0, a1 * a1, dt));
             }
@@ -218,7 +246,7 @@ impl SlidingCorrelation {
 
     /// C of channel `c` over the window, with the errors of `phm::correlation`.
     pub fn correlation(&self, c: usize) -> Result<f64, CorrelationError> {
-        if self.time.len() < 2 {
+        if self.len < 2 {
             return Err(CorrelationError::TooShort);
         }
         let den = self.den[c].value();
@@ -230,19 +258,20 @@ impl SlidingCorrelation {
         Ok(self.num[c].value() / den)
     }
 
-    /// Checks a window decoded from a saved state: the queues agree in length, hold at most
-    /// `capacity` samples in increasing time, and the counts are the samples'.
+    /// Checks a window decoded from a saved state: the ring's sizes, the samples in
+    /// increasing time, and the counts are the samples'.
     pub fn check(&self) -> Result<(), String> {
-        let (n, ch) = (self.time.len(), self.channels);
-        let sizes = self.actual.len() == n * ch
-            && self.monitor.len() == n * ch
+        let (n, ch, cap) = (self.len, self.channels, self.capacity);
+        let sizes = self.time.len() == cap
+            && self.actual.len() == ch * cap
+            && self.monitor.len() == ch * cap
             && self.num.len() == ch
             && self.den.len() == ch
             && self.nonzero.len() == ch;
-        if self.capacity < 2 || n > self.capacity || !sizes {
-            return Err(format!("window of {n} samples inconsistent with its capacity {} or channels", self.capacity));
+        if cap < 2 || n > cap || self.head >= cap || !sizes {
+            return Err(format!("window of {n} samples inconsistent with its capacity {cap} or channels"));
         }
-        if self.time.iter().zip(self.time.iter().skip(1)).any(|(a, b)| b <= a) {
+        if (1..n).any(|i| self.time[self.slot(i)] <= self.time[self.slot(i - 1)]) {
             return Err("window sample times are not increasing".into());
         }
         for c in 0..ch {
@@ -250,7 +279,7 @@ impl SlidingCorrelation {
                 return Err(format!("window count of non-zero samples of channel {c} is not the samples'"));
             }
         }
-        if self.since_recompute > self.capacity {
+        if self.since_recompute > cap {
             return Err("window recompute counter beyond its capacity".into());
         }
         Ok(())
@@ -261,6 +290,7 @@ impl SlidingCorrelation {
 mod tests {
     use super::*;
     use crate::correlation::correlation;
+    use std::collections::VecDeque;
 
     /// The batch C of the last `n` samples of (t, a, m), channel c.
     fn batch(t: &[f64], a: &[[f64; 2]], m: &[[f64; 2]], n: usize, c: usize) -> Result<f64, CorrelationError> {

@@ -56,7 +56,7 @@ fn config(window_samples: usize) -> HealthConfig {
 
 /// Runs `steps` samples at `dt` whose C equal the maps at `x(t)`.
 fn run(h: &mut HealthMonitor, steps: usize, dt: f64, x: impl Fn(f64) -> [f64; 3]) {
-    let k0 = h.window().times().back().map_or(0, |t| (t / dt).round() as usize + 1);
+    let k0 = h.window().last_time().map_or(0, |t| (t / dt).round() as usize + 1);
     for k in k0..k0 + steps {
         let t = k as f64 * dt;
         let s = (2.0 * PI * 20.0 * t).sin() + 0.5;
