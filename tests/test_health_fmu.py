@@ -38,7 +38,7 @@ def health_dir():
 class Health:
     """An FMU2Slave of the health FMU with its log captured."""
 
-    def __init__(self, unzipdir, name="health", params=None):
+    def __init__(self, unzipdir, name="health", params=None, update_period=0.1):
         self.md = read_model_description(unzipdir)
         self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
         self.s = FMU2Slave(guid=self.md.guid, unzipDirectory=unzipdir, modelIdentifier="ema_health",
@@ -51,6 +51,8 @@ class Health:
         self.s.enterInitializationMode()
         for k, v in (params or {}).items():
             self.s.setInteger([self.vr[k]], [int(v)])
+        # an update every 0.1 s (default 0.5 s) for the tests to follow the estimate closely
+        self.s.setReal([self.vr["health.update_period"]], [update_period])
         self.inputs = [self.vr[f"ema.{n}"] for n in COMMON_OUTPUTS] + [self.vr[f"monitor.{n}"] for n in COMMON_OUTPUTS]
         self.c_vrs = [self.vr[f"correlation.{n}"] for n in COMMON_OUTPUTS]
         self.t = 0.0

@@ -61,7 +61,11 @@ pub const LINE_NAMES: [(&str, &str); 3] =
 
 /// Defaults of the Real parameters.
 pub const WINDOW_DEFAULT: f64 = 0.1;
-pub const UPDATE_PERIOD_DEFAULT: f64 = 0.1;
+/// Half a second between estimates: an estimate (`phm::estimate` at the maps' search
+/// resolution, 9) costs about 0.5 ms, so two per second keep the health FMU within a fifth
+/// of the EMA's run time (`scripts/bench-health.sh`); a fault growing over seconds is still
+/// followed window by window.
+pub const UPDATE_PERIOD_DEFAULT: f64 = 0.5;
 
 fn out(name: &str, vr: u32, unit: &'static str, description: &str) -> Variable {
     output(name, vr, unit, description)

@@ -189,6 +189,7 @@ fn the_estimate_reads_the_maps_in_resources() {
     let uri = format!("file://{}", dir.display());
     let mut m = HealthFmu::new();
     m.set_resource_location(Some(&uri));
+    m.set_real(VR_UPDATE_PERIOD, 0.1).unwrap();
     m.exit_initialization().unwrap();
     let x = [5.0, 0.04, 0.03];
     let mut t = 0.0;

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="ema_health" guid="{0c861a3e-069e-bbcb-d11a-00f3e2e7c02a}" description="Online health monitor of the electromechanical actuator: correlation coefficients of EMA against monitor over a sliding window, precursor lines of the motor speed, fault estimates with intervals from the fault maps in resources/, and a health state" author="EMA prognostics project" version="0.1.0" copyright="Copyright 2026 the EMA prognostics project contributors" license="MIT OR Apache-2.0" generationTool="EMA prognostics 0.1.0 (model-description, fmi2-cs)" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="ema_health" guid="{21e15257-b0ae-a945-a000-070f19b2211c}" description="Online health monitor of the electromechanical actuator: correlation coefficients of EMA against monitor over a sliding window, precursor lines of the motor speed, fault estimates with intervals from the fault maps in resources/, and a health state" author="EMA prognostics project" version="0.1.0" copyright="Copyright 2026 the EMA prognostics project contributors" license="MIT OR Apache-2.0" generationTool="EMA prognostics 0.1.0 (model-description, fmi2-cs)" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="ema_health" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="rad">
@@ -213,7 +213,7 @@
     </ScalarVariable>
     <!-- Index 40 -->
     <ScalarVariable name="health.update_period" valueReference="101" description="Time between two updates of the lines and the fault estimate (C is updated every step)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="s" min="0.0001" max="100.0" start="0.1"/>
+      <Real unit="s" min="0.0001" max="100.0" start="0.5"/>
     </ScalarVariable>
     <!-- Index 41 -->
     <ScalarVariable name="health.command" valueReference="102" description="The periodic command the actuator flies; the maps in resources/ must be for it. none: no estimate" causality="parameter" variability="fixed" initial="exact">

@@ -47,6 +47,10 @@ pub struct MapsArgs {
     /// health maps: the window's start (s), once the sine's response is periodic
     #[arg(long, default_value_t = 0.2)]
     health_settle: f64,
+    /// health maps: points per axis of the estimate's search grid (the estimate's cost grows
+    /// with its cube: 9 costs about 0.5 ms per estimate, 21 about 15 ms)
+    #[arg(long, default_value_t = 9)]
+    health_resolution: usize,
 }
 
 /// `--out` used to be the file itself: refuse a .json path rather than make a folder of it.
@@ -179,7 +183,7 @@ mod health {
             sources: (0..CHANNELS).map(FeatureSource::Correlation).collect(),
             errors: error_model(&maps, &nodes[0], &extra[0]),
             maps,
-            options: EstimateOptions { resolution: 21, ..EstimateOptions::default() },
+            options: EstimateOptions { resolution: a.health_resolution, ..EstimateOptions::default() },
         };
         health.check().map_err(anyhow::Error::msg)?;
         write(a, &health)
