@@ -198,8 +198,8 @@ impl SlidingCorrelation {
         self.actual[slot * ch..(slot + 1) * ch].copy_from_slice(actual);
         self.monitor[slot * ch..(slot + 1) * ch].copy_from_slice(monitor);
         self.len += 1;
-        for c in 0..ch {
-            self.nonzero[c] += usize::from(actual[c] != 0.0);
+        for (count, a) in self.nonzero.iter_mut().zip(actual) {
+            *count += usize::from(*a != 0.0);
         }
         self.since_recompute += 1;
         if self.since_recompute >= self.capacity {

@@ -97,7 +97,8 @@ fn estimates_the_faults_behind_the_signals_and_classes_them() {
 #[test]
 fn no_estimate_for_another_command_window_or_sampling() {
     let (n, dt) = (1001, 1e-4);
-    let cases: [(&str, Box<dyn Fn(&mut HealthConfig, &mut HealthMaps)>); 3] = [
+    type Change = Box<dyn Fn(&mut HealthConfig, &mut HealthMaps)>;
+    let cases: [(&str, Change); 3] = [
         ("another command", Box::new(|c, _| c.command = Some("ramp".into()))),
         ("another window", Box::new(|_, m| m.window_samples = 2001)),
         ("another sample period", Box::new(|_, m| m.sample_period = 2e-4)),
