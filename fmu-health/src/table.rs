@@ -11,6 +11,7 @@ use model_description::{
     Dependencies, EnumerationItem, EnumerationType, Initial, Kind, ModelDescription, Variability, Variable,
 };
 
+/// The modelIdentifier (also the archive's and the library's name).
 pub const MODEL_IDENTIFIER: &str = "ema_health";
 
 /// The signals of each actuator FMU the health function reads, in `phm::online::SIGNALS`
@@ -28,21 +29,33 @@ pub const VR_EMA0: u32 = 10;
 pub const VR_MONITOR0: u32 = 20;
 /// `correlation.<signal>`: `VR_C0 + channel`.
 pub const VR_C0: u32 = 30;
+/// `line.fm.frequency`.
 pub const VR_LINE_FREQUENCY: u32 = 40;
 /// `line.fm.amplitude`, `line.fm3.amplitude`, `line.fm6.amplitude`: `VR_LINE_AMP0 + k`.
 pub const VR_LINE_AMP0: u32 = 41;
 /// `estimate.<fault>.value/.low/.high`: `VR_ESTIMATE0 + 3 fault + (0 value, 1 low, 2 high)`.
 pub const VR_ESTIMATE0: u32 = 50;
+/// `estimate.consistency`.
 pub const VR_CONSISTENCY: u32 = 59;
+/// `correlation.valid` (Boolean).
 pub const VR_CORRELATION_VALID: u32 = 60;
+/// `line.valid` (Boolean).
 pub const VR_LINE_VALID: u32 = 61;
+/// `estimate.valid` (Boolean).
 pub const VR_ESTIMATE_VALID: u32 = 62;
+/// `health.state` (Enumeration `HealthState`).
 pub const VR_STATE: u32 = 63;
+/// `estimate.count` (Integer).
 pub const VR_ESTIMATE_COUNT: u32 = 64;
+/// `health.window`.
 pub const VR_WINDOW: u32 = 100;
+/// `health.update_period`.
 pub const VR_UPDATE_PERIOD: u32 = 101;
+/// `health.command` (Enumeration `HealthCommand`).
 pub const VR_HEALTH_COMMAND: u32 = 102;
+/// `health.command_wired` (Boolean).
 pub const VR_COMMAND_WIRED: u32 = 103;
+/// `motor.pole_pairs` (Integer).
 pub const VR_POLE_PAIRS: u32 = 104;
 /// thresholds `health.<fault>.degraded` / `.fault`: `VR_THRESHOLD0 + 2 fault + (0, 1)`.
 pub const VR_THRESHOLD0: u32 = 110;
@@ -59,7 +72,7 @@ pub const FAULT_ROWS: [(&str, &str, f64, f64, f64, f64); 3] = [
 pub const LINE_NAMES: [(&str, &str); 3] =
     [("fm", "f_M (commutation)"), ("fm3", "f_M/3 (coil short)"), ("fm6", "f_M/6 (eccentricity)")];
 
-/// Defaults of the Real parameters.
+/// Default of `health.window` (s): two periods of the standard sine.
 pub const WINDOW_DEFAULT: f64 = 0.1;
 /// Half a second between estimates: an estimate (`phm::estimate` at the maps' search
 /// resolution, 9) costs about 0.5 ms, so two per second keep the health FMU within a fifth
