@@ -189,3 +189,51 @@ def test_bad_input_is_refused_with_a_message(health_dir):
         h.step([0.0] * 6, [0.0] * 6, h=2e-4)
     assert any("need a step of 1e-4 s and 1001 samples" in msg for _, _, msg in h.log), h.log
     h.free()
+
+
+def hann_line(x, dt, f):
+    """phm::spectrum's amplitude at f Hz (mean removed, Hann window, coherent gain), as numpy."""
+    x = np.asarray(x, dtype=float)
+    n = len(x)
+    w = 0.5 - 0.5 * np.cos(2 * np.pi * np.arange(n) / n)
+    y = (x - x.mean()) * w
+    return 2 * abs(np.sum(y * np.exp(-2j * np.pi * f * dt * np.arange(n)))) / w.sum()
+
+
+def test_precursor_lines_on_the_ramp_equal_the_spectrum(ema, monitor, health_dir):
+    # the high-slope ramp: the motor at its speed limit, f_M ~ 2040 Hz; no estimate (the maps
+    # are the sine's), lines updated every step from 0.16 s to 0.26 s
+    n = 2600
+    rows = {}
+    for fmu in (ema, monitor):
+        with Slave(fmu) as s:
+            s.init({"command.builtin": 2, "fault.coil_short_a": 0.05} if fmu.key == "ema" else {"command.builtin": 2})
+            vrs = [fmu.vr(o) for o in COMMON_OUTPUTS]
+            out = np.zeros((n + 1, 6))
+            for k in range(n):
+                s.step()
+                out[k + 1] = s.s.getReal(vrs)
+            rows[fmu.key] = out
+    e, m = rows["ema"], rows["ema_monitor"]
+    h = Health(health_dir, params={"health.command": 0}, update_period=COMM_STEP)
+    h.exit_init()
+    for k in range(n + 1):
+        h.step(e[k], m[k])
+    assert h.boolean("line.valid") and not h.boolean("estimate.valid")
+    w = e[n + 1 - 1001:, 3]  # the window: the last 1001 motor-velocity samples
+    f_m = h.real("line.fm.frequency")
+    assert f_m == pytest.approx(ema_phm.expected_fundamental(w.mean(), 4.0, 3.0), rel=1e-12)
+    assert 1900 < f_m < 2200, f_m
+    # the numpy form is phm::spectrum's: equal at the bins
+    freqs, amps, _ = ema_phm.spectrum(w, COMM_STEP)
+    freqs, amps = np.asarray(freqs), np.asarray(amps)
+    k = int(round(f_m / freqs[1]))
+    assert hann_line(w, COMM_STEP, freqs[k]) == pytest.approx(amps[k], rel=1e-9)
+    worst = 0.0
+    for name, ratio in (("fm", 1.0), ("fm3", 1 / 3), ("fm6", 1 / 6)):
+        got, offline = h.real(f"line.{name}.amplitude"), hann_line(w, COMM_STEP, f_m * ratio)
+        print(f"{name}: {got:.6e} rad/s, numpy {offline:.6e}")
+        worst = max(worst, abs(got - offline) / offline)
+    # measured: 7.5e-15 relative (the Goertzel recursion against numpy's direct sum)
+    assert worst < 1e-13, worst
+    h.free()
