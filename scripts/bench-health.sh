@@ -9,4 +9,4 @@ fmu=dist/ema_health.fmu
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 unzip -q "$fmu" 'resources/*' -d "$tmp"
-cargo run --release -q -p fmu-health --example bench_health -- "$tmp/resources" "${1:-2}" "${2:-0.1}"
+cargo run --release -q -p fmu-health --example bench_health -- "$tmp/resources" "${1:-2}" "${2:-0.5}"

@@ -179,20 +179,13 @@ impl SlidingCorrelation {
         if !(t.is_finite() && actual.iter().chain(monitor).all(|v| v.is_finite())) {
             return Err(SampleError::NonFinite(t));
         }
-        if let Some(previous) = self.last_time() {
+        let previous = self.last_time();
+        if let Some(previous) = previous {
             if t <= previous {
                 return Err(SampleError::TimeOrder { t, previous });
             }
-            let base = self.slot(self.len - 1) * ch;
-            for c in 0..ch {
-                let (a0, m0) = (self.actual[base + c], self.monitor[base + c]);
-                self.num[c].add(trapezoid(a0 * m0, actual[c] * monitor[c], t - previous));
-                self.den[c].add(trapezoid(a0 * a0, actual[c] * actual[c], t - previous));
-            }
         }
-        if self.len == self.capacity {
-            self.pop_oldest();
-        }
+        self.update_sums(t, previous, actual, monitor);
         let slot = self.slot(self.len);
         self.time[slot] = t;
         self.actual[slot * ch..(slot + 1) * ch].copy_from_slice(actual);
@@ -208,22 +201,38 @@ impl SlidingCorrelation {
         Ok(())
     }
 
-    /// Takes the oldest sample and its interval out of the sums.
-    fn pop_oldest(&mut self) {
-        if self.len < 2 {
-            return;
-        }
-        let (s0, s1, ch) = (self.slot(0), self.slot(1), self.channels);
-        let dt = self.time[s1] - self.time[s0];
+    /// Adds the new interval (from the newest sample at `previous` to the sample at `t`) to
+    /// the sums and, in a full window, takes the oldest interval out, as one compensated
+    /// addition of their difference per sum (one rounding more than two additions would
+    /// make, far below the compensation's bound, at half the cost).
+    fn update_sums(&mut self, t: f64, previous: Option<f64>, actual: &[f64], monitor: &[f64]) {
+        let ch = self.channels;
+        let newest = previous.map(|p| (self.slot(self.len - 1) * ch, t - p));
+        let oldest = (self.len == self.capacity).then(|| {
+            let (s0, s1) = (self.slot(0), self.slot(1));
+            (s0 * ch, s1 * ch, self.time[s1] - self.time[s0], s1)
+        });
         for c in 0..ch {
-            let (a0, m0) = (self.actual[s0 * ch + c], self.monitor[s0 * ch + c]);
-            let (a1, m1) = (self.actual[s1 * ch + c], self.monitor[s1 * ch + c]);
-            self.num[c].add(-trapezoid(a0 * m0, a1 * m1, dt));
-            self.den[c].add(-trapezoid(a0 * a0, a1 * a1, dt));
-            self.nonzero[c] -= usize::from(a0 != 0.0);
+            let (mut dn, mut dd) = (0.0, 0.0);
+            if let Some((b, dt)) = newest {
+                let (a0, m0) = (self.actual[b + c], self.monitor[b + c]);
+                dn = trapezoid(a0 * m0, actual[c] * monitor[c], dt);
+                dd = trapezoid(a0 * a0, actual[c] * actual[c], dt);
+            }
+            if let Some((b0, b1, dt, _)) = oldest {
+                let (a0, m0, a1, m1) =
+                    (self.actual[b0 + c], self.monitor[b0 + c], self.actual[b1 + c], self.monitor[b1 + c]);
+                dn -= trapezoid(a0 * m0, a1 * m1, dt);
+                dd -= trapezoid(a0 * a0, a1 * a1, dt);
+                self.nonzero[c] -= usize::from(a0 != 0.0);
+            }
+            self.num[c].add(dn);
+            self.den[c].add(dd);
         }
-        self.head = s1;
-        self.len -= 1;
+        if let Some((.., s1)) = oldest {
+            self.head = s1;
+            self.len -= 1;
+        }
     }
 
     /// The sums computed afresh from the window's samples.
