@@ -179,7 +179,8 @@ fn resources_with_maps(n: usize) -> std::path::PathBuf {
 }
 
 fn truth(k: usize, x: &[f64]) -> f64 {
-    1.0 + 0.05 * (k as f64 + 1.0) * (x[0] - 1.0) * if k.is_multiple_of(2) { -1.0 } else { 0.5 } + (k as f64) * x[1] - x[2]
+    1.0 + 0.05 * (k as f64 + 1.0) * (x[0] - 1.0) * if k.is_multiple_of(2) { -1.0 } else { 0.5 } + (k as f64) * x[1]
+        - x[2]
 }
 
 #[test]
