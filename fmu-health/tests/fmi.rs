@@ -145,7 +145,7 @@ fn fmu_state_restores_the_window_bit_for_bit() {
 }
 
 /// Synthetic maps in a temporary resources folder: C of channel k linear in the faults.
-fn resources_with_maps(n: usize) -> std::path::PathBuf {
+fn resources_with_maps(n: usize, tag: &str) -> std::path::PathBuf {
     let axes: Vec<Axis> = FAULTS
         .iter()
         .zip([vec![1.0, 4.0, 8.0], vec![0.0, 0.1], vec![0.0, 0.1]])
@@ -172,7 +172,7 @@ fn resources_with_maps(n: usize) -> std::path::PathBuf {
         },
         options: EstimateOptions { resolution: 21, ..Default::default() },
     };
-    let dir = std::env::temp_dir().join(format!("ema-health-test-{}", std::process::id()));
+    let dir = std::env::temp_dir().join(format!("ema-health-test-{}-{tag}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     std::fs::write(dir.join(resources::MAPS_FILE), serde_json::to_string(&maps).unwrap()).unwrap();
     dir
@@ -186,7 +186,7 @@ fn truth(k: usize, x: &[f64]) -> f64 {
 #[test]
 fn the_estimate_reads_the_maps_in_resources() {
     let n = (WINDOW_DEFAULT / DT).round() as usize + 1;
-    let dir = resources_with_maps(n);
+    let dir = resources_with_maps(n, "estimate");
     let uri = format!("file://{}", dir.display());
     let mut m = HealthFmu::new();
     m.set_resource_location(Some(&uri));
@@ -226,5 +226,34 @@ fn the_estimate_reads_the_maps_in_resources() {
     m.set_integer(VR_HEALTH_COMMAND, 2).unwrap();
     let e = m.exit_initialization().unwrap_err().0;
     assert!(e.contains("health.command = 2 (ramp), but the maps in resources/ are for sine"), "{e}");
+    std::fs::remove_dir_all(dir).ok();
+}
+
+#[test]
+fn a_wired_command_must_be_the_named_one() {
+    let n = (WINDOW_DEFAULT / DT).round() as usize + 1;
+    let dir = resources_with_maps(n, "wired");
+    let uri = format!("file://{}", dir.display());
+    let sine = ema_physics::StandardCommand::Sine.command();
+    // the same signals, with command.position the sine, then the sine's double
+    for (gain, estimates) in [(1.0, true), (2.0, false)] {
+        let mut m = HealthFmu::new();
+        m.set_resource_location(Some(&uri));
+        m.set_boolean(VR_COMMAND_WIRED, true).unwrap();
+        m.set_real(VR_UPDATE_PERIOD, 0.1).unwrap();
+        m.exit_initialization().unwrap();
+        for k in 0..3000 {
+            let t = k as f64 * DT;
+            let s = (2.0 * PI * 20.0 * t).sin() + 0.2;
+            m.set_real(VR_COMMAND, gain * sine.value(t)).unwrap();
+            for c in 0..CHANNELS {
+                m.set_real(VR_EMA0 + c as u32, s).unwrap();
+                m.set_real(VR_MONITOR0 + c as u32, truth(c, &[2.0, 0.0, 0.0]) * s).unwrap();
+            }
+            m.do_step((k + 1) as f64 * DT).unwrap();
+        }
+        assert_eq!(m.get_boolean(VR_ESTIMATE_VALID).unwrap(), estimates, "command gain {gain}");
+        assert_eq!(m.get_integer(VR_ESTIMATE_COUNT).unwrap() > 0, estimates, "command gain {gain}");
+    }
     std::fs::remove_dir_all(dir).ok();
 }
