@@ -14,11 +14,15 @@
 //!   and a consistency figure (beyond the paper);
 //! - [`rul`]: degradation laws over flights (linear, exponential, seeded random walk), the
 //!   trend fitted to the estimated levels and the remaining useful life with its band.
+//! - [`online`]: the same quantities online, sample by sample: C over a sliding window by
+//!   running sums, precursor lines by Goertzel filters, the estimate and health state from
+//!   maps built for a periodic command (the health FMU's model).
 
 pub mod correlation;
 pub mod estimate;
 pub mod fault_map;
 pub mod identify;
+pub mod online;
 pub mod rul;
 pub mod spectrum;
 pub mod trend;
