@@ -46,7 +46,7 @@ def references(ex, index: int) -> dict:
 class Run:
     """The SSP in libcosim, the three instances by name, the host's manipulator and observer."""
 
-    def __init__(self, ssp: Path, f_start: float, rate: float):
+    def __init__(self, ssp: Path, f_start: float, rate: float, update_period: float):
         ex = CosimExecution.from_ssp_file(str(ssp))
         self.ex = ex
         self.idx = {name: ex.slave_index_from_instance_name(name) for name in ("ema", "monitor", "health")}
@@ -61,6 +61,8 @@ class Run:
         if self.rate_in_fmu:
             ex.real_initial_value(ema, self.vr["ema"]["fault.friction_rate"], rate)
         ex.boolean_initial_value(self.idx["health"], self.vr["health"]["health.command_wired"], True)
+        # An estimate every update_period (the FMU's default is 0.5 s), to see it follow the growth.
+        ex.real_initial_value(self.idx["health"], self.vr["health"]["health.update_period"], update_period)
         self.manip, self.last = CosimManipulator.create_override(), CosimObserver.create_last_value()
         ex.add_manipulator(manipulator=self.manip)
         ex.add_observer(observer=self.last)
@@ -81,11 +83,11 @@ class Run:
         return c
 
 
-def simulate(ssp: Path, t_end: float, f_start: float, f_end: float, window: float):
+def simulate(ssp: Path, t_end: float, f_start: float, f_end: float, window: float, update_period: float):
     """Runs the system; returns the friction truth at every step and, per estimate, its time,
     the window-mean truth, value, low and high."""
     rate = (f_end - f_start) / t_end
-    run = Run(ssp, f_start, rate)
+    run = Run(ssp, f_start, rate, update_period)
     n = int(round(t_end / STEP))
     truth = np.array([f_start + rate * k * STEP for k in range(n + 1)])  # level at each communication point
     estimates, seen = [], 0
@@ -130,11 +132,13 @@ def main():
     ap.add_argument("--f-start", default=1.0, type=float)
     ap.add_argument("--f-end", default=6.0, type=float)
     ap.add_argument("--window", default=0.1, type=float, help="the health FMU's health.window [s] (its default)")
+    ap.add_argument("--update-period", default=0.1, type=float, help="the health FMU's health.update_period [s]")
     ap.add_argument("--plot", type=Path, help="write the figure to this PNG")
     a = ap.parse_args()
     log_output_level(CosimLogLevel.ERROR)  # libcosim warns about each Enumeration it skips
 
-    t, truth, est, rate_in_fmu = simulate(a.dist / "ema_system.ssp", a.t_end, a.f_start, a.f_end, a.window)
+    t, truth, est, rate_in_fmu = simulate(a.dist / "ema_system.ssp", a.t_end, a.f_start, a.f_end, a.window,
+                                       a.update_period)
     how = "fault.friction_rate" if rate_in_fmu else "the host writing fault.friction_factor"
     print(f"friction {a.f_start:g} -> {a.f_end:g} over {a.t_end:g} s by {how}; {len(est)} estimates")
     inside = 0
