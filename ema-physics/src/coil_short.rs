@@ -347,3 +347,124 @@ fn expm(a: &Big) -> Big {
     }
     e
 }
+
+#[cfg(test)]
+mod tests {
+    use crate::{Ema, Fault, Inputs, Params};
+    use std::hash::{Hash, Hasher};
+
+    /// A digest of the bits of a run's every output and state (loops included) at every
+    /// communication point, `dt` apart (7.3 us: ends between grid points, the preview path).
+    fn digest(faults: &[(Fault, f64)], rates: &[(Fault, f64)], noisy: bool, dt: f64, n: usize) -> u64 {
+        let mut p = Params::reference();
+        if noisy {
+            p.position_noise = 1e-6;
+            p.speed_noise = 0.05;
+        }
+        let mut e = Ema::new(p).unwrap();
+        for &(f, v) in faults {
+            e.set_fault(f, v).unwrap();
+        }
+        for &(f, r) in rates {
+            e.set_fault_rate(f, r).unwrap();
+        }
+        let mut h = std::collections::hash_map::DefaultHasher::new();
+        for k in 1..=n {
+            let t = k as f64 * dt;
+            e.set_inputs(Inputs { command_position: 0.02 * (60.0 * t).sin(), load_torque: 500.0 }).unwrap();
+            e.advance_to(t);
+            let o = e.outputs();
+            let st = e.state();
+            let words = [
+                e.time(),
+                o.user_position,
+                o.user_velocity,
+                o.motor_position,
+                o.motor_velocity,
+                o.motor_torque,
+                o.current_reference,
+                e.short_torque(),
+                e.short_heat_power(),
+                e.short_heat_energy(),
+            ];
+            let more = st.elec.line_current.iter().chain(&st.short.loop_current).chain(&st.elec.relay);
+            for w in words.iter().chain(more).chain([st.elec.angle, st.motor_torque].iter()) {
+                w.to_bits().hash(&mut h);
+            }
+        }
+        h.finish()
+    }
+
+    /// A run: name, fault levels, their rates, noisy sensors, communication step, points.
+    type Case = (&'static str, Vec<(Fault, f64)>, Vec<(Fault, f64)>, bool, f64, usize);
+
+    /// The coil-short trajectories bit for bit as recorded before the coil-short step was made
+    /// fast (commit e0a3974): the speed work changes no bit.
+    #[test]
+    fn coil_short_trajectories_are_bit_for_bit_the_recorded_ones() {
+        use Fault::*;
+        let ecc = (Eccentricity, 0.3);
+        let cases: [Case; 8] = [
+            ("one phase", vec![(CoilShortA, 0.05)], vec![], false, 1e-5, 3000),
+            ("one phase, off grid", vec![(CoilShortB, 0.1)], vec![], false, 7.3e-6, 3000),
+            (
+                "two phases, eccentric, noisy",
+                vec![(CoilShortA, 0.05), (CoilShortC, 0.15), ecc],
+                vec![],
+                true,
+                1e-5,
+                3000,
+            ),
+            (
+                "three phases, every fault, noisy, off grid",
+                vec![
+                    (CoilShortA, 0.1),
+                    (CoilShortB, 0.2),
+                    (CoilShortC, 0.3),
+                    ecc,
+                    (FrictionFactor, 3.0),
+                    (Backlash, 2e-4),
+                ],
+                vec![],
+                true,
+                7.3e-6,
+                3000,
+            ),
+            ("growing short", vec![(CoilShortA, 0.02)], vec![(CoilShortA, 2.0)], false, 1e-5, 1500),
+            (
+                "growing shorts, eccentric, noisy, off grid",
+                vec![(CoilShortA, 0.02), (CoilShortB, 0.1), ecc],
+                vec![(CoilShortA, 2.0), (CoilShortB, 1.0)],
+                true,
+                7.3e-6,
+                1500,
+            ),
+            (
+                "fixed short, growing eccentricity and friction",
+                vec![(CoilShortC, 0.1), (Eccentricity, 0.1)],
+                vec![(Eccentricity, 2.0), (FrictionFactor, 20.0)],
+                true,
+                1e-5,
+                3000,
+            ),
+            ("short clamped at its maximum", vec![(CoilShortA, 0.25)], vec![(CoilShortA, 50.0)], false, 1e-5, 1500),
+        ];
+        let mut got = vec![];
+        for (name, f, r, noisy, dt, n) in &cases {
+            let d = digest(f, r, *noisy, *dt, *n);
+            println!("{name}: {d:#018x}");
+            got.push(d);
+        }
+        let recorded: [u64; 8] = [
+            0x6d7587ec11e974a1,
+            0x3e42597b4fef2926,
+            0xeeae82619f9d1924,
+            0xc05cd404114d36f4,
+            0x5deb323438df8723,
+            0x1580c9a55603fe0c,
+            0x480aaed0405b88ee,
+            0x01bc33dd1f9a6a95,
+        ];
+        assert_eq!(got, recorded);
+    }
+}
