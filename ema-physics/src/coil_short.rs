@@ -55,8 +55,15 @@ pub struct ShortCoeffs {
     pub phi: Mat,
     /// Response of the six currents to the drives held over one step.
     pub gamma: Mat,
-    /// Response to drives held over the last k/16 of the step, k = 0..16 (`gamma_tail`).
-    pub gamma_part: [Mat; PARTS + 1],
+    /// `phi` by columns (`phi_cols[j][i]` = `phi[i][j]`): the step's matrix-vector product
+    /// then runs down the columns, the six rows side by side (SIMD lanes), each row's sum in
+    /// the order of the row-wise form, so bit for bit the same.
+    phi_cols: Mat,
+    /// `gamma` by columns, as `phi_cols`.
+    gamma_cols: Mat,
+    /// Response to drives held over the last k/16 of the step, k = 0..16, by columns
+    /// (`tail_cols[k][j][i]` is row i, column j; `gamma_tail`): a relay flip reads two columns.
+    tail_cols: [Mat; PARTS + 1],
     /// Back-EMF constant of each phase's shorted turns, K_e s_i (before eccentricity).
     pub ke_loop: [f64; 3],
     /// Resistance of each loop, s_i R + R_c (0 for a phase without a short) \[Ohm\].
@@ -89,7 +96,9 @@ impl ShortCoeffs {
         let mut out = ShortCoeffs {
             phi: [[0.0; N]; N],
             gamma: [[0.0; N]; N],
-            gamma_part: [[[0.0; N]; N]; PARTS + 1],
+            phi_cols: [[0.0; N]; N],
+            gamma_cols: [[0.0; N]; N],
+            tail_cols: [[[0.0; N]; N]; PARTS + 1],
             ke_loop: std::array::from_fn(|i| p.back_emf_constant * s[i]),
             r_loop: [0.0; 3],
             l_loop: [0.0; 3],
@@ -138,7 +147,7 @@ impl ShortCoeffs {
             }
             for i in 0..N {
                 for j in 0..N {
-                    out.gamma_part[k][i][j] = e[i][N + j];
+                    out.tail_cols[k][j][i] = e[i][N + j];
                 }
             }
         }
@@ -146,19 +155,26 @@ impl ShortCoeffs {
             for j in 0..N {
                 out.phi[i][j] = e[i][j];
                 out.gamma[i][j] = e[i][N + j];
+                out.phi_cols[j][i] = e[i][j];
+                out.gamma_cols[j][i] = e[i][N + j];
             }
         }
         out
     }
 
-    /// Row `i`, column `j` of Gamma over the last fraction `rest` (in [0, 1]) of the step,
-    /// interpolated linearly in the table.
-    fn gamma_tail(&self, rest: f64, i: usize, j: usize) -> f64 {
-        let x = rest.clamp(0.0, 1.0) * PARTS as f64;
-        let k = (x as usize).min(PARTS - 1);
-        let f = x - k as f64;
-        let (a, b) = (self.gamma_part[k][i][j], self.gamma_part[k + 1][i][j]);
-        a + f * (b - a)
+    /// Adds `dv` times the difference of columns `j` and `l` of Gamma over the last fraction
+    /// `rest` (in [0, 1]) of the step, interpolated linearly in the table, to `x`: a relay
+    /// flip's voltage change on two lines. The table position is found once for all rows.
+    fn add_gamma_tail(&self, x: &mut [f64; N], rest: f64, dv: f64, j: usize, l: usize) {
+        let t = rest.clamp(0.0, 1.0) * PARTS as f64;
+        let k = (t as usize).min(PARTS - 1);
+        let f = t - k as f64;
+        let (a, b) = (&self.tail_cols[k], &self.tail_cols[k + 1]);
+        for i in 0..N {
+            let gj = a[j][i] + f * (b[j][i] - a[j][i]);
+            let gl = a[l][i] + f * (b[l][i] - a[l][i]);
+            x[i] += dv * (gj - gl);
+        }
     }
 
     /// Heat power of the loops at currents `i` \[W\].
@@ -199,9 +215,14 @@ impl ShortCoeffs {
             sh.loop_current[1],
             sh.loop_current[2],
         ];
-        let mut x1 = [0.0; N];
-        for i in 0..N {
-            x1[i] = (0..N).map(|j| self.phi[i][j] * x0[j] + self.gamma[i][j] * u[j]).sum();
+        // x1 = Phi x0 + Gamma u, column by column: each row's terms are added in the order
+        // j = 0..5 onto -0.0, as `Iterator::sum` of the row does (the row-wise form it was).
+        let mut x1 = [-0.0; N];
+        for j in 0..N {
+            let (p, g) = (&self.phi_cols[j], &self.gamma_cols[j]);
+            for i in 0..N {
+                x1[i] += p[i] * x0[j] + g[i] * u[j];
+            }
         }
         let inst = |x: &[f64; N]| {
             let p = phase_currents(&[x[0], x[1], x[2]]);
@@ -241,10 +262,7 @@ impl ShortCoeffs {
             let dv = -relay[who] * 2.0 * v;
             relay[who] = -relay[who];
             let prev = (who + 2) % 3;
-            for (i, xi) in x1.iter_mut().enumerate() {
-                let rest = 1.0 - tau_c;
-                *xi += dv * (self.gamma_tail(rest, i, who) - self.gamma_tail(rest, i, prev));
-            }
+            self.add_gamma_tail(&mut x1, 1.0 - tau_c, dv, who, prev);
             (start, t_start, q_start, tau0) = (mid, t_mid, q_mid, tau_c);
         }
         let (t_end, q_end) = (inst(&x1), heat(&x1));
