@@ -86,6 +86,33 @@ pub struct ShortState {
 impl ShortCoeffs {
     /// The coefficients for shorts `s` (fractions per phase, at least one > 0) at step `h`.
     pub fn new(p: &Params, s: [f64; 3], h: f64) -> ShortCoeffs {
+        let (mut out, aug) = ShortCoeffs::loops(p, s, h);
+        let e1 = expm_half(&aug);
+        let mut e = e1;
+        for k in 1..=PARTS {
+            if k > 1 {
+                e = mul_half(&e, &e1, true);
+            }
+            for i in 0..N {
+                for j in 0..N {
+                    out.tail_cols[k][j][i] = e[i][N + j];
+                }
+            }
+        }
+        for i in 0..N {
+            for j in 0..N {
+                out.phi[i][j] = e[i][j];
+                out.gamma[i][j] = e[i][N + j];
+                out.phi_cols[j][i] = e[i][j];
+                out.gamma_cols[j][i] = e[i][N + j];
+            }
+        }
+        out
+    }
+
+    /// The loops' constants (the matrices still zero) and the upper half of the augmented
+    /// generator whose exponential gives the matrices for a sixteenth of the step.
+    fn loops(p: &Params, s: [f64; 3], h: f64) -> (ShortCoeffs, Half) {
         let (r, l) = (p.phase_resistance, p.phase_inductance);
         // The phase's inductance in the line formulation (see the module comment).
         let l_eff = 2.0 / 3.0 * l;
@@ -132,34 +159,14 @@ impl ShortCoeffs {
         // exp of [[-B R d, B d], [0, 0]] for d = h / 16: Phi(d) in the upper left, Gamma(d) in
         // the upper right; its k-th power is the same for k d.
         let d = h / PARTS as f64;
-        let mut aug = [[0.0; 2 * N]; 2 * N];
+        let mut aug = [[0.0; 2 * N]; N];
         for i in 0..N {
             for j in 0..N {
                 aug[i][j] = -d * (0..N).map(|k| b[i][k] * rm[k][j]).sum::<f64>();
                 aug[i][N + j] = d * b[i][j];
             }
         }
-        let e1 = expm(&aug);
-        let mut e = e1;
-        for k in 1..=PARTS {
-            if k > 1 {
-                e = mul(&e, &e1);
-            }
-            for i in 0..N {
-                for j in 0..N {
-                    out.tail_cols[k][j][i] = e[i][N + j];
-                }
-            }
-        }
-        for i in 0..N {
-            for j in 0..N {
-                out.phi[i][j] = e[i][j];
-                out.gamma[i][j] = e[i][N + j];
-                out.phi_cols[j][i] = e[i][j];
-                out.gamma_cols[j][i] = e[i][N + j];
-            }
-        }
-        out
+        (out, aug)
     }
 
     /// Adds `dv` times the difference of columns `j` and `l` of Gamma over the last fraction
@@ -309,25 +316,45 @@ fn invert(a: &Mat) -> Mat {
     inv
 }
 
-type Big = [[f64; 2 * N]; 2 * N];
+/// The upper half (rows 0..6) of a 12 x 12 matrix [[P, G], [0, D]] whose lower half is known:
+/// D = 0 for the augmented generator and its powers, D = I for their exponentials (exactly:
+/// the series of a zero block is 1 and 0 to the bit). The lower rows are never stored or
+/// multiplied: half the work of the full product, with the same bits (see `mul_half`).
+type Half = [[f64; 2 * N]; N];
 
-fn mul(a: &Big, b: &Big) -> Big {
-    let mut c = [[0.0; 2 * N]; 2 * N];
-    for i in 0..2 * N {
-        for k in 0..2 * N {
-            if a[i][k] != 0.0 {
-                for j in 0..2 * N {
-                    c[i][j] += a[i][k] * b[k][j];
-                }
+/// The upper half of A B, A = [[P, G], [0, *]], B = [[P', G'], [0, D]] with D = I if `unit`
+/// else 0: [P P', P G' + G D]. Each entry sums its terms in the order k = 0..11 onto +0.0
+/// as the full 12 x 12 product does; the terms that product adds through B's zero lower-left
+/// block and D's zeros are all +-0 (the entries are finite), and adding +-0 to a sum that started at +0.0 changes no
+/// bit (such a sum is never -0.0), so leaving them out is exact, and D = I's one term is G.
+fn mul_half(a: &Half, b: &Half, unit: bool) -> Half {
+    let mut c = [[0.0; 2 * N]; N];
+    for i in 0..N {
+        for k in 0..N {
+            let aik = a[i][k];
+            if aik == 0.0 {
+                continue; // as the full product: a zero row entry adds nothing
+            }
+            for j in 0..2 * N {
+                c[i][j] += aik * b[k][j];
+            }
+        }
+        if unit {
+            for j in N..2 * N {
+                c[i][j] += a[i][j];
             }
         }
     }
     c
 }
 
-/// Matrix exponential by scaling and squaring with an 18-term Taylor series: after scaling the
-/// norm is at most 1/2, where the series' truncation (2^-18 / 18!) is far below rounding.
-fn expm(a: &Big) -> Big {
+/// Matrix exponential of [[X, Y], [0, 0]] (upper half given, the result's lower half is
+/// [0, I]) by scaling and squaring with an 18-term Taylor series: after scaling the norm is
+/// at most 1/2, where the series' truncation (2^-18 / 18!) is far below rounding. The full
+/// 12 x 12 form's sequence of operations on the upper half, so the same bits (test
+/// `the_half_exponential_is_the_full_one_bit_for_bit`).
+fn expm_half(a: &Half) -> Half {
+    // The lower rows' sums are 0: the maximum over the upper ones is the whole norm.
     let norm = a.iter().map(|r| r.iter().map(|v| v.abs()).sum::<f64>()).fold(0.0, f64::max);
     let mut sq = 0;
     let mut scale = 1.0;
@@ -341,34 +368,36 @@ fn expm(a: &Big) -> Big {
             *v *= scale;
         }
     }
-    let mut e = [[0.0; 2 * N]; 2 * N];
-    let mut term = [[0.0; 2 * N]; 2 * N];
-    for i in 0..2 * N {
+    // e and the first term are the identity (lower half [0, I]).
+    let mut e = [[0.0; 2 * N]; N];
+    for i in 0..N {
         e[i][i] = 1.0;
-        term[i][i] = 1.0;
     }
+    let mut term = e;
     for n in 1..=18 {
-        term = mul(&term, &x);
+        // The identity's D = I does not reach the upper half: `unit` is B's (x's: 0).
+        term = mul_half(&term, &x, false);
         for row in term.iter_mut() {
             for v in row.iter_mut() {
                 *v /= n as f64;
             }
         }
-        for i in 0..2 * N {
+        for i in 0..N {
             for j in 0..2 * N {
                 e[i][j] += term[i][j];
             }
         }
     }
     for _ in 0..sq {
-        e = mul(&e, &e);
+        e = mul_half(&e, &e, true);
     }
     e
 }
 
 #[cfg(test)]
 mod tests {
-    use crate::{Ema, Fault, Inputs, Params};
+    use super::*;
+    use crate::{Ema, Fault, Inputs};
     use std::hash::{Hash, Hasher};
 
     /// A digest of the bits of a run's every output and state (loops included) at every
@@ -484,5 +513,107 @@ mod tests {
             0x01bc33dd1f9a6a95,
         ];
         assert_eq!(got, recorded);
+    }
+
+    // The full 12 x 12 forms the half ones replaced (as of e0a3974), as their reference.
+    type Big = [[f64; 2 * N]; 2 * N];
+
+    fn mul(a: &Big, b: &Big) -> Big {
+        let mut c = [[0.0; 2 * N]; 2 * N];
+        for i in 0..2 * N {
+            for k in 0..2 * N {
+                if a[i][k] != 0.0 {
+                    for j in 0..2 * N {
+                        c[i][j] += a[i][k] * b[k][j];
+                    }
+                }
+            }
+        }
+        c
+    }
+
+    /// Matrix exponential by scaling and squaring with an 18-term Taylor series: after scaling the
+    /// norm is at most 1/2, where the series' truncation (2^-18 / 18!) is far below rounding.
+    fn expm(a: &Big) -> Big {
+        let norm = a.iter().map(|r| r.iter().map(|v| v.abs()).sum::<f64>()).fold(0.0, f64::max);
+        let mut sq = 0;
+        let mut scale = 1.0;
+        while norm * scale > 0.5 {
+            scale *= 0.5;
+            sq += 1;
+        }
+        let mut x = *a;
+        for row in x.iter_mut() {
+            for v in row.iter_mut() {
+                *v *= scale;
+            }
+        }
+        let mut e = [[0.0; 2 * N]; 2 * N];
+        let mut term = [[0.0; 2 * N]; 2 * N];
+        for i in 0..2 * N {
+            e[i][i] = 1.0;
+            term[i][i] = 1.0;
+        }
+        for n in 1..=18 {
+            term = mul(&term, &x);
+            for row in term.iter_mut() {
+                for v in row.iter_mut() {
+                    *v /= n as f64;
+                }
+            }
+            for i in 0..2 * N {
+                for j in 0..2 * N {
+                    e[i][j] += term[i][j];
+                }
+            }
+        }
+        for _ in 0..sq {
+            e = mul(&e, &e);
+        }
+        e
+    }
+
+    fn full(h: &Half, unit: bool) -> Big {
+        let mut m = [[0.0; 2 * N]; 2 * N];
+        m[..N].copy_from_slice(h);
+        if unit {
+            for i in N..2 * N {
+                m[i][i] = 1.0;
+            }
+        }
+        m
+    }
+
+    #[test]
+    fn the_half_exponential_is_the_full_one_bit_for_bit() {
+        // The generators of short combinations up to the range's end, at h and at shortened
+        // steps (the preview), their exponentials and their products.
+        let p = Params::reference();
+        let mut cases = 0;
+        for sa in [0.0, 0.01, 0.05, 0.17, 0.3] {
+            for (sb, sc) in [(0.0, 0.0), (0.02, 0.0), (0.3, 0.11), (0.0, 0.25)] {
+                for h in [p.step, 0.37 * p.step, 1e-3 * p.step] {
+                    if sa + sb + sc == 0.0 {
+                        continue;
+                    }
+                    let (_, g) = ShortCoeffs::loops(&p, [sa, sb, sc], h);
+                    let (e_half, e_full) = (expm_half(&g), expm(&full(&g, false)));
+                    let (p_half, p_full) = (mul_half(&e_half, &e_half, true), mul(&e_full, &e_full));
+                    for i in 0..2 * N {
+                        for j in 0..2 * N {
+                            let (eh, ph) = if i < N {
+                                (e_half[i][j], p_half[i][j])
+                            } else {
+                                (full(&e_half, true)[i][j], full(&p_half, true)[i][j])
+                            };
+                            assert_eq!(eh.to_bits(), e_full[i][j].to_bits(), "exp ({i}, {j})");
+                            assert_eq!(ph.to_bits(), p_full[i][j].to_bits(), "square ({i}, {j})");
+                        }
+                    }
+                    cases += 1;
+                }
+            }
+        }
+        assert!(cases > 50);
     }
 }
