@@ -105,6 +105,12 @@ struct Coeffs {
 
 impl Coeffs {
     fn new(p: &Params, f: &Faults, closed_loop: bool) -> Coeffs {
+        Coeffs { short: Coeffs::short_for(p, f.coil_short), ..Coeffs::without_short(p, f, closed_loop) }
+    }
+
+    /// Everything but the coil-short model (`short` None even with a short: the caller adds
+    /// it), the cheap part of `new`.
+    fn without_short(p: &Params, f: &Faults, closed_loop: bool) -> Coeffs {
         let h = p.step;
         let r_ll = 2.0 * p.phase_resistance;
         let l_ll = 2.0 * p.phase_inductance;
@@ -128,7 +134,7 @@ impl Coeffs {
                 eccentricity: f.eccentricity,
                 torque_max: p.torque_max,
             },
-            short: f.coil_short.iter().any(|&v| v > 0.0).then(|| ShortCoeffs::new(p, f.coil_short, h)),
+            short: None,
             mech: MechCoeffs {
                 h,
                 inv_ratio: 1.0 / p.gear_ratio,
@@ -152,6 +158,11 @@ impl Coeffs {
             angle_gain: 6.0 * p.pole_pairs / std::f64::consts::PI,
             feedback: if closed_loop { 1.0 } else { 0.0 },
         }
+    }
+
+    /// The coil-short model for shorts `s` at the step `p.step`, if any phase has one.
+    fn short_for(p: &Params, s: [f64; 3]) -> Option<ShortCoeffs> {
+        s.iter().any(|&v| v > 0.0).then(|| ShortCoeffs::new(p, s, p.step))
     }
 }
 
@@ -504,7 +515,8 @@ impl OnGrid for Ema {
         let target = self.state.steps + 1;
         if held.faults.growing() {
             let (p, f, closed) = (&self.params, &held.faults, held.closed_loop);
-            return run_steps_growing(p, f, closed, &held.inputs, &mut self.state, target);
+            let known = (&self.coeffs, self.faults.coil_short);
+            return run_steps_growing(p, f, closed, &held.inputs, &mut self.state, target, known);
         }
         // The held configuration is today's unless a fault or the loop switch changed
         // since the step's grid point.
@@ -520,7 +532,8 @@ impl OnGrid for Ema {
     fn whole_steps(&mut self, target: u64) {
         if self.faults.growing() {
             let (p, f, closed) = (&self.params, &self.faults, self.closed_loop);
-            return run_steps_growing(p, f, closed, &self.inputs, &mut self.state, target);
+            let known = (&self.coeffs, self.faults.coil_short);
+            return run_steps_growing(p, f, closed, &self.inputs, &mut self.state, target, known);
         }
         run_steps(&self.coeffs, &self.inputs, &mut self.state, target);
     }
@@ -786,13 +799,38 @@ fn run_steps_plain(c: &Coeffs, inp: &Inputs, s: &mut EmaState, target: u64) {
 /// its grid point (sample and hold, as for the inputs), then the plain step. Rebuilding the
 /// coefficients costs about as much as the step; growing faults are the rarer case, and with
 /// every rate at 0 this loop is never entered (the fast loop's bits stay today's).
+///
+/// The coil-short model (its matrix exponentials: 5.4 us, some 60 steps) is rebuilt only when
+/// the short levels change, to the bit: `known` is a set of coefficients and the short levels
+/// its coil-short model was built for (the model's own, for the levels set), reused while the
+/// levels in force are those, as are the last ones built. A growing short changes its level
+/// at every grid point, so it still rebuilds at every step (any change of a level moves bits
+/// of the exponentials); a short that does not grow while another fault does, or that
+/// reached the end of its range, is built once.
 #[inline(never)]
-fn run_steps_growing(p: &Params, f: &Faults, closed: bool, inp: &Inputs, s: &mut EmaState, target: u64) {
+fn run_steps_growing(
+    p: &Params,
+    f: &Faults,
+    closed: bool,
+    inp: &Inputs,
+    s: &mut EmaState,
+    target: u64,
+    known: (&Coeffs, [f64; 3]),
+) {
     let n = target - s.steps;
     let (mut tq, mut ir) = (0.0, 0.0);
     let (mut last_tq, mut last_ir) = (0.0, 0.0);
+    let bits = |v: [f64; 3]| v.map(f64::to_bits);
+    let (mut c, mut levels) = (*known.0, bits(known.1));
     for k in s.steps..target {
-        let c = Coeffs::new(p, &f.at(k as f64 * p.step), closed);
+        let now = f.at(k as f64 * p.step);
+        if bits(now.coil_short) != levels {
+            c.short = Coeffs::short_for(p, now.coil_short);
+            levels = bits(now.coil_short);
+        }
+        // Everything else from the levels in force (cheap), without copying the loops' model.
+        let Coeffs { elec, short: _, mech, ctrl, sens, angle_gain, feedback } = Coeffs::without_short(p, &now, closed);
+        (c.elec, c.mech, c.ctrl, c.sens, c.angle_gain, c.feedback) = (elec, mech, ctrl, sens, angle_gain, feedback);
         (last_tq, last_ir) = step(&c, inp, s);
         tq += last_tq;
         ir += last_ir;
