@@ -51,15 +51,13 @@ const PARTS: usize = 16;
 /// heat need.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ShortCoeffs {
-    /// Transition of the six currents over one step with the drives held.
-    pub phi: Mat,
-    /// Response of the six currents to the drives held over one step.
-    pub gamma: Mat,
-    /// `phi` by columns (`phi_cols[j][i]` = `phi[i][j]`): the step's matrix-vector product
-    /// then runs down the columns, the six rows side by side (SIMD lanes), each row's sum in
-    /// the order of the row-wise form, so bit for bit the same.
+    /// Transition Phi of the six currents over one step with the drives held, by columns
+    /// (`phi_cols[j][i]` is Phi's row i, column j; the tests read it by rows, `phi()`): the step's
+    /// matrix-vector product then runs down the columns, the six rows side by side (SIMD
+    /// lanes), each row's sum in the order of the row-wise form, so bit for bit the same.
+    /// Stored once, by columns only (the model is copied with the coefficients).
     phi_cols: Mat,
-    /// `gamma` by columns, as `phi_cols`.
+    /// Response Gamma of the six currents to the drives held over one step, by columns.
     gamma_cols: Mat,
     /// Response to drives held over the last k/16 of the step, k = 0..16, by columns
     /// (`tail_cols[k][j][i]` is row i, column j; `gamma_tail`): a relay flip reads two columns.
@@ -101,8 +99,6 @@ impl ShortCoeffs {
         }
         for i in 0..N {
             for j in 0..N {
-                out.phi[i][j] = e[i][j];
-                out.gamma[i][j] = e[i][N + j];
                 out.phi_cols[j][i] = e[i][j];
                 out.gamma_cols[j][i] = e[i][N + j];
             }
@@ -121,8 +117,6 @@ impl ShortCoeffs {
         let mut lm = [[0.0; N]; N];
         let mut rm = [[0.0; N]; N];
         let mut out = ShortCoeffs {
-            phi: [[0.0; N]; N],
-            gamma: [[0.0; N]; N],
             phi_cols: [[0.0; N]; N],
             gamma_cols: [[0.0; N]; N],
             tail_cols: [[[0.0; N]; N]; PARTS + 1],
@@ -167,6 +161,18 @@ impl ShortCoeffs {
             }
         }
         (out, aug)
+    }
+
+    /// The transition of the six currents over one step with the drives held, Phi.
+    #[cfg(test)]
+    pub fn phi(&self) -> Mat {
+        std::array::from_fn(|i| std::array::from_fn(|j| self.phi_cols[j][i]))
+    }
+
+    /// The response of the six currents to the drives held over one step, Gamma.
+    #[cfg(test)]
+    pub fn gamma(&self) -> Mat {
+        std::array::from_fn(|i| std::array::from_fn(|j| self.gamma_cols[j][i]))
     }
 
     /// Adds `dv` times the difference of columns `j` and `l` of Gamma over the last fraction

@@ -1140,9 +1140,10 @@ mod tests {
         // The decoupled loops' own transition: exp(-h) to rounding, no coupling; the lines'
         // exact decay and gain as bldc has them.
         let sc = forced.short.unwrap();
-        assert!((sc.phi[3][3] - (-p.step).exp()).abs() < 1e-15 && sc.phi[3][0] == 0.0 && sc.gamma[0][3] == 0.0);
-        assert!((sc.phi[0][0] - healthy.elec.decay).abs() < 1e-15);
-        assert!((sc.gamma[0][0] - healthy.elec.gain).abs() < 1e-13 * healthy.elec.gain);
+        let (phi, gamma) = (sc.phi(), sc.gamma());
+        assert!((phi[3][3] - (-p.step).exp()).abs() < 1e-15 && phi[3][0] == 0.0 && gamma[0][3] == 0.0);
+        assert!((phi[0][0] - healthy.elec.decay).abs() < 1e-15);
+        assert!((gamma[0][0] - healthy.elec.gain).abs() < 1e-13 * healthy.elec.gain);
     }
 
     /// A model with a short of `s` in phase a, turning at a held speed `w` with no current
@@ -1266,13 +1267,14 @@ mod tests {
         let p = Params::reference();
         let s = 0.2;
         let sc = ShortCoeffs::new(&p, [s, 0.0, 0.0], p.step);
+        let (phi, gamma) = (sc.phi(), sc.gamma());
         let mut x = [0.0; 6];
         let u = [1.0, 0.0, 0.0, 0.0, 0.0, 0.0];
         // 150 ms: 33 time constants of the line (L_ab / R_ab = 4.6 ms).
         for _ in 0..75_000 {
             let mut y = [0.0; 6];
             for i in 0..6 {
-                y[i] = (0..6).map(|j| sc.phi[i][j] * x[j] + sc.gamma[i][j] * u[j]).sum();
+                y[i] = (0..6).map(|j| phi[i][j] * x[j] + gamma[i][j] * u[j]).sum();
             }
             x = y;
         }
