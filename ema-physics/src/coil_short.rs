@@ -33,6 +33,14 @@
 //!
 //! Only used while some phase has a short: the healthy motor keeps `bldc`'s fast path (with
 //! zero shorts the two agree within rounding, test `zero_short_is_the_healthy_model`).
+//!
+//! Cost: a step is the six-current product (by columns, the rows in SIMD lanes) and the relay
+//! search; building the coefficients (the 12 x 12 exponential on its upper half only, and its
+//! 15 powers) costs some 60 steps, so the model (`ema`) rebuilds them only when the short
+//! levels or the step length change: at every grid point for a growing short (any change of
+//! a level moves bits of the exponentials, and the trajectories are kept bit for bit) and for
+//! every shortened step of a call ending between grid points. The speed work changed no bit:
+//! test `coil_short_trajectories_are_bit_for_bit_the_recorded_ones`.
 
 // Matrix code: the loops' indices are the matrices' row and column numbers.
 #![allow(clippy::needless_range_loop)]
@@ -60,7 +68,7 @@ pub struct ShortCoeffs {
     /// Response Gamma of the six currents to the drives held over one step, by columns.
     gamma_cols: Mat,
     /// Response to drives held over the last k/16 of the step, k = 0..16, by columns
-    /// (`tail_cols[k][j][i]` is row i, column j; `gamma_tail`): a relay flip reads two columns.
+    /// (`tail_cols[k][j][i]` is row i, column j; `add_gamma_tail`): a relay flip reads two columns.
     tail_cols: [Mat; PARTS + 1],
     /// Back-EMF constant of each phase's shorted turns, K_e s_i (before eccentricity).
     pub ke_loop: [f64; 3],
