@@ -33,6 +33,14 @@
 //!
 //! Only used while some phase has a short: the healthy motor keeps `bldc`'s fast path (with
 //! zero shorts the two agree within rounding, test `zero_short_is_the_healthy_model`).
+//!
+//! Cost: a step is the six-current product (by columns, the rows in SIMD lanes) and the relay
+//! search; building the coefficients (the 12 x 12 exponential on its upper half only, and its
+//! 15 powers) costs some 60 steps, so the model (`ema`) rebuilds them only when the short
+//! levels or the step length change: at every grid point for a growing short (any change of
+//! a level moves bits of the exponentials, and the trajectories are kept bit for bit) and for
+//! every shortened step of a call ending between grid points. The speed work changed no bit:
+//! test `coil_short_trajectories_are_bit_for_bit_the_recorded_ones`.
 
 // Matrix code: the loops' indices are the matrices' row and column numbers.
 #![allow(clippy::needless_range_loop)]
@@ -51,12 +59,17 @@ const PARTS: usize = 16;
 /// heat need.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ShortCoeffs {
-    /// Transition of the six currents over one step with the drives held.
-    pub phi: Mat,
-    /// Response of the six currents to the drives held over one step.
-    pub gamma: Mat,
-    /// Response to drives held over the last k/16 of the step, k = 0..16 (`gamma_tail`).
-    pub gamma_part: [Mat; PARTS + 1],
+    /// Transition Phi of the six currents over one step with the drives held, by columns
+    /// (`phi_cols[j][i]` is Phi's row i, column j; the tests read it by rows, `phi()`): the step's
+    /// matrix-vector product then runs down the columns, the six rows side by side (SIMD
+    /// lanes), each row's sum in the order of the row-wise form, so bit for bit the same.
+    /// Stored once, by columns only (the model is copied with the coefficients).
+    phi_cols: Mat,
+    /// Response Gamma of the six currents to the drives held over one step, by columns.
+    gamma_cols: Mat,
+    /// Response to drives held over the last k/16 of the step, k = 0..16, by columns
+    /// (`tail_cols[k][j][i]` is row i, column j; `add_gamma_tail`): a relay flip reads two columns.
+    tail_cols: [Mat; PARTS + 1],
     /// Back-EMF constant of each phase's shorted turns, K_e s_i (before eccentricity).
     pub ke_loop: [f64; 3],
     /// Resistance of each loop, s_i R + R_c (0 for a phase without a short) \[Ohm\].
@@ -79,6 +92,31 @@ pub struct ShortState {
 impl ShortCoeffs {
     /// The coefficients for shorts `s` (fractions per phase, at least one > 0) at step `h`.
     pub fn new(p: &Params, s: [f64; 3], h: f64) -> ShortCoeffs {
+        let (mut out, aug) = ShortCoeffs::loops(p, s, h);
+        let e1 = expm_half(&aug);
+        let mut e = e1;
+        for k in 1..=PARTS {
+            if k > 1 {
+                e = mul_half(&e, &e1, true);
+            }
+            for i in 0..N {
+                for j in 0..N {
+                    out.tail_cols[k][j][i] = e[i][N + j];
+                }
+            }
+        }
+        for i in 0..N {
+            for j in 0..N {
+                out.phi_cols[j][i] = e[i][j];
+                out.gamma_cols[j][i] = e[i][N + j];
+            }
+        }
+        out
+    }
+
+    /// The loops' constants (the matrices still zero) and the upper half of the augmented
+    /// generator whose exponential gives the matrices for a sixteenth of the step.
+    fn loops(p: &Params, s: [f64; 3], h: f64) -> (ShortCoeffs, Half) {
         let (r, l) = (p.phase_resistance, p.phase_inductance);
         // The phase's inductance in the line formulation (see the module comment).
         let l_eff = 2.0 / 3.0 * l;
@@ -87,9 +125,9 @@ impl ShortCoeffs {
         let mut lm = [[0.0; N]; N];
         let mut rm = [[0.0; N]; N];
         let mut out = ShortCoeffs {
-            phi: [[0.0; N]; N],
-            gamma: [[0.0; N]; N],
-            gamma_part: [[[0.0; N]; N]; PARTS + 1],
+            phi_cols: [[0.0; N]; N],
+            gamma_cols: [[0.0; N]; N],
+            tail_cols: [[[0.0; N]; N]; PARTS + 1],
             ke_loop: std::array::from_fn(|i| p.back_emf_constant * s[i]),
             r_loop: [0.0; 3],
             l_loop: [0.0; 3],
@@ -123,42 +161,41 @@ impl ShortCoeffs {
         // exp of [[-B R d, B d], [0, 0]] for d = h / 16: Phi(d) in the upper left, Gamma(d) in
         // the upper right; its k-th power is the same for k d.
         let d = h / PARTS as f64;
-        let mut aug = [[0.0; 2 * N]; 2 * N];
+        let mut aug = [[0.0; 2 * N]; N];
         for i in 0..N {
             for j in 0..N {
                 aug[i][j] = -d * (0..N).map(|k| b[i][k] * rm[k][j]).sum::<f64>();
                 aug[i][N + j] = d * b[i][j];
             }
         }
-        let e1 = expm(&aug);
-        let mut e = e1;
-        for k in 1..=PARTS {
-            if k > 1 {
-                e = mul(&e, &e1);
-            }
-            for i in 0..N {
-                for j in 0..N {
-                    out.gamma_part[k][i][j] = e[i][N + j];
-                }
-            }
-        }
-        for i in 0..N {
-            for j in 0..N {
-                out.phi[i][j] = e[i][j];
-                out.gamma[i][j] = e[i][N + j];
-            }
-        }
-        out
+        (out, aug)
     }
 
-    /// Row `i`, column `j` of Gamma over the last fraction `rest` (in [0, 1]) of the step,
-    /// interpolated linearly in the table.
-    fn gamma_tail(&self, rest: f64, i: usize, j: usize) -> f64 {
-        let x = rest.clamp(0.0, 1.0) * PARTS as f64;
-        let k = (x as usize).min(PARTS - 1);
-        let f = x - k as f64;
-        let (a, b) = (self.gamma_part[k][i][j], self.gamma_part[k + 1][i][j]);
-        a + f * (b - a)
+    /// The transition of the six currents over one step with the drives held, Phi.
+    #[cfg(test)]
+    pub fn phi(&self) -> Mat {
+        std::array::from_fn(|i| std::array::from_fn(|j| self.phi_cols[j][i]))
+    }
+
+    /// The response of the six currents to the drives held over one step, Gamma.
+    #[cfg(test)]
+    pub fn gamma(&self) -> Mat {
+        std::array::from_fn(|i| std::array::from_fn(|j| self.gamma_cols[j][i]))
+    }
+
+    /// Adds `dv` times the difference of columns `j` and `l` of Gamma over the last fraction
+    /// `rest` (in [0, 1]) of the step, interpolated linearly in the table, to `x`: a relay
+    /// flip's voltage change on two lines. The table position is found once for all rows.
+    fn add_gamma_tail(&self, x: &mut [f64; N], rest: f64, dv: f64, j: usize, l: usize) {
+        let t = rest.clamp(0.0, 1.0) * PARTS as f64;
+        let k = (t as usize).min(PARTS - 1);
+        let f = t - k as f64;
+        let (a, b) = (&self.tail_cols[k], &self.tail_cols[k + 1]);
+        for i in 0..N {
+            let gj = a[j][i] + f * (b[j][i] - a[j][i]);
+            let gl = a[l][i] + f * (b[l][i] - a[l][i]);
+            x[i] += dv * (gj - gl);
+        }
     }
 
     /// Heat power of the loops at currents `i` \[W\].
@@ -199,9 +236,14 @@ impl ShortCoeffs {
             sh.loop_current[1],
             sh.loop_current[2],
         ];
-        let mut x1 = [0.0; N];
-        for i in 0..N {
-            x1[i] = (0..N).map(|j| self.phi[i][j] * x0[j] + self.gamma[i][j] * u[j]).sum();
+        // x1 = Phi x0 + Gamma u, column by column: each row's terms are added in the order
+        // j = 0..5 onto -0.0, as `Iterator::sum` of the row does (the row-wise form it was).
+        let mut x1 = [-0.0; N];
+        for j in 0..N {
+            let (p, g) = (&self.phi_cols[j], &self.gamma_cols[j]);
+            for i in 0..N {
+                x1[i] += p[i] * x0[j] + g[i] * u[j];
+            }
         }
         let inst = |x: &[f64; N]| {
             let p = phase_currents(&[x[0], x[1], x[2]]);
@@ -241,10 +283,7 @@ impl ShortCoeffs {
             let dv = -relay[who] * 2.0 * v;
             relay[who] = -relay[who];
             let prev = (who + 2) % 3;
-            for (i, xi) in x1.iter_mut().enumerate() {
-                let rest = 1.0 - tau_c;
-                *xi += dv * (self.gamma_tail(rest, i, who) - self.gamma_tail(rest, i, prev));
-            }
+            self.add_gamma_tail(&mut x1, 1.0 - tau_c, dv, who, prev);
             (start, t_start, q_start, tau0) = (mid, t_mid, q_mid, tau_c);
         }
         let (t_end, q_end) = (inst(&x1), heat(&x1));
@@ -291,25 +330,45 @@ fn invert(a: &Mat) -> Mat {
     inv
 }
 
-type Big = [[f64; 2 * N]; 2 * N];
+/// The upper half (rows 0..6) of a 12 x 12 matrix [[P, G], [0, D]] whose lower half is known:
+/// D = 0 for the augmented generator and its powers, D = I for their exponentials (exactly:
+/// the series of a zero block is 1 and 0 to the bit). The lower rows are never stored or
+/// multiplied: half the work of the full product, with the same bits (see `mul_half`).
+type Half = [[f64; 2 * N]; N];
 
-fn mul(a: &Big, b: &Big) -> Big {
-    let mut c = [[0.0; 2 * N]; 2 * N];
-    for i in 0..2 * N {
-        for k in 0..2 * N {
-            if a[i][k] != 0.0 {
-                for j in 0..2 * N {
-                    c[i][j] += a[i][k] * b[k][j];
-                }
+/// The upper half of A B, A = [[P, G], [0, *]], B = [[P', G'], [0, D]] with D = I if `unit`
+/// else 0: [P P', P G' + G D]. Each entry sums its terms in the order k = 0..11 onto +0.0
+/// as the full 12 x 12 product does; the terms that product adds through B's zero lower-left
+/// block and D's zeros are all +-0 (the entries are finite), and adding +-0 to a sum that started at +0.0 changes no
+/// bit (such a sum is never -0.0), so leaving them out is exact, and D = I's one term is G.
+fn mul_half(a: &Half, b: &Half, unit: bool) -> Half {
+    let mut c = [[0.0; 2 * N]; N];
+    for i in 0..N {
+        for k in 0..N {
+            let aik = a[i][k];
+            if aik == 0.0 {
+                continue; // as the full product: a zero row entry adds nothing
+            }
+            for j in 0..2 * N {
+                c[i][j] += aik * b[k][j];
+            }
+        }
+        if unit {
+            for j in N..2 * N {
+                c[i][j] += a[i][j];
             }
         }
     }
     c
 }
 
-/// Matrix exponential by scaling and squaring with an 18-term Taylor series: after scaling the
-/// norm is at most 1/2, where the series' truncation (2^-18 / 18!) is far below rounding.
-fn expm(a: &Big) -> Big {
+/// Matrix exponential of [[X, Y], [0, 0]] (upper half given, the result's lower half is
+/// [0, I]) by scaling and squaring with an 18-term Taylor series: after scaling the norm is
+/// at most 1/2, where the series' truncation (2^-18 / 18!) is far below rounding. The full
+/// 12 x 12 form's sequence of operations on the upper half, so the same bits (test
+/// `the_half_exponential_is_the_full_one_bit_for_bit`).
+fn expm_half(a: &Half) -> Half {
+    // The lower rows' sums are 0: the maximum over the upper ones is the whole norm.
     let norm = a.iter().map(|r| r.iter().map(|v| v.abs()).sum::<f64>()).fold(0.0, f64::max);
     let mut sq = 0;
     let mut scale = 1.0;
@@ -323,27 +382,252 @@ fn expm(a: &Big) -> Big {
             *v *= scale;
         }
     }
-    let mut e = [[0.0; 2 * N]; 2 * N];
-    let mut term = [[0.0; 2 * N]; 2 * N];
-    for i in 0..2 * N {
+    // e and the first term are the identity (lower half [0, I]).
+    let mut e = [[0.0; 2 * N]; N];
+    for i in 0..N {
         e[i][i] = 1.0;
-        term[i][i] = 1.0;
     }
+    let mut term = e;
     for n in 1..=18 {
-        term = mul(&term, &x);
+        // The identity's D = I does not reach the upper half: `unit` is B's (x's: 0).
+        term = mul_half(&term, &x, false);
         for row in term.iter_mut() {
             for v in row.iter_mut() {
                 *v /= n as f64;
             }
         }
-        for i in 0..2 * N {
+        for i in 0..N {
             for j in 0..2 * N {
                 e[i][j] += term[i][j];
             }
         }
     }
     for _ in 0..sq {
-        e = mul(&e, &e);
+        e = mul_half(&e, &e, true);
     }
     e
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{Ema, Fault, Inputs};
+    use std::hash::{Hash, Hasher};
+
+    /// A digest of the bits of a run's every output and state (loops included) at every
+    /// communication point, `dt` apart (7.3 us: ends between grid points, the preview path).
+    fn digest(faults: &[(Fault, f64)], rates: &[(Fault, f64)], noisy: bool, dt: f64, n: usize) -> u64 {
+        let mut p = Params::reference();
+        if noisy {
+            p.position_noise = 1e-6;
+            p.speed_noise = 0.05;
+        }
+        let mut e = Ema::new(p).unwrap();
+        for &(f, v) in faults {
+            e.set_fault(f, v).unwrap();
+        }
+        for &(f, r) in rates {
+            e.set_fault_rate(f, r).unwrap();
+        }
+        let mut h = std::collections::hash_map::DefaultHasher::new();
+        for k in 1..=n {
+            let t = k as f64 * dt;
+            e.set_inputs(Inputs { command_position: 0.02 * (60.0 * t).sin(), load_torque: 500.0 }).unwrap();
+            e.advance_to(t);
+            let o = e.outputs();
+            let st = e.state();
+            let words = [
+                e.time(),
+                o.user_position,
+                o.user_velocity,
+                o.motor_position,
+                o.motor_velocity,
+                o.motor_torque,
+                o.current_reference,
+                e.short_torque(),
+                e.short_heat_power(),
+                e.short_heat_energy(),
+            ];
+            let more = st.elec.line_current.iter().chain(&st.short.loop_current).chain(&st.elec.relay);
+            for w in words.iter().chain(more).chain([st.elec.angle, st.motor_torque].iter()) {
+                w.to_bits().hash(&mut h);
+            }
+        }
+        h.finish()
+    }
+
+    /// A run: name, fault levels, their rates, noisy sensors, communication step, points.
+    type Case = (&'static str, Vec<(Fault, f64)>, Vec<(Fault, f64)>, bool, f64, usize);
+
+    /// The coil-short trajectories bit for bit as recorded before the coil-short step was made
+    /// fast (commit e0a3974): the speed work changes no bit.
+    #[test]
+    fn coil_short_trajectories_are_bit_for_bit_the_recorded_ones() {
+        use Fault::*;
+        let ecc = (Eccentricity, 0.3);
+        let cases: [Case; 8] = [
+            ("one phase", vec![(CoilShortA, 0.05)], vec![], false, 1e-5, 3000),
+            ("one phase, off grid", vec![(CoilShortB, 0.1)], vec![], false, 7.3e-6, 3000),
+            (
+                "two phases, eccentric, noisy",
+                vec![(CoilShortA, 0.05), (CoilShortC, 0.15), ecc],
+                vec![],
+                true,
+                1e-5,
+                3000,
+            ),
+            (
+                "three phases, every fault, noisy, off grid",
+                vec![
+                    (CoilShortA, 0.1),
+                    (CoilShortB, 0.2),
+                    (CoilShortC, 0.3),
+                    ecc,
+                    (FrictionFactor, 3.0),
+                    (Backlash, 2e-4),
+                ],
+                vec![],
+                true,
+                7.3e-6,
+                3000,
+            ),
+            ("growing short", vec![(CoilShortA, 0.02)], vec![(CoilShortA, 2.0)], false, 1e-5, 1500),
+            (
+                "growing shorts, eccentric, noisy, off grid",
+                vec![(CoilShortA, 0.02), (CoilShortB, 0.1), ecc],
+                vec![(CoilShortA, 2.0), (CoilShortB, 1.0)],
+                true,
+                7.3e-6,
+                1500,
+            ),
+            (
+                "fixed short, growing eccentricity and friction",
+                vec![(CoilShortC, 0.1), (Eccentricity, 0.1)],
+                vec![(Eccentricity, 2.0), (FrictionFactor, 20.0)],
+                true,
+                1e-5,
+                3000,
+            ),
+            ("short clamped at its maximum", vec![(CoilShortA, 0.25)], vec![(CoilShortA, 50.0)], false, 1e-5, 1500),
+        ];
+        let mut got = vec![];
+        for (name, f, r, noisy, dt, n) in &cases {
+            let d = digest(f, r, *noisy, *dt, *n);
+            println!("{name}: {d:#018x}");
+            got.push(d);
+        }
+        let recorded: [u64; 8] = [
+            0x6d7587ec11e974a1,
+            0x3e42597b4fef2926,
+            0xeeae82619f9d1924,
+            0xc05cd404114d36f4,
+            0x5deb323438df8723,
+            0x1580c9a55603fe0c,
+            0x480aaed0405b88ee,
+            0x01bc33dd1f9a6a95,
+        ];
+        assert_eq!(got, recorded);
+    }
+
+    // The full 12 x 12 forms the half ones replaced (as of e0a3974), as their reference.
+    type Big = [[f64; 2 * N]; 2 * N];
+
+    fn mul(a: &Big, b: &Big) -> Big {
+        let mut c = [[0.0; 2 * N]; 2 * N];
+        for i in 0..2 * N {
+            for k in 0..2 * N {
+                if a[i][k] != 0.0 {
+                    for j in 0..2 * N {
+                        c[i][j] += a[i][k] * b[k][j];
+                    }
+                }
+            }
+        }
+        c
+    }
+
+    /// Matrix exponential by scaling and squaring with an 18-term Taylor series: after scaling the
+    /// norm is at most 1/2, where the series' truncation (2^-18 / 18!) is far below rounding.
+    fn expm(a: &Big) -> Big {
+        let norm = a.iter().map(|r| r.iter().map(|v| v.abs()).sum::<f64>()).fold(0.0, f64::max);
+        let mut sq = 0;
+        let mut scale = 1.0;
+        while norm * scale > 0.5 {
+            scale *= 0.5;
+            sq += 1;
+        }
+        let mut x = *a;
+        for row in x.iter_mut() {
+            for v in row.iter_mut() {
+                *v *= scale;
+            }
+        }
+        let mut e = [[0.0; 2 * N]; 2 * N];
+        let mut term = [[0.0; 2 * N]; 2 * N];
+        for i in 0..2 * N {
+            e[i][i] = 1.0;
+            term[i][i] = 1.0;
+        }
+        for n in 1..=18 {
+            term = mul(&term, &x);
+            for row in term.iter_mut() {
+                for v in row.iter_mut() {
+                    *v /= n as f64;
+                }
+            }
+            for i in 0..2 * N {
+                for j in 0..2 * N {
+                    e[i][j] += term[i][j];
+                }
+            }
+        }
+        for _ in 0..sq {
+            e = mul(&e, &e);
+        }
+        e
+    }
+
+    fn full(h: &Half, unit: bool) -> Big {
+        let mut m = [[0.0; 2 * N]; 2 * N];
+        m[..N].copy_from_slice(h);
+        if unit {
+            for i in N..2 * N {
+                m[i][i] = 1.0;
+            }
+        }
+        m
+    }
+
+    #[test]
+    fn the_half_exponential_is_the_full_one_bit_for_bit() {
+        // The generators of short combinations up to the range's end, at h and at shortened
+        // steps (the preview), their exponentials and their products.
+        let p = Params::reference();
+        let mut cases = 0;
+        for sa in [0.0, 0.01, 0.05, 0.17, 0.3] {
+            for (sb, sc) in [(0.0, 0.0), (0.02, 0.0), (0.3, 0.11), (0.0, 0.25)] {
+                for h in [p.step, 0.37 * p.step, 1e-3 * p.step] {
+                    if sa + sb + sc == 0.0 {
+                        continue;
+                    }
+                    let (_, g) = ShortCoeffs::loops(&p, [sa, sb, sc], h);
+                    let (e_half, e_full) = (expm_half(&g), expm(&full(&g, false)));
+                    let (p_half, p_full) = (mul_half(&e_half, &e_half, true), mul(&e_full, &e_full));
+                    for i in 0..2 * N {
+                        for j in 0..2 * N {
+                            let (eh, ph) = if i < N {
+                                (e_half[i][j], p_half[i][j])
+                            } else {
+                                (full(&e_half, true)[i][j], full(&p_half, true)[i][j])
+                            };
+                            assert_eq!(eh.to_bits(), e_full[i][j].to_bits(), "exp ({i}, {j})");
+                            assert_eq!(ph.to_bits(), p_full[i][j].to_bits(), "square ({i}, {j})");
+                        }
+                    }
+                    cases += 1;
+                }
+            }
+        }
+        assert!(cases > 50);
+    }
 }
