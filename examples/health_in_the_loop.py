@@ -35,6 +35,17 @@ T0, AMPLITUDE, FREQ = 0.01, 0.001, 20.0  # the standard sine: 1 mrad, 20 Hz from
 ESTIMATE = ("estimate.friction_factor.value", "estimate.friction_factor.low", "estimate.friction_factor.high")
 
 
+# The health FMU's intervals are the projections of a 95 % joint region (phm::estimate), so each
+# holds the truth with probability 0.95 or more: a miss now and then is what such intervals do
+# (0.85 expected in 17). The run fails only when the misses are too many for that, at 1 %.
+CONFIDENCE, ALARM = 0.95, 0.01
+
+
+def chance_of_at_least(k: int, n: int, p: float) -> float:
+    """P(X >= k) for X ~ Binomial(n, p): the chance of k or more misses in n estimates."""
+    return sum(math.comb(n, j) * p**j * (1.0 - p) ** (n - j) for j in range(k, n + 1))
+
+
 def sine(t: float) -> float:
     return AMPLITUDE * math.sin(2 * math.pi * FREQ * (t - T0)) if t >= T0 else 0.0
 
@@ -153,8 +164,15 @@ def main():
     if a.plot:
         plot(a.plot, t, truth, est)
         print(f"wrote {a.plot}")
-    if len(est) == 0 or inside < len(est):
-        raise SystemExit(1)
+    if len(est) == 0:
+        raise SystemExit("no estimate was made")
+    misses = len(est) - inside
+    p_misses = chance_of_at_least(misses, len(est), 1.0 - CONFIDENCE)
+    print(f"{misses} misses; with {CONFIDENCE:.0%} intervals, {misses} or more misses in {len(est)} happen "
+          f"with probability {p_misses:.3f}")
+    if p_misses < ALARM:
+        raise SystemExit(f"the intervals miss the truth more often than {CONFIDENCE:.0%} intervals would "
+                         f"(probability {p_misses:.4f} < {ALARM})")
 
 
 if __name__ == "__main__":

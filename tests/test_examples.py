@@ -23,7 +23,8 @@ def test_example_runs(script, args, expect):
 def test_health_in_the_loop_short():
     """examples/health_in_the_loop.py in its short form: dist/ema_system.ssp in libcosimpy with the
     friction growing at the full run's rate (1 -> 2.5 over 0.6 s, 2.5 /s), three estimates of the
-    health FMU (update period 0.1 s), each holding the truth within its interval (the script exits 1 otherwise)."""
+    health FMU (update period 0.1 s), each holding the truth within its interval (measured: 3 of 3; the
+    script itself fails only on more misses than 95 % intervals make at 1 %, so the test asks for all three)."""
     if not (REPO / "fmu-health" / "Cargo.toml").is_file():
         pytest.skip("this checkout has no fmu-health crate, so the SSP has no health FMU")
     script = REPO / "examples" / "health_in_the_loop.py"
