@@ -10,7 +10,7 @@ use crate::config::StudyConfig;
 use crate::fault_map::{FaultMap, MapQuality};
 use crate::faults::FaultKind;
 use crate::levels::{fault_set, map_levels, nominal_faults};
-use crate::scenario::{Scenario, StdCommand};
+use crate::scenario::StdCommand;
 use crate::signals::{short_label, COMMON_OUTPUTS, CURRENT_REFERENCE, USER_POSITION, USER_VELOCITY};
 use crate::sweep::{run_jobs, run_pool, Job, Pair};
 use crate::trace::Trace;
@@ -40,9 +40,7 @@ impl MapParam {
 }
 
 /// Scenarios of the map commands, index = position in `StdCommand::MAP_COMMANDS`.
-pub fn map_scenarios() -> Vec<Scenario> {
-    StdCommand::MAP_COMMANDS.iter().map(|c| c.scenario()).collect()
-}
+pub use crate::scenario::map_scenarios;
 
 pub fn cmd_index(c: StdCommand) -> usize {
     StdCommand::MAP_COMMANDS.iter().position(|&x| x == c).expect("map command")

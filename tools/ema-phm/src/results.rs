@@ -117,7 +117,7 @@ pub struct StudyResults {
     pub findings: Vec<Finding>,
     /// the findings whose verdict differs from the study before issue 10, and why
     #[serde(default)]
-    pub changes: Vec<crate::findings::Change>,
+    pub changes: Vec<Change>,
     /// the model's numerical noise: the spread of every quantity over reruns of the nominal
     /// case that differ imperceptibly; 3 sigma of it is the step a trend must exceed
     pub noise_floor: crate::precursors::NoiseFloor,
@@ -183,4 +183,19 @@ impl Finding {
             (_, None) => "n/a",
         }
     }
+}
+
+/// A finding whose verdict differs from the previous study's.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Change {
+    /// the finding
+    pub id: String,
+    /// its verdict in the previous study (at `commit`)
+    pub before: String,
+    /// its verdict now
+    pub after: String,
+    /// the previous study's commit
+    pub commit: String,
+    /// what changed it, each cause with its data
+    pub why: Vec<String>,
 }

@@ -294,3 +294,8 @@ mod tests {
         assert_eq!(StdCommand::OlStep.label(), "open-loop step 0.005 rad");
     }
 }
+
+/// The scenarios of the three map commands, in the order of `StdCommand::MAP_COMMANDS`.
+pub fn map_scenarios() -> Vec<Scenario> {
+    StdCommand::MAP_COMMANDS.iter().map(|c| c.scenario()).collect()
+}

@@ -16,7 +16,8 @@ mod maps;
 mod ramp;
 mod sine;
 
-pub use changes::{changes, Change};
+pub use crate::results::Change;
+pub use changes::changes;
 
 /// How the results are seen by one run of the checks.
 #[derive(Clone, Copy)]

@@ -9,8 +9,8 @@ use super::{
     features, MultiFaultConfig, MultiFaultMaps, SensorNoise, BACKLASH, CHECK_SEEDS, ECCENTRICITY, FEATURES, FRICTION,
     NODE_SEEDS, PHASES, RERUN_SEEDS,
 };
-use crate::campaign::map_scenarios;
 use crate::levels::nominal_faults;
+use crate::scenario::map_scenarios;
 use crate::sweep::{run_pool, Pair};
 use crate::trace::Trace;
 
