@@ -115,6 +115,26 @@ impl FaultMap {
         pos && neg
     }
 
+    /// How deep the curves cross: over the pairs of curves, the largest of the smaller of
+    /// their two excursions (the most one is above the other and the other above the one); 0
+    /// for curves that do not cross. A crossing shallower than the parameter's noise is not
+    /// told from none.
+    pub fn crossing_depth(&self) -> f64 {
+        let n = self.g2_levels.len();
+        let mut depth: f64 = 0.0;
+        for j in 0..n {
+            for k in j + 1..n {
+                let (mut up, mut down) = (0.0f64, 0.0f64);
+                for i in 0..self.g1_levels.len() {
+                    let d = self.values[j][i] - self.values[k][i];
+                    (up, down) = (up.max(d), down.max(-d));
+                }
+                depth = depth.max(up.min(down));
+            }
+        }
+        depth
+    }
+
     pub fn curves_intersect(&self) -> bool {
         let tol = 1e-9 * self.spread().max(1e-12);
         let n = self.g2_levels.len();
@@ -213,6 +233,9 @@ pub(crate) mod tests {
         // crossing curves: slope in G1 depends on G2 sign
         let x = synthetic("X", |a, b| (b - 0.05) * (a - 4.5));
         assert!(x.curves_intersect());
+        // curves 0 and 5 are furthest apart: (-0.05 vs +0.05) x (a - 4.5), a in 1..8
+        assert!((x.crossing_depth() - 0.1 * 3.5).abs() < 1e-12, "{}", x.crossing_depth());
+        assert_eq!(m.crossing_depth(), 0.0);
         assert!(!x.quality(1e-3).usable);
 
         // insensitive to G2

@@ -2,16 +2,19 @@
 //! `baseline.json`, from the study at commit f85a5ff) and why, from what the checks record:
 //! a reclassification as holding by construction, the paper's fault range against the FMU's
 //! whole range, the noise threshold against the fixed tolerance, the lines read at their
-//! peaks against the bins, a stricter check, the model (C at nominal faults under the commands
-//! whose window stayed, against the previous study's) and, what remains, the longer ramp
-//! window; the numbers before and after are shown with it.
+//! peaks against the bins, a stricter check, the model (a fault the finding reads whose C of
+//! the reference current under the sine, a command whose window stayed, moved against the
+//! previous study's by more than the rounding and the noise threshold) and, what remains, the
+//! longer ramp window; the numbers before and after are shown with it.
 
 use anyhow::{Context, Result};
-use serde::{Deserialize, Serialize};
+use serde::Deserialize;
 
 use crate::faults::FaultKind;
-use crate::results::{Finding, StudyResults};
+use crate::precursors::Quantity;
+use crate::results::{Change, Finding, StudyResults};
 use crate::scenario::StdCommand;
+use crate::signals::CURRENT_REFERENCE;
 
 /// The previous study's verdicts.
 const BASELINE: &str = include_str!("baseline.json");
@@ -20,8 +23,8 @@ const BASELINE: &str = include_str!("baseline.json");
 struct Baseline {
     commit: String,
     findings: Vec<BaselineFinding>,
-    /// C of each signal at nominal faults, by command name
-    nominal_c: std::collections::BTreeMap<String, std::collections::BTreeMap<String, f64>>,
+    /// C of the reference current under the sine over each fault's levels, by fault key
+    sine_current_reference_c: std::collections::BTreeMap<String, Vec<f64>>,
 }
 
 #[derive(Deserialize)]
@@ -29,21 +32,6 @@ struct BaselineFinding {
     id: String,
     agrees: Option<bool>,
     measured: String,
-}
-
-/// A finding whose verdict differs from the previous study's.
-#[derive(Debug, Clone, Serialize, Deserialize)]
-pub struct Change {
-    /// the finding
-    pub id: String,
-    /// its verdict in the previous study (at `commit`)
-    pub before: String,
-    /// its verdict now
-    pub after: String,
-    /// the previous study's commit
-    pub commit: String,
-    /// what changed it, each cause with its data
-    pub why: Vec<String>,
 }
 
 /// The check's outcome as a verb: "passes", "fails", "cannot be evaluated".
@@ -63,31 +51,66 @@ fn word(agrees: Option<bool>) -> &'static str {
     }
 }
 
-/// The largest change of C at nominal faults under the sine and the open-loop step (whose
-/// windows issue 10 left alone) against the previous study: nonzero only if the model changed.
-fn model_change(r: &StudyResults, base: &Baseline) -> f64 {
-    let mut worst: f64 = 0.0;
-    for s in r
-        .single
-        .iter()
-        .filter(|s| s.fault == FaultKind::Friction && matches!(s.command, StdCommand::Sine | StdCommand::OlStep))
-    {
-        let nominal = r.nominal.iter().find(|(k, _)| k == FaultKind::Friction.key()).map(|p| p.1);
-        if Some(s.level) != nominal {
-            continue;
-        }
-        if let Some(before) = base.nominal_c.get(s.command.name()) {
-            for (signal, c) in before {
-                worst = worst.max((s.run.c(signal) - c).abs());
-            }
-        }
-    }
-    worst
+/// The rounding of the C values `baseline.json` records (4 decimals).
+const BASELINE_ROUNDING: f64 = 5e-5;
+
+/// A fault whose model changed against the previous study: C of the reference current under
+/// the sine (window unchanged) moved by `moved` at `level`, more than `threshold` (the
+/// baseline's rounding plus the noise threshold of that C).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct ModelChange {
+    fault: FaultKind,
+    moved: f64,
+    level: f64,
+    threshold: f64,
 }
 
-/// The causes of a change of `f`'s verdict from `b`'s (`model`: the largest change of C at
-/// nominal faults where the window stayed).
-fn causes(f: &Finding, b: &BaselineFinding, model: f64) -> Vec<String> {
+/// The faults whose sine C of the reference current moved against `baseline.json`'s.
+fn model_changes(r: &StudyResults, base: &Baseline) -> Vec<ModelChange> {
+    let q = Quantity::C(CURRENT_REFERENCE);
+    let threshold = BASELINE_ROUNDING + r.noise_floor.threshold(StdCommand::Sine, q);
+    let mut out = Vec::new();
+    for f in FaultKind::ALL {
+        let (Some(before), Some(t)) = (base.sine_current_reference_c.get(f.key()), r.trend(f, StdCommand::Sine, q))
+        else {
+            continue;
+        };
+        if before.len() != t.values.len() {
+            continue;
+        }
+        let (k, moved) = t
+            .values
+            .iter()
+            .zip(before)
+            .map(|(a, b)| (a - b).abs())
+            .enumerate()
+            .fold((0, 0.0), |m, (k, d)| if d > m.1 { (k, d) } else { m });
+        if moved > threshold {
+            out.push(ModelChange { fault: f, moved, level: t.levels[k], threshold });
+        }
+    }
+    out
+}
+
+/// The faults a finding's checks read (the sweeps its numbers come from).
+fn reads(id: &str) -> &'static [FaultKind] {
+    use FaultKind::*;
+    match id {
+        "F3" | "F7b" => &[Backlash],
+        "F8" => &[Friction, Backlash],
+        "F9a" | "F9b" | "F11" => &[CoilShort],
+        "F10a" | "F10b" => &[Eccentricity],
+        "F12" | "F16" | "F14b" => &[CoilShort, Eccentricity],
+        "F13" => &[Friction, CoilShort],
+        "F14a" | "F15" => &[Friction, CoilShort, Eccentricity],
+        _ => &[Friction],
+    }
+}
+
+/// The causes of a change of `f`'s verdict from `b`'s (`model`: the faults whose model changed;
+/// those `f` reads are its cause).
+fn causes(f: &Finding, b: &BaselineFinding, model: &[ModelChange]) -> Vec<String> {
+    let changed: Vec<&ModelChange> = model.iter().filter(|m| reads(&f.id).contains(&m.fault)).collect();
     let mut why = Vec::new();
     if let Some(reason) = &f.by_construction {
         why.push(format!("listed as holding by construction, not as an agreement: {reason}"));
@@ -120,16 +143,22 @@ fn causes(f: &Finding, b: &BaselineFinding, model: f64) -> Vec<String> {
         if let Some(s) = &f.stricter {
             why.push(format!("strictness: {s}"));
         }
-        if model > 0.0 {
+        for m in &changed {
             why.push(format!(
-                "model: C at nominal faults under the sine and the open-loop step (windows unchanged) moved by up \
-                to {model:.2e}"
+                "model: the {} model changed: C of the reference current under the sine (window unchanged) moved \
+                by {:.4} at {} {}, against {:.1e} of rounding and noise",
+                m.fault.key(),
+                m.moved,
+                m.fault.key(),
+                crate::format::f3(m.level),
+                m.threshold
             ));
-        } else if f.stricter.is_none() {
+        }
+        if changed.is_empty() && f.stricter.is_none() {
             why.push(
                 "window: the ramp's spectrum now spans 0.14-0.42 s (3.57 Hz bins) instead of 0.06-0.26 s (5 Hz); \
-                neither the refinement nor the tolerance explains the change, and the model is unchanged (C at \
-                nominal faults under the sine and the open-loop step equal the previous study's to the bit)"
+                neither the refinement nor the tolerance explains the change, and the faults it reads have the \
+                previous study's model (their C of the reference current under the sine within the rounding)"
                     .into(),
             );
         }
@@ -145,7 +174,7 @@ fn causes(f: &Finding, b: &BaselineFinding, model: f64) -> Vec<String> {
 /// The findings of `r` whose verdict changed against `baseline.json`, with their causes.
 pub fn changes(r: &StudyResults) -> Result<Vec<Change>> {
     let base: Baseline = serde_json::from_str(BASELINE).context("findings/baseline.json")?;
-    let model = model_change(r, &base);
+    let model = model_changes(r, &base);
     let findings = &r.findings;
     let mut out = Vec::new();
     for f in findings {
@@ -166,7 +195,7 @@ pub fn changes(r: &StudyResults) -> Result<Vec<Change>> {
                 before: before.into(),
                 after: f.verdict().into(),
                 commit: base.commit.clone(),
-                why: causes(f, b, model),
+                why: causes(f, b, &model),
             });
         }
     }
@@ -197,16 +226,23 @@ mod tests {
         let mut f = Finding::new("F6", "p", "x".into(), Some(true), "w".into());
         f.full_range = Some(RangeCheck { agrees: Some(false), this_implementation: "y".into() });
         (f.legacy_tolerance_agrees, f.binned_agrees) = (Some(false), Some(false));
-        let c6 = causes(&f, b, 0.0);
+        let c6 = causes(&f, b, &[]);
         assert_eq!(c6.len(), 1, "{c6:?}");
         assert!(c6[0].starts_with("fault range"));
-        // the same flip made by the refinement on a changed model
+        // the same flip made by the refinement on a changed friction model
+        let m = ModelChange { fault: FaultKind::Friction, moved: 1e-3, level: 4.0, threshold: 1e-4 };
         (f.full_range.as_mut().unwrap().agrees, f.legacy_tolerance_agrees) = (Some(true), Some(true));
-        let c6 = causes(&f, b, 1e-3);
+        let c6 = causes(&f, b, &[m]);
         assert!(c6[0].starts_with("refinement") && c6.len() == 1, "{c6:?}");
-        // and by the numbers alone
+        // and by the numbers alone: the model of a fault F6 reads
         f.binned_agrees = Some(true);
-        let c6 = causes(&f, b, 1e-3);
-        assert!(c6[0].starts_with("model") && c6[1].starts_with("before"), "{c6:?}");
+        let c6 = causes(&f, b, &[m]);
+        assert!(c6[0].starts_with("model: the friction_factor") && c6[1].starts_with("before"), "{c6:?}");
+        // a changed model of a fault F6 does not read is not its cause: the window is
+        let c6 = causes(&f, b, &[ModelChange { fault: FaultKind::CoilShort, ..m }]);
+        assert!(c6[0].starts_with("window") && c6.len() == 2, "{c6:?}");
+        // the recorded C: nominal 0.9118 for every fault, nine coil-short levels
+        assert_eq!(base.sine_current_reference_c["coil_short"].len(), 9);
+        assert!(base.sine_current_reference_c.values().all(|v| v[0] == 0.9118));
     }
 }

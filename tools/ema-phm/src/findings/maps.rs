@@ -3,44 +3,52 @@
 
 use crate::faults::FaultKind::*;
 use crate::format::f3;
+use crate::precursors::Quantity as Q;
 use crate::results::{Finding, StudyResults};
 
-/// F13: the three default maps have non-intersecting curves.
+/// F13: the three default maps have non-intersecting curves; a crossing is given with its
+/// depth against the noise threshold of its parameter (a crossing within the noise is not
+/// told from none, but is still reported as one).
 pub(super) fn f13_default_maps(r: &StudyResults, out: &mut Vec<Finding>) {
-    // F13: default maps usable
-    if !r.default_maps.is_empty() {
-        let ok = r.default_maps.iter().all(|m| m.quality.non_intersecting);
-        let usable = r.default_maps.iter().all(|m| m.quality.usable);
-        out.push(Finding::new(
-            "F13",
-            "Friction x coil short: the three maps (Figs. 15-17) have non-intersecting curves",
-            r.default_maps
-                .iter()
-                .map(|m| {
-                    format!(
-                        "{}: {}{}",
-                        m.param.label(),
-                        if m.quality.non_intersecting { "non-intersecting" } else { "curves intersect" },
-                        if m.quality.usable { ", usable" } else { "" }.to_string()
-                            + &if m.quality.usable {
-                                String::new()
-                            } else {
-                                format!(", not usable ({})", m.quality.reason)
-                            }
-                    )
-                })
-                .collect::<Vec<_>>()
-                .join("; "),
-            Some(ok),
-            if usable {
-                "all three maps pass every check".into()
-            } else if ok {
-                "the curves do not cross but a map fails a sensitivity check".into()
-            } else {
-                "at least one map has crossing curves in this model".into()
-            },
-        ));
+    if r.default_maps.is_empty() {
+        return;
     }
+    let ok = r.default_maps.iter().all(|m| m.quality.non_intersecting);
+    let usable = r.default_maps.iter().all(|m| m.quality.usable);
+    let describe = |m: &crate::campaign::MapResult| {
+        let state = if m.quality.non_intersecting {
+            "non-intersecting".to_string()
+        } else {
+            let signal = crate::signals::COMMON_OUTPUTS.iter().find(|s| **s == m.param.signal);
+            let noise = signal.map_or(f64::NAN, |s| r.noise_floor.threshold(m.param.command, Q::C(s)));
+            format!(
+                "curves intersect by {} ({:.1} % of the map's spread {}; noise threshold {})",
+                f3(m.map.crossing_depth()),
+                100.0 * m.map.crossing_depth() / m.quality.spread.max(1e-300),
+                f3(m.quality.spread),
+                f3(noise)
+            )
+        };
+        let use_txt =
+            if m.quality.usable { ", usable".to_string() } else { format!(", not usable ({})", m.quality.reason) };
+        format!("{}: {state}{use_txt}", m.param.label())
+    };
+    out.push(Finding::new(
+        "F13",
+        "Friction x coil short: the three maps (Figs. 15-17) have non-intersecting curves",
+        r.default_maps.iter().map(describe).collect::<Vec<_>>().join("; "),
+        Some(ok),
+        if usable {
+            "all three maps pass every check".into()
+        } else if ok {
+            "the curves do not cross but a map fails a sensitivity check".into()
+        } else {
+            "a map's curves cross in this model, by more than the noise where the depth exceeds the threshold \
+            (with the per-phase coil model the short lowers K_e and the loop brakes the motor, and friction and \
+            coil short move this parameter in ways that do not separate the curves at every friction level)"
+                .into()
+        },
+    ));
 }
 
 /// F14a, F14b: three independent maps for friction x coil short, two for coil x eccentricity.
