@@ -38,7 +38,11 @@ pub(super) fn f9_coil_short_sub_harmonics(r: &StudyResults, out: &mut Vec<Findin
                         .into()
                 } else if rise {
                     format!(
-                        "both lines are larger at the largest short, but not both at every step (f_M/3 {}, 2f_M/3 {})",
+                        "both lines are larger at the largest short, but not both at every step (f_M/3 {}, 2f_M/3 \
+                        {}): with the per-phase coil model (the shorted turns' loop brakes the motor and lowers R, L \
+                        and K_e of the phase) the ramp's lines are not smooth in the short: they jump at some \
+                        shorts, where the ramp's ripple changes pattern (measured at friction 4: f_M/3 0.054 at a 0.022 short, \
+                        0.043 at 0.023, then rising again; C of the user velocity jumps there too, see F13)",
                         s3.trend.label(),
                         s23.trend.label()
                     )

@@ -24,7 +24,14 @@ struct Baseline {
     commit: String,
     findings: Vec<BaselineFinding>,
     /// C of the reference current under the sine over each fault's levels, by fault key
-    sine_current_reference_c: std::collections::BTreeMap<String, Vec<f64>>,
+    sine_current_reference_c: std::collections::BTreeMap<String, Recorded>,
+}
+
+/// C over a fault's levels as the previous study recorded it.
+#[derive(Deserialize)]
+struct Recorded {
+    levels: Vec<f64>,
+    c: Vec<f64>,
 }
 
 #[derive(Deserialize)]
@@ -54,41 +61,47 @@ fn word(agrees: Option<bool>) -> &'static str {
 /// The rounding of the C values `baseline.json` records (4 decimals).
 const BASELINE_ROUNDING: f64 = 5e-5;
 
-/// A fault whose model changed against the previous study: C of the reference current under
-/// the sine (window unchanged) moved by `moved` at `level`, more than `threshold` (the
-/// baseline's rounding plus the noise threshold of that C).
+/// A model change against the previous study, seen in C of the reference current under the
+/// sine (window unchanged): at nominal faults (`fault` None: every run changed), or in a
+/// fault's own effect (C at a level minus C at its nominal), by `moved` at `level`, more than
+/// `threshold` (the baseline's rounding plus the noise threshold of that C).
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct ModelChange {
-    fault: FaultKind,
+    fault: Option<FaultKind>,
     moved: f64,
     level: f64,
     threshold: f64,
 }
 
-/// The faults whose sine C of the reference current moved against `baseline.json`'s.
+/// The model changes against `baseline.json`'s record, compared at the levels both studies ran.
 fn model_changes(r: &StudyResults, base: &Baseline) -> Vec<ModelChange> {
     let q = Quantity::C(CURRENT_REFERENCE);
-    let threshold = BASELINE_ROUNDING + r.noise_floor.threshold(StdCommand::Sine, q);
+    let threshold = 2.0 * BASELINE_ROUNDING + r.noise_floor.threshold(StdCommand::Sine, q);
     let mut out = Vec::new();
+    let mut nominal = None;
     for f in FaultKind::ALL {
         let (Some(before), Some(t)) = (base.sine_current_reference_c.get(f.key()), r.trend(f, StdCommand::Sine, q))
         else {
             continue;
         };
-        if before.len() != t.values.len() {
-            continue;
-        }
-        let (k, moved) = t
-            .values
+        let same = |a: f64, b: f64| (a - b).abs() <= 1e-9 * a.abs().max(b.abs()).max(1e-12);
+        let pairs: Vec<(f64, f64, f64)> = t
+            .levels
             .iter()
-            .zip(before)
-            .map(|(a, b)| (a - b).abs())
-            .enumerate()
-            .fold((0, 0.0), |m, (k, d)| if d > m.1 { (k, d) } else { m });
-        if moved > threshold {
-            out.push(ModelChange { fault: f, moved, level: t.levels[k], threshold });
+            .zip(&t.values)
+            .filter_map(|(l, v)| before.levels.iter().position(|b| same(*b, *l)).map(|k| (*l, *v, before.c[k])))
+            .collect();
+        let Some(&(_, now0, before0)) = pairs.first() else { continue };
+        nominal.get_or_insert(ModelChange { fault: None, moved: (now0 - before0).abs(), level: pairs[0].0, threshold });
+        let worst = pairs
+            .iter()
+            .map(|&(l, now, was)| (l, ((now - now0) - (was - before0)).abs()))
+            .fold((0.0, 0.0), |m, x| if x.1 > m.1 { x } else { m });
+        if worst.1 > threshold {
+            out.push(ModelChange { fault: Some(f), moved: worst.1, level: worst.0, threshold });
         }
     }
+    out.extend(nominal.filter(|n| n.moved > threshold));
     out
 }
 
@@ -110,7 +123,8 @@ fn reads(id: &str) -> &'static [FaultKind] {
 /// The causes of a change of `f`'s verdict from `b`'s (`model`: the faults whose model changed;
 /// those `f` reads are its cause).
 fn causes(f: &Finding, b: &BaselineFinding, model: &[ModelChange]) -> Vec<String> {
-    let changed: Vec<&ModelChange> = model.iter().filter(|m| reads(&f.id).contains(&m.fault)).collect();
+    let changed: Vec<&ModelChange> =
+        model.iter().filter(|m| m.fault.is_none_or(|k| reads(&f.id).contains(&k))).collect();
     let mut why = Vec::new();
     if let Some(reason) = &f.by_construction {
         why.push(format!("listed as holding by construction, not as an agreement: {reason}"));
@@ -144,15 +158,22 @@ fn causes(f: &Finding, b: &BaselineFinding, model: &[ModelChange]) -> Vec<String
             why.push(format!("strictness: {s}"));
         }
         for m in &changed {
-            why.push(format!(
-                "model: the {} model changed: C of the reference current under the sine (window unchanged) moved \
-                by {:.4} at {} {}, against {:.1e} of rounding and noise",
-                m.fault.key(),
-                m.moved,
-                m.fault.key(),
-                crate::format::f3(m.level),
-                m.threshold
-            ));
+            why.push(match m.fault {
+                Some(k) => format!(
+                    "model: the {0} model changed: its own effect on C of the reference current under the sine \
+                    (window unchanged; C at the level minus C at its nominal) moved by {1:.4} at {0} {2}, against \
+                    {3:.1e} of rounding and noise",
+                    k.key(),
+                    m.moved,
+                    crate::format::f3(m.level),
+                    m.threshold
+                ),
+                None => format!(
+                    "model: the nominal actuator changed (every run): C of the reference current under the sine at \
+                    nominal faults moved by {:.4}, against {:.1e} of rounding and noise",
+                    m.moved, m.threshold
+                ),
+            });
         }
         if changed.is_empty() && f.stricter.is_none() {
             why.push(
@@ -230,7 +251,7 @@ mod tests {
         assert_eq!(c6.len(), 1, "{c6:?}");
         assert!(c6[0].starts_with("fault range"));
         // the same flip made by the refinement on a changed friction model
-        let m = ModelChange { fault: FaultKind::Friction, moved: 1e-3, level: 4.0, threshold: 1e-4 };
+        let m = ModelChange { fault: Some(FaultKind::Friction), moved: 1e-3, level: 4.0, threshold: 1e-4 };
         (f.full_range.as_mut().unwrap().agrees, f.legacy_tolerance_agrees) = (Some(true), Some(true));
         let c6 = causes(&f, b, &[m]);
         assert!(c6[0].starts_with("refinement") && c6.len() == 1, "{c6:?}");
@@ -239,10 +260,14 @@ mod tests {
         let c6 = causes(&f, b, &[m]);
         assert!(c6[0].starts_with("model: the friction_factor") && c6[1].starts_with("before"), "{c6:?}");
         // a changed model of a fault F6 does not read is not its cause: the window is
-        let c6 = causes(&f, b, &[ModelChange { fault: FaultKind::CoilShort, ..m }]);
+        let c6 = causes(&f, b, &[ModelChange { fault: Some(FaultKind::CoilShort), ..m }]);
         assert!(c6[0].starts_with("window") && c6.len() == 2, "{c6:?}");
+        // a changed nominal actuator is the cause of every finding
+        let c6 = causes(&f, b, &[ModelChange { fault: None, ..m }]);
+        assert!(c6[0].starts_with("model: the nominal") && c6.len() == 2, "{c6:?}");
         // the recorded C: nominal 0.9118 for every fault, nine coil-short levels
-        assert_eq!(base.sine_current_reference_c["coil_short"].len(), 9);
-        assert!(base.sine_current_reference_c.values().all(|v| v[0] == 0.9118));
+        let coil = &base.sine_current_reference_c["coil_short"];
+        assert_eq!((coil.levels.len(), coil.c.len()), (9, 9));
+        assert!(base.sine_current_reference_c.values().all(|v| v.c[0] == 0.9118 && v.levels.len() == v.c.len()));
     }
 }

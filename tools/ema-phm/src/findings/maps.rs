@@ -43,9 +43,13 @@ pub(super) fn f13_default_maps(r: &StudyResults, out: &mut Vec<Finding>) {
         } else if ok {
             "the curves do not cross but a map fails a sensitivity check".into()
         } else {
-            "a map's curves cross in this model, by more than the noise where the depth exceeds the threshold \
-            (with the per-phase coil model the short lowers K_e and the loop brakes the motor, and friction and \
-            coil short move this parameter in ways that do not separate the curves at every friction level)"
+            "a map's curves cross in this model, by more than the noise where the depth exceeds the threshold: \
+            with the per-phase coil model (the short lowers R, L and K_e of the phase, the shorted turns' loop \
+            brakes the motor) C of the user velocity under the ramp is not smooth in the short but jumps where \
+            the ramp's ripple changes pattern, at a short that moves with friction (measured: from 1.027 to 1.045 \
+            between shorts 0.022 and 0.023 at friction 4, from 1.011 to 1.015 between 0.025 and 0.026 at \
+            friction 2), so the curves of neighbouring shorts swap order; the previous coil model gave curves \
+            that did not cross (baseline.json)"
                 .into()
         },
     ));
@@ -79,7 +83,9 @@ pub(super) fn f14_pair_search(r: &StudyResults, out: &mut Vec<Finding>) {
             if fc {
                 "usable maps exist under all three commands".into()
             } else {
-                "fewer than three commands give a usable friction x coil map".into()
+                "fewer than three commands give a usable friction x coil map: the ramp's user-velocity map crosses \
+                with the per-phase coil model (F13)"
+                    .into()
             },
         ));
         if let Some(ce) = ce {
