@@ -53,8 +53,10 @@ pub fn features(scenarios: &[Scenario], ema: &[Trace], monitor: &[Trace], motor:
 }
 
 /// The rms current of phases a and b over the steady part, relative to the mean rms of the
-/// three, minus one (phase c's follows: the three sum to zero). A shorted phase draws more
-/// (measured +3.4 % for a 0.01 short, the other two less).
+/// three, minus one (phase c's follows: the three sum to zero). The pattern of the three tells
+/// the shorted phase (a short in b gives a short in a's pattern shifted by one phase), not its
+/// sign: with the per-phase coil model a 0.01 short in a gives -4.9 %, -1.7 % and +6.6 % in
+/// a, b, c, a 0.03 short +7.6 %, -1.5 % and -6.1 % (measured at friction 4, no noise).
 fn phase_current_balance(sc: &Scenario, tr: &Trace) -> Result<[f64; 2]> {
     let i0 = sc.steady_index();
     let rms = CURRENTS

@@ -15,8 +15,12 @@
 //!   against p theta_M, over the ramp's steady part). Each phase conducts in four of the six
 //!   commutation sectors; a weak phase lowers the torque there and leaves the two sectors,
 //!   half an electrical period apart, where it is off: the pattern repeats every half period,
-//!   and phases 120 electrical degrees apart put this phasor 240 degrees apart, so it tells
-//!   which phase is shorted (measured: 130, -110 and 10 degrees for a 0.02 short in a, b, c).
+//!   and a short in b or c puts this phasor 120 or 240 degrees from a short in a, so it tells
+//!   which phase is shorted (measured with the per-phase coil model, no noise, friction 4: 43,
+//!   163 and -77 degrees for a 0.01 short in a, b, c). Its angle is not smooth in the short:
+//!   it turns with the short and jumps where the ramp's ripple changes pattern (86 to 105
+//!   degrees between shorts 0.022 and 0.023 in a), as do the other ramp features, which is
+//!   what limits the identification (see the README's "Three faults at once").
 //!
 //! The maps are tabulated for a short in each phase (the eccentricity breaks the symmetry
 //! between phases, so one phase's maps cannot stand for the others); the phase whose maps
