@@ -144,10 +144,11 @@ pub struct MultiFaultConfig {
 impl Default for MultiFaultConfig {
     fn default() -> Self {
         MultiFaultConfig {
-            // Six friction levels suffice (its estimate errs by 0.5 % of the range); the coil
-            // short gets nine: on 20 validation cases its largest error was 4.9 % of the range
-            // with these levels and 7.5 % with 8 x 5 x 5 (seed 2026), 9.8 % and 13.4 % with
-            // another draw (seed 7), at the same number of runs within 40 %.
+            // Six friction levels suffice (its estimate errs by 1.4 % of the range at most); the
+            // coil short gets nine. With the per-phase coil model its largest error on 20
+            // validation cases is 6.8 % of the range (seed 2026) and 11.2 % (seed 7), and 17
+            // levels do not help (10.8 % and 30 %): the ramp's features jump with the short,
+            // which no grid interpolates (README, "Three faults at once").
             friction_levels: (0..6).map(|k| 1.0 + 1.4 * k as f64).collect(),
             coil_levels: (0..9).map(|k| 0.0125 * k as f64).collect(),
             eccentricity_levels: vec![0.0, 0.025, 0.05, 0.075, 0.1],
