@@ -11,7 +11,7 @@ use ema_phm::levels;
 use ema_phm::precursors::Quantity as Q;
 use ema_phm::results::StudyResults;
 use ema_phm::scenario::StdCommand;
-use ema_phm::signals::{COMMON_OUTPUTS, CURRENT_REFERENCE, MOTOR_TORQUE};
+use ema_phm::signals::{COMMON_OUTPUTS, CURRENT_REFERENCE, MOTOR_TORQUE, USER_VELOCITY};
 use ema_phm::spectrum::LineId as L;
 use ema_phm::study;
 use ema_phm::trend::Trend;
@@ -83,10 +83,19 @@ fn study_findings_hold() {
     for f in &r.findings {
         assert!(f.agrees.is_some() && !f.why.is_empty(), "{f:?}");
     }
-    // the findings whose numbers this test checks below must also be judged to agree
+    // the findings whose numbers this test checks below must also be judged to agree (F3: since
+    // the play operator, the backlash leaves the ramp's lines alone)
     let agrees = |id: &str| r.findings.iter().find(|f| f.id == id).unwrap_or_else(|| panic!("no finding {id}")).agrees;
-    for id in ["F1", "F2b", "F4", "F5", "F9b", "F10b", "F11", "F13", "F15"] {
+    for id in ["F1", "F2b", "F3", "F4", "F5", "F9b", "F10b", "F11", "F15"] {
         assert_eq!(agrees(id), Some(true), "{id}");
+    }
+    // and those the per-phase coil model makes disagree with the paper are pinned as such, with
+    // the model named among the causes of their change: F9a (f_M/3 not monotonic in the short),
+    // F13 (the ramp's user-velocity map crosses), F14a (so friction x coil short loses a map)
+    for id in ["F9a", "F13", "F14a"] {
+        assert_eq!(agrees(id), Some(false), "{id}");
+        let c = r.changes.iter().find(|c| c.id == id).unwrap_or_else(|| panic!("{id} not among the changes"));
+        assert!(c.why.iter().any(|w| w.starts_with("model: the coil_short model")), "{id}: {:?}", c.why);
     }
     // the four that hold by construction are listed as such, not as agreements
     let verdict = |id: &str| r.findings.iter().find(|f| f.id == id).unwrap().verdict();
@@ -121,9 +130,12 @@ fn study_findings_hold() {
     // sine: motor torque and reference current fall with friction
     assert_eq!(t(Friction, Sine, Q::C(MOTOR_TORQUE)).trend, Trend::Decreasing);
     assert_eq!(t(Friction, Sine, Q::C(CURRENT_REFERENCE)).trend, Trend::Decreasing);
-    // coil short: f_M/3 and 2f_M/3 rise, f_M/3 dominant above 0.02
+    // coil short: f_M/3 rises above its nominal at every short (measured: 7.8e-5 nominal, at
+    // least 0.03 from 0.01 on, 400 times), though not monotonically with the per-phase coil
+    // model (0.083 at 0.03, 0.057 at 0.04), and dominates above 0.02
     let s3 = t(CoilShort, Ramp, Q::motor(L::Sub3));
-    assert_eq!(s3.trend, Trend::Increasing);
+    assert_eq!(s3.trend, Trend::NonMonotonic, "{:?}", s3.values);
+    assert!(s3.values[1..].iter().all(|v| *v > 100.0 * s3.values[0]), "{:?}", s3.values);
     for (k, lv) in s3.levels.iter().enumerate().filter(|(_, l)| **l > 0.02) {
         for o in [L::Sub6, L::Sub2, L::Sub23] {
             let v = t(CoilShort, Ramp, Q::motor(o)).values[k];
@@ -141,8 +153,18 @@ fn study_findings_hold() {
     }
     // sine: C reference current falls with coil short
     assert_eq!(t(CoilShort, Sine, Q::C(CURRENT_REFERENCE)).trend, Trend::Decreasing);
-    // the paper's three maps do not intersect
-    assert!(r.default_maps.iter().all(|m| m.quality.non_intersecting));
+    // of the paper's three maps, the sine's and the open-loop step's do not intersect; the
+    // ramp's user-velocity map does with the per-phase coil model, by far more than the noise
+    // (measured: by 0.0062, 6.8 % of its spread, 260 times the noise threshold 2.4e-5)
+    for m in &r.default_maps {
+        let ramp_velocity = m.param.command == Ramp && m.param.signal == USER_VELOCITY;
+        assert_eq!(m.quality.non_intersecting, !ramp_velocity, "{}", m.param.label());
+        if ramp_velocity {
+            let noise = r.noise_floor.threshold(Ramp, Q::C(USER_VELOCITY));
+            let depth = m.map.crossing_depth();
+            assert!(depth > 50.0 * noise && depth > 0.02 * m.quality.spread, "crossing {depth} vs noise {noise}");
+        }
+    }
     // Fig. 18 case identified within intervals that contain it
     let f = r.fig18.as_ref().unwrap();
     assert!(!f.identification.empty);
@@ -255,34 +277,45 @@ fn standard_writes_csv_and_figures() {
 }
 
 /// The three-fault identification of the study (issue 10, beyond the paper), with the stated
-/// sensor noise, on 20 random off-grid cases: the issue's targets (coverage 95 %, friction
-/// error 5 % and eccentricity 10 % of the range, the phase of every short above 0.02), and for
-/// the coil short a guard at the measured figure rather than the 5 % target, which this draw
-/// meets (4.9 %) but another does not (9.8 % with validation seed 7).
+/// sensor noise, on 20 random off-grid cases, against the issue's targets: coverage 95 %,
+/// point-estimate error 5 % of the range for friction and coil short, 10 % for eccentricity,
+/// the phase of every short above 0.02. Every missed target is listed in one failure. With the
+/// per-phase coil model the ramp's features jump with the short (see F13) and the method misses
+/// (measured, validation seed 2026): the phase in 1 of 11 cases (b 0.0218 read as a) and the
+/// coil short by 6.8 % of the range; with seed 7 the coil short by 11.2 % and the eccentricity
+/// by 12.4 % (phase 15 of 15). The test keeps the targets: it fails until the method meets them.
 #[test]
 fn three_fault_identification_holds_its_figures() {
     let t = study().three_fault.as_ref().expect("the default study runs the three-fault phase");
     let v = &t.validation;
     assert_eq!(v.cases.len(), 20);
     assert!(v.noise.position > 0.0 && v.noise.speed > 0.0, "validated with noise");
-    assert!(v.coverage >= 0.95, "truth inside the intervals in {:.0} % of cases", 100.0 * v.coverage);
-    assert!(v.max_error_friction <= 0.05, "friction error {:.3} of the range", v.max_error_friction);
-    assert!(v.max_error_eccentricity <= 0.10, "eccentricity error {:.3} of the range", v.max_error_eccentricity);
-    assert!(
-        v.phase_cases >= 5 && v.phase_right == v.phase_cases,
-        "phase right in {} of {}",
-        v.phase_right,
-        v.phase_cases
+    assert!(v.phase_cases >= 5, "{} cases with a short above 0.02", v.phase_cases);
+    let mut missed = Vec::new();
+    let mut target = |ok: bool, what: String| {
+        if !ok {
+            missed.push(what);
+        }
+    };
+    target(v.coverage >= 0.95, format!("truth inside the intervals in {:.0} % of cases", 100.0 * v.coverage));
+    target(v.max_error_friction <= 0.05, format!("friction error {:.3} of the range", v.max_error_friction));
+    target(v.max_error_coil <= 0.05, format!("coil error {:.3} of the range", v.max_error_coil));
+    target(
+        v.max_error_eccentricity <= 0.10,
+        format!("eccentricity error {:.3} of the range", v.max_error_eccentricity),
     );
-    assert!(
-        v.max_error_coil <= 0.10,
-        "coil error {:.3} of the range (regression guard, not the target)",
-        v.max_error_coil
-    );
+    target(v.phase_right == v.phase_cases, format!("phase right in {} of {}", v.phase_right, v.phase_cases));
     // the Fig. 18 case, where the paper's two-fault maps leave the coil short at [0, 0.042]
     let f = &t.fig18;
-    assert_eq!(f.coil_phase, "a");
-    assert!(f.friction.contains(4.0) && f.coil_short.contains(0.04) && f.eccentricity.contains(0.05), "{f:?}");
-    assert!((f.coil_short.estimate - 0.04).abs() <= 0.005, "{:?}", f.coil_short);
-    assert!(f.best.consistent, "{:?}", f.best);
+    target(f.coil_phase == "a", format!("Fig. 18 case read in phase {}", f.coil_phase));
+    target(
+        f.friction.contains(4.0) && f.coil_short.contains(0.04) && f.eccentricity.contains(0.05),
+        format!("Fig. 18 case outside its intervals: {f:?}"),
+    );
+    target(
+        (f.coil_short.estimate - 0.04).abs() <= 0.005,
+        format!("Fig. 18 coil short {:.4} (truth 0.04)", f.coil_short.estimate),
+    );
+    target(f.best.consistent, format!("Fig. 18 case flagged inconsistent: {:?}", f.best.consistency));
+    assert!(missed.is_empty(), "targets missed: {}", missed.join("; "));
 }
