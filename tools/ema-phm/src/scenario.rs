@@ -246,6 +246,11 @@ impl Scenario {
     }
 }
 
+/// The scenarios of the three map commands, in the order of `StdCommand::MAP_COMMANDS`.
+pub fn map_scenarios() -> Vec<Scenario> {
+    StdCommand::MAP_COMMANDS.iter().map(|c| c.scenario()).collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -293,9 +298,4 @@ mod tests {
         assert_eq!(StdCommand::Sine.label(), "sine 20 Hz 0.001 rad");
         assert_eq!(StdCommand::OlStep.label(), "open-loop step 0.005 rad");
     }
-}
-
-/// The scenarios of the three map commands, in the order of `StdCommand::MAP_COMMANDS`.
-pub fn map_scenarios() -> Vec<Scenario> {
-    StdCommand::MAP_COMMANDS.iter().map(|c| c.scenario()).collect()
 }
