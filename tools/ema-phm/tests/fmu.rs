@@ -95,7 +95,7 @@ fn study_findings_hold() {
     for id in ["F9a", "F13", "F14a"] {
         assert_eq!(agrees(id), Some(false), "{id}");
         let c = r.changes.iter().find(|c| c.id == id).unwrap_or_else(|| panic!("{id} not among the changes"));
-        assert!(c.why.iter().any(|w| w.starts_with("model: the coil_short model")), "{id}: {:?}", c.why);
+        assert!(c.why.iter().any(|w| w.starts_with("model: the coil_short sweep")), "{id}: {:?}", c.why);
     }
     // the four that hold by construction are listed as such, not as agreements
     let verdict = |id: &str| r.findings.iter().find(|f| f.id == id).unwrap().verdict();

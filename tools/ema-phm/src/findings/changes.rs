@@ -160,9 +160,9 @@ fn causes(f: &Finding, b: &BaselineFinding, model: &[ModelChange]) -> Vec<String
         for m in &changed {
             why.push(match m.fault {
                 Some(k) => format!(
-                    "model: the {0} model changed: its own effect on C of the reference current under the sine \
-                    (window unchanged; C at the level minus C at its nominal) moved by {1:.4} at {0} {2}, against \
-                    {3:.1e} of rounding and noise",
+                    "model: the {0} sweep's runs changed: its own effect on C of the reference current under the \
+                    sine (window unchanged; C at the level minus C at its nominal) moved by {1:.4} at {0} {2}, \
+                    against {3:.1e} of rounding and noise",
                     k.key(),
                     m.moved,
                     crate::format::f3(m.level),
@@ -258,7 +258,7 @@ mod tests {
         // and by the numbers alone: the model of a fault F6 reads
         f.binned_agrees = Some(true);
         let c6 = causes(&f, b, &[m]);
-        assert!(c6[0].starts_with("model: the friction_factor") && c6[1].starts_with("before"), "{c6:?}");
+        assert!(c6[0].starts_with("model: the friction_factor sweep") && c6[1].starts_with("before"), "{c6:?}");
         // a changed model of a fault F6 does not read is not its cause: the window is
         let c6 = causes(&f, b, &[ModelChange { fault: Some(FaultKind::CoilShort), ..m }]);
         assert!(c6[0].starts_with("window") && c6.len() == 2, "{c6:?}");
