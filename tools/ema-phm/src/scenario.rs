@@ -246,6 +246,11 @@ impl Scenario {
     }
 }
 
+/// The scenarios of the three map commands, in the order of `StdCommand::MAP_COMMANDS`.
+pub fn map_scenarios() -> Vec<Scenario> {
+    StdCommand::MAP_COMMANDS.iter().map(|c| c.scenario()).collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
