@@ -18,6 +18,8 @@
 //!   running sums, precursor lines by Goertzel filters, the estimate and health state from
 //!   maps built for a periodic command (the health FMU's model).
 
+#![warn(missing_docs)]
+
 pub mod correlation;
 pub mod estimate;
 pub mod fault_map;
