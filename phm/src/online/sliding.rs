@@ -24,16 +24,14 @@ pub struct CompensatedSum {
 }
 
 impl CompensatedSum {
-    /// Adds one term (a negative one removes it).
-    #[inline]
+    /// Adds one term (a negative one removes it). The rounding error of the addition is
+    /// found by Knuth's branch-free TwoSum, which gives it exactly, as Neumaier's test of
+    /// the larger operand does: the same compensation, bit for bit, without the branch.
+    #[inline(always)]
     pub fn add(&mut self, x: f64) {
         let t = self.sum + x;
-        // the low-order part lost by the addition, from whichever operand is larger
-        if self.sum.abs() >= x.abs() {
-            self.compensation += (self.sum - t) + x;
-        } else {
-            self.compensation += (x - t) + self.sum;
-        }
+        let b = t - self.sum;
+        self.compensation += (self.sum - (t - b)) + (x - b);
         self.sum = t;
     }
 
@@ -64,6 +62,11 @@ pub struct SlidingCorrelation {
     /// samples of the actual signal in the window that are not zero, per channel: an exact
     /// count, so an all-zero window is recognised whatever the sums' rounding left in them
     nonzero: Vec<usize>,
+    /// the trapezoids of the interval that ends at each slot (from the sample before it),
+    /// `2 channels` per slot: numerator then denominator of each channel. Kept so that an
+    /// interval leaves the sums as the very value it entered them with, and the recompute
+    /// adds them up again without a multiplication.
+    terms: Vec<f64>,
     /// samples pushed since the sums were last recomputed from the window
     since_recompute: usize,
 }
@@ -114,6 +117,7 @@ impl SlidingCorrelation {
             num: vec![CompensatedSum::default(); channels],
             den: vec![CompensatedSum::default(); channels],
             nonzero: vec![0; channels],
+            terms: vec![0.0; 2 * channels * capacity],
             since_recompute: 0,
         }
     }
@@ -204,50 +208,76 @@ impl SlidingCorrelation {
     /// Adds the new interval (from the newest sample at `previous` to the sample at `t`) to
     /// the sums and, in a full window, takes the oldest interval out, as one compensated
     /// addition of their difference per sum (one rounding more than two additions would
-    /// make, far below the compensation's bound, at half the cost).
+    /// make, far below the compensation's bound, at half the cost). The new interval's
+    /// trapezoids are kept in the new sample's slot; the oldest interval's are read back
+    /// from its end's slot, the values that entered the sums.
     fn update_sums(&mut self, t: f64, previous: Option<f64>, actual: &[f64], monitor: &[f64]) {
         let ch = self.channels;
-        let newest = previous.map(|p| (self.slot(self.len - 1) * ch, t - p));
-        let oldest = (self.len == self.capacity).then(|| {
-            let (s0, s1) = (self.slot(0), self.slot(1));
-            (s0 * ch, s1 * ch, self.time[s1] - self.time[s0], s1)
-        });
-        for c in 0..ch {
-            let (mut dn, mut dd) = (0.0, 0.0);
-            if let Some((b, dt)) = newest {
-                let (a0, m0) = (self.actual[b + c], self.monitor[b + c]);
-                dn = trapezoid(a0 * m0, actual[c] * monitor[c], dt);
-                dd = trapezoid(a0 * a0, actual[c] * actual[c], dt);
-            }
-            if let Some((b0, b1, dt, _)) = oldest {
-                let (a0, m0, a1, m1) =
-                    (self.actual[b0 + c], self.monitor[b0 + c], self.actual[b1 + c], self.monitor[b1 + c]);
-                dn -= trapezoid(a0 * m0, a1 * m1, dt);
-                dd -= trapezoid(a0 * a0, a1 * a1, dt);
-                self.nonzero[c] -= usize::from(a0 != 0.0);
-            }
-            self.num[c].add(dn);
-            self.den[c].add(dd);
+        let full = self.len == self.capacity;
+        let new_slot = if full { self.head } else { self.slot(self.len) };
+        let Some(p) = previous else {
+            self.terms[new_slot * 2 * ch..(new_slot + 1) * 2 * ch].fill(0.0);
+            return;
+        };
+        let dt = t - p;
+        let b = self.slot(self.len - 1) * ch;
+        let (a_prev, m_prev) = (&self.actual[b..b + ch], &self.monitor[b..b + ch]);
+        // the new interval's terms, then (full window) the oldest's, from disjoint slots
+        let old_slot = if full { self.slot(1) } else { new_slot };
+        let (new_terms, old_terms) = if old_slot > new_slot {
+            let (lo, hi) = self.terms.split_at_mut(old_slot * 2 * ch);
+            (&mut lo[new_slot * 2 * ch..(new_slot + 1) * 2 * ch], &hi[..2 * ch])
+        } else if old_slot < new_slot {
+            let (lo, hi) = self.terms.split_at_mut(new_slot * 2 * ch);
+            (&mut hi[..2 * ch], &lo[old_slot * 2 * ch..(old_slot + 1) * 2 * ch])
+        } else {
+            (&mut self.terms[new_slot * 2 * ch..(new_slot + 1) * 2 * ch], &[][..])
+        };
+        let fresh = new_terms.chunks_exact_mut(2).zip(a_prev.iter().zip(m_prev)).zip(actual.iter().zip(monitor));
+        for ((term, (&a0, &m0)), (&a1, &m1)) in fresh {
+            term[0] = trapezoid(a0 * m0, a1 * m1, dt);
+            term[1] = trapezoid(a0 * a0, a1 * a1, dt);
         }
-        if let Some((.., s1)) = oldest {
-            self.head = s1;
+        let sums = self.num.iter_mut().zip(self.den.iter_mut());
+        if full {
+            let b0 = self.head * ch;
+            let leaving = &self.actual[b0..b0 + ch];
+            let olds = new_terms.chunks_exact(2).zip(old_terms.chunks_exact(2));
+            for (((new, old), (num, den)), (count, &a0)) in olds.zip(sums).zip(self.nonzero.iter_mut().zip(leaving)) {
+                num.add(new[0] - old[0]);
+                den.add(new[1] - old[1]);
+                *count -= usize::from(a0 != 0.0);
+            }
+            self.head = old_slot;
             self.len -= 1;
+        } else {
+            for (new, (num, den)) in new_terms.chunks_exact(2).zip(sums) {
+                num.add(new[0]);
+                den.add(new[1]);
+            }
         }
     }
 
-    /// The sums computed afresh from the window's samples.
+    /// The trapezoids of the interval from slot `s0` to slot `s1`, channel `c`.
+    fn interval_terms(&self, s0: usize, s1: usize, c: usize) -> (f64, f64) {
+        let ch = self.channels;
+        let dt = self.time[s1] - self.time[s0];
+        let (a0, m0) = (self.actual[s0 * ch + c], self.monitor[s0 * ch + c]);
+        let (a1, m1) = (self.actual[s1 * ch + c], self.monitor[s1 * ch + c]);
+        (trapezoid(a0 * m0, a1 * m1, dt), trapezoid(a0 * a0, a1 * a1, dt))
+    }
+
+    /// The sums computed afresh from the window's samples (their intervals' trapezoids).
     pub fn recompute(&mut self) {
         let ch = self.channels;
-        self.num = vec![CompensatedSum::default(); ch];
-        self.den = vec![CompensatedSum::default(); ch];
+        self.num.iter_mut().for_each(|s| *s = CompensatedSum::default());
+        self.den.iter_mut().for_each(|s| *s = CompensatedSum::default());
         for k in 1..self.len {
-            let (s0, s1) = (self.slot(k - 1), self.slot(k));
-            let dt = self.time[s1] - self.time[s0];
+            let s1 = self.slot(k);
+            let terms = &self.terms[s1 * 2 * ch..(s1 + 1) * 2 * ch];
             for c in 0..ch {
-                let (a0, m0) = (self.actual[s0 * ch + c], self.monitor[s0 * ch + c]);
-                let (a1, m1) = (self.actual[s1 * ch + c], self.monitor[s1 * ch + c]);
-                self.num[c].add(trapezoid(a0 * m0, a1 * m1, dt));
-                self.den[c].add(trapezoid(a0 * a0, a1 * a1, dt));
+                self.num[c].add(terms[2 * c]);
+                self.den[c].add(terms[2 * c + 1]);
             }
         }
         self.since_recompute = 0;
@@ -276,7 +306,8 @@ impl SlidingCorrelation {
             && self.monitor.len() == ch * cap
             && self.num.len() == ch
             && self.den.len() == ch
-            && self.nonzero.len() == ch;
+            && self.nonzero.len() == ch
+            && self.terms.len() == 2 * ch * cap;
         if cap < 2 || n > cap || self.head >= cap || !sizes {
             return Err(format!("window of {n} samples inconsistent with its capacity {cap} or channels"));
         }
@@ -286,6 +317,16 @@ impl SlidingCorrelation {
         for c in 0..ch {
             if self.nonzero[c] != self.actual(c).filter(|&a| a != 0.0).count() {
                 return Err(format!("window count of non-zero samples of channel {c} is not the samples'"));
+            }
+        }
+        for k in 1..n {
+            let (s0, s1) = (self.slot(k - 1), self.slot(k));
+            for c in 0..ch {
+                let (tn, td) = self.interval_terms(s0, s1, c);
+                let kept = &self.terms[s1 * 2 * ch + 2 * c..s1 * 2 * ch + 2 * c + 2];
+                if tn.to_bits() != kept[0].to_bits() || td.to_bits() != kept[1].to_bits() {
+                    return Err(format!("window interval {k} of channel {c}: kept trapezoids are not the samples'"));
+                }
             }
         }
         if self.since_recompute > cap {
@@ -368,6 +409,42 @@ mod tests {
             last = num / den;
         }
         assert!((last - 0.9).abs() > 1e-6, "plain sums happened to survive: {last}");
+    }
+
+    #[test]
+    fn twosum_compensation_is_neumaiers_bit_for_bit() {
+        // Neumaier's compensated addition (the branch on the larger operand), as it was
+        let neumaier = |(sum, comp): (f64, f64), x: f64| {
+            let t = sum + x;
+            let e = if sum.abs() >= x.abs() { (sum - t) + x } else { (x - t) + sum };
+            (t, comp + e)
+        };
+        let (mut state, mut s) = ((0.0, 0.0), CompensatedSum::default());
+        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
+        for k in 0..200_000 {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            // terms over 40 decades, both signs, and exact cancellations
+            let mag = 10f64.powi((seed % 41) as i32 - 20);
+            let x = if k % 97 == 0 { -s.sum } else { mag * ((seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5) };
+            state = neumaier(state, x);
+            s.add(x);
+            assert_eq!((s.sum.to_bits(), s.compensation.to_bits()), (state.0.to_bits(), state.1.to_bits()), "term {k}");
+        }
+    }
+
+    #[test]
+    fn a_restored_window_with_other_terms_is_refused() {
+        let mut w = SlidingCorrelation::new(2, 8);
+        for k in 0..20 {
+            let t = 0.1 * k as f64;
+            w.push(t, &[t.sin(), 1.0 + t], &[t.cos(), 2.0]).unwrap();
+        }
+        w.check().unwrap();
+        let s3 = w.slot(3);
+        w.terms[2 * 2 * s3 + 1] += 1e-12;
+        assert!(w.check().unwrap_err().contains("kept trapezoids"));
     }
 
     #[test]
