@@ -10,11 +10,24 @@ use crate::table::*;
 use crate::GUID;
 use ema_physics::StandardCommand;
 use fmi_layer_common::{Description, Model, ModelError};
-use phm::online::{HealthConfig, HealthMaps, HealthMonitor, HealthOutputs, Thresholds, CHANNELS};
+use phm::online::{
+    FaultReading, HealthConfig, HealthMaps, HealthMonitor, HealthOutputs, HealthState, Thresholds, CHANNELS,
+};
 
 /// Relative tolerance between the first communication step and the maps' sample period: a
 /// host computing the step as a difference of times is a few ulps off.
 const SAME_STEP: f64 = 1e-6;
+
+/// The slot of `inputs` of an input's value reference (command.position, ema.*, monitor.*).
+#[inline(always)]
+fn input_index(vr: u32) -> Option<usize> {
+    match vr {
+        VR_COMMAND => Some(0),
+        VR_EMA0..=15 => Some(1 + (vr - VR_EMA0) as usize),
+        VR_MONITOR0..=25 => Some(1 + CHANNELS + (vr - VR_MONITOR0) as usize),
+        _ => None,
+    }
+}
 
 /// The parameters as the importer set them.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -76,14 +89,39 @@ pub struct HealthFmu {
     monitor: Option<HealthMonitor>,
     /// the end of the last step: the time of the next sample
     last_t: f64,
+    /// the Real outputs by value reference - `VR_C0`, refreshed at each step (and after a
+    /// restore): a get of an output is then one load, where the match over the outputs'
+    /// fields cost as much per value as the layer's own checks
+    #[serde(skip, default = "rest_reals")]
+    reals: [f64; REALS],
+}
+
+/// Slots of `HealthFmu::reals`: value references `VR_C0..=VR_CONSISTENCY`.
+const REALS: usize = (VR_CONSISTENCY - VR_C0 + 1) as usize;
+
+fn rest_reals() -> [f64; REALS] {
+    [0.0; REALS]
 }
 
 impl HealthFmu {
     /// The outputs (the rest values before the first step). A reference: every get call
-    /// reads it, and a copy per value read was half the cost of a step with 25 outputs.
+    /// reads it, and a copy per value read was half the cost of a step with 25 outputs. The
+    /// rest values are a constant, not a once-cell checked at every read.
+    #[inline(always)]
     fn outputs(&self) -> &HealthOutputs {
-        static REST: OnceLock<HealthOutputs> = OnceLock::new();
-        self.monitor.as_ref().map_or_else(|| REST.get_or_init(HealthOutputs::default), |m| m.outputs())
+        static REST: HealthOutputs = HealthOutputs {
+            correlation: [0.0; CHANNELS],
+            correlation_valid: false,
+            line_frequency: 0.0,
+            line_amplitude: [0.0; 3],
+            lines_valid: false,
+            faults: [FaultReading { estimate: 0.0, low: 0.0, high: 0.0 }; 3],
+            consistency: 0.0,
+            estimate_valid: false,
+            state: HealthState::Unknown,
+            estimates: 0,
+        };
+        self.monitor.as_ref().map_or(&REST, |m| m.outputs())
     }
 
     /// Builds the window at the first step, of size `h`.
@@ -126,6 +164,24 @@ impl HealthFmu {
         (self.inputs[0] - expected).abs() <= 1e-6 * expected.abs().max(scale.abs())
     }
 
+    /// Refreshes `reals` from the outputs.
+    fn refresh_reals(&mut self) {
+        let o = self.outputs();
+        let mut r = [0.0; REALS];
+        let at = |vr: u32| (vr - VR_C0) as usize;
+        r[..CHANNELS].copy_from_slice(&o.correlation);
+        r[at(VR_LINE_FREQUENCY)] = o.line_frequency;
+        r[at(VR_LINE_AMP0)..at(VR_LINE_AMP0) + 3].copy_from_slice(&o.line_amplitude);
+        for (f, x) in o.faults.iter().enumerate() {
+            r[at(VR_ESTIMATE0) + 3 * f..at(VR_ESTIMATE0) + 3 * f + 3].copy_from_slice(&[x.estimate, x.low, x.high]);
+        }
+        r[at(VR_CONSISTENCY)] = o.consistency;
+        self.reals = r;
+    }
+
+    /// A Real output, by one range test and one jump: what every step's GetReal of the 25
+    /// outputs runs through.
+    #[inline(always)]
     fn real_output(&self, vr: u32) -> Option<f64> {
         let o = self.outputs();
         Some(match vr {
@@ -134,7 +190,7 @@ impl HealthFmu {
             41..=43 => o.line_amplitude[(vr - VR_LINE_AMP0) as usize],
             VR_ESTIMATE0..=58 => {
                 let (f, part) = (((vr - VR_ESTIMATE0) / 3) as usize, (vr - VR_ESTIMATE0) % 3);
-                let r = o.faults[f];
+                let r = &o.faults[f];
                 [r.estimate, r.low, r.high][part as usize]
             }
             VR_CONSISTENCY => o.consistency,
@@ -144,6 +200,9 @@ impl HealthFmu {
 }
 
 impl Model for HealthFmu {
+    /// 2: the window keeps each interval's trapezoids (`phm::online::sliding`).
+    const STATE_SCHEMA: &'static str = "2";
+
     fn description() -> &'static Description {
         static D: OnceLock<Description> = OnceLock::new();
         D.get_or_init(|| Description::with_guid(model_description(), GUID))
@@ -158,6 +217,7 @@ impl Model for HealthFmu {
             maps: None,
             monitor: None,
             last_t: 0.0,
+            reals: rest_reals(),
         }
     }
 
@@ -166,6 +226,10 @@ impl Model for HealthFmu {
     }
 
     fn get_real(&self, vr: u32) -> Result<f64, ModelError> {
+        // the outputs first, one load each: the values a master reads at every step
+        if let VR_C0..=35 | VR_LINE_FREQUENCY..=43 | VR_ESTIMATE0..=VR_CONSISTENCY = vr {
+            return Ok(self.reals[(vr - VR_C0) as usize]);
+        }
         let p = &self.params;
         match vr {
             VR_COMMAND => Ok(self.inputs[0]),
@@ -179,6 +243,11 @@ impl Model for HealthFmu {
     }
 
     fn set_real(&mut self, vr: u32, v: f64) -> Result<(), ModelError> {
+        // the inputs first: the values a master sets at every step
+        if let Some(k) = input_index(vr) {
+            self.inputs[k] = v;
+            return Ok(());
+        }
         match vr {
             VR_COMMAND => self.inputs[0] = v,
             VR_EMA0..=15 => self.inputs[1 + (vr - VR_EMA0) as usize] = v,
@@ -271,6 +340,7 @@ impl Model for HealthFmu {
         self.maps = maps;
         self.monitor = None;
         self.last_t = 0.0;
+        self.reals = rest_reals();
         self.initialized = true;
         Ok(())
     }
@@ -286,7 +356,8 @@ impl Model for HealthFmu {
         let m = self.monitor.as_mut().ok_or_else(|| ModelError("health window not built".into()))?;
         m.push(t, ema, mon, on_command).map_err(|e| ModelError(e.to_string()))?;
         self.last_t = t_end;
-        let o = m.outputs();
+        self.refresh_reals();
+        let o = self.outputs();
         let f = &o.faults;
         check_finite_outputs(&o.correlation)?;
         check_finite_outputs(&[o.line_frequency, o.line_amplitude[0], o.line_amplitude[1], o.line_amplitude[2]])?;
@@ -295,6 +366,7 @@ impl Model for HealthFmu {
     }
 
     fn check_restored(&mut self) -> Result<(), ModelError> {
+        self.refresh_reals();
         if let Some(m) = &self.monitor {
             m.check().map_err(ModelError)?;
             let c = m.config();
@@ -313,5 +385,41 @@ impl Model for HealthFmu {
             return Err(ModelError(format!("health.command = {} is no item", self.params.command)));
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The table `get_real` reads equals the outputs' fields at every step, and is rebuilt
+    /// after a serialised state is restored.
+    #[test]
+    fn real_outputs_are_the_monitors_at_every_step() {
+        let mut m = HealthFmu::new();
+        m.set_integer(VR_HEALTH_COMMAND, BUILTIN_NONE).unwrap();
+        m.set_real(VR_UPDATE_PERIOD, 0.01).unwrap();
+        m.exit_initialization().unwrap();
+        let outputs: Vec<u32> =
+            (VR_C0..=35).chain(VR_LINE_FREQUENCY..=43).chain(VR_ESTIMATE0..=VR_CONSISTENCY).collect();
+        let dt = 1e-4;
+        for k in 0..2500 {
+            let t = k as f64 * dt;
+            for c in 0..CHANNELS as u32 {
+                let a = 50.0 * (c as f64 + 1.0) + (2.0 * std::f64::consts::PI * 150.0 * t + f64::from(c)).sin();
+                m.set_real(VR_EMA0 + c, a).unwrap();
+                m.set_real(VR_MONITOR0 + c, 0.9 * a + 0.01 * (7.0 * t).cos()).unwrap();
+            }
+            m.do_step(t + dt).unwrap();
+            for &vr in &outputs {
+                assert_eq!(m.get_real(vr).unwrap().to_bits(), m.real_output(vr).unwrap().to_bits(), "vr {vr}");
+            }
+        }
+        assert!(m.outputs().lines_valid && m.get_real(VR_LINE_FREQUENCY).unwrap() > 0.0);
+        let mut restored: HealthFmu = serde_json::from_str(&serde_json::to_string(&m).unwrap()).unwrap();
+        restored.check_restored().unwrap();
+        for &vr in &outputs {
+            assert_eq!(restored.get_real(vr).unwrap().to_bits(), m.get_real(vr).unwrap().to_bits(), "vr {vr}");
+        }
     }
 }
