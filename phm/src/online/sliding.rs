@@ -180,7 +180,10 @@ impl SlidingCorrelation {
         if actual.len() != ch || monitor.len() != ch {
             return Err(SampleError::Channels { found: actual.len().min(monitor.len()), expected: ch });
         }
-        if !(t.is_finite() && actual.iter().chain(monitor).all(|v| v.is_finite())) {
+        // x * 0 is 0 for a finite x and NaN otherwise: one sum without branches finds any
+        // value that is not finite
+        let probe = actual.iter().zip(monitor).fold(t * 0.0, |s, (&a, &m)| s + a * 0.0 + m * 0.0);
+        if probe.is_nan() {
             return Err(SampleError::NonFinite(t));
         }
         let previous = self.last_time();
@@ -192,12 +195,13 @@ impl SlidingCorrelation {
         self.update_sums(t, previous, actual, monitor);
         let slot = self.slot(self.len);
         self.time[slot] = t;
-        self.actual[slot * ch..(slot + 1) * ch].copy_from_slice(actual);
-        self.monitor[slot * ch..(slot + 1) * ch].copy_from_slice(monitor);
-        self.len += 1;
-        for (count, a) in self.nonzero.iter_mut().zip(actual) {
-            *count += usize::from(*a != 0.0);
+        let stored =
+            self.actual[slot * ch..(slot + 1) * ch].iter_mut().zip(&mut self.monitor[slot * ch..(slot + 1) * ch]);
+        for (((sa, sm), count), (&a, &m)) in stored.zip(self.nonzero.iter_mut()).zip(actual.iter().zip(monitor)) {
+            (*sa, *sm) = (a, m);
+            *count += usize::from(a != 0.0);
         }
+        self.len += 1;
         self.since_recompute += 1;
         if self.since_recompute >= self.capacity {
             self.recompute();
