@@ -336,10 +336,17 @@ impl HealthMonitor {
             }
         }
         self.update_correlation();
-        // an estimate stops being current as soon as the window leaves the maps' conditions
-        if self.outputs.estimate_valid && !self.estimate_applies(self.interval.unwrap_or(f64::NAN)) {
+        // an estimate stops being current as soon as the window leaves the maps' conditions.
+        // Of those, only uniform sampling and C's validity can change once an estimate is
+        // valid: the command, the maps, the sample interval and the window's length are
+        // fixed, a full window stays full, and its start only moves on past the settling time
+        if self.outputs.estimate_valid && !(self.outputs.correlation_valid && self.uniform()) {
             self.outputs.estimate_valid = false;
         }
+        debug_assert!(
+            !self.outputs.estimate_valid || self.estimate_applies(self.interval.unwrap_or(f64::NAN)),
+            "an estimate flagged valid outside the maps' conditions"
+        );
         if self.window.is_full() {
             self.since_update += 1;
             if self.since_update >= self.config.update_samples {
@@ -433,6 +440,10 @@ impl HealthMonitor {
             || self.since_update > self.config.update_samples
         {
             return Err("sample counters inconsistent".into());
+        }
+        // what `push` relies on to check only the conditions that can change
+        if self.outputs.estimate_valid && !self.estimate_applies(self.interval.unwrap_or(f64::NAN)) {
+            return Err("an estimate flagged valid outside the maps' conditions".into());
         }
         Ok(())
     }
