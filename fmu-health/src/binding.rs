@@ -164,6 +164,32 @@ impl HealthFmu {
         (self.inputs[0] - expected).abs() <= 1e-6 * expected.abs().max(scale.abs())
     }
 
+    /// The Real parameters (and inputs) for `set_real`, apart from its fast path.
+    #[inline(never)]
+    fn set_real_parameter(&mut self, vr: u32, v: f64) -> Result<(), ModelError> {
+        match vr {
+            VR_COMMAND => self.inputs[0] = v,
+            VR_EMA0..=15 => self.inputs[1 + (vr - VR_EMA0) as usize] = v,
+            VR_MONITOR0..=25 => self.inputs[1 + CHANNELS + (vr - VR_MONITOR0) as usize] = v,
+            VR_WINDOW => self.params.window = v,
+            VR_UPDATE_PERIOD => self.params.update_period = v,
+            VR_THRESHOLD0..=115 => {
+                let mut p = self.params.clone();
+                p.thresholds[(vr - VR_THRESHOLD0) as usize] = v;
+                if self.initialized {
+                    // tunable: checked and applied at once (value not applied on refusal)
+                    let t = p.thresholds()?;
+                    if let Some(m) = &mut self.monitor {
+                        m.set_thresholds(t);
+                    }
+                }
+                self.params = p;
+            }
+            _ => return Err(ModelError(format!("value reference {vr} is not settable"))),
+        }
+        Ok(())
+    }
+
     /// Refreshes `reals` from the outputs.
     fn refresh_reals(&mut self) {
         let o = self.outputs();
@@ -243,32 +269,13 @@ impl Model for HealthFmu {
     }
 
     fn set_real(&mut self, vr: u32, v: f64) -> Result<(), ModelError> {
-        // the inputs first: the values a master sets at every step
+        // the inputs first, without the parameters' frame: the values a master sets at
+        // every step
         if let Some(k) = input_index(vr) {
             self.inputs[k] = v;
             return Ok(());
         }
-        match vr {
-            VR_COMMAND => self.inputs[0] = v,
-            VR_EMA0..=15 => self.inputs[1 + (vr - VR_EMA0) as usize] = v,
-            VR_MONITOR0..=25 => self.inputs[1 + CHANNELS + (vr - VR_MONITOR0) as usize] = v,
-            VR_WINDOW => self.params.window = v,
-            VR_UPDATE_PERIOD => self.params.update_period = v,
-            VR_THRESHOLD0..=115 => {
-                let mut p = self.params.clone();
-                p.thresholds[(vr - VR_THRESHOLD0) as usize] = v;
-                if self.initialized {
-                    // tunable: checked and applied at once (value not applied on refusal)
-                    let t = p.thresholds()?;
-                    if let Some(m) = &mut self.monitor {
-                        m.set_thresholds(t);
-                    }
-                }
-                self.params = p;
-            }
-            _ => return Err(ModelError(format!("value reference {vr} is not settable"))),
-        }
-        Ok(())
+        self.set_real_parameter(vr, v)
     }
 
     fn get_boolean(&self, vr: u32) -> Result<bool, ModelError> {
