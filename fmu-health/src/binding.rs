@@ -164,6 +164,21 @@ impl HealthFmu {
         (self.inputs[0] - expected).abs() <= 1e-6 * expected.abs().max(scale.abs())
     }
 
+    /// The Real inputs and parameters for `get_real`, apart from its fast path.
+    #[inline(never)]
+    fn get_real_other(&self, vr: u32) -> Result<f64, ModelError> {
+        let p = &self.params;
+        match vr {
+            VR_COMMAND => Ok(self.inputs[0]),
+            VR_EMA0..=15 => Ok(self.inputs[1 + (vr - VR_EMA0) as usize]),
+            VR_MONITOR0..=25 => Ok(self.inputs[1 + CHANNELS + (vr - VR_MONITOR0) as usize]),
+            VR_WINDOW => Ok(p.window),
+            VR_UPDATE_PERIOD => Ok(p.update_period),
+            VR_THRESHOLD0..=115 => Ok(p.thresholds[(vr - VR_THRESHOLD0) as usize]),
+            _ => self.real_output(vr).ok_or_else(|| ModelError(format!("no Real variable with value reference {vr}"))),
+        }
+    }
+
     /// The Real parameters (and inputs) for `set_real`, apart from its fast path.
     #[inline(never)]
     fn set_real_parameter(&mut self, vr: u32, v: f64) -> Result<(), ModelError> {
@@ -256,16 +271,7 @@ impl Model for HealthFmu {
         if let VR_C0..=35 | VR_LINE_FREQUENCY..=43 | VR_ESTIMATE0..=VR_CONSISTENCY = vr {
             return Ok(self.reals[(vr - VR_C0) as usize]);
         }
-        let p = &self.params;
-        match vr {
-            VR_COMMAND => Ok(self.inputs[0]),
-            VR_EMA0..=15 => Ok(self.inputs[1 + (vr - VR_EMA0) as usize]),
-            VR_MONITOR0..=25 => Ok(self.inputs[1 + CHANNELS + (vr - VR_MONITOR0) as usize]),
-            VR_WINDOW => Ok(p.window),
-            VR_UPDATE_PERIOD => Ok(p.update_period),
-            VR_THRESHOLD0..=115 => Ok(p.thresholds[(vr - VR_THRESHOLD0) as usize]),
-            _ => self.real_output(vr).ok_or_else(|| ModelError(format!("no Real variable with value reference {vr}"))),
-        }
+        self.get_real_other(vr)
     }
 
     fn set_real(&mut self, vr: u32, v: f64) -> Result<(), ModelError> {
