@@ -29,6 +29,13 @@ fn input_index(vr: u32) -> Option<usize> {
     }
 }
 
+/// The refusal of a value reference that is no variable of the type (out of the get paths).
+#[cold]
+#[inline(never)]
+fn no_variable(kind: &str, vr: u32) -> ModelError {
+    ModelError(format!("no {kind} variable with value reference {vr}"))
+}
+
 /// The parameters as the importer set them.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Params {
@@ -291,7 +298,7 @@ impl Model for HealthFmu {
             VR_LINE_VALID => Ok(o.lines_valid),
             VR_ESTIMATE_VALID => Ok(o.estimate_valid),
             VR_COMMAND_WIRED => Ok(self.params.command_wired),
-            _ => Err(ModelError(format!("no Boolean variable with value reference {vr}"))),
+            _ => Err(no_variable("Boolean", vr)),
         }
     }
 
@@ -311,7 +318,7 @@ impl Model for HealthFmu {
             VR_ESTIMATE_COUNT => Ok(i32::try_from(self.outputs().estimates).unwrap_or(i32::MAX)),
             VR_HEALTH_COMMAND => Ok(self.params.command),
             VR_POLE_PAIRS => Ok(self.params.pole_pairs),
-            _ => Err(ModelError(format!("no Integer variable with value reference {vr}"))),
+            _ => Err(no_variable("Integer", vr)),
         }
     }
 
