@@ -76,7 +76,7 @@ pub const LINE_NAMES: [(&str, &str); 3] =
 pub const WINDOW_DEFAULT: f64 = 0.1;
 /// Half a second between estimates: an estimate (`phm::estimate` at the maps' search
 /// resolution, 9) costs about 0.3 ms, so two per second add about a twentieth of the EMA's
-/// run time to the health FMU's per-step cost (`scripts/bench-health.sh`: about a fifth in
+/// run time to the health FMU's per-step cost (`scripts/bench-health.sh`: about a sixth in
 /// all); a fault growing over seconds is still followed window by window.
 pub const UPDATE_PERIOD_DEFAULT: f64 = 0.5;
 
