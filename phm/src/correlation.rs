@@ -4,14 +4,23 @@
 
 use thiserror::Error;
 
+/// Why [`correlation`] cannot compute C: the inputs are refused rather than giving a NaN or
+/// infinite coefficient that would pass silently into a fault map.
 #[derive(Debug, Error, PartialEq)]
 pub enum CorrelationError {
+    /// The three slices differ in length: the EMA signal's, the monitor's and the time grid's
+    /// sample counts, in that order. Both signals must be sampled on the one grid `t`.
     #[error("signals have different lengths ({0} EMA, {1} monitor, {2} time samples)")]
     Length(usize, usize, usize),
+    /// Fewer than 2 samples: the trapezoidal integrals need at least one interval.
     #[error("need at least 2 samples")]
     TooShort,
+    /// The EMA signal x_T is zero at every sample (or its energy integral is not positive),
+    /// so the denominator of eq. 2 vanishes.
     #[error("the EMA signal is identically zero over the window: C is undefined")]
     ZeroEnergy,
+    /// A NaN or infinite sample in the EMA or the monitor signal (a failed simulation step,
+    /// typically); checked before integrating so it cannot hide in the ratio.
     #[error("non-finite value in a signal")]
     NonFinite,
 }
@@ -25,7 +34,15 @@ fn trapz(t: &[f64], f: impl Fn(usize) -> f64) -> f64 {
     s
 }
 
-/// C of eq. 2 over the whole grid.
+/// C of eq. 2 over the whole grid: the trapezoidal integral of `x_t * x_m` divided by that
+/// of `x_t^2`, with `x_t` the actual (EMA) signal, `x_m` the monitor's and `t` the sample
+/// times (`s`, increasing, not necessarily uniform). C is dimensionless as long as both signals
+/// share one unit; it is 1 when the monitor reproduces the EMA exactly, the ratio k for a
+/// monitor reading k times the EMA, and is not symmetric in its two arguments.
+///
+/// Refuses slices of different lengths ([`CorrelationError::Length`]), fewer than 2 samples
+/// ([`CorrelationError::TooShort`]), non-finite samples ([`CorrelationError::NonFinite`]) and an
+/// EMA signal that is zero throughout ([`CorrelationError::ZeroEnergy`]).
 pub fn correlation(x_t: &[f64], x_m: &[f64], t: &[f64]) -> Result<f64, CorrelationError> {
     if x_t.len() != x_m.len() || x_t.len() != t.len() {
         return Err(CorrelationError::Length(x_t.len(), x_m.len(), t.len()));

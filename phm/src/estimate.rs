@@ -21,21 +21,30 @@ use statrs::distribution::{ChiSquared, ContinuousCDF};
 /// One fault axis of the grid: the fault's name and its levels, strictly increasing.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Axis {
+    /// FMU variable name of the fault (e.g. `fault.friction_factor`)
     pub name: String,
+    /// fault levels of the grid along this axis, in the unit of the FMU variable; at least two,
+    /// finite, strictly increasing ([`FeatureMaps::new`] checks)
     pub levels: Vec<f64>,
 }
 
 /// One feature tabulated at every node; `values[flat(node)]`, the last axis varying fastest.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Feature {
+    /// name of the feature (e.g. the signal and input of a correlation coefficient, or a line)
     pub name: String,
+    /// the feature at each node, as many as the grid has nodes, in the feature's own unit
+    /// (dimensionless for C, the signal's unit for a line amplitude)
     pub values: Vec<f64>,
 }
 
 /// Features over a grid of fault levels.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct FeatureMaps {
+    /// the fault axes, one per fault, in the order of the levels in a node and of
+    /// [`Estimate::faults`]
     pub axes: Vec<Axis>,
+    /// the features, in the order of the measured values given to [`estimate`]
     pub features: Vec<Feature>,
     /// how the maps are read between the nodes
     #[serde(default)]
@@ -54,24 +63,53 @@ pub enum Interpolation {
     Cubic,
 }
 
+/// Why [`FeatureMaps::new`] or [`estimate`] refuses its inputs.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum EstimateError {
+    /// The grid has no fault axis.
     #[error("no fault axis")]
     NoAxis,
+    /// The named axis has fewer than two levels, a non-finite level or levels not strictly
+    /// increasing: cells could not be located on it.
     #[error("axis `{0}` needs at least two strictly increasing, finite levels")]
     BadAxis(String),
+    /// A feature's value count differs from the grid's node count.
     #[error("feature `{name}` has {found} values, the grid has {expected} nodes")]
-    FeatureSize { name: String, found: usize, expected: usize },
+    FeatureSize {
+        /// the feature's name
+        name: String,
+        /// number of values it has
+        found: usize,
+        /// number of nodes of the grid (product of the axes' level counts)
+        expected: usize,
+    },
+    /// The named feature has a NaN or infinite value at a node (a failed run, typically).
     #[error("feature `{0}` has a non-finite value at a node")]
     NonFiniteMap(String),
+    /// The number of measured values differs from the number of features.
     #[error("{found} measured values for {expected} features")]
-    Count { found: usize, expected: usize },
+    Count {
+        /// number of measured values given
+        found: usize,
+        /// number of features of the maps
+        expected: usize,
+    },
+    /// The measured value of the named feature is NaN or infinite.
     #[error("measured `{0}` is not finite")]
     NonFiniteMeasured(String),
+    /// The error model gives the named feature a sigma that is zero, negative or not finite:
+    /// its residual could not be weighted.
     #[error("the error of feature `{0}` must be finite and > 0")]
     BadSigma(String),
+    /// No more features than faults: the consistency test has no degree of freedom left.
     #[error("{features} features cannot test {faults} faults for consistency (need more features than faults)")]
-    TooFewFeatures { features: usize, faults: usize },
+    TooFewFeatures {
+        /// number of features
+        features: usize,
+        /// number of faults (axes)
+        faults: usize,
+    },
+    /// The confidence of [`EstimateOptions`] is not strictly between 0 and 1.
     #[error("confidence {0} must be in (0, 1)")]
     BadConfidence(f64),
 }
@@ -126,7 +164,8 @@ impl FeatureMaps {
         self.axes.iter().zip(idx).fold(0, |acc, (a, &i)| acc * a.levels.len() + i)
     }
 
-    /// Feature `f` at fault levels `x` (clamped to the grid), multilinear between the nodes.
+    /// Feature `f` at fault levels `x` (clamped to the grid), read between the nodes as
+    /// [`FeatureMaps::interpolation`] says (multilinear by default).
     pub fn eval(&self, f: usize, x: &[f64]) -> f64 {
         let mut corners = Vec::new();
         self.corners(x, &mut corners);
@@ -258,6 +297,9 @@ pub struct ErrorModel {
 }
 
 impl ErrorModel {
+    /// Total error (standard deviation) of feature `i`, in the feature's unit: noise,
+    /// interpolation and unmodelled errors added in quadrature, as independent sources.
+    /// Panics if `i` is beyond any of the three lists.
     pub fn sigma(&self, i: usize) -> f64 {
         (self.noise[i].powi(2) + self.interpolation[i].powi(2) + self.unmodelled[i].powi(2)).sqrt()
     }
@@ -284,13 +326,20 @@ impl Default for EstimateOptions {
 /// One fault's result.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct FaultEstimate {
+    /// the fault's axis name ([`Axis::name`])
     pub name: String,
+    /// lower end of the fault's interval: the projection of the joint confidence region,
+    /// half a search-grid step beyond its outermost point, clamped to the axis; in the unit of
+    /// the axis levels
     pub low: f64,
+    /// upper end of the interval, likewise
     pub high: f64,
+    /// the least-squares estimate: the fault's level at the minimum of chi^2
     pub estimate: f64,
 }
 
 impl FaultEstimate {
+    /// Whether `v` lies in `low..=high`, ends included.
     pub fn contains(&self, v: f64) -> bool {
         self.low <= v && v <= self.high
     }
@@ -299,6 +348,7 @@ impl FaultEstimate {
 /// The result of [`estimate`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Estimate {
+    /// one result per fault, in the order of [`FeatureMaps::axes`]
     pub faults: Vec<FaultEstimate>,
     /// chi^2 at the estimate
     pub chi2: f64,

@@ -17,13 +17,19 @@ pub enum DispersionRule {
     CurveSeparation,
 }
 
+/// One fault map (paper section 6, figures 15-17): a parameter P tabulated over a grid of two
+/// fault levels, read as the curves P = f(G1), one per level of G2.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct FaultMap {
     /// FMU variable name of G1 (x axis)
     pub g1: String,
+    /// levels of G1 at which P is tabulated, increasing, in the unit of the FMU variable (e.g.
+    /// `fault.friction_factor`, dry friction as a multiple of nominal, 1..10); at least one
     pub g1_levels: Vec<f64>,
     /// FMU variable name of G2 (one curve per level)
     pub g2: String,
+    /// levels of G2, one curve each, increasing, in the unit of the FMU variable (e.g.
+    /// `fault.coil_short_a`, the fraction of shorted turns in phase a, 0..0.3); at least one
     pub g2_levels: Vec<f64>,
     /// e.g. "C control.current_reference / sine"
     pub parameter: String,
@@ -56,13 +62,17 @@ fn at_least(x: f64, min: f64) -> bool {
 }
 
 impl FaultMap {
+    /// First and last G1 level, the map's domain along G1 (panics on an empty level list).
     pub fn g1_range(&self) -> (f64, f64) {
         (self.g1_levels[0], *self.g1_levels.last().unwrap())
     }
+    /// First and last G2 level, the map's domain along G2 (panics on an empty level list).
     pub fn g2_range(&self) -> (f64, f64) {
         (self.g2_levels[0], *self.g2_levels.last().unwrap())
     }
 
+    /// The curve P = f(G1) at the G2 level `g2_levels[j]`: P at each of `g1_levels`. Panics if
+    /// `j` is not a G2 level index.
     pub fn curve(&self, j: usize) -> &[f64] {
         &self.values[j]
     }
@@ -82,6 +92,9 @@ impl FaultMap {
         self.dispersion_with(DispersionRule::MapRange)
     }
 
+    /// Half-width of the dispersion band, [`DISPERSION_FRACTION`] of the variation `rule`
+    /// measures: the whole map's range of P, or the largest separation of the curves at one G1
+    /// level. In the unit of P.
     pub fn dispersion_with(&self, rule: DispersionRule) -> f64 {
         match rule {
             DispersionRule::MapRange => DISPERSION_FRACTION * self.spread(),
@@ -135,6 +148,10 @@ impl FaultMap {
         depth
     }
 
+    /// Whether any two curves cross, so that a value of P no longer selects a G2 level once G1
+    /// is known. Curves cross when their difference takes both signs by more than 1e-9 of the
+    /// map's spread, so rounding where they touch does not count; see
+    /// [`FaultMap::crossing_depth`] for how deep a crossing is.
     pub fn curves_intersect(&self) -> bool {
         let tol = 1e-9 * self.spread().max(1e-12);
         let n = self.g2_levels.len();

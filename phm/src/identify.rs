@@ -12,48 +12,80 @@ use serde::{Deserialize, Serialize};
 
 use crate::fault_map::{DispersionRule, FaultMap};
 
+/// What the identification says about one fault, in the unit of its FMU variable.
 #[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq)]
 pub struct Interval {
+    /// lower end of the feasible region along this fault, widened by half a fine-grid cell
+    /// and clamped to the domain; None when the region is empty
     pub low: Option<f64>,
+    /// upper end, likewise; None when the region is empty
     pub high: Option<f64>,
+    /// least-squares point estimate: the fine-grid point of the region (of the whole domain if
+    /// the region is empty) with the smallest sum of ((P_i - map_i) / delta_i)^2
     pub estimate: f64,
 }
 
 /// Region after applying one more map.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Stage {
+    /// the map's parameter name ([`FaultMap::parameter`])
     pub parameter: String,
+    /// measured value of that parameter, in the unit of P
     pub measured: f64,
+    /// half-width delta of the band P +- delta the map admits, in the unit of P (at least 1e-12,
+    /// so a flat map does not divide by zero)
     pub dispersion: f64,
+    /// (low, high) of G1 over the region left after this map and those before it, widened
+    /// by half a fine-grid cell; None once the region is empty
     pub g1: Option<(f64, f64)>,
+    /// (low, high) of G2, likewise
     pub g2: Option<(f64, f64)>,
     /// fraction of the domain still feasible
     pub area_fraction: f64,
 }
 
+/// The result of [`identify`]: an interval and an estimate per fault, how each map narrowed
+/// the region, and the final region itself.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Identification {
+    /// FMU variable name of G1, shared by all the maps
     pub g1_name: String,
+    /// FMU variable name of G2
     pub g2_name: String,
+    /// interval and estimate of G1
     pub g1: Interval,
+    /// interval and estimate of G2
     pub g2: Interval,
+    /// no fine-grid point lies in every band: the measurements are inconsistent with the maps
+    /// (or the bands too narrow); the intervals are then None and the estimate is taken over
+    /// the whole domain
     pub empty: bool,
+    /// the region after each map, one stage per map in the order applied
     pub stages: Vec<Stage>,
+    /// G1 coordinates of the fine grid, evenly spaced over the maps' common domain
+    pub grid_g1: Vec<f64>,
+    /// G2 coordinates of the fine grid, likewise
+    pub grid_g2: Vec<f64>,
     /// feasible region on the fine grid: one string per G2 level (row j), '1' where the
     /// point `(grid_g1[i], grid_g2[j])` is feasible, '0' elsewhere
-    pub grid_g1: Vec<f64>,
-    pub grid_g2: Vec<f64>,
     pub mask: Vec<String>,
 }
 
+/// Why [`identify`] refuses its inputs.
 #[derive(Debug, thiserror::Error)]
 pub enum IdentifyError {
+    /// The list of maps is empty: there is no region to narrow.
     #[error("no fault map given")]
     NoMaps,
+    /// The number of maps and of measured values differ (maps, values); each map needs its
+    /// own measured parameter.
     #[error("{0} maps but {1} measured values")]
     Count(usize, usize),
+    /// A map is over another fault pair than the first: its (G1, G2) names after the first
+    /// map's. Regions of different planes cannot be intersected.
     #[error("maps are over different fault pairs ({0} x {1} vs {2} x {3})")]
     Pair(String, String, String, String),
+    /// The measured value for the named parameter is NaN or infinite.
     #[error("measured value for `{0}` is not finite")]
     NonFinite(String),
 }
@@ -68,6 +100,14 @@ pub fn identify(maps: &[FaultMap], measured: &[f64], resolution: usize) -> Resul
     identify_with(maps, measured, resolution, DispersionRule::MapRange)
 }
 
+/// [`identify`] with the dispersion band chosen by `rule`. Each map's band P_i +- delta_i
+/// removes from a `resolution` x `resolution` grid (at least 3 x 3) over the maps' common
+/// domain the points where the bilinear map lies outside it; the intervals are the extent of
+/// the points left after all maps.
+///
+/// Refuses no maps ([`IdentifyError::NoMaps`]), a count of values other than of maps
+/// ([`IdentifyError::Count`]), maps over different fault pairs ([`IdentifyError::Pair`]) and
+/// non-finite measured values ([`IdentifyError::NonFinite`]).
 pub fn identify_with(
     maps: &[FaultMap],
     measured: &[f64],
@@ -181,6 +221,7 @@ fn bbox(mask: &[Vec<bool>], gx: &[f64], gy: &[f64]) -> Bbox {
 }
 
 impl Interval {
+    /// Whether `v` lies in `low..=high`, ends included; false when the region is empty.
     pub fn contains(&self, v: f64) -> bool {
         matches!((self.low, self.high), (Some(a), Some(b)) if a <= v && v <= b)
     }

@@ -9,6 +9,7 @@
 use rustfft::{num_complex::Complex, FftPlanner};
 use serde::{Deserialize, Serialize};
 
+/// Single-sided amplitude spectrum of one signal window, as computed by [`amplitude_spectrum`].
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Spectrum {
     /// bin frequencies (Hz), 0 .. Nyquist
@@ -17,28 +18,46 @@ pub struct Spectrum {
     pub amp: Vec<f64>,
     /// frequency resolution = bin spacing = 1 / (N dt) (Hz)
     pub resolution: f64,
+    /// name of the window applied before the transform; always `"hann"` here, stored so
+    /// that serialized spectra say how their amplitudes were corrected
     pub window: String,
 }
 
 /// A spectral line found near an expected frequency.
 #[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq)]
 pub struct Line {
+    /// frequency the line was searched near (Hz): the guess, or a ratio of the located
+    /// fundamental for the multiples and sub-harmonics
     pub expected: f64,
     /// peak frequency, refined by parabolic interpolation (Hz)
     pub freq: f64,
+    /// amplitude of the peak bin (or, from [`refined_line`], of the windowed transform at its
+    /// peak), same unit as the signal; NaN when the line is not resolved
     pub amp: f64,
 }
 
 /// The seven lines of the paper for one signal.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Lines {
+    /// the fundamental f_M, the largest peak within +-8 % of the guess; the other six lines
+    /// are searched at ratios of its located frequency
     pub fundamental: Line,
+    /// second multiple, near 2 f_M
     pub h2: Line,
+    /// third multiple, near 3 f_M
     pub h3: Line,
+    /// sub-harmonic near f_M/6, which the paper relates to the number of polar couples: with
+    /// f_M/2, the mark of rotor static eccentricity
     pub sub6: Line,
+    /// sub-harmonic near f_M/3, one of the i/n f_M lines (i = 1, 2) that phase differences such
+    /// as a coil short raise
     pub sub3: Line,
+    /// sub-harmonic near f_M/2, the paper's mark of eccentricity acting on one polar couple
     pub sub2: Line,
+    /// sub-harmonic near 2 f_M/3, the other i/n f_M line of coil faults
     pub sub23: Line,
+    /// frequency resolution of the spectrum the lines were read from (Hz): lines closer than
+    /// about 2 of it are not told apart
     pub resolution: f64,
 }
 
@@ -57,16 +76,24 @@ pub const LINE_NAMES: [(&str, f64); 7] = [
 /// by string).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum LineId {
+    /// the fundamental f_M ([`Lines::fundamental`])
     Fundamental,
+    /// 2 f_M ([`Lines::h2`])
     H2,
+    /// 3 f_M ([`Lines::h3`])
     H3,
+    /// f_M/6 ([`Lines::sub6`])
     Sub6,
+    /// f_M/3 ([`Lines::sub3`])
     Sub3,
+    /// f_M/2 ([`Lines::sub2`])
     Sub2,
+    /// 2 f_M/3 ([`Lines::sub23`])
     Sub23,
 }
 
 impl LineId {
+    /// The seven lines in [`LINE_NAMES`] order, for iterating over every line of a table.
     pub const ALL: [LineId; 7] =
         [LineId::Fundamental, LineId::H2, LineId::H3, LineId::Sub6, LineId::Sub3, LineId::Sub2, LineId::Sub23];
 
@@ -75,15 +102,19 @@ impl LineId {
         LINE_NAMES[self as usize].0
     }
 
+    /// The line whose table name is `name` (exact match, e.g. `"f_M/6"`), the inverse of
+    /// [`LineId::name`]; None for any other string.
     pub fn from_name(name: &str) -> Option<LineId> {
         LineId::ALL.into_iter().find(|l| l.name() == name)
     }
 }
 
 impl Lines {
+    /// The seven lines as an array in [`LINE_NAMES`] (and [`LineId::ALL`]) order.
     pub fn all(&self) -> [Line; 7] {
         [self.fundamental, self.h2, self.h3, self.sub6, self.sub3, self.sub2, self.sub23]
     }
+    /// The line `id` names, e.g. `get(LineId::Sub2)` is [`Lines::sub2`].
     pub fn get(&self, id: LineId) -> Line {
         self.all()[id as usize]
     }
