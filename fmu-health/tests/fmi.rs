@@ -257,3 +257,84 @@ fn a_wired_command_must_be_the_named_one() {
     }
     std::fs::remove_dir_all(dir).ok();
 }
+
+/// The online estimate against the offline pipeline on the same samples: the EMA (friction 3,
+/// a coil short in phase a) and the monitor on the standard sine, recorded; at each update of
+/// the health FMU, C of each channel by `phm::correlation` over the last window of the recorded
+/// samples and `phm::estimate::estimate` on the maps read back from `resources/`. C agrees to
+/// its rounding (measured 4.8e-15 elsewhere), so the estimates must agree to the grid search's
+/// own tolerance: the same node is chosen, and the intervals are the same.
+#[test]
+fn the_estimate_equals_the_offline_pipeline_on_the_same_samples() {
+    use ema_physics::{Ema, Fault, Inputs, Monitor, Params, StandardCommand};
+    let n = (WINDOW_DEFAULT / DT).round() as usize + 1;
+    let dir = resources_with_maps(n, "offline");
+    let maps: HealthMaps =
+        serde_json::from_str(&std::fs::read_to_string(dir.join(resources::MAPS_FILE)).unwrap()).unwrap();
+    let uri = format!("file://{}", dir.display());
+    let mut h = HealthFmu::new();
+    h.set_resource_location(Some(&uri));
+    h.set_real(VR_UPDATE_PERIOD, 0.02).unwrap();
+    h.exit_initialization().unwrap();
+    let mut ema = Ema::new(Params::reference()).unwrap();
+    ema.set_fault(Fault::FrictionFactor, 3.0).unwrap();
+    ema.set_fault(Fault::CoilShortA, 0.03).unwrap();
+    let mut monitor = Monitor::new(Params::reference()).unwrap();
+    let cmd = StandardCommand::Sine.command();
+    let row = |o: ema_physics::Outputs| {
+        [o.user_position, o.user_velocity, o.motor_position, o.motor_velocity, o.motor_torque, o.current_reference]
+    };
+    let (mut times, mut e_rows, mut m_rows) = (vec![0.0], vec![row(ema.outputs())], vec![row(monitor.outputs())]);
+    let (mut compared, mut count) = (0, 0);
+    for c in 0..CHANNELS {
+        h.set_real(VR_EMA0 + c as u32, e_rows[0][c]).unwrap();
+        h.set_real(VR_MONITOR0 + c as u32, m_rows[0][c]).unwrap();
+    }
+    for k in 0..8000 {
+        let t = k as f64 * DT;
+        let u = Inputs { command_position: cmd.value(t), load_torque: 0.0 };
+        ema.set_inputs(u).unwrap();
+        monitor.set_inputs(u).unwrap();
+        ema.advance_to(t + DT);
+        monitor.advance_to(t + DT);
+        let (e, m) = (row(ema.outputs()), row(monitor.outputs()));
+        times.push((k + 1) as f64 * DT);
+        e_rows.push(e);
+        m_rows.push(m);
+        for c in 0..CHANNELS {
+            h.set_real(VR_EMA0 + c as u32, e[c]).unwrap();
+            h.set_real(VR_MONITOR0 + c as u32, m[c]).unwrap();
+        }
+        h.do_step(times[k + 1]).unwrap();
+        let now = h.get_integer(VR_ESTIMATE_COUNT).unwrap();
+        if now == count {
+            continue;
+        }
+        count = now;
+        let lo = times.len() - n;
+        let measured: Vec<f64> = (0..CHANNELS)
+            .map(|c| {
+                let x: Vec<f64> = e_rows[lo..].iter().map(|r| r[c]).collect();
+                let y: Vec<f64> = m_rows[lo..].iter().map(|r| r[c]).collect();
+                phm::correlation::correlation(&x, &y, &times[lo..]).unwrap()
+            })
+            .collect();
+        let offline = phm::estimate::estimate(&maps.maps, &measured, &maps.errors, &maps.options).unwrap();
+        for (f, r) in offline.faults.iter().enumerate().take(3) {
+            let online = [0, 1, 2].map(|j| h.get_real(VR_ESTIMATE0 + 3 * f as u32 + j).unwrap());
+            let want = [r.estimate, r.low, r.high];
+            for j in 0..3 {
+                assert!(
+                    (online[j] - want[j]).abs() <= 1e-12 * want[j].abs().max(1.0),
+                    "t {}: {online:?} vs {want:?}",
+                    times[k + 1]
+                );
+            }
+        }
+        let consistency = h.get_real(VR_CONSISTENCY).unwrap();
+        assert!((consistency - offline.consistency).abs() <= 1e-9, "{consistency} vs {}", offline.consistency);
+        compared += 1;
+    }
+    assert!(compared >= 20, "only {compared} estimates compared");
+    std::fs::remove_dir_all(dir).ok();
+}
