@@ -340,12 +340,15 @@ impl ElecCoeffs {
 
     /// Advances the electrical state by one step at motor speed `w` with reference current
     /// amplitude `iref`; returns the saturated motor torque: its mean over the step and the
-    /// range of its instantaneous value within the step.
+    /// range of its instantaneous value within the step. `noise` is the noise of the three
+    /// phase-current measurements, held over the step: relay i compares I_ref,i with
+    /// I_i + noise_i, i.e. I_ref,i - noise_i with I_i (zero noise: the reference exactly, since
+    /// x - 0.0 is x bit for bit).
     ///
     /// The common step (no relay threshold crossed) is straight-line code; a step with a
     /// crossing goes to the out-of-line event path.
     #[inline(always)]
-    pub fn step(&self, s: &mut ElecState, w: f64, iref: f64) -> StepTorque {
+    pub fn step(&self, s: &mut ElecState, w: f64, iref: f64, noise: &[f64; 3]) -> StepTorque {
         // The sector is tracked with the angle (see `advance_angle`), so the table rows are
         // known before the angle itself: only one multiply-add per phase depends on it.
         let k = s.sector as usize;
@@ -355,7 +358,7 @@ impl ElecCoeffs {
         let ke = self.ke_at(x);
         let kf = [ke[0] * f[0], ke[1] * f[1], ke[2] * f[2]];
         let sg = &REFERENCE_SIGNS[k];
-        let ir = [sg[0] * iref, sg[1] * iref, sg[2] * iref];
+        let ir = [sg[0] * iref - noise[0], sg[1] * iref - noise[1], sg[2] * iref - noise[2]];
         let ku = [kf[0] - kf[1], kf[1] - kf[2], kf[2] - kf[0]];
         let el = [ku[0] * w, ku[1] * w, ku[2] * w];
         let line = s.line_current;
@@ -387,7 +390,13 @@ impl ElecCoeffs {
     /// they are (`ke_at` multiplies them by exactly 1.0). Kept as the same sequence of
     /// statements as `step` so the two read side by side; a test runs both on random states.
     #[inline(always)]
-    pub(crate) fn step_carried<const ECCENTRIC: bool>(&self, s: &mut CarriedElec, w: f64, iref: f64) -> StepTorque {
+    pub(crate) fn step_carried<const ECCENTRIC: bool>(
+        &self,
+        s: &mut CarriedElec,
+        w: f64,
+        iref: f64,
+        noise: &[f64; 3],
+    ) -> StepTorque {
         let k = s.sector as usize;
         let (sa, sb) = (&SHAPE_A[k], &SHAPE_B[k]);
         let x = s.angle;
@@ -395,7 +404,7 @@ impl ElecCoeffs {
         let ke = if ECCENTRIC { self.ke_at(x) } else { self.ke };
         let kf = [ke[0] * f[0], ke[1] * f[1], ke[2] * f[2]];
         let sg = &REFERENCE_SIGNS[k];
-        let ir = [sg[0] * iref, sg[1] * iref, sg[2] * iref];
+        let ir = [sg[0] * iref - noise[0], sg[1] * iref - noise[1], sg[2] * iref - noise[2]];
         let ku = [kf[0] - kf[1], kf[1] - kf[2], kf[2] - kf[0]];
         let el = [ku[0] * w, ku[1] * w, ku[2] * w];
         let line = s.line_current;
@@ -673,7 +682,7 @@ mod tests {
         let mut cur = Vec::new();
         let mut tq = Vec::new();
         for _ in 0..steps {
-            let t = c.step(&mut s, 0.0, iref);
+            let t = c.step(&mut s, 0.0, iref, &[0.0; 3]);
             cur.push(phase_currents(&s.line_current));
             tq.push(t.mean);
         }
@@ -714,7 +723,7 @@ mod tests {
             let steps = (0.01 / h) as usize;
             let mut prev = s.relay;
             for _ in 0..steps {
-                c.step(&mut s, 0.0, 8.0);
+                c.step(&mut s, 0.0, 8.0, &[0.0; 3]);
                 n += (0..3).filter(|&i| s.relay[i] != prev[i]).count();
                 prev = s.relay;
             }

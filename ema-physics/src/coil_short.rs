@@ -209,9 +209,17 @@ impl ShortCoeffs {
         (0..3).map(|j| self.ke_loop[j] * m * (SHAPE_A[k][j] + SHAPE_B[k][j] * x) * i[j]).sum()
     }
 
-    /// One step of the shorted motor: like `ElecCoeffs::step`, with the loops. Returns the
-    /// saturated motor torque (phases and loops) and advances the loops' heat.
-    pub fn step(&self, c: &ElecCoeffs, s: &mut ElecState, sh: &mut ShortState, w: f64, iref: f64) -> StepTorque {
+    /// One step of the shorted motor: like `ElecCoeffs::step` (`noise` as there), with the
+    /// loops. Returns the saturated motor torque (phases and loops) and advances the loops' heat.
+    pub fn step(
+        &self,
+        c: &ElecCoeffs,
+        s: &mut ElecState,
+        sh: &mut ShortState,
+        w: f64,
+        iref: f64,
+        noise: &[f64; 3],
+    ) -> StepTorque {
         let k = s.sector as usize;
         let x = s.angle;
         let f: [f64; 3] = std::array::from_fn(|i| SHAPE_A[k][i] + SHAPE_B[k][i] * x);
@@ -219,7 +227,7 @@ impl ShortCoeffs {
         let kf: [f64; 3] = std::array::from_fn(|i| c.ke[i] * m * f[i]);
         let kl: [f64; 3] = std::array::from_fn(|i| self.ke_loop[i] * m * f[i]);
         let sg = &REFERENCE_SIGNS[k];
-        let ir = [sg[0] * iref, sg[1] * iref, sg[2] * iref];
+        let ir = [sg[0] * iref - noise[0], sg[1] * iref - noise[1], sg[2] * iref - noise[2]];
         let r = s.relay;
         let v = c.half_vdc;
         let mut u = [0.0; N];

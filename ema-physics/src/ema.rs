@@ -752,8 +752,9 @@ fn run_steps_carried<const ECCENTRIC: bool, const NOISY: bool>(
         let pos = c.sens.position_with::<NOISY>(mech.user_position, &mut rng);
         let spd = c.sens.speed_with::<NOISY>(mech.motor_velocity, &mut rng);
         let iref = c.ctrl.reference_current(command, pos, spd, c.feedback);
+        let noise = c.sens.current_noise_with::<NOISY>(&mut rng);
         let w0 = mech.motor_velocity;
-        let tm = c.elec.step_carried::<ECCENTRIC>(&mut elec, w0, iref);
+        let tm = c.elec.step_carried::<ECCENTRIC>(&mut elec, w0, iref, &noise);
         c.mech.step(&mut mech, tm, load);
         ElecCoeffs::advance_carried_angle(&mut elec, c.angle_gain * w0 * c.mech.h);
         (last_tq, last_ir) = (tm.mean, iref);
@@ -850,14 +851,15 @@ fn step(c: &Coeffs, inp: &Inputs, s: &mut EmaState) -> (f64, f64) {
     let pos = c.sens.position(s.mech.user_position, &mut s.rng);
     let spd = c.sens.speed(s.mech.motor_velocity, &mut s.rng);
     let iref = c.ctrl.reference_current(inp.command_position, pos, spd, c.feedback);
+    let noise = c.sens.current_noise(&mut s.rng);
     let w0 = s.mech.motor_velocity;
     let tm = match &c.short {
         None => {
             // No short (or it healed): no loop.
             s.short.loop_current = [0.0; 3];
-            c.elec.step(&mut s.elec, w0, iref)
+            c.elec.step(&mut s.elec, w0, iref, &noise)
         }
-        Some(sc) => sc.step(&c.elec, &mut s.elec, &mut s.short, w0, iref),
+        Some(sc) => sc.step(&c.elec, &mut s.elec, &mut s.short, w0, iref, &noise),
     };
     c.mech.step(&mut s.mech, tm, inp.load_torque);
     // The electrical angle advances with the speed at the start of the step (the motor
@@ -1043,9 +1045,16 @@ mod tests {
         ] {
             faulty.set(f, v).unwrap();
         }
+        // Current-sensor noise too, without a short (a short runs the plain loop): the carried
+        // eccentric loop's current-noise draws.
+        let mut noisy_currents = noisy.clone();
+        noisy_currents.current_noise = 0.2;
+        let mut eccentric = Faults::nominal();
+        eccentric.set(Fault::Eccentricity, 0.1).unwrap();
         let cases = [
             (Params::reference(), Faults::nominal(), true),
             (noisy, faulty, true),
+            (noisy_currents, eccentric, true),
             (Params::reference(), Faults::nominal(), false),
         ];
         let mut r = Rng::new(2024);
@@ -1169,7 +1178,7 @@ mod tests {
             let x = e.angle;
             let ef = sc.ke_loop[0] * (bldc::SHAPE_A[bldc::sector(x)][0] + bldc::SHAPE_B[bldc::sector(x)][0] * x) * w;
             let relays = e.relay;
-            sc.step(&c.elec, &mut e, &mut sh, w, 0.0);
+            sc.step(&c.elec, &mut e, &mut sh, w, 0.0, &[0.0; 3]);
             let tl = sc.loop_torque(&sh.loop_current, e.angle, 1.0);
             let event = if e.relay != relays { 1.0 } else { 0.0 };
             ElecCoeffs::advance_angle(&mut e, c.angle_gain * w * c.mech.h);

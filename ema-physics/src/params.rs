@@ -248,6 +248,13 @@ param_table! {
         "Magnetic coupling coefficient k between a phase's shorted turns and its healthy turns: mutual \
             inductance M = k s (1 - s) L' with L' = 2/3 L, the phase inductance of the line formulation";
         "turns of one coil share its slots: about 5 % leakage between them"; ema_only
+    current_noise: "sensor.current_noise" ["A"] (0.0, 10.0) = 0.0;
+        "Amplitude of the uniform electrical noise on each phase-current measurement the hysteresis \
+            relays compare with the reference, drawn afresh for each phase at every internal step";
+        "0 by default, as for the position noise. Without it the relay of the phase whose reference is \
+            zero chatters in a pattern locked to the commutation, and at the speed limit the locked \
+            pattern, hence the speed and every ramp feature, jumps between discrete modes as a fault \
+            changes (README, \"Three faults at once\")"; ema_only
 }
 
 impl Default for Params {

@@ -81,6 +81,7 @@ pub struct Sensors {
     pub position_noise: f64,
     pub speed_noise: f64,
     pub position_offset: f64,
+    pub current_noise: f64,
 }
 
 fn inv(q: f64) -> f64 {
@@ -101,6 +102,7 @@ impl Sensors {
             position_noise: p.position_noise,
             speed_noise: p.speed_noise,
             position_offset: p.position_offset,
+            current_noise: p.current_noise,
         }
     }
 
@@ -138,7 +140,30 @@ impl Sensors {
 
     /// Whether any sensor noise is on (see `position_with`).
     pub fn noisy(&self) -> bool {
-        self.position_noise != 0.0 || self.speed_noise != 0.0
+        self.position_noise != 0.0 || self.speed_noise != 0.0 || self.current_noise != 0.0
+    }
+
+    /// Noise of the three phase-current measurements (a, b, c) the relays compare: the relays
+    /// see I_i + n_i. Zero, without drawing, when the amplitude is zero, so that the noise
+    /// sequence of the position and speed channels is the one it was without this channel.
+    #[inline(always)]
+    pub fn current_noise(&self, rng: &mut Rng) -> [f64; 3] {
+        if self.current_noise != 0.0 {
+            let a = self.current_noise;
+            [a * rng.symmetric(), a * rng.symmetric(), a * rng.symmetric()]
+        } else {
+            [0.0; 3]
+        }
+    }
+
+    /// `current_noise` with the `NOISY` switch of `position_with`.
+    #[inline(always)]
+    pub fn current_noise_with<const NOISY: bool>(&self, rng: &mut Rng) -> [f64; 3] {
+        if NOISY {
+            self.current_noise(rng)
+        } else {
+            [0.0; 3]
+        }
     }
 
     /// Measured motor speed: noise, then ADC.

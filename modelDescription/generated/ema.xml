@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="ema" guid="{c91c3060-fd4e-cddf-74b8-0c3b78ce4e9b}" description="Electromechanical actuator of a primary flight control with progressive faults (dry friction, backlash, coil short per phase, rotor static eccentricity): BLDC motor, control electronics, reducer and surface" author="EMA prognostics project" version="0.1.0" copyright="Copyright 2026 the EMA prognostics project contributors" license="MIT OR Apache-2.0" generationTool="EMA prognostics 0.1.0 (model-description, fmi2-cs)" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="ema" guid="{a16f0459-1ae8-c36c-2569-22a980e8fc65}" description="Electromechanical actuator of a primary flight control with progressive faults (dry friction, backlash, coil short per phase, rotor static eccentricity): BLDC motor, control electronics, reducer and surface" author="EMA prognostics project" version="0.1.0" copyright="Copyright 2026 the EMA prognostics project contributors" license="MIT OR Apache-2.0" generationTool="EMA prognostics 0.1.0 (model-description, fmi2-cs)" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="ema" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="rad">
@@ -332,6 +332,10 @@
     <!-- Index 64 -->
     <ScalarVariable name="motor.short_coupling" valueReference="1033" description="Magnetic coupling coefficient k between a phase&apos;s shorted turns and its healthy turns: mutual inductance M = k s (1 - s) L&apos; with L&apos; = 2/3 L, the phase inductance of the line formulation" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0.0" max="0.999" start="0.95"/>
+    </ScalarVariable>
+    <!-- Index 65 -->
+    <ScalarVariable name="sensor.current_noise" valueReference="1034" description="Amplitude of the uniform electrical noise on each phase-current measurement the hysteresis relays compare with the reference, drawn afresh for each phase at every internal step" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="A" min="0.0" max="10.0" start="0.0"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
