@@ -279,17 +279,16 @@ fn standard_writes_csv_and_figures() {
 /// The three-fault identification of the study (issue 10, beyond the paper), with the stated
 /// sensor noise, on 20 random off-grid cases, against the issue's targets: coverage 95 %,
 /// point-estimate error 5 % of the range for friction and coil short, 10 % for eccentricity,
-/// the phase of every short above 0.02. Every missed target is listed in one failure. With the
-/// per-phase coil model the ramp's features jump with the short (see F13) and the method misses
-/// (measured, validation seed 2026): the phase in 1 of 11 cases (b 0.0218 read as a) and the
-/// coil short by 6.8 % of the range; with seed 7 the coil short by 11.2 % and the eccentricity
-/// by 12.4 % (phase 15 of 15). The test keeps the targets: it fails until the method meets them.
+/// the phase of every short above 0.02. Every missed target is listed in one failure. Measured
+/// (validation seed 2026): coverage 100 %, errors 0.5 %, 1.6 % and 1.5 %, phase 11 of 11; seed
+/// 7: 100 %, 0.6 %, 1.2 %, 1.1 %, 15 of 15. Without the current-sensor noise the ramp's features
+/// jump with the short (mode locking) and the coil short misses by 6.8 % and the phase in 1 of 11.
 #[test]
 fn three_fault_identification_holds_its_figures() {
     let t = study().three_fault.as_ref().expect("the default study runs the three-fault phase");
     let v = &t.validation;
     assert_eq!(v.cases.len(), 20);
-    assert!(v.noise.position > 0.0 && v.noise.speed > 0.0, "validated with noise");
+    assert!(v.noise.position > 0.0 && v.noise.speed > 0.0 && v.noise.current > 0.0, "validated with noise");
     assert!(v.phase_cases >= 5, "{} cases with a short above 0.02", v.phase_cases);
     let mut missed = Vec::new();
     let mut target = |ok: bool, what: String| {
@@ -299,21 +298,12 @@ fn three_fault_identification_holds_its_figures() {
     };
     target(v.coverage >= 0.95, format!("truth inside the intervals in {:.0} % of cases", 100.0 * v.coverage));
     target(v.max_error_friction <= 0.05, format!("friction error {:.3} of the range", v.max_error_friction));
-    // Issue 10 asks for a coil-short error of at most 5 % of the range and the phase right in
-    // every case. On the per-phase coil model the ramp's features jump as the short grows (C of
-    // the user velocity 1.027 -> 1.045 between shorts 0.022 and 0.023 at friction 4), which no
-    // map grid interpolates: measured 6.8 % and 10 of 11 on this seed (11.2 % and 15 of 15 on
-    // seed 7). These two are guards at the measured figures, not the issue's targets, which
-    // stay unmet (README, "Three faults at once").
-    target(v.max_error_coil <= 0.08, format!("coil error {:.3} of the range (measured 0.068)", v.max_error_coil));
+    target(v.max_error_coil <= 0.05, format!("coil error {:.3} of the range", v.max_error_coil));
     target(
         v.max_error_eccentricity <= 0.10,
         format!("eccentricity error {:.3} of the range", v.max_error_eccentricity),
     );
-    target(
-        v.phase_right + 1 >= v.phase_cases,
-        format!("phase right in {} of {} (measured 10 of 11)", v.phase_right, v.phase_cases),
-    );
+    target(v.phase_right == v.phase_cases, format!("phase right in {} of {}", v.phase_right, v.phase_cases));
     // the Fig. 18 case, where the paper's two-fault maps leave the coil short at [0, 0.042]
     let f = &t.fig18;
     target(f.coil_phase == "a", format!("Fig. 18 case read in phase {}", f.coil_phase));
@@ -322,9 +312,9 @@ fn three_fault_identification_holds_its_figures() {
         format!("Fig. 18 case outside its intervals: {f:?}"),
     );
     target(
-        // measured 0.031: the same jump; a guard at the measured miss, 0.009, with margin
-        (f.coil_short.estimate - 0.04).abs() <= 0.012,
-        format!("Fig. 18 coil short {:.4} (truth 0.04, measured 0.031)", f.coil_short.estimate),
+        // the validation's coil-short target, 5 % of the range, on this case (measured 0.0398)
+        (f.coil_short.estimate - 0.04).abs() <= 0.005,
+        format!("Fig. 18 coil short {:.4} (truth 0.04)", f.coil_short.estimate),
     );
     target(f.best.consistent, format!("Fig. 18 case flagged inconsistent: {:?}", f.best.consistency));
     assert!(missed.is_empty(), "targets missed: {}", missed.join("; "));

@@ -31,6 +31,9 @@ pub struct StudyArgs {
     /// coil-short levels of the fault-map campaign
     #[arg(long)]
     coil_levels: Option<usize>,
+    /// seed that draws the three-fault validation's random cases (default 2026)
+    #[arg(long)]
+    validation_seed: Option<u64>,
     #[command(flatten)]
     format: FormatArg,
 }
@@ -48,6 +51,12 @@ fn config(a: &StudyArgs) -> Result<StudyConfig> {
                 bail!("a sweep needs at least 2 levels (got {v})");
             }
             *slot = v;
+        }
+    }
+    if let Some(seed) = a.validation_seed {
+        match cfg.three_fault.as_mut() {
+            Some(t) => t.validation_seed = seed,
+            None => bail!("--validation-seed needs the three-fault phase, which --quick leaves out"),
         }
     }
     Ok(cfg)

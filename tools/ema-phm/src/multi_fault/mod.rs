@@ -17,10 +17,10 @@
 //!   half an electrical period apart, where it is off: the pattern repeats every half period,
 //!   and a short in b or c puts this phasor 120 or 240 degrees from a short in a, so it tells
 //!   which phase is shorted (measured with the per-phase coil model, no noise, friction 4: 43,
-//!   163 and -77 degrees for a 0.01 short in a, b, c). Its angle is not smooth in the short:
-//!   it turns with the short and jumps where the ramp's ripple changes pattern (86 to 105
-//!   degrees between shorts 0.022 and 0.023 in a), as do the other ramp features, which is
-//!   what limits the identification (see the README's "Three faults at once").
+//!   163 and -77 degrees for a 0.01 short in a, b, c). With the current-sensor noise of
+//!   `SensorNoise::REALISTIC` it turns smoothly with the short; without it, it jumps where the
+//!   relays' locked chatter changes pattern (86 to 105 degrees between shorts 0.022 and 0.023
+//!   in a), as do the other ramp features (`ema-physics/tests/mode_locking.rs`).
 //!
 //! The maps are tabulated for a short in each phase (the eccentricity breaks the symmetry
 //! between phases, so one phase's maps cannot stand for the others); the phase whose maps
@@ -89,27 +89,35 @@ pub struct SensorNoise {
     pub position: f64,
     /// `sensor.speed_noise`, rad/s
     pub speed: f64,
+    /// `sensor.current_noise`, A (on each phase-current measurement the relays compare)
+    #[serde(default)]
+    pub current: f64,
 }
 
 impl SensorNoise {
-    pub const NONE: SensorNoise = SensorNoise { position: 0.0, speed: 0.0 };
+    pub const NONE: SensorNoise = SensorNoise { position: 0.0, speed: 0.0, current: 0.0 };
 
     /// The noise the study identifies under, an assumption stated with its basis (the paper
     /// names ADC, electrical noise and offset but gives no levels): the surface position from
     /// an RVDT read by a 16-bit converter over its +-0.5 rad stroke, 1 LSB = 1.5e-5 rad, with
     /// noise of about 1.3 LSB (2e-5 rad); the motor speed from a resolver-to-digital
-    /// converter, noise 0.1 % of the 530 rad/s the ramp reaches (0.5 rad/s). Both uniform in
-    /// +-amplitude, drawn afresh at every internal step of the model's loops.
-    pub const REALISTIC: SensorNoise = SensorNoise { position: 2e-5, speed: 0.5 };
+    /// converter, noise 0.1 % of the 530 rad/s the ramp reaches (0.5 rad/s); the phase currents
+    /// from Hall-effect transducers read by 12-bit converters over +-25 A (1 LSB 12 mA), noise
+    /// about 0.5 % of the 20 A full scale rms, 0.2 A (0.12 A rms) at the relays' 2 us sampling.
+    /// All uniform in +-amplitude, drawn afresh at every internal step of the model's loops.
+    /// The current channel matters most: without it the relays' chatter locks to the
+    /// commutation and the ramp's features jump with the faults (`ema-physics/tests/mode_locking.rs`).
+    pub const REALISTIC: SensorNoise = SensorNoise { position: 2e-5, speed: 0.5, current: 0.2 };
 
     /// The FMU parameters of this noise with the given seed (none for no noise).
     pub fn params(&self, seed: u32) -> Vec<(String, f64)> {
-        if self.position == 0.0 && self.speed == 0.0 {
+        if *self == SensorNoise::NONE {
             return Vec::new();
         }
         vec![
             ("sensor.position_noise".into(), self.position),
             ("sensor.speed_noise".into(), self.speed),
+            ("sensor.current_noise".into(), self.current),
             ("sensor.noise_seed".into(), seed as f64),
         ]
     }
@@ -144,11 +152,9 @@ pub struct MultiFaultConfig {
 impl Default for MultiFaultConfig {
     fn default() -> Self {
         MultiFaultConfig {
-            // Six friction levels suffice (its estimate errs by 1.4 % of the range at most); the
-            // coil short gets nine. With the per-phase coil model its largest error on 20
-            // validation cases is 6.8 % of the range (seed 2026) and 11.2 % (seed 7), and 17
-            // levels do not help (10.8 % and 30 %): the ramp's features jump with the short,
-            // which no grid interpolates (README, "Three faults at once").
+            // Six friction levels, nine coil-short levels and five eccentricity levels meet the
+            // issue's targets with the realistic noise (validation seeds 2026 and 7: largest
+            // errors 0.6 %, 1.6 % and 1.5 % of the ranges).
             friction_levels: (0..6).map(|k| 1.0 + 1.4 * k as f64).collect(),
             coil_levels: (0..9).map(|k| 0.0125 * k as f64).collect(),
             eccentricity_levels: vec![0.0, 0.025, 0.05, 0.075, 0.1],

@@ -164,9 +164,10 @@ pub(super) fn noise_section(md: &mut String, r: &StudyResults, figs: &Path, scen
         md,
         "\nWith sensor noise (`SensorNoise::REALISTIC`: surface position {:e} rad, an RVDT read by a \
         16-bit converter over the +-0.5 rad stroke, about 1.3 LSB; motor speed {} rad/s, 0.1 % of the \
-        ramp's 530 rad/s from a resolver-to-digital converter; an assumption, since the paper names ADC, \
-        noise and offset but gives no levels): {}.\n",
-        n.noise.position, n.noise.speed, n.floor.source
+        ramp's 530 rad/s from a resolver-to-digital converter; phase currents {} A, about 0.5 % of the 20 A \
+        full scale rms from Hall-effect transducers; an assumption, since the paper names ADC, noise and \
+        offset but gives no levels): {}.\n",
+        n.noise.position, n.noise.speed, n.noise.current, n.floor.source
     )?;
     writeln!(
         md,

@@ -44,16 +44,19 @@ fn method(md: &mut String, t: &ThreeFaultStudy) -> Result<()> {
          chi^2 = sum ((P - f(x)) / sigma)^2, the estimate at its minimum, the intervals the projection of the \
          joint {:.0} % region (chi^2 <= chi^2_min + the chi^2 quantile with 3 degrees of freedom), the phase \
          whose maps fit best, and the consistency figure P(chi^2 >= chi^2_min) with (features - 3) degrees \
-         of freedom. Sensor noise: position {:e} rad, speed {:e} rad/s (uniform, every internal step; the \
-         level and its basis are in `SensorNoise::REALISTIC`); every map node, check and case has its own \
-         noise draw.\n",
+         of freedom. Sensor noise: position {:e} rad, speed {:e} rad/s, each phase current {:e} A (uniform, \
+         every internal step; the levels and their basis are in `SensorNoise::REALISTIC`); every map node, \
+         check and case has its own noise draw. The current noise is what makes the ramp's features smooth \
+         in the faults: without it the relays' chatter locks to the commutation and the features jump \
+         between modes (`ema-physics/tests/mode_locking.rs`).\n",
         c.friction_levels,
         c.coil_levels,
         c.eccentricity_levels,
         t.map_runs,
         100.0 * c.options.confidence,
         c.noise.position,
-        c.noise.speed
+        c.noise.speed,
+        c.noise.current
     )?;
     writeln!(md, "| feature | noise | interpolation | unmodelled (backlash {:e} rad) | sigma |", c.tolerated_backlash)?;
     writeln!(md, "|---|---|---|---|---|")?;

@@ -158,12 +158,7 @@ pub fn plan(cfg: &TrackConfig) -> Result<Vec<Planned>> {
 fn flight_set(nominal: &[(String, f64)], friction: f64, noise: SensorNoise, seed: u32) -> Vec<(String, f64)> {
     let mut set: Vec<(String, f64)> =
         nominal.iter().filter(|(n, _)| n != FRICTION).cloned().chain([(FRICTION.to_string(), friction)]).collect();
-    // the names `multi_fault::SensorNoise` sets (its helper is private to that module)
-    if noise != SensorNoise::NONE {
-        set.push(("sensor.position_noise".into(), noise.position));
-        set.push(("sensor.speed_noise".into(), noise.speed));
-        set.push(("sensor.noise_seed".into(), seed as f64));
-    }
+    set.extend(noise.params(seed));
     set
 }
 
