@@ -69,10 +69,11 @@ pub fn noise_floor(
             "{reruns} reruns of the nominal case, ideal sensors, friction factor x (1 + k {PERTURBATION:e}), k = 1..{reruns}"
         ),
         Some(n) => format!(
-            "{reruns} reruns of the nominal case with sensor noise (position {:e} rad, speed {} rad/s), \
-            seeds {}..{}",
+            "{reruns} reruns of the nominal case with sensor noise (position {:e} rad, speed {} rad/s, \
+            phase currents {} A), seeds {}..{}",
             n.position,
             n.speed,
+            n.current,
             RERUN_SEEDS + 1,
             RERUN_SEEDS + reruns as u32
         ),
