@@ -83,13 +83,15 @@ int main(int argc, char **argv) {
     fmi2Component c;
     int i;
 
-    CHECK(argc == 2);
+    /* argv[1]: the GUID; argv[2], for an FMU that reads files: its resources folder's URI */
+    const char *resources = argc == 3 ? argv[2] : "";
+    CHECK(argc == 2 || argc == 3);
     CHECK(strcmp(fmi2GetVersion(), "2.0") == 0);
     CHECK(strcmp(fmi2GetTypesPlatform(), "default") == 0);
     CHECK(fmi2Instantiate("c", fmi2CoSimulation, "{not-the-guid}", "", &cb, fmi2False, fmi2False) == NULL);
     CHECK(strstr(last_message, "does not match") != NULL);
 
-    c = fmi2Instantiate("c", fmi2CoSimulation, argv[1], "", &cb, fmi2False, fmi2False);
+    c = fmi2Instantiate("c", fmi2CoSimulation, argv[1], resources, &cb, fmi2False, fmi2False);
     CHECK(c != NULL);
     /* A '%' in a message reaches the logger as text. */
     CHECK(fmi2SetDebugLogging(c, fmi2True, 1, &unknown) == fmi2Error);

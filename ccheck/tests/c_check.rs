@@ -66,7 +66,21 @@ fn header_is_fresh_and_matches_the_standard() {
             root.join("modelDescription/generated").join(format!("{}.xml", spec.model_identifier)),
         )
         .unwrap();
-        let run = Command::new(&exe).arg(guid_of(&xml)).output().unwrap();
+        let mut cmd = Command::new(&exe);
+        cmd.arg(guid_of(&xml));
+        if spec.resources != fmu_pack::Resources::None {
+            // what an importer passes: the URI of the unpacked resources/ folder; fmu-pack
+            // keeps the files it put there in target/health-resources
+            let dir = target.join("health-resources");
+            assert!(
+                dir.join("health_maps.json").is_file(),
+                "{} reads resources/ that fmu-pack writes to {}: package first (cargo run --release -p fmu-pack)",
+                spec.model_identifier,
+                dir.display()
+            );
+            cmd.arg(format!("file://{}", dir.display()));
+        }
+        let run = cmd.output().unwrap();
         let stdout = String::from_utf8_lossy(&run.stdout);
         assert!(run.status.success(), "{}: {stdout}\n{}", exe.display(), String::from_utf8_lossy(&run.stderr));
         assert!(stdout.contains("C check OK"), "{stdout}");
