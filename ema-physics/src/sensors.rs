@@ -1,5 +1,6 @@
 //! Sensors closing the loops of the detailed model: ADC quantisation, additive electrical noise
-//! from a seeded generator, and the position transducer offset.
+//! from a seeded generator (on the position, the speed and the three phase currents the
+//! hysteresis relays compare), and the position transducer offset.
 //!
 //! The generator (xorshift64*) lives in the model state, so copying or restoring the model also
 //! restores the noise sequence: the same seed gives the same run, bit for bit. With the default
