@@ -381,14 +381,14 @@ pub unsafe fn slice_mut<'a, T>(p: *mut T, n: usize, what: &str) -> Result<&'a mu
 }
 
 /// Refuses an output array that overlaps an input array (it would be aliased as `&` and
-/// `&mut` at once).
+/// `&mut` at once); `overlap` says which two, in the message.
 #[inline(always)]
-pub fn check_disjoint<A, B>(a: *const A, na: usize, b: *const B, nb: usize) -> Result<(), Fail> {
+pub fn check_disjoint<A, B>(a: *const A, na: usize, b: *const B, nb: usize, overlap: &str) -> Result<(), Fail> {
     let (a0, b0) = (a.addr(), b.addr());
     let a1 = a0.saturating_add(na.saturating_mul(std::mem::size_of::<A>()));
     let b1 = b0.saturating_add(nb.saturating_mul(std::mem::size_of::<B>()));
     if na > 0 && nb > 0 && a0 < b1 && b0 < a1 {
-        return Err(fail("the value array overlaps the value reference array"));
+        return Err(fail(overlap));
     }
     Ok(())
 }

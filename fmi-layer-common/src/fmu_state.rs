@@ -193,7 +193,7 @@ pub unsafe fn deserialize<M: Model, L: Layer>(
     if size == 0 {
         return Err(fail("serializedState is empty"));
     }
-    check_disjoint(bytes, size, state, 1)?;
+    check_disjoint(bytes, size, state, 1, "serializedState overlaps the FMUstate out-parameter")?;
     // SAFETY: `size` readable bytes by the caller's contract, disjoint from `state`.
     let data = unsafe { slice(bytes, size, "serializedState")? };
     let snap = decode::<M, L>(data)?;

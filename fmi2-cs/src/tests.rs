@@ -641,6 +641,17 @@ fn fmu_state_round_trip_is_bit_exact() {
         assert_eq!(fmi2DeSerializeFMUstate(g.c, junk.as_ptr(), 64, &mut s3), FMI2_ERROR);
         assert!(g.log().last().contains("magic"));
         assert_eq!(fmi2DeSerializeFMUstate(g.c, null(), 10, &mut s3), FMI2_ERROR);
+        // The out-parameter inside the serialized bytes (writing the handle would change them
+        // while they are read), one word in: refused. Just before them, touching: allowed.
+        let mut alias = vec![0u64; size.div_ceil(8) + 1];
+        let data = (alias.as_mut_ptr() as *mut u8).add(8);
+        std::ptr::copy_nonoverlapping(bytes.as_ptr() as *const u8, data, size);
+        let inside = (alias.as_mut_ptr() as *mut fmi2FMUstate).add(2);
+        assert_eq!(fmi2DeSerializeFMUstate(g.c, data as *const c_char, size, inside), FMI2_ERROR);
+        assert!(g.log().last().contains("serializedState overlaps the FMUstate out-parameter"), "{}", g.log().last());
+        let before = alias.as_mut_ptr() as *mut fmi2FMUstate;
+        assert_eq!(fmi2DeSerializeFMUstate(g.c, data as *const c_char, size, before), FMI2_OK);
+        assert_eq!(fmi2FreeFMUstate(g.c, before), FMI2_OK);
         // A foreign pointer as state.
         let mut fake = [0u64; 8];
         assert_eq!(fmi2SetFMUstate(g.c, fake.as_mut_ptr() as fmi2FMUstate), FMI2_ERROR);
@@ -753,6 +764,14 @@ impl Model for Other {
     fn do_step(&mut self, t: f64) -> Result<(), ModelError> {
         self.0.do_step(t)
     }
+}
+
+#[test]
+fn the_state_layout_hash_tells_two_models_apart() {
+    // The hash is what refuses a serialized state of another build or model whose layout
+    // differs; a constant would accept any (cargo-mutants: `layout_hash` returning 0 or 1 went
+    // unnoticed, since the round trips encode and decode with the same one).
+    assert_ne!(crate::api::layout_hash::<Integrator>(), crate::api::layout_hash::<Other>());
 }
 
 #[test]
