@@ -24,10 +24,13 @@ fi
 export PATH="$PWD/.tools/bin:$PATH"
 mkdir -p mutants.out
 for c in "${crates[@]}"; do
-    echo "==> cargo mutants -p $c"
+    # the shared layer is exercised through the two FMI layers built on it: run their tests too
+    tests=()
+    [ "$c" = fmi-layer-common ] && tests=(--test-package fmi-layer-common,fmi2-cs,fmi3-cs)
+    echo "==> cargo mutants -p $c ${tests[*]:-}"
     # --in-place would touch the work tree; the default copies the tree to a temp folder
     # shellcheck disable=SC2086  # MUTANTS_ARGS: extra options, e.g. "--file src/friction.rs"
-    cargo mutants --package "$c" --jobs 2 --timeout-multiplier 3 --output "mutants.out/$c" \
+    cargo mutants --package "$c" "${tests[@]}" --jobs 2 --timeout-multiplier 3 --output "mutants.out/$c" \
         ${MUTANTS_ARGS:-} || true   # exits non-zero when a mutant is missed
     d="mutants.out/$c/mutants.out"
     count() { [ -f "$d/$1.txt" ] && wc -l <"$d/$1.txt" || echo 0; }
