@@ -4,7 +4,11 @@
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 
-step() { echo; echo "==> $*"; }
+# Each step's wall time is printed when the next begins, and the total at the end.
+step_name=""
+step_start=$SECONDS
+step_done() { [ -z "$step_name" ] || echo "test.sh: ${step_name%%:*} took $((SECONDS - step_start)) s"; }
+step() { step_done; step_name="$*"; step_start=$SECONDS; echo; echo "==> $*"; }
 
 step "set-up (scripts/setup.sh)"
 bash scripts/setup.sh
@@ -32,6 +36,8 @@ RUSTDOCFLAGS="-D warnings" timeout 20m cargo doc --workspace --no-deps --release
 step "Python tests: .venv/bin/python -m pytest tests -q"
 timeout 20m .venv/bin/python -m pytest tests -q || rc=$?
 
+step_done
+echo "test.sh: total $((SECONDS / 60)) min $((SECONDS % 60)) s"
 if [ "$rc" -ne 0 ]; then
     echo "test.sh: FAILED (exit $rc)" >&2
 fi
