@@ -236,13 +236,15 @@ def run_host(hosts, platform, key, command_name, faulty, tmp_path) -> bytes:
     return out
 
 
-@pytest.mark.parametrize("faulty", [False, True], ids=["nominal", "faulty"])
+# the monitor has no faults: its faulty runs do not exist (rather than skipped ones)
+@pytest.mark.parametrize(
+    "key, faulty",
+    [("ema", False), ("ema", True), ("ema_monitor", False)],
+    ids=["ema-nominal", "ema-faulty", "ema_monitor-nominal"],
+)
 @pytest.mark.parametrize("command_name", list(STANDARD_COMMANDS))
-@pytest.mark.parametrize("key", ["ema", "ema_monitor"])
 @pytest.mark.parametrize("platform", ["win64", "aarch64-linux"])
 def test_standard_commands_give_the_same_bits_on_every_platform(hosts, tmp_path, platform, key, command_name, faulty):
-    if faulty and key == "ema_monitor":
-        pytest.skip("the monitor has no faults")
     require_built("linux64")
     require_built(platform)
     reference = run_host(hosts, "linux64", key, command_name, faulty, tmp_path)
