@@ -63,16 +63,18 @@ fi
 
 # --- FMI 3 test hosts (optional: a failure is reported, not fatal) -----------
 # ecos (ecospy, pinned in tests/requirements.txt) loads Debian's libtbb12; fmi-sim (crates.io,
-# the Rust `fmi` crates' simulator) is built into .tools/bin once (it compiles arrow: more than
-# 10 minutes on 2 cores), its build kept in $FMI_SIM_BUILD_DIR so that a fresh clone on the
-# same machine only re-links. tests/test_fmi3_hosts.py skips a host that is missing, saying why.
+# the Rust `fmi` crates' simulator) is built into .tools/bin once, its build kept in
+# $FMI_SIM_BUILD_DIR so that a fresh clone on the same machine only re-links. Built unoptimised
+# (--debug): 1 min 44 s on 2 cores against 4 min 41 s optimised (it compiles arrow), and its
+# tests take 3.7 s instead of 2.6 s. tests/test_fmi3_hosts.py skips a host that is missing,
+# saying why.
 dpkg -s libtbb12 >/dev/null 2>&1 \
     || ( apt_install libtbb12 ) || warn_missing "libtbb12 could not be installed (see $APT_LOG): the ecos tests are skipped"
 FMI_SIM_VERSION=0.7.0
 fmi_sim_version="$(.tools/bin/fmi-sim --version 2>&1 || true)"   # (it prints its version as an error)
 if ! grep -q "fmi-sim $FMI_SIM_VERSION\$" <<<"$fmi_sim_version"; then
     echo "setup.sh: cargo install fmi-sim $FMI_SIM_VERSION into .tools (log: /tmp/setup-fmi-sim.log)"
-    cargo install fmi-sim --locked --version "$FMI_SIM_VERSION" --root .tools \
+    cargo install fmi-sim --locked --debug --version "$FMI_SIM_VERSION" --root .tools \
         --target-dir "${FMI_SIM_BUILD_DIR:-$HOME/.cache/ema-fmi-sim-build}" >/tmp/setup-fmi-sim.log 2>&1 \
         || warn_missing "cargo install fmi-sim failed ($(tail -1 /tmp/setup-fmi-sim.log)): the fmi-sim tests are skipped"
 fi
