@@ -764,12 +764,19 @@ fn run_steps_carried<const ECCENTRIC: bool, const NOISY: bool>(
     s.elec = elec.state();
     s.mech = mech;
     s.rng = rng;
+    end_interval(s, target, n, (tq, ir), (last_tq, last_ir));
+}
+
+/// Ends a run of `n` whole steps at step `target`: the last step's torque and reference
+/// current, and their means over the run from the sums. Integrate-and-dump over the
+/// communication interval: the relay chatter of the electrical signals is averaged the way a
+/// sampled torque/current channel with anti-aliasing would see it; positions and speeds stay
+/// instantaneous.
+#[inline(always)]
+fn end_interval(s: &mut EmaState, target: u64, n: u64, (tq, ir): (f64, f64), (last_tq, last_ir): (f64, f64)) {
     s.steps = target;
     s.motor_torque = last_tq;
     s.current_reference = last_ir;
-    // Integrate-and-dump over the communication interval: the relay chatter of the
-    // electrical signals is averaged the way a sampled torque/current channel with
-    // anti-aliasing would see it; positions and speeds stay instantaneous.
     let inv_n = 1.0 / n as f64;
     s.mean_motor_torque = tq * inv_n;
     s.mean_current_reference = ir * inv_n;
@@ -788,12 +795,7 @@ fn run_steps_plain(c: &Coeffs, inp: &Inputs, s: &mut EmaState, target: u64) {
         tq += last_tq;
         ir += last_ir;
     }
-    s.steps = target;
-    s.motor_torque = last_tq;
-    s.current_reference = last_ir;
-    let inv_n = 1.0 / n as f64;
-    s.mean_motor_torque = tq * inv_n;
-    s.mean_current_reference = ir * inv_n;
+    end_interval(s, target, n, (tq, ir), (last_tq, last_ir));
 }
 
 /// `run_steps` while a fault grows: each step's coefficients from the fault levels in force at
@@ -836,12 +838,7 @@ fn run_steps_growing(
         tq += last_tq;
         ir += last_ir;
     }
-    s.steps = target;
-    s.motor_torque = last_tq;
-    s.current_reference = last_ir;
-    let inv_n = 1.0 / n as f64;
-    s.mean_motor_torque = tq * inv_n;
-    s.mean_current_reference = ir * inv_n;
+    end_interval(s, target, n, (tq, ir), (last_tq, last_ir));
 }
 
 /// One internal step: sensors, ACE, BLDC, mechanics, angle. Returns the step's mean motor
